@@ -1,0 +1,74 @@
+cmake_minimum_required(VERSION 3.16)
+project(ompl_mav VERSION 0.1.0 DESCRIPTION "Motion planning for multirotor aerial vehicles, as an OMPL plugin" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(OMPL_MAV_ASAN "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(OMPL_MAV_TSAN "Build with ThreadSanitizer" OFF)
+option(OMPL_MAV_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(OMPL_MAV_BUILD_DEMOS "Build the demos and benchmarks" ON)
+if(OMPL_MAV_ASAN AND OMPL_MAV_TSAN)
+  message(FATAL_ERROR "OMPL_MAV_ASAN and OMPL_MAV_TSAN cannot be combined")
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(ompl_mavDependencies)
+include(ompl_mavWarnings)
+
+if(OMPL_MAV_ASAN)
+  set(OMPL_MAV_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+elseif(OMPL_MAV_TSAN)
+  set(OMPL_MAV_SANITIZER_FLAGS -fsanitize=thread -fno-omit-frame-pointer)
+endif()
+if(OMPL_MAV_SANITIZER_FLAGS)
+  add_compile_options(${OMPL_MAV_SANITIZER_FLAGS} -g)
+  add_link_options(${OMPL_MAV_SANITIZER_FLAGS})
+endif()
+
+# One library; each stage's sources live in src/<stage>/ (see DESIGN.md).
+file(GLOB_RECURSE OMPL_MAV_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
+# Development aid: leave out sources matching a regex (e.g. a stage someone is still writing).
+set(OMPL_MAV_EXCLUDE_SOURCES "" CACHE STRING "Regex of library sources to leave out (development only)")
+if(OMPL_MAV_EXCLUDE_SOURCES)
+  list(FILTER OMPL_MAV_SOURCES EXCLUDE REGEX "${OMPL_MAV_EXCLUDE_SOURCES}")
+endif()
+add_library(ompl_mav ${OMPL_MAV_SOURCES})
+add_library(ompl_mav::ompl_mav ALIAS ompl_mav)
+target_include_directories(ompl_mav PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(ompl_mav PUBLIC ${OMPL_MAV_DEPENDENCY_TARGETS})
+target_compile_definitions(ompl_mav PUBLIC OMPL_MAV_VERSION="${PROJECT_VERSION}")
+ompl_mav_warnings(ompl_mav)
+
+if(OMPL_MAV_BUILD_DEMOS)
+  add_subdirectory(demos)
+endif()
+if(OMPL_MAV_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# Installation: headers, library and a relocatable package config.
+include(CMakePackageConfigHelpers)
+install(TARGETS ompl_mav EXPORT ompl_mavTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(OMPL_MAV_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/ompl_mav)
+install(EXPORT ompl_mavTargets NAMESPACE ompl_mav:: DESTINATION ${OMPL_MAV_CMAKE_DIR})
+configure_package_config_file(cmake/ompl_mavConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/ompl_mavConfig.cmake INSTALL_DESTINATION ${OMPL_MAV_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/ompl_mavConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ompl_mavConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/ompl_mavConfigVersion.cmake
+  cmake/ompl_mavDependencies.cmake DESTINATION ${OMPL_MAV_CMAKE_DIR})

@@ -1,0 +1,42 @@
+#pragma once
+
+#include <ompl/base/MotionValidator.h>
+
+#include <memory>
+
+namespace ompl_mav
+{
+class OctoMapValidityChecker;
+
+/**
+ * Motion validation that never misses a collision of a sphere vehicle: the segment is sampled every
+ * `step` metres (at most) and each sample is checked with the sphere inflated by step/2, so every point
+ * of the segment lies within step/2 of a checked sample. A segment that passes within the vehicle
+ * radius of an occupied voxel is therefore never valid; false collisions happen only within step/2 of
+ * the true surface (2.5 cm at the default 5 cm step).
+ *
+ * For non-spherical geometries the samples are checked with the plain geometry (orientation
+ * interpolated by the space), so the guarantee then holds only up to the step.
+ * Thread-safe: only reads shared data and allocates per call nothing but an interpolated state.
+ */
+class ConservativeMotionValidator : public ompl::base::MotionValidator
+{
+public:
+    ConservativeMotionValidator(const ompl::base::SpaceInformationPtr& si,
+                                std::shared_ptr<const OctoMapValidityChecker> checker, double step = 0.05);
+
+    bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const override;
+    bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2,
+                     std::pair<ompl::base::State*, double>& lastValid) const override;
+
+    /** Largest distance (m) between consecutive checked samples. */
+    double step() const { return step_; }
+
+private:
+    bool sampleValid(const ompl::base::State* s) const;
+
+    std::shared_ptr<const OctoMapValidityChecker> checker_;
+    double step_;
+};
+
+}  // namespace ompl_mav

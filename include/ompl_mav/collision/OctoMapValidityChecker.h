@@ -1,0 +1,90 @@
+#pragma once
+
+#include <ompl/base/StateValidityChecker.h>
+
+#include <Eigen/Geometry>
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+
+namespace octomap
+{
+class OcTree;
+}
+namespace fcl
+{
+template <typename S>
+class CollisionGeometry;
+using CollisionGeometryd = CollisionGeometry<double>;
+}  // namespace fcl
+
+namespace ompl_mav
+{
+
+/**
+ * State validity against an OctoMap through FCL: a state is valid when it is inside the space's bounds,
+ * every value is finite, and the vehicle geometry (a sphere of `robotRadius` m by default, or any FCL
+ * geometry, placed at the state's position and, in SE3, orientation) touches no occupied voxel.
+ * Unknown space is free by default (setUnknownIsOccupied changes that).
+ *
+ * Works on RealVectorStateSpace(3) and SE3StateSpace. Thread-safe: isValid and clearance only read
+ * shared data, so any number of planners may call them at once.
+ *
+ * clearance() is the distance (m) from the vehicle's surface to the nearest occupied voxel box, <= 0 in
+ * collision. For a sphere it is computed exactly by a branch-and-bound search over the OcTree (point to
+ * voxel box, minus the radius): FCL distance costs ~260 us a call and is wrong for some shape pairs
+ * against OcTrees in FCL 0.7 (fcl #639, #640). Other geometries use FCL distance.
+ */
+class OctoMapValidityChecker : public ompl::base::StateValidityChecker
+{
+public:
+    OctoMapValidityChecker(const ompl::base::SpaceInformationPtr& si, std::shared_ptr<const octomap::OcTree> tree,
+                           double robotRadius);
+    OctoMapValidityChecker(const ompl::base::SpaceInformationPtr& si, std::shared_ptr<const octomap::OcTree> tree,
+                           std::shared_ptr<fcl::CollisionGeometryd> geometry);
+    ~OctoMapValidityChecker() override;
+
+    bool isValid(const ompl::base::State* state) const override;
+    double clearance(const ompl::base::State* state) const override;
+
+    /** isValid with the sphere grown by `inflation` (m); for sphere vehicles only (throws otherwise).
+     *  Motion checking and safety checks use it to stay conservative between samples. */
+    bool isValidInflated(const ompl::base::State* state, double inflation) const;
+
+    /** The vehicle's position (m) in a state of this space. */
+    Eigen::Vector3d position(const ompl::base::State* state) const;
+
+    /** Whether unknown (never observed) space counts as occupied. Default false. Not thread-safe to change
+     *  while planners run. */
+    void setUnknownIsOccupied(bool occupied) { unknownIsOccupied_ = occupied; }
+    bool unknownIsOccupied() const { return unknownIsOccupied_; }
+
+    /** Sphere radius (m) for sphere vehicles; the radius of a bounding sphere otherwise. */
+    double robotRadius() const { return radius_; }
+    bool isSphere() const { return isSphere_; }
+    const octomap::OcTree& tree() const { return *tree_; }
+    std::shared_ptr<const octomap::OcTree> treePtr() const { return tree_; }
+
+    /** Number of collision queries (isValid, isValidInflated) answered since construction or reset. */
+    std::uint64_t collisionChecks() const { return checks_.load(std::memory_order_relaxed); }
+    void resetCounters() { checks_.store(0, std::memory_order_relaxed); }
+
+private:
+    bool inBoundsAndFinite(const ompl::base::State* state) const;
+    Eigen::Isometry3d pose(const ompl::base::State* state) const;
+    bool collides(const fcl::CollisionGeometryd& geometry, const Eigen::Isometry3d& pose) const;
+    bool touchesUnknown(const Eigen::Vector3d& centre, double radius) const;
+    void init();
+
+    std::shared_ptr<const octomap::OcTree> tree_;
+    std::shared_ptr<fcl::CollisionGeometryd> geometry_;
+    std::shared_ptr<fcl::CollisionGeometryd> fclTree_;
+    double radius_{0.0};
+    bool isSphere_{false};
+    bool isSE3_{false};
+    bool unknownIsOccupied_{false};
+    mutable std::atomic<std::uint64_t> checks_{0};
+};
+
+}  // namespace ompl_mav

@@ -1,0 +1,25 @@
+#pragma once
+
+#include <memory>
+#include <string>
+
+namespace octomap
+{
+class OcTree;
+}
+
+namespace ompl_mav
+{
+
+/**
+ * Loads an occupancy OcTree from a `.bt` (binary, occupancy only) or `.ot` (full serialisation) file.
+ * Throws std::runtime_error naming the path and the problem: missing file, wrong format (not an
+ * OctoMap, or an `.ot` of another tree type), truncated data, or a tree with no occupied node.
+ */
+std::shared_ptr<octomap::OcTree> loadOctoMap(const std::string& path);
+
+/** Writes `tree` as `.bt` or `.ot`, chosen by the extension; throws std::runtime_error naming the path
+ *  on an unknown extension or a write failure. */
+void saveOctoMap(const octomap::OcTree& tree, const std::string& path);
+
+}  // namespace ompl_mav

@@ -1,0 +1,229 @@
+#include <ompl_mav/collision/OctoMapValidityChecker.h>
+
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/spaces/SE3StateSpace.h>
+#include <ompl/util/Exception.h>
+
+#include <fcl/geometry/octree/octree.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace ompl_mav
+{
+namespace
+{
+double boxDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& centre, double half)
+{
+    const Eigen::Vector3d d = ((p - centre).cwiseAbs().array() - half).cwiseMax(0.0);
+    return d.norm();
+}
+
+// Branch and bound over the OcTree: a node's cube bounds every voxel below it, and an inner node's
+// occupancy is the maximum of its children's (OctoMap's invariant, which FCL relies on too), so an
+// unoccupied inner node holds no occupied voxel.
+void nearestOccupied(const octomap::OcTree& tree, const octomap::OcTreeNode* node, const Eigen::Vector3d& centre,
+                     double half, const Eigen::Vector3d& p, double& best)
+{
+    if (!tree.isNodeOccupied(node) || boxDistance(p, centre, half) >= best)
+        return;
+    if (!tree.nodeHasChildren(node))
+    {
+        best = boxDistance(p, centre, half);
+        return;
+    }
+    struct Child
+    {
+        double lowerBound;
+        Eigen::Vector3d centre;
+        const octomap::OcTreeNode* node;
+    };
+    Child children[8];
+    int count = 0;
+    const double childHalf = 0.5 * half;
+    for (unsigned i = 0; i < 8; ++i)
+    {
+        if (!tree.nodeChildExists(node, i))
+            continue;
+        const Eigen::Vector3d c = centre + Eigen::Vector3d((i & 1) ? childHalf : -childHalf,
+                                                           (i & 2) ? childHalf : -childHalf,
+                                                           (i & 4) ? childHalf : -childHalf);
+        children[count++] = {boxDistance(p, c, childHalf), c, tree.getNodeChild(node, i)};
+    }
+    for (int i = 1; i < count; ++i)  // insertion sort: at most 8, nearest first for tighter bounds
+        for (int j = i; j > 0 && children[j].lowerBound < children[j - 1].lowerBound; --j)
+            std::swap(children[j], children[j - 1]);
+    for (int i = 0; i < count; ++i)
+        nearestOccupied(tree, children[i].node, children[i].centre, childHalf, p, best);
+}
+}  // namespace
+
+OctoMapValidityChecker::OctoMapValidityChecker(const ompl::base::SpaceInformationPtr& si,
+                                               std::shared_ptr<const octomap::OcTree> tree, double robotRadius)
+  : ompl::base::StateValidityChecker(si), tree_(std::move(tree)), radius_(robotRadius), isSphere_(true)
+{
+    if (!(robotRadius > 0.0) || !std::isfinite(robotRadius))
+        throw ompl::Exception("OctoMapValidityChecker: robot radius must be positive and finite, got " +
+                              std::to_string(robotRadius));
+    geometry_ = std::make_shared<fcl::Sphered>(robotRadius);
+    init();
+}
+
+OctoMapValidityChecker::OctoMapValidityChecker(const ompl::base::SpaceInformationPtr& si,
+                                               std::shared_ptr<const octomap::OcTree> tree,
+                                               std::shared_ptr<fcl::CollisionGeometryd> geometry)
+  : ompl::base::StateValidityChecker(si), tree_(std::move(tree)), geometry_(std::move(geometry))
+{
+    if (!geometry_)
+        throw ompl::Exception("OctoMapValidityChecker: null vehicle geometry");
+    geometry_->computeLocalAABB();
+    radius_ = geometry_->aabb_radius;
+    if (auto* sphere = dynamic_cast<const fcl::Sphered*>(geometry_.get()))
+    {
+        isSphere_ = true;
+        radius_ = sphere->radius;
+    }
+    init();
+}
+
+OctoMapValidityChecker::~OctoMapValidityChecker() = default;
+
+void OctoMapValidityChecker::init()
+{
+    if (!tree_)
+        throw ompl::Exception("OctoMapValidityChecker: null OcTree");
+    const auto& space = si_->getStateSpace();
+    const bool isR3 = space->getType() == ompl::base::STATE_SPACE_REAL_VECTOR && space->getDimension() == 3;
+    isSE3_ = space->getType() == ompl::base::STATE_SPACE_SE3;
+    if (!isR3 && !isSE3_)
+        throw ompl::Exception("OctoMapValidityChecker: state space '" + space->getName() +
+                              "' is neither RealVectorStateSpace(3) nor SE3StateSpace");
+    fclTree_ = std::make_shared<fcl::OcTreed>(tree_);
+    fclTree_->computeLocalAABB();
+    specs_.clearanceComputationType = ompl::base::StateValidityCheckerSpecs::EXACT;
+}
+
+Eigen::Vector3d OctoMapValidityChecker::position(const ompl::base::State* state) const
+{
+    if (isSE3_)
+    {
+        const auto* s = state->as<ompl::base::SE3StateSpace::StateType>();
+        return {s->getX(), s->getY(), s->getZ()};
+    }
+    const double* v = state->as<ompl::base::RealVectorStateSpace::StateType>()->values;
+    return {v[0], v[1], v[2]};
+}
+
+Eigen::Isometry3d OctoMapValidityChecker::pose(const ompl::base::State* state) const
+{
+    Eigen::Isometry3d tf = Eigen::Isometry3d::Identity();
+    tf.translation() = position(state);
+    if (isSE3_)
+    {
+        const auto& r = state->as<ompl::base::SE3StateSpace::StateType>()->rotation();
+        tf.linear() = Eigen::Quaterniond(r.w, r.x, r.y, r.z).normalized().toRotationMatrix();
+    }
+    return tf;
+}
+
+bool OctoMapValidityChecker::inBoundsAndFinite(const ompl::base::State* state) const
+{
+    if (isSE3_)
+    {
+        const auto* s = state->as<ompl::base::SE3StateSpace::StateType>();
+        const auto& r = s->rotation();
+        for (double v : {s->getX(), s->getY(), s->getZ(), r.x, r.y, r.z, r.w})
+            if (!std::isfinite(v))
+                return false;
+    }
+    else
+    {
+        const double* v = state->as<ompl::base::RealVectorStateSpace::StateType>()->values;
+        if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
+            return false;
+    }
+    return si_->satisfiesBounds(state);
+}
+
+bool OctoMapValidityChecker::collides(const fcl::CollisionGeometryd& geometry, const Eigen::Isometry3d& tf) const
+{
+    checks_.fetch_add(1, std::memory_order_relaxed);
+    // The geometry overload of fcl::collide: constructing a CollisionObject would recompute the shared
+    // geometry's local AABB, a write that races when several planners check states at once.
+    fcl::CollisionRequestd request;
+    fcl::CollisionResultd result;
+    fcl::collide(&geometry, tf, fclTree_.get(), fcl::Transform3d::Identity(), request, result);
+    return result.isCollision();
+}
+
+bool OctoMapValidityChecker::touchesUnknown(const Eigen::Vector3d& c, double radius) const
+{
+    const double res = tree_->getResolution();
+    octomap::OcTreeKey lo, hi;
+    if (!tree_->coordToKeyChecked(c.x() - radius, c.y() - radius, c.z() - radius, lo) ||
+        !tree_->coordToKeyChecked(c.x() + radius, c.y() + radius, c.z() + radius, hi))
+        return true;
+    for (unsigned i = lo[0]; i <= hi[0]; ++i)
+        for (unsigned j = lo[1]; j <= hi[1]; ++j)
+            for (unsigned k = lo[2]; k <= hi[2]; ++k)
+            {
+                const octomap::OcTreeKey key(i, j, k);
+                const Eigen::Vector3d centre(tree_->keyToCoord(key[0]), tree_->keyToCoord(key[1]),
+                                             tree_->keyToCoord(key[2]));
+                if (boxDistance(c, centre, 0.5 * res) < radius && tree_->search(key) == nullptr)
+                    return true;
+            }
+    return false;
+}
+
+bool OctoMapValidityChecker::isValid(const ompl::base::State* state) const
+{
+    if (!inBoundsAndFinite(state))
+        return false;
+    const Eigen::Isometry3d tf = pose(state);
+    if (collides(*geometry_, tf))
+        return false;
+    return !(unknownIsOccupied_ && touchesUnknown(tf.translation(), radius_));
+}
+
+bool OctoMapValidityChecker::isValidInflated(const ompl::base::State* state, double inflation) const
+{
+    if (!isSphere_)
+        throw ompl::Exception("OctoMapValidityChecker::isValidInflated: the vehicle is not a sphere");
+    if (!inBoundsAndFinite(state))
+        return false;
+    const fcl::Sphered inflated(radius_ + std::max(0.0, inflation));
+    const Eigen::Isometry3d tf = pose(state);
+    if (collides(inflated, tf))
+        return false;
+    return !(unknownIsOccupied_ && touchesUnknown(tf.translation(), inflated.radius));
+}
+
+double OctoMapValidityChecker::clearance(const ompl::base::State* state) const
+{
+    if (isSphere_)
+    {
+        double best = std::numeric_limits<double>::infinity();
+        const octomap::OcTreeNode* root = tree_->getRoot();
+        if (root)
+        {
+            const double rootHalf = std::ldexp(tree_->getResolution(), static_cast<int>(tree_->getTreeDepth()) - 1);
+            nearestOccupied(*tree_, root, Eigen::Vector3d::Zero(), rootHalf, position(state), best);
+        }
+        return best - radius_;
+    }
+    fcl::DistanceRequestd request;
+    fcl::DistanceResultd result;
+    fcl::distance(geometry_.get(), pose(state), fclTree_.get(), fcl::Transform3d::Identity(), request, result);
+    if (result.min_distance <= 0.0)
+        return 0.0;
+    return result.min_distance;
+}
+
+}  // namespace ompl_mav

@@ -1,0 +1,150 @@
+#include <ompl_mav/environment/WorldGenerators.h>
+
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+namespace ompl_mav
+{
+namespace
+{
+// std::uniform_real_distribution's output is implementation-defined; this mapping of the engine's
+// 64-bit output is not, so worlds are identical on every standard library.
+class PortableUniform
+{
+public:
+    explicit PortableUniform(std::uint64_t seed) : engine_(seed) {}
+    double operator()(double lo, double hi)
+    {
+        const double unit = static_cast<double>(engine_() >> 11) * 0x1.0p-53;
+        return lo + (hi - lo) * unit;
+    }
+
+private:
+    std::mt19937_64 engine_;
+};
+
+// Voxel index range [first, last] of voxels of size `res` whose interior overlaps (lo, hi) on one axis.
+// OctoMap voxels are aligned to multiples of the resolution.
+std::pair<long, long> overlapRange(double lo, double hi, double res)
+{
+    const long first = static_cast<long>(std::floor(lo / res + 1e-9));
+    const long last = static_cast<long>(std::ceil(hi / res - 1e-9)) - 1;
+    return {first, last};
+}
+
+void setOccupied(octomap::OcTree& tree, long i, long j, long k, double res)
+{
+    const octomap::point3d centre(static_cast<float>((i + 0.5) * res), static_cast<float>((j + 0.5) * res),
+                                  static_cast<float>((k + 0.5) * res));
+    octomap::OcTreeKey key;
+    if (!tree.coordToKeyChecked(centre, key))
+        throw std::out_of_range("voxelise: obstacle outside the OcTree's addressable range");
+    tree.updateNode(key, tree.getClampingThresMaxLog(), true);
+}
+
+void fillBox(octomap::OcTree& tree, const Box& b, double res)
+{
+    const auto [i0, i1] = overlapRange(b.min.x(), b.max.x(), res);
+    const auto [j0, j1] = overlapRange(b.min.y(), b.max.y(), res);
+    const auto [k0, k1] = overlapRange(b.min.z(), b.max.z(), res);
+    for (long i = i0; i <= i1; ++i)
+        for (long j = j0; j <= j1; ++j)
+            for (long k = k0; k <= k1; ++k)
+                setOccupied(tree, i, j, k, res);
+}
+
+void fillCylinder(octomap::OcTree& tree, const Cylinder& c, double res)
+{
+    const auto [i0, i1] = overlapRange(c.centre.x() - c.radius, c.centre.x() + c.radius, res);
+    const auto [j0, j1] = overlapRange(c.centre.y() - c.radius, c.centre.y() + c.radius, res);
+    const auto [k0, k1] = overlapRange(c.zMin, c.zMax, res);
+    for (long i = i0; i <= i1; ++i)
+        for (long j = j0; j <= j1; ++j)
+        {
+            // the voxel column overlaps the disc when the square's closest point lies strictly inside it
+            const double dx = std::max({0.0, i * res - c.centre.x(), c.centre.x() - (i + 1) * res});
+            const double dy = std::max({0.0, j * res - c.centre.y(), c.centre.y() - (j + 1) * res});
+            if (dx * dx + dy * dy >= c.radius * c.radius)
+                continue;
+            for (long k = k0; k <= k1; ++k)
+                setOccupied(tree, i, j, k, res);
+        }
+}
+}  // namespace
+
+std::shared_ptr<octomap::OcTree> voxelise(const World& world, double resolution)
+{
+    if (!(resolution > 0.0) || !std::isfinite(resolution))
+        throw std::invalid_argument("voxelise: resolution must be positive and finite, got " +
+                                    std::to_string(resolution));
+    auto tree = std::make_shared<octomap::OcTree>(resolution);
+    for (const Box& b : world.boxes)
+        fillBox(*tree, b, resolution);
+    for (const Cylinder& c : world.cylinders)
+        fillCylinder(*tree, c, resolution);
+    tree->updateInnerOccupancy();
+    tree->prune();
+    return tree;
+}
+
+World makePaperBoxes(std::uint64_t seed, double resolution, double robotRadius)
+{
+    World w;
+    w.name = "paper-boxes";
+    w.lower = Eigen::Vector3d::Zero();
+    w.upper = Eigen::Vector3d::Constant(20.0);
+    w.start = Eigen::Vector3d::Constant(1.0);
+    w.goal = Eigen::Vector3d::Constant(19.0);
+    PortableUniform uniform(seed);
+    while (w.boxes.size() < 50)
+    {
+        Eigen::Vector3d centre, half;
+        for (int a = 0; a < 3; ++a)
+            centre[a] = uniform(w.lower[a], w.upper[a]);
+        for (int a = 0; a < 3; ++a)
+            half[a] = uniform(0.2, 2.0);
+        Box b{(centre - half).cwiseMax(w.lower), (centre + half).cwiseMin(w.upper)};
+        if (b.distance(w.start) <= robotRadius || b.distance(w.goal) <= robotRadius)
+            continue;
+        w.boxes.push_back(b);
+    }
+    w.tree = voxelise(w, resolution);
+    return w;
+}
+
+World makeForest(std::uint64_t seed, double resolution, double robotRadius)
+{
+    World w;
+    w.name = "forest";
+    w.lower = Eigen::Vector3d(-20.0, -10.0, 0.0);
+    w.upper = Eigen::Vector3d(20.0, 10.0, 5.0);
+    w.start = Eigen::Vector3d(-19.0, 0.0, 1.0);
+    w.goal = Eigen::Vector3d(19.0, 0.0, 1.0);
+    PortableUniform uniform(seed);
+    const double clearance = 2.0 + robotRadius;
+    while (w.cylinders.size() < 150)
+    {
+        Cylinder c{Eigen::Vector2d(uniform(w.lower.x(), w.upper.x()), uniform(w.lower.y(), w.upper.y())),
+                   0.5 * uniform(0.5, 0.7), w.lower.z(), w.upper.z()};
+        if (c.distance(w.start) <= clearance || c.distance(w.goal) <= clearance)
+            continue;
+        w.cylinders.push_back(c);
+    }
+    w.tree = voxelise(w, resolution);
+    return w;
+}
+
+World makeWorld(const std::string& name, std::uint64_t seed, double resolution, double robotRadius)
+{
+    if (name == "paper-boxes")
+        return makePaperBoxes(seed, resolution, robotRadius);
+    if (name == "forest")
+        return makeForest(seed, resolution, robotRadius);
+    throw std::invalid_argument("unknown world '" + name + "' (known: paper-boxes, forest)");
+}
+
+}  // namespace ompl_mav

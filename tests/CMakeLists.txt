@@ -1,0 +1,23 @@
+# Every tests/<Name>.cpp is a GoogleTest executable test_<Name>, its cases registered with ctest.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+file(GLOB OMPL_MAV_TESTS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+foreach(src ${OMPL_MAV_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(test_${name} ${src})
+  target_link_libraries(test_${name} PRIVATE ompl_mav GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_${name} PRIVATE OMPL_MAV_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  ompl_mav_warnings(test_${name})
+  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
+
+# A separate project installs nothing but find_package(ompl_mav) and links ompl_mav::ompl_mav.
+string(REPLACE ";" " " OMPL_MAV_SANITIZER_STRING "${OMPL_MAV_SANITIZER_FLAGS}")
+add_test(NAME ConsumerBuild.FindPackageAndLink
+  COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${CMAKE_BINARY_DIR}
+    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DWORK_DIR=${CMAKE_BINARY_DIR}/consumer-check
+    -DSANITIZER_FLAGS=${OMPL_MAV_SANITIZER_STRING}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.cmake)
+set_tests_properties(ConsumerBuild.FindPackageAndLink PROPERTIES TIMEOUT 900)

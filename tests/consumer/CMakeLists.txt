@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.16)
+project(ompl_mav_consumer LANGUAGES CXX)
+find_package(ompl_mav REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE ompl_mav::ompl_mav)
