@@ -1,0 +1,219 @@
+#include <ompl_mav/environment/InstanceMap.h>
+
+#include <octomap/OcTree.h>
+
+#include <boost/geometry.hpp>
+#include <boost/geometry/index/rtree.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <iterator>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace bg = boost::geometry;
+namespace bgi = boost::geometry::index;
+
+namespace ompl_mav
+{
+namespace
+{
+using BPoint = bg::model::point<double, 3, bg::cs::cartesian>;
+using BBox = bg::model::box<BPoint>;
+// Packing ignores the split algorithm; 16 entries per node keeps the tree shallow for a few 10^4 boxes.
+using RTree = bgi::rtree<BBox, bgi::quadratic<16, 4>>;
+
+/** Closest point of box b to p, and the squared distance to it; exact, 0 inside. */
+double closestOnBox(const BBox& b, const Eigen::Vector3d& p, Eigen::Vector3d& closest)
+{
+    closest.x() = std::clamp(p.x(), bg::get<bg::min_corner, 0>(b), bg::get<bg::max_corner, 0>(b));
+    closest.y() = std::clamp(p.y(), bg::get<bg::min_corner, 1>(b), bg::get<bg::max_corner, 1>(b));
+    closest.z() = std::clamp(p.z(), bg::get<bg::min_corner, 2>(b), bg::get<bg::max_corner, 2>(b));
+    return (closest - p).squaredNorm();
+}
+} // namespace
+
+class InstanceMap::Snapshot
+{
+public:
+    Snapshot(const std::vector<BBox>& boxes, const Eigen::Vector3d& centre, double range, double resolution)
+        : tree(boxes.begin(), boxes.end()), centre(centre), range(range), resolution(resolution)
+    {
+    }
+
+    RTree tree;
+    Eigen::Vector3d centre;
+    double range;
+    double resolution;
+};
+
+struct InstanceMap::Builder
+{
+    std::vector<BBox> boxes;
+};
+
+InstanceMap::InstanceMap() : builder_(std::make_unique<Builder>()) {}
+
+InstanceMap::~InstanceMap() = default;
+
+std::size_t InstanceMap::update(const octomap::OcTree& tree, const Eigen::Vector3d& centre, double range)
+{
+    if (!(range > 0.0) || !std::isfinite(range))
+        throw std::invalid_argument("InstanceMap::update: range must be positive and finite, got " +
+                                    std::to_string(range));
+    if (!centre.allFinite())
+        throw std::invalid_argument("InstanceMap::update: centre must be finite, got (" +
+                                    std::to_string(centre.x()) + ", " + std::to_string(centre.y()) + ", " +
+                                    std::to_string(centre.z()) + ")");
+
+    std::lock_guard<std::mutex> lock(updateMutex_);
+    std::vector<BBox>& boxes = builder_->boxes;
+    boxes.clear();
+
+    const double res = tree.getResolution();
+    const double half = 0.5 * res;
+    const double range2 = range * range;
+    const unsigned maxDepth = tree.getTreeDepth();
+
+    // Key-space bounding box of every voxel whose centre can be within range; clamped to the tree's keys.
+    octomap::OcTreeKey minKey, maxKey;
+    const double limit = tree.getNodeSize(0) * 0.5 - res;
+    for (unsigned i = 0; i < 3; ++i)
+    {
+        minKey[i] = tree.coordToKey(std::clamp(centre[i] - range, -limit, limit));
+        maxKey[i] = tree.coordToKey(std::clamp(centre[i] + range, -limit, limit));
+    }
+
+    const auto inRange = [&](const octomap::OcTreeKey& key, Eigen::Vector3d& c)
+    {
+        c = Eigen::Vector3d(tree.keyToCoord(key[0]), tree.keyToCoord(key[1]), tree.keyToCoord(key[2]));
+        return (c - centre).squaredNorm() <= range2;
+    };
+    const auto push = [&](const Eigen::Vector3d& c)
+    {
+        boxes.emplace_back(BPoint(c.x() - half, c.y() - half, c.z() - half),
+                           BPoint(c.x() + half, c.y() + half, c.z() + half));
+    };
+
+    Eigen::Vector3d c;
+    for (auto it = tree.begin_leafs_bbx(minKey, maxKey), end = tree.end_leafs_bbx(); it != end; ++it)
+    {
+        if (!tree.isNodeOccupied(*it))
+            continue;
+        const unsigned depth = it.getDepth();
+        if (depth == maxDepth)
+        {
+            if (inRange(it.getKey(), c))
+                push(c);
+            continue;
+        }
+        // A pruned leaf covers a cube of voxels: emit those whose centre is in range.
+        const int cube = 1 << (maxDepth - depth);
+        const octomap::OcTreeKey base = it.getIndexKey();
+        octomap::OcTreeKey key;
+        for (int dx = 0; dx < cube; ++dx)
+            for (int dy = 0; dy < cube; ++dy)
+                for (int dz = 0; dz < cube; ++dz)
+                {
+                    key[0] = static_cast<octomap::key_type>(base[0] + dx);
+                    key[1] = static_cast<octomap::key_type>(base[1] + dy);
+                    key[2] = static_cast<octomap::key_type>(base[2] + dz);
+                    if (inRange(key, c))
+                        push(c);
+                }
+    }
+
+    auto next = std::make_shared<const Snapshot>(boxes, centre, range, res);
+    const std::size_t n = next->tree.size();
+    std::atomic_store(&front_, std::shared_ptr<const Snapshot>(std::move(next)));
+    return n;
+}
+
+std::shared_ptr<const InstanceMap::Snapshot> InstanceMap::snapshot() const
+{
+    return std::atomic_load(&front_);
+}
+
+double InstanceMap::distance(const Snapshot* map, const Eigen::Vector3d& p)
+{
+    if (map == nullptr || map->tree.empty())
+        return std::numeric_limits<double>::infinity();
+    const BPoint q(p.x(), p.y(), p.z());
+    double best = std::numeric_limits<double>::infinity();
+    Eigen::Vector3d closest;
+    for (auto it = map->tree.qbegin(bgi::nearest(q, 1)); it != map->tree.qend(); ++it)
+        best = std::min(best, closestOnBox(*it, p, closest));
+    return std::sqrt(best);
+}
+
+double InstanceMap::distance(const Eigen::Vector3d& p) const
+{
+    const std::shared_ptr<const Snapshot> map = snapshot();
+    return distance(map.get(), p);
+}
+
+std::size_t InstanceMap::nearest(const Eigen::Vector3d& p, std::size_t k, ObstacleProximity* out) const
+{
+    const std::shared_ptr<const Snapshot> map = snapshot();
+    if (!map || map->tree.empty() || k == 0)
+        return 0;
+    const BPoint q(p.x(), p.y(), p.z());
+    std::size_t n = 0;
+    // The query iterator yields boxes in increasing comparable (squared) point-box distance.
+    for (auto it = map->tree.qbegin(bgi::nearest(q, static_cast<unsigned>(k)));
+         it != map->tree.qend() && n < k; ++it, ++n)
+    {
+        out[n].distance = std::sqrt(closestOnBox(*it, p, out[n].closestPoint));
+    }
+    return n;
+}
+
+std::vector<ObstacleProximity> InstanceMap::nearest(const Eigen::Vector3d& p, std::size_t k) const
+{
+    std::vector<ObstacleProximity> result(std::min(k, size()));
+    result.resize(nearest(p, result.size(), result.data()));
+    return result;
+}
+
+std::size_t InstanceMap::size() const
+{
+    const auto map = snapshot();
+    return map ? map->tree.size() : 0;
+}
+
+Eigen::Vector3d InstanceMap::centre() const
+{
+    const auto map = snapshot();
+    return map ? map->centre : Eigen::Vector3d::Zero();
+}
+
+double InstanceMap::range() const
+{
+    const auto map = snapshot();
+    return map ? map->range : 0.0;
+}
+
+double InstanceMap::resolution() const
+{
+    const auto map = snapshot();
+    return map ? map->resolution : 0.0;
+}
+
+std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> InstanceMap::boxes() const
+{
+    std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> result;
+    const auto map = snapshot();
+    if (!map)
+        return result;
+    result.reserve(map->tree.size());
+    for (const BBox& b : map->tree)
+        result.emplace_back(Eigen::Vector3d(bg::get<bg::min_corner, 0>(b), bg::get<bg::min_corner, 1>(b),
+                                            bg::get<bg::min_corner, 2>(b)),
+                            Eigen::Vector3d(bg::get<bg::max_corner, 0>(b), bg::get<bg::max_corner, 1>(b),
+                                            bg::get<bg::max_corner, 2>(b)));
+    return result;
+}
+
+} // namespace ompl_mav

@@ -1,0 +1,246 @@
+#include <ompl_mav/environment/InstanceMap.h>
+
+#include <octomap/OcTree.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+namespace
+{
+using ompl_mav::InstanceMap;
+using ompl_mav::ObstacleProximity;
+
+struct VoxelBox
+{
+    Eigen::Vector3d min, max;
+    double distance(const Eigen::Vector3d& p) const { return (p.cwiseMax(min).cwiseMin(max) - p).norm(); }
+};
+
+/** Reference: every occupied voxel of the tree whose centre is within range of centre, found by walking
+ *  all leaves and splitting pruned ones through their double-precision centre and size. */
+std::vector<VoxelBox> bruteForceVoxels(const octomap::OcTree& tree, const Eigen::Vector3d& centre,
+                                       double range)
+{
+    std::vector<VoxelBox> out;
+    const double res = tree.getResolution();
+    for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it)
+    {
+        if (!tree.isNodeOccupied(*it))
+            continue;
+        const double size = it.getSize();
+        const int n = static_cast<int>(std::lround(size / res));
+        Eigen::Vector3d lo;
+        for (int a = 0; a < 3; ++a)
+            lo[a] = tree.keyToCoord(it.getKey()[a], it.getDepth()) - 0.5 * size;
+        for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j)
+                for (int k = 0; k < n; ++k)
+                {
+                    const Eigen::Vector3d c = lo + res * Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5);
+                    if ((c - centre).norm() <= range)
+                        out.push_back({c - Eigen::Vector3d::Constant(0.5 * res),
+                                       c + Eigen::Vector3d::Constant(0.5 * res)});
+                }
+    }
+    return out;
+}
+
+/** A 0.2 m tree with scattered voxels and two solid blocks that OctoMap prunes into bigger leaves. */
+std::unique_ptr<octomap::OcTree> makeTree(unsigned seed)
+{
+    auto tree = std::make_unique<octomap::OcTree>(0.2);
+    std::mt19937 gen(seed);
+    std::uniform_real_distribution<double> u(-4.0, 4.0);
+    for (int i = 0; i < 600; ++i)
+        tree->updateNode(octomap::point3d(float(u(gen)), float(u(gen)), float(u(gen))), true);
+    // A few free voxels: they must not appear in the map.
+    for (int i = 0; i < 100; ++i)
+        tree->updateNode(octomap::point3d(float(u(gen)), float(u(gen)), float(u(gen))), false);
+    // Solid blocks aligned to 0.8 m: pruned into depth-14 leaves, one of them straddling the range limit.
+    for (double x = 0.1; x < 1.6; x += 0.2)
+        for (double y = 0.1; y < 1.6; y += 0.2)
+            for (double z = 0.1; z < 1.6; z += 0.2)
+            {
+                tree->updateNode(octomap::point3d(float(x), float(y), float(z)), true);
+                tree->updateNode(octomap::point3d(float(x - 3.2), float(y + 1.6), float(z - 0.8)), true);
+            }
+    return tree;
+}
+
+bool hasPrunedOccupiedLeaf(const octomap::OcTree& tree)
+{
+    for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it)
+        if (tree.isNodeOccupied(*it) && it.getDepth() < tree.getTreeDepth())
+            return true;
+    return false;
+}
+
+TEST(InstanceMap, EmptyAnswersInfinity)
+{
+    InstanceMap map;
+    EXPECT_EQ(map.distance(Eigen::Vector3d(1, 2, 3)), std::numeric_limits<double>::infinity());
+    EXPECT_TRUE(map.nearest(Eigen::Vector3d::Zero(), 3).empty());
+    EXPECT_EQ(map.size(), 0u);
+
+    octomap::OcTree tree(0.1);
+    tree.updateNode(octomap::point3d(10.f, 0.f, 0.f), true); // occupied, but out of range
+    tree.updateNode(octomap::point3d(0.5f, 0.f, 0.f), false);
+    EXPECT_EQ(map.update(tree, Eigen::Vector3d::Zero(), 4.0), 0u);
+    EXPECT_EQ(map.distance(Eigen::Vector3d(1, 2, 3)), std::numeric_limits<double>::infinity());
+    ObstacleProximity out[2];
+    EXPECT_EQ(map.nearest(Eigen::Vector3d::Zero(), 2, out), 0u);
+}
+
+TEST(InstanceMap, SingleVoxelAnalytic)
+{
+    octomap::OcTree tree(0.1);
+    tree.updateNode(octomap::point3d(0.05f, 0.05f, 0.05f), true); // the voxel [0, 0.1]^3
+    InstanceMap map;
+    ASSERT_EQ(map.update(tree, Eigen::Vector3d::Zero()), 1u);
+    EXPECT_NEAR(map.resolution(), 0.1, 1e-12);
+    EXPECT_NEAR(map.distance(Eigen::Vector3d(1.1, 0.05, 0.05)), 1.0, 1e-9);   // face
+    EXPECT_NEAR(map.distance(Eigen::Vector3d(0.4, 0.5, 0.05)), 0.5, 1e-9);    // edge: (0.3, 0.4) -> 0.5
+    EXPECT_NEAR(map.distance(Eigen::Vector3d(-1, -2, -2)), 3.0, 1e-9);        // corner (0,0,0)
+    EXPECT_NEAR(map.distance(Eigen::Vector3d(0.05, 0.02, 0.09)), 0.0, 1e-12); // inside
+    const auto near = map.nearest(Eigen::Vector3d(0.4, 0.5, 0.05), 4);
+    ASSERT_EQ(near.size(), 1u);
+    EXPECT_NEAR(near[0].distance, 0.5, 1e-9);
+    EXPECT_TRUE(near[0].closestPoint.isApprox(Eigen::Vector3d(0.1, 0.1, 0.05), 1e-9));
+}
+
+TEST(InstanceMap, MatchesBruteForceAtRandomPoints)
+{
+    const auto tree = makeTree(7);
+    ASSERT_TRUE(hasPrunedOccupiedLeaf(*tree));
+    const Eigen::Vector3d centre(0.37, -0.21, 0.13);
+    const double range = 3.0;
+    const std::vector<VoxelBox> ref = bruteForceVoxels(*tree, centre, range);
+    ASSERT_GT(ref.size(), 300u);
+
+    InstanceMap map;
+    ASSERT_EQ(map.update(*tree, centre, range), ref.size());
+    EXPECT_EQ(map.size(), ref.size());
+
+    std::mt19937 gen(11);
+    std::uniform_real_distribution<double> u(-6.0, 6.0);
+    const std::size_t k = 6;
+    std::vector<double> dists(ref.size());
+    ObstacleProximity out[k];
+    for (int trial = 0; trial < 10000; ++trial)
+    {
+        const Eigen::Vector3d p(u(gen), u(gen), u(gen));
+        for (std::size_t i = 0; i < ref.size(); ++i)
+            dists[i] = ref[i].distance(p);
+        std::partial_sort(dists.begin(), dists.begin() + k, dists.end());
+        ASSERT_NEAR(map.distance(p), dists[0], 1e-9) << "at (" << p.transpose() << ")";
+        ASSERT_EQ(map.nearest(p, k, out), k);
+        for (std::size_t i = 0; i < k; ++i)
+        {
+            ASSERT_NEAR(out[i].distance, dists[i], 1e-9)
+                << "neighbour " << i << " at (" << p.transpose() << ")";
+            ASSERT_NEAR((out[i].closestPoint - p).norm(), out[i].distance, 1e-9);
+        }
+    }
+}
+
+TEST(InstanceMap, RangeFilterKeepsExactlyTheVoxelsInRange)
+{
+    const auto tree = makeTree(3);
+    InstanceMap map;
+    for (const double range : {0.5, 1.3, 2.0, 4.0})
+    {
+        const Eigen::Vector3d centre(-1.13, 0.91, 0.27); // off the voxel grid: no centre exactly at range
+        const auto ref = bruteForceVoxels(*tree, centre, range);
+        ASSERT_EQ(map.update(*tree, centre, range), ref.size()) << "range " << range;
+        EXPECT_DOUBLE_EQ(map.range(), range);
+        EXPECT_TRUE(map.centre().isApprox(centre));
+        // Every stored box is one voxel of the reference, and their centres are within range.
+        auto boxes = map.boxes();
+        ASSERT_EQ(boxes.size(), ref.size());
+        for (const auto& b : boxes)
+        {
+            EXPECT_NEAR((b.second - b.first).maxCoeff(), 0.2, 1e-9);
+            EXPECT_NEAR((b.second - b.first).minCoeff(), 0.2, 1e-9);
+            EXPECT_LE((0.5 * (b.first + b.second) - centre).norm(), range + 1e-9);
+        }
+        const auto key = [](const Eigen::Vector3d& v) {
+            return std::make_tuple(std::lround(v.x() * 100), std::lround(v.y() * 100),
+                                   std::lround(v.z() * 100));
+        };
+        std::vector<std::tuple<long, long, long>> got, want;
+        for (const auto& b : boxes)
+            got.push_back(key(b.first));
+        for (const auto& b : ref)
+            want.push_back(key(b.min));
+        std::sort(got.begin(), got.end());
+        std::sort(want.begin(), want.end());
+        EXPECT_EQ(got, want) << "range " << range;
+    }
+}
+
+TEST(InstanceMap, RejectsBadInput)
+{
+    octomap::OcTree tree(0.1);
+    InstanceMap map;
+    EXPECT_THROW(map.update(tree, Eigen::Vector3d::Zero(), 0.0), std::invalid_argument);
+    EXPECT_THROW(map.update(tree, Eigen::Vector3d::Zero(), -1.0), std::invalid_argument);
+    EXPECT_THROW(map.update(tree, Eigen::Vector3d::Zero(), std::numeric_limits<double>::infinity()),
+                 std::invalid_argument);
+    EXPECT_THROW(map.update(tree, Eigen::Vector3d(0, std::nan(""), 0), 4.0), std::invalid_argument);
+}
+
+// Readers on several threads while one thread keeps republishing two different maps: every answer must
+// come from one whole map (its size and its distance both match the same map), never from a partial one.
+TEST(InstanceMapConcurrency, ReadersSeeWholeMaps)
+{
+    octomap::OcTree a(0.2), b(0.2);
+    for (int i = 0; i < 40; ++i)
+        a.updateNode(octomap::point3d(0.2f * float(i % 8) - 0.7f, 1.1f, 0.2f * float(i / 8)), true);
+    for (int i = 0; i < 90; ++i)
+        b.updateNode(octomap::point3d(-1.1f, 0.2f * float(i % 9) - 0.7f, 0.2f * float(i / 9) - 0.9f), true);
+    const Eigen::Vector3d probe(0.3, -0.2, 0.1);
+
+    InstanceMap map;
+    const std::size_t nA = map.update(a, Eigen::Vector3d::Zero(), 4.0);
+    const double dA = map.distance(probe);
+    const std::size_t nB = map.update(b, Eigen::Vector3d::Zero(), 4.0);
+    const double dB = map.distance(probe);
+    ASSERT_EQ(nA, 40u);
+    ASSERT_EQ(nB, 90u);
+    ASSERT_GT(std::abs(dA - dB), 0.05);
+
+    std::atomic<bool> done{false};
+    std::atomic<int> bad{0};
+    std::vector<std::thread> readers;
+    for (int t = 0; t < 3; ++t)
+        readers.emplace_back(
+            [&]
+            {
+                std::vector<ObstacleProximity> out(200);
+                while (!done.load())
+                {
+                    const std::size_t n = map.nearest(probe, out.size(), out.data());
+                    const bool wholeA = n == nA && std::abs(out[0].distance - dA) < 1e-12;
+                    const bool wholeB = n == nB && std::abs(out[0].distance - dB) < 1e-12;
+                    const double d = map.distance(probe);
+                    if ((!wholeA && !wholeB) || (d != dA && d != dB))
+                        bad.fetch_add(1);
+                }
+            });
+    for (int i = 0; i < 300; ++i)
+        map.update(i % 2 == 0 ? a : b, Eigen::Vector3d::Zero(), 4.0);
+    done.store(true);
+    for (auto& r : readers)
+        r.join();
+    EXPECT_EQ(bad.load(), 0);
+}
+
+} // namespace
