@@ -1,0 +1,125 @@
+#include "support/BruteForce.h"
+
+#include <ompl_mav/collision/ConservativeMotionValidator.h>
+#include <ompl_mav/collision/OctoMapValidityChecker.h>
+#include <ompl_mav/collision/SpaceSetup.h>
+#include <ompl_mav/environment/WorldGenerators.h>
+
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+using namespace ompl_mav;
+namespace ob = ompl::base;
+
+namespace
+{
+constexpr double kRadius = 0.3;
+constexpr double kStep = 0.05;
+
+void setPosition(ob::State* s, const Eigen::Vector3d& p)
+{
+    double* v = s->as<ob::RealVectorStateSpace::StateType>()->values;
+    v[0] = p.x();
+    v[1] = p.y();
+    v[2] = p.z();
+}
+
+Eigen::Vector3d positionOf(const ob::State* s)
+{
+    const double* v = s->as<ob::RealVectorStateSpace::StateType>()->values;
+    return {v[0], v[1], v[2]};
+}
+
+class MotionWorlds : public ::testing::TestWithParam<const char*>
+{
+};
+}  // namespace
+
+// 10,000 random segments from valid states, up to 3 m long, against the exact minimum distance from the
+// segment to the voxel boxes: a segment that comes within the radius is never valid, and a segment is
+// only ever rejected when it comes within radius + step/2 (2.5 cm) of a voxel.
+TEST_P(MotionWorlds, NeverMissesACollision)
+{
+    const World w = makeWorld(GetParam(), 21, 0.1, kRadius);
+    const auto si = makeSpaceInformation(w, kRadius, kStep);
+    const auto voxels = test::occupiedBoxes(*w.tree);
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> u(0.0, 1.0), dir(-1.0, 1.0);
+    ob::State *a = si->allocState(), *b = si->allocState(), *last = si->allocState();
+    int segments = 0, colliding = 0;
+    while (segments < 10000)
+    {
+        const Eigen::Vector3d p = w.lower + (w.upper - w.lower).cwiseProduct(Eigen::Vector3d(u(rng), u(rng), u(rng)));
+        Eigen::Vector3d d(dir(rng), dir(rng), dir(rng));
+        const Eigen::Vector3d q = (p + 3.0 * u(rng) * d.normalized()).cwiseMax(w.lower).cwiseMin(w.upper);
+        setPosition(a, p);
+        setPosition(b, q);
+        if (!si->isValid(a))
+            continue;
+        ++segments;
+        const double exact = test::bruteSegmentDistance(voxels, p, q, kRadius + kStep);
+        const bool valid = si->checkMotion(a, b);
+        if (exact < kRadius - 1e-9)
+        {
+            ++colliding;
+            EXPECT_FALSE(valid) << "missed collision " << p.transpose() << " -> " << q.transpose();
+        }
+        if (!valid)
+        {
+            EXPECT_LT(exact, kRadius + 0.5 * kStep + 1e-9) << "false collision far from any voxel";
+            // the variant reporting the last valid state agrees, and that state is reachable
+            std::pair<ob::State*, double> lastValid(last, -1.0);
+            EXPECT_FALSE(si->getMotionValidator()->checkMotion(a, b, lastValid));
+            ASSERT_GE(lastValid.second, 0.0);
+            ASSERT_LT(lastValid.second, 1.0);
+            EXPECT_TRUE(si->isValid(last));
+            EXPECT_GE(test::bruteSegmentDistance(voxels, p, positionOf(last), kRadius + kStep), kRadius - 1e-9);
+            EXPECT_LE((positionOf(last) - (p + lastValid.second * (q - p))).norm(), 1e-9);
+        }
+    }
+    EXPECT_GT(colliding, 500);
+    si->freeState(a);
+    si->freeState(b);
+    si->freeState(last);
+}
+
+INSTANTIATE_TEST_SUITE_P(BothWorlds, MotionWorlds, ::testing::Values("paper-boxes", "forest"));
+
+TEST(ConservativeMotionValidator, LastValidStateAgainstAFineSweep)
+{
+    // A wall at x in [5, 5.1]: from x = 1 towards x = 9 the last valid point lies within one step of
+    // where the inflated sphere first touches the wall.
+    World w;
+    w.lower = Eigen::Vector3d::Zero();
+    w.upper = Eigen::Vector3d::Constant(10.0);
+    w.boxes.push_back({Eigen::Vector3d(5.0, 0.0, 0.0), Eigen::Vector3d(5.1, 10.0, 10.0)});
+    w.tree = voxelise(w, 0.1);
+    const auto si = makeSpaceInformation(w, kRadius, kStep);
+    ob::State *a = si->allocState(), *b = si->allocState(), *last = si->allocState();
+    setPosition(a, Eigen::Vector3d(1, 5, 5));
+    setPosition(b, Eigen::Vector3d(9, 5, 5));
+    std::pair<ob::State*, double> lastValid(last, 0.0);
+    EXPECT_FALSE(si->getMotionValidator()->checkMotion(a, b, lastValid));
+    const double x = positionOf(last).x();
+    // fine sweep: the true last free x is 5 - radius = 4.7; the conservative answer is at most one step
+    // (plus the inflation) before it
+    EXPECT_LE(x, 4.7);
+    EXPECT_GE(x, 4.7 - kStep - 0.5 * kStep - 1e-9);
+    setPosition(b, Eigen::Vector3d(4.6, 5, 5));
+    EXPECT_TRUE(si->checkMotion(a, b));
+    si->freeState(a);
+    si->freeState(b);
+    si->freeState(last);
+}
+
+TEST(ConservativeMotionValidator, BadStepIsAnError)
+{
+    const World w = makePaperBoxes(0, 0.4);
+    const auto si = makeSpaceInformation(w, kRadius);
+    const auto checker = std::static_pointer_cast<const OctoMapValidityChecker>(si->getStateValidityChecker());
+    EXPECT_THROW(ConservativeMotionValidator(si, checker, 0.0), ompl::Exception);
+    EXPECT_THROW(ConservativeMotionValidator(si, nullptr, 0.05), ompl::Exception);
+}

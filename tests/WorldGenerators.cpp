@@ -1,0 +1,157 @@
+#include <ompl_mav/environment/WorldGenerators.h>
+
+#include <octomap/OcTree.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <sstream>
+
+using namespace ompl_mav;
+
+namespace
+{
+std::string serialise(const octomap::OcTree& tree)
+{
+    std::ostringstream out;
+    tree.writeBinaryConst(out);
+    return out.str();
+}
+
+bool voxelOccupied(const octomap::OcTree& tree, const Eigen::Vector3d& p)
+{
+    const octomap::OcTreeNode* n = tree.search(p.x(), p.y(), p.z());
+    return n && tree.isNodeOccupied(n);
+}
+}  // namespace
+
+TEST(WorldGenerators, PaperBoxesMatchesTheBenchmarkDefinition)
+{
+    for (std::uint64_t seed : {0u, 1u, 7u})
+    {
+        const World w = makePaperBoxes(seed, 0.2, 0.3);
+        EXPECT_EQ(w.name, "paper-boxes");
+        ASSERT_EQ(w.boxes.size(), 50u);
+        EXPECT_TRUE(w.cylinders.empty());
+        EXPECT_EQ(w.start, Eigen::Vector3d::Constant(1.0));
+        EXPECT_EQ(w.goal, Eigen::Vector3d::Constant(19.0));
+        for (const Box& b : w.boxes)
+        {
+            for (int a = 0; a < 3; ++a)
+            {
+                EXPECT_GE(b.min[a], 0.0);
+                EXPECT_LE(b.max[a], 20.0);
+                const double half = 0.5 * (b.max[a] - b.min[a]);
+                EXPECT_LE(half, 2.0 + 1e-12);
+                // a box clipped by the cube can be thinner; an unclipped one has half-edge >= 0.2
+                if (b.min[a] > 0.0 && b.max[a] < 20.0)
+                {
+                    EXPECT_GE(half, 0.2 - 1e-12);
+                }
+            }
+            EXPECT_GT(b.distance(w.start), 0.3);
+            EXPECT_GT(b.distance(w.goal), 0.3);
+        }
+        EXPECT_FALSE(w.sphereCollides(w.start, 0.3));
+        EXPECT_FALSE(w.sphereCollides(w.goal, 0.3));
+    }
+}
+
+TEST(WorldGenerators, ForestMatchesTheBenchmarkDefinition)
+{
+    const World w = makeForest(3, 0.2, 0.3);
+    EXPECT_EQ(w.name, "forest");
+    ASSERT_EQ(w.cylinders.size(), 150u);
+    EXPECT_EQ(w.lower, Eigen::Vector3d(-20, -10, 0));
+    EXPECT_EQ(w.upper, Eigen::Vector3d(20, 10, 5));
+    for (const Cylinder& c : w.cylinders)
+    {
+        EXPECT_GE(2 * c.radius, 0.5);
+        EXPECT_LE(2 * c.radius, 0.7);
+        EXPECT_EQ(c.zMin, 0.0);
+        EXPECT_EQ(c.zMax, 5.0);
+        EXPECT_GE(c.centre.x(), -20.0);
+        EXPECT_LE(c.centre.x(), 20.0);
+        EXPECT_GE(c.centre.y(), -10.0);
+        EXPECT_LE(c.centre.y(), 10.0);
+        EXPECT_GT(c.distance(w.start), 2.0);
+        EXPECT_GT(c.distance(w.goal), 2.0);
+    }
+}
+
+TEST(WorldGenerators, SameSeedGivesTheSameTreeNodeForNode)
+{
+    for (const char* name : {"paper-boxes", "forest"})
+    {
+        const World a = makeWorld(name, 42, 0.1), b = makeWorld(name, 42, 0.1), c = makeWorld(name, 43, 0.1);
+        EXPECT_EQ(serialise(*a.tree), serialise(*b.tree)) << name;
+        EXPECT_NE(serialise(*a.tree), serialise(*c.tree)) << name;
+        ASSERT_EQ(a.boxes.size(), b.boxes.size());
+        for (std::size_t i = 0; i < a.boxes.size(); ++i)
+            EXPECT_TRUE(a.boxes[i].min == b.boxes[i].min && a.boxes[i].max == b.boxes[i].max);
+        for (std::size_t i = 0; i < a.cylinders.size(); ++i)
+            EXPECT_EQ(a.cylinders[i].centre, b.cylinders[i].centre);
+    }
+}
+
+TEST(WorldGenerators, KnownFirstObstacleOfSeedZero)
+{
+    // Golden values: pins the generator (engine and its portable mapping to reals) on every machine.
+    const World boxes = makePaperBoxes(0, 0.2);
+    const Box& b = boxes.boxes.front();
+    EXPECT_DOUBLE_EQ(b.min.x(), 1.920376874558807);
+    EXPECT_DOUBLE_EQ(b.min.y(), 18.666791246609886);
+    EXPECT_DOUBLE_EQ(b.min.z(), 0.48849289225973069);
+    EXPECT_DOUBLE_EQ(b.max.x(), 4.471357660259625);
+    EXPECT_DOUBLE_EQ(b.max.y(), 20.0);
+    EXPECT_DOUBLE_EQ(b.max.z(), 1.0942681415348956);
+    const World forest = makeForest(0, 0.2);
+    const Cylinder& c = forest.cylinders.front();
+    EXPECT_DOUBLE_EQ(c.centre.x(), 19.685808385193148);
+    EXPECT_DOUBLE_EQ(c.centre.y(), -6.8041327325907837);
+    EXPECT_DOUBLE_EQ(c.radius, 0.25395690258448655);
+}
+
+TEST(WorldGenerators, VoxelsCoverTheShapesAndOnlyThem)
+{
+    for (const char* name : {"paper-boxes", "forest"})
+    {
+        const World w = makeWorld(name, 5, 0.1);
+        const double res = w.tree->getResolution();
+        std::mt19937_64 rng(9);
+        std::uniform_real_distribution<double> u(0.0, 1.0);
+        int inside = 0;
+        for (int i = 0; i < 20000; ++i)
+        {
+            const Eigen::Vector3d p = w.lower + (w.upper - w.lower).cwiseProduct(Eigen::Vector3d(u(rng), u(rng), u(rng)));
+            const double d = w.distanceToObstacles(p);
+            const bool occupied = voxelOccupied(*w.tree, p);
+            if (d == 0.0)
+            {
+                ++inside;
+                EXPECT_TRUE(occupied) << name << " point inside a shape, voxel free: " << p.transpose();
+            }
+            if (occupied)  // the voxel overlaps a shape, so p is within the voxel's diagonal of one
+            {
+                EXPECT_LE(d, std::sqrt(3.0) * res + 1e-9) << name << " " << p.transpose();
+            }
+        }
+        EXPECT_GT(inside, 10) << name;
+    }
+}
+
+TEST(WorldGenerators, UnknownWorldAndBadResolutionAreErrors)
+{
+    EXPECT_THROW(makeWorld("moon", 0), std::invalid_argument);
+    try
+    {
+        makeWorld("moon", 0);
+    }
+    catch (const std::invalid_argument& e)
+    {
+        EXPECT_NE(std::string(e.what()).find("moon"), std::string::npos);
+    }
+    EXPECT_THROW(makePaperBoxes(0, 0.0), std::invalid_argument);
+    EXPECT_THROW(makeForest(0, -1.0), std::invalid_argument);
+}
