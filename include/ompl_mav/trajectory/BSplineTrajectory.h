@@ -1,0 +1,150 @@
+#pragma once
+
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/geometric/PathGeometric.h>
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace ompl_mav
+{
+
+/** Dynamic limits (m/s, m/s^2, m/s^3) and fitting settings of a BSplineTrajectory. */
+struct BSplineTrajectoryOptions
+{
+    double vMax{2.0};         ///< m/s
+    double aMax{3.0};         ///< m/s^2
+    double jMax{4.0};         ///< m/s^3, enforced only when limitJerk
+    bool limitJerk{false};    ///< also bound the jerk (slower: the acceleration ramps must be gentle)
+    unsigned degree{3};       ///< 3 or 5
+    double knotInterval{0.0}; ///< s; 0 picks 0.1 s, or 0.4 s when limitJerk
+    double checkStep{0.05};   ///< m between collision-checked samples of the curve
+    bool checkCollision{true};
+    unsigned maxRefinements{64}; ///< corner refinements before giving up
+};
+
+/**
+ * The time-parameterised trajectory the vehicle flies: a uniform B-spline (degree 3 by default, or 5)
+ * fitted to a geometric path, with time allocated so that |v(t)| <= vMax, |a(t)| <= aMax and, when
+ * `limitJerk` is set, |jerk(t)| <= jMax for every t (Euclidean norms; m, s, m/s, m/s^2, m/s^3).
+ *
+ * The bounds are proved, not sampled: the k-th derivative of a uniform B-spline is a B-spline whose
+ * control points are the k-th differences of the control points divided by knotInterval^k, and every
+ * point of a B-spline is a convex combination of its control points, so the largest norm of a derivative
+ * control point bounds that derivative everywhere. derivativeBounds() returns those maxima; the
+ * constructor never returns a trajectory whose bounds exceed the limits.
+ *
+ * How the control points are placed (docs/trajectory.md gives the argument in full): the path's corners
+ * are rounded by circular arcs; a time-optimal speed profile along the rounded curve respects
+ * vMax and aMax (lateral acceleration on the arcs included); the control points are samples of that
+ * profile at uniform times (dense: one every knotInterval seconds, 0.1 s by default, i.e. at most
+ * 0.2 m apart at 2 m/s, like EGO-Planner's). The differences of samples of a curve are averages of its
+ * derivatives, so the control points inherit the profile's bounds.
+ *
+ * The curve is checked densely (validity checker at most `checkStep` m apart, motion validator between
+ * consecutive checks). Where it collides, the arc of the nearest corner is shrunk (the control points
+ * crowd towards the corner, the vehicle slows down there) and the fit is rebuilt, until it is free;
+ * otherwise the constructor throws std::runtime_error saying where it collides.
+ *
+ * Boundary conditions: the trajectory ends at rest at the last waypoint. It starts at the first waypoint
+ * at rest, or with a given velocity and acceleration, in which case position, velocity and acceleration
+ * at t = 0 equal the given ones exactly (C^2 join with the trajectory being flown).
+ *
+ * Queries take t in seconds from the start and clamp it to [0, duration()]. Immutable after
+ * construction, so concurrent queries are safe.
+ */
+class BSplineTrajectory
+{
+public:
+    using Options = BSplineTrajectoryOptions;
+
+    /** One sample of the trajectory (s, m, m/s, m/s^2, m/s^3, rad). */
+    struct Sample
+    {
+        double t;
+        Eigen::Vector3d position;
+        Eigen::Vector3d velocity;
+        Eigen::Vector3d acceleration;
+        Eigen::Vector3d jerk;
+        double yaw;
+    };
+
+    /** Maxima over the derivative control points: upper bounds of |v|, |a|, |jerk| over the whole trajectory.
+     */
+    struct Bounds
+    {
+        double velocity;
+        double acceleration;
+        double jerk;
+    };
+
+    /**
+     * Fits the trajectory to `path` (RealVectorStateSpace(3), or SE3StateSpace whose positions are used),
+     * checked against the path's SpaceInformation. startVelocity/startAcceleration (m/s, m/s^2) give the
+     * state at t = 0; zero means a start at rest.
+     * Throws std::invalid_argument for bad input (naming it) and std::runtime_error when no collision-free
+     * fit within the limits is found.
+     */
+    explicit BSplineTrajectory(const ompl::geometric::PathGeometric& path, const Options& options = Options(),
+                               const Eigen::Vector3d& startVelocity = Eigen::Vector3d::Zero(),
+                               const Eigen::Vector3d& startAcceleration = Eigen::Vector3d::Zero());
+
+    /** The same from waypoints (m); `si` may be null, and then no collision check is made. */
+    BSplineTrajectory(const std::vector<Eigen::Vector3d>& waypoints,
+                      const ompl::base::SpaceInformationPtr& si, const Options& options = Options(),
+                      const Eigen::Vector3d& startVelocity = Eigen::Vector3d::Zero(),
+                      const Eigen::Vector3d& startAcceleration = Eigen::Vector3d::Zero());
+
+    /** Total time (s) from the first waypoint to rest at the last. */
+    double duration() const { return duration_; }
+
+    Eigen::Vector3d position(double t) const;
+    Eigen::Vector3d velocity(double t) const;
+    Eigen::Vector3d acceleration(double t) const;
+    /** Piecewise constant for degree 3 (discontinuous at knots), continuous for degree 5. */
+    Eigen::Vector3d jerk(double t) const;
+
+    /** Heading (rad, in (-pi, pi]) facing the horizontal direction of travel; where the horizontal speed
+     *  is below 1 mm/s the last meaningful heading is held (before any, the first one ahead). */
+    double yaw(double t) const;
+
+    /** Samples at t = 0, 1/rate, 2/rate, ... and at duration() (rate in Hz, > 0). */
+    std::vector<Sample> sample(double rate) const;
+
+    /** Bounds proved from the derivative control points. */
+    const Bounds& derivativeBounds() const { return bounds_; }
+
+    unsigned degree() const { return degree_; }
+    /** Time (s) between consecutive knots. */
+    double knotInterval() const { return dt_; }
+    /** Times (s) of the knots inside [0, duration()], the first 0 and the last duration(). */
+    std::vector<double> knotTimes() const;
+    const std::vector<Eigen::Vector3d>& controlPoints() const { return control_; }
+    /** How many corner refinements the collision check needed. */
+    unsigned refinements() const { return refinements_; }
+
+    /** Lower bound (s) on any rest-to-rest trajectory along a path of `length` m with these limits:
+     *  accelerate at aMax to vMax, cruise, decelerate (or a triangle profile when too short). */
+    static double restToRestLowerBound(double length, double vMax, double aMax);
+
+private:
+    void build(std::vector<Eigen::Vector3d> waypoints, const ompl::base::SpaceInformationPtr& si,
+               const Options& options, const Eigen::Vector3d& v0, const Eigen::Vector3d& a0);
+    Eigen::Vector3d evaluate(const std::vector<Eigen::Vector3d>& points, unsigned order, double t) const;
+    void computeDerivativePoints();
+    void computeYawTable();
+
+    unsigned degree_{3};
+    double dt_{0.1};
+    double duration_{0.0};
+    std::vector<Eigen::Vector3d> control_;
+    /** derivative_[k] holds the control points of the (k+1)-th derivative, k = 0, 1, 2. */
+    std::vector<Eigen::Vector3d> derivative_[3];
+    Bounds bounds_{0.0, 0.0, 0.0};
+    unsigned refinements_{0};
+    double yawStep_{0.005};
+    std::vector<double> heldYaw_;
+};
+
+} // namespace ompl_mav

@@ -1,0 +1,646 @@
+#include <ompl_mav/trajectory/BSplineTrajectory.h>
+
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/spaces/SE3StateSpace.h>
+#include <ompl/util/Console.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+// Why not Eigen's unsupported Splines module: Eigen::Spline evaluates general (non-uniform) knot vectors
+// through dynamically sized basis matrices, allocating on every derivatives() call, and its fitting
+// routines interpolate the data points with a dense global solve, which gives no handle on the derivative
+// control points. Our proof of the limits needs exactly those control points, and the uniform knots make
+// de Boor's recursion a few fixed-size lines. The tests use Eigen::Spline as the independent reference
+// for evaluation and derivatives of the same control points.
+
+namespace ompl_mav
+{
+namespace
+{
+
+using Vec3 = Eigen::Vector3d;
+
+std::string str(const Vec3& v)
+{
+    std::ostringstream o;
+    o << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
+    return o.str();
+}
+
+/** Share of the acceleration limit given to the lateral (centripetal) part on arcs; the tangential part
+ *  gets sqrt(1 - alpha^2), so their Euclidean sum never exceeds the limit. */
+constexpr double kLateralShare = 0.8;
+/** Margin under the limits for the profile, so rounding never makes a proved bound exceed a limit. */
+constexpr double kMargin = 0.995;
+/** Arc-length step (m) of the speed profile's grid. */
+constexpr double kGridStep = 0.02;
+/** Corners whose arc is shorter than this (m) are treated as sharp: the vehicle stops there. */
+constexpr double kSharpArc = 1e-3;
+constexpr double kPi = 3.14159265358979323846;
+
+/** A line or a circular arc of the corner-rounded path. */
+struct Piece
+{
+    bool arc{false};
+    double s0{0.0};     ///< arc length at its start (m)
+    double length{0.0}; ///< m
+    Vec3 start{Vec3::Zero()};
+    Vec3 dir{Vec3::Zero()};    ///< line direction, or the arc's start tangent
+    Vec3 normal{Vec3::Zero()}; ///< arc: unit vector from the start towards the centre
+    double radius{0.0};
+    bool sharpEnd{false}; ///< the piece ends at a sharp corner (speed 0 there)
+
+    Vec3 at(double s) const
+    {
+        const double u = std::clamp(s - s0, 0.0, length);
+        if (!arc)
+            return start + dir * u;
+        const double phi = u / radius;
+        return start + radius * ((1.0 - std::cos(phi)) * normal + std::sin(phi) * dir);
+    }
+};
+
+/** The waypoint polyline with corner i rounded by an arc of tangent length ell[i] (0: sharp corner). */
+struct RoundedPath
+{
+    std::vector<Piece> pieces;
+    double length{0.0};
+
+    RoundedPath(const std::vector<Vec3>& w, const std::vector<double>& ell)
+    {
+        const std::size_t n = w.size();
+        Vec3 cursor = w[0];
+        for (std::size_t i = 1; i + 1 < n; ++i)
+        {
+            const Vec3 a = (w[i] - w[i - 1]).normalized();
+            const Vec3 b = (w[i + 1] - w[i]).normalized();
+            const double theta = std::acos(std::clamp(a.dot(b), -1.0, 1.0));
+            if (theta < 1e-9)
+                continue; // collinear: the line simply continues
+            const bool sharp = ell[i] < kSharpArc;
+            const Vec3 arcStart = sharp ? w[i] : Vec3(w[i] - a * ell[i]);
+            addLine(cursor, arcStart, sharp);
+            if (!sharp)
+            {
+                Piece p;
+                p.arc = true;
+                p.s0 = length;
+                p.start = arcStart;
+                p.dir = a;
+                p.normal = (b - a.dot(b) * a).normalized();
+                p.radius = ell[i] / std::tan(0.5 * theta);
+                p.length = p.radius * theta;
+                pieces.push_back(p);
+                length += p.length;
+                cursor = w[i] + b * ell[i];
+            }
+            else
+                cursor = w[i];
+        }
+        addLine(cursor, w[n - 1], false);
+    }
+
+    void addLine(const Vec3& from, const Vec3& to, bool sharpEnd)
+    {
+        const double len = (to - from).norm();
+        if (len < 1e-12)
+        {
+            if (sharpEnd && !pieces.empty())
+                pieces.back().sharpEnd = true;
+            return;
+        }
+        Piece p;
+        p.s0 = length;
+        p.length = len;
+        p.start = from;
+        p.dir = (to - from) / len;
+        p.sharpEnd = sharpEnd;
+        pieces.push_back(p);
+        length += len;
+    }
+};
+
+/** Time-optimal speed along a RoundedPath under a speed limit and an acceleration limit split into
+ *  tangential and lateral parts (forward and backward passes over an arc-length grid, v^2 linear in s
+ *  between grid points, so the tangential acceleration is constant on each grid interval). */
+struct SpeedProfile
+{
+    std::vector<double> s, v, t;
+    std::vector<std::size_t> piece; // piece of each grid interval
+    double duration{0.0};
+
+    SpeedProfile(const RoundedPath& path, double vMax, double aMax, double startSpeed, bool& feasible)
+    {
+        std::vector<double> vlim;
+        std::vector<double> aTan;
+        s.push_back(0.0);
+        vlim.push_back(startSpeed > 0.0 ? vMax : 0.0);
+        for (std::size_t k = 0; k < path.pieces.size(); ++k)
+        {
+            const Piece& p = path.pieces[k];
+            const auto steps = static_cast<std::size_t>(std::max(1.0, std::ceil(p.length / kGridStep)));
+            const double kappaLimit = p.arc ? std::sqrt(kLateralShare * aMax * p.radius) : vMax;
+            const double vPiece = std::min(vMax, kappaLimit);
+            vlim.back() = std::min(vlim.back(), vPiece);
+            for (std::size_t j = 1; j <= steps; ++j)
+            {
+                s.push_back(p.s0 + p.length * static_cast<double>(j) / static_cast<double>(steps));
+                vlim.push_back(vPiece);
+                piece.push_back(k);
+                aTan.push_back(p.arc ? aMax * std::sqrt(1.0 - kLateralShare * kLateralShare) : aMax);
+            }
+            if (p.sharpEnd)
+                vlim.back() = 0.0;
+        }
+        vlim.back() = 0.0;
+        const std::size_t m = s.size();
+        v.assign(m, 0.0);
+        v[0] = startSpeed;
+        for (std::size_t k = 0; k + 1 < m; ++k)
+            v[k + 1] = std::min(vlim[k + 1], std::sqrt(v[k] * v[k] + 2.0 * aTan[k] * (s[k + 1] - s[k])));
+        for (std::size_t k = m - 1; k-- > 0;)
+            v[k] = std::min(v[k], std::sqrt(v[k + 1] * v[k + 1] + 2.0 * aTan[k] * (s[k + 1] - s[k])));
+        feasible = v[0] >= startSpeed * (1.0 - 1e-9) && startSpeed <= vlim[0] * (1.0 + 1e-9);
+        t.assign(m, 0.0);
+        for (std::size_t k = 0; k + 1 < m; ++k)
+            t[k + 1] = t[k] + 2.0 * (s[k + 1] - s[k]) / std::max(v[k] + v[k + 1], 1e-12);
+        duration = t.back();
+    }
+};
+
+/** Evaluates position along the profile at increasing times, walking the grid once. */
+class ProfileCursor
+{
+public:
+    ProfileCursor(const RoundedPath& path, const SpeedProfile& profile) : path_(path), prof_(profile) {}
+
+    Vec3 at(double time)
+    {
+        if (time <= 0.0)
+            return path_.pieces.front().at(0.0);
+        if (time >= prof_.duration)
+            return path_.pieces.back().at(path_.length);
+        while (k_ + 2 < prof_.t.size() && prof_.t[k_ + 1] <= time)
+            ++k_;
+        const double h = prof_.s[k_ + 1] - prof_.s[k_];
+        const double v0 = prof_.v[k_];
+        const double v1 = prof_.v[k_ + 1];
+        const double acc = (v1 * v1 - v0 * v0) / (2.0 * h);
+        const double tau = time - prof_.t[k_];
+        const double s = std::min(prof_.s[k_] + v0 * tau + 0.5 * acc * tau * tau, prof_.s[k_ + 1]);
+        return path_.pieces[prof_.piece[k_]].at(s);
+    }
+
+private:
+    const RoundedPath& path_;
+    const SpeedProfile& prof_;
+    std::size_t k_{0};
+};
+
+double maxNorm(const std::vector<Vec3>& points)
+{
+    double m = 0.0;
+    for (const Vec3& p : points)
+        m = std::max(m, p.norm());
+    return m;
+}
+
+void requireFinite(const Vec3& v, const std::string& what)
+{
+    if (!v.allFinite())
+        throw std::invalid_argument("BSplineTrajectory: " + what + " is not finite: " + str(v));
+}
+
+void requirePositive(double value, const std::string& what)
+{
+    if (!std::isfinite(value) || value <= 0.0)
+        throw std::invalid_argument("BSplineTrajectory: " + what + " must be positive and finite, got " +
+                                    std::to_string(value));
+}
+
+std::vector<Vec3> positionsOf(const ompl::geometric::PathGeometric& path)
+{
+    const auto& space = path.getSpaceInformation()->getStateSpace();
+    const auto* rv = dynamic_cast<const ompl::base::RealVectorStateSpace*>(space.get());
+    const auto* se3 = dynamic_cast<const ompl::base::SE3StateSpace*>(space.get());
+    if ((rv == nullptr || rv->getDimension() != 3) && se3 == nullptr)
+        throw std::invalid_argument(
+            "BSplineTrajectory: the path's state space must be RealVectorStateSpace(3) "
+            "or SE3StateSpace, got " +
+            space->getName());
+    std::vector<Vec3> out;
+    out.reserve(path.getStateCount());
+    for (std::size_t i = 0; i < path.getStateCount(); ++i)
+    {
+        const ompl::base::State* s = path.getState(i);
+        if (rv != nullptr)
+        {
+            const double* x = s->as<ompl::base::RealVectorStateSpace::StateType>()->values;
+            out.emplace_back(x[0], x[1], x[2]);
+        }
+        else
+        {
+            const auto* q = s->as<ompl::base::SE3StateSpace::StateType>();
+            out.emplace_back(q->getX(), q->getY(), q->getZ());
+        }
+    }
+    return out;
+}
+
+/** Sets a state of `si`'s space (R^3 or SE3) to a position and a heading. */
+void setState(const ompl::base::SpaceInformation& si, ompl::base::State* state, const Vec3& p, double yaw)
+{
+    const auto* space = si.getStateSpace().get();
+    if (dynamic_cast<const ompl::base::SE3StateSpace*>(space) != nullptr)
+    {
+        auto* q = state->as<ompl::base::SE3StateSpace::StateType>();
+        q->setXYZ(p.x(), p.y(), p.z());
+        q->rotation().setAxisAngle(0.0, 0.0, 1.0, yaw);
+        return;
+    }
+    double* x = state->as<ompl::base::RealVectorStateSpace::StateType>()->values;
+    x[0] = p.x();
+    x[1] = p.y();
+    x[2] = p.z();
+}
+
+} // namespace
+
+BSplineTrajectory::BSplineTrajectory(const ompl::geometric::PathGeometric& path, const Options& options,
+                                     const Eigen::Vector3d& startVelocity,
+                                     const Eigen::Vector3d& startAcceleration)
+{
+    build(positionsOf(path), path.getSpaceInformation(), options, startVelocity, startAcceleration);
+}
+
+BSplineTrajectory::BSplineTrajectory(const std::vector<Eigen::Vector3d>& waypoints,
+                                     const ompl::base::SpaceInformationPtr& si, const Options& options,
+                                     const Eigen::Vector3d& startVelocity,
+                                     const Eigen::Vector3d& startAcceleration)
+{
+    build(waypoints, si, options, startVelocity, startAcceleration);
+}
+
+double BSplineTrajectory::restToRestLowerBound(double length, double vMax, double aMax)
+{
+    if (length <= vMax * vMax / aMax)
+        return 2.0 * std::sqrt(length / aMax);
+    return length / vMax + vMax / aMax;
+}
+
+void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::SpaceInformationPtr& si,
+                              const Options& opt, const Eigen::Vector3d& v0, const Eigen::Vector3d& a0)
+{
+    // ---- input
+    requirePositive(opt.vMax, "vMax");
+    requirePositive(opt.aMax, "aMax");
+    requirePositive(opt.jMax, "jMax");
+    requirePositive(opt.checkStep, "checkStep");
+    if (!std::isfinite(opt.knotInterval) || opt.knotInterval < 0.0)
+        throw std::invalid_argument(
+            "BSplineTrajectory: knotInterval must be >= 0 and finite (0: automatic), got " +
+            std::to_string(opt.knotInterval));
+    if (opt.degree != 3 && opt.degree != 5)
+        throw std::invalid_argument("BSplineTrajectory: degree must be 3 or 5, got " +
+                                    std::to_string(opt.degree));
+    requireFinite(v0, "start velocity");
+    requireFinite(a0, "start acceleration");
+    if (w.size() < 2)
+        throw std::invalid_argument("BSplineTrajectory: need at least 2 waypoints, got " +
+                                    std::to_string(w.size()));
+    for (std::size_t i = 0; i < w.size(); ++i)
+    {
+        requireFinite(w[i], "waypoint " + std::to_string(i));
+        if (i > 0 && (w[i] - w[i - 1]).norm() <= 1e-9)
+            throw std::invalid_argument("BSplineTrajectory: waypoint " + std::to_string(i) +
+                                        " repeats waypoint " + std::to_string(i - 1) + " " + str(w[i]));
+    }
+    if (v0.norm() > opt.vMax)
+        throw std::invalid_argument("BSplineTrajectory: start velocity " + str(v0) + " exceeds vMax");
+    if (a0.norm() > opt.aMax)
+        throw std::invalid_argument("BSplineTrajectory: start acceleration " + str(a0) + " exceeds aMax");
+
+    degree_ = opt.degree;
+    const int p = static_cast<int>(degree_);
+    dt_ = opt.knotInterval > 0.0 ? opt.knotInterval : (opt.limitJerk ? 0.4 : 0.1);
+    const bool joined = v0.norm() > 0.0 || a0.norm() > 0.0;
+    const double startSpeed = v0.norm();
+
+    // A joined start must leave along v0: a short lead-in segment in that direction, whose far end is a
+    // corner rounded like the others, so the curve's tangent at t = 0 is v0's.
+    if (startSpeed > 1e-9)
+    {
+        const Vec3 d = v0 / startSpeed;
+        const Vec3 seg = w[1] - w[0];
+        const double theta = std::acos(std::clamp(d.dot(seg.normalized()), -1.0, 1.0));
+        if (theta > 1e-3)
+        {
+            const double radius = 1.5 * startSpeed * startSpeed / (kLateralShare * kMargin * opt.aMax);
+            const double lead =
+                std::clamp(radius * std::tan(0.5 * std::min(theta, 2.5)), 0.02, 0.5 * seg.norm());
+            w.insert(w.begin() + 1, w[0] + d * lead);
+        }
+    }
+
+    const std::size_t n = w.size();
+    std::vector<double> cornerScale(n, 1.0);
+    cornerScale.front() = cornerScale.back() = 0.0;
+    std::vector<double> segment(n - 1);
+    for (std::size_t i = 0; i + 1 < n; ++i)
+        segment[i] = (w[i + 1] - w[i]).norm();
+
+    ompl::base::State* sa = si ? si->allocState() : nullptr;
+    ompl::base::State* sb = si ? si->allocState() : nullptr;
+    struct Free
+    {
+        const ompl::base::SpaceInformationPtr& si;
+        ompl::base::State* a;
+        ompl::base::State* b;
+        ~Free()
+        {
+            if (si)
+            {
+                si->freeState(a);
+                si->freeState(b);
+            }
+        }
+    } freeStates{si, sa, sb};
+
+    refinements_ = 0;
+    std::vector<double> ell(n, 0.0);
+    double fv = kMargin;
+    double fa = kMargin * (opt.limitJerk ? std::min(1.0, opt.jMax * dt_ / (0.75 * opt.aMax)) : 1.0);
+    for (;;)
+    {
+        // ---- fit within the limits for the current corners and knot interval
+        bool withinLimits = false;
+        for (int attempt = 0; attempt < 60 && !withinLimits; ++attempt)
+        {
+            const double vP = fv * opt.vMax;
+            const double aP = fa * opt.aMax;
+            // Tangent length of each corner's arc: the radius that lets the corner be taken at vP,
+            // limited by the adjacent segments (shared with the neighbouring corners), times the refinement.
+            const double fullRadius = vP * vP / (kLateralShare * aP);
+            ell.assign(n, 0.0);
+            for (std::size_t i = 1; i + 1 < n; ++i)
+            {
+                const Vec3 a = (w[i] - w[i - 1]) / segment[i - 1];
+                const Vec3 b = (w[i + 1] - w[i]) / segment[i];
+                const double theta = std::acos(std::clamp(a.dot(b), -1.0, 1.0));
+                if (theta > kPi - 1e-3)
+                    continue; // a reversal: stop and turn back
+                const double shareIn = (i == 1) ? 1.0 : 0.5;
+                const double shareOut = (i + 2 == n) ? 1.0 : 0.5;
+                ell[i] = cornerScale[i] * std::min({fullRadius * std::tan(0.5 * theta),
+                                                    shareIn * segment[i - 1], shareOut * segment[i]});
+            }
+            const RoundedPath rounded(w, ell);
+            bool feasible = false;
+            const SpeedProfile profile(rounded, vP, aP, startSpeed, feasible);
+            if (!feasible)
+                throw std::runtime_error("BSplineTrajectory: cannot follow the path from start speed " +
+                                         std::to_string(startSpeed) +
+                                         " m/s within the limits (too short or too sharp to slow down)");
+
+            // Control point k sits at the Greville time g_k = (k - (p - 1) / 2) dt of the spline, so samples
+            // of the profile there reproduce it; a rest start shifts the profile by (p - 1) / 2 dt so that
+            // the first p points coincide (zero velocity and acceleration at t = 0). A joined start samples
+            // the quadratic p0 + v0 t + a0 t^2 / 2 for the first p points, offset by the B-spline's smoothing
+            // of a quadratic, -a0 (p + 1) dt^2 / 24, which makes position, velocity and acceleration at t = 0
+            // exact; the offset fades out over the next points.
+            ProfileCursor cursor(rounded, profile);
+            const double shift = joined ? 0.0 : 0.5 * (p - 1) * dt_;
+            const Vec3 offset = -a0 * (p + 1) * dt_ * dt_ / 24.0;
+            constexpr int fade = 10;
+            control_.clear();
+            const Vec3 end = w.back();
+            for (int k = 0;; ++k)
+            {
+                const double g = (k - 0.5 * (p - 1)) * dt_;
+                const double tau = g - shift;
+                if (joined && k < p)
+                {
+                    control_.push_back(w.front() + v0 * g + 0.5 * a0 * g * g + offset);
+                    continue;
+                }
+                if (tau >= profile.duration)
+                    break;
+                Vec3 q = cursor.at(tau);
+                if (joined)
+                    q += offset * std::max(0.0, 1.0 - static_cast<double>(k - p + 1) / fade);
+                control_.push_back(q);
+            }
+            for (int c = 0; c < p; ++c)
+                control_.push_back(end);
+            duration_ = static_cast<double>(static_cast<int>(control_.size()) - p) * dt_;
+            computeDerivativePoints();
+
+            withinLimits = bounds_.velocity <= opt.vMax && bounds_.acceleration <= opt.aMax &&
+                           (!opt.limitJerk || bounds_.jerk <= opt.jMax);
+            if (withinLimits)
+                break;
+            if (joined)
+            {
+                // The first derivative control points are fixed by the start state; no time scaling helps
+                // them.
+                double v = 0.0, a = 0.0;
+                for (int i = 0; i + 1 < p; ++i)
+                    v = std::max(v, derivative_[0][static_cast<std::size_t>(i)].norm());
+                for (int i = 0; i + 2 < p; ++i)
+                    a = std::max(a, derivative_[1][static_cast<std::size_t>(i)].norm());
+                if (v > opt.vMax || a > opt.aMax)
+                    throw std::invalid_argument(
+                        "BSplineTrajectory: start velocity " + str(v0) + " and acceleration " + str(a0) +
+                        " put the first derivative control points beyond the limits at knot interval " +
+                        std::to_string(dt_) + " s; use a smaller knotInterval or join at a knot");
+            }
+            if (bounds_.velocity > opt.vMax)
+                fv *= 0.99 * opt.vMax / bounds_.velocity;
+            if (bounds_.acceleration > opt.aMax)
+                fa *= 0.99 * opt.aMax / bounds_.acceleration;
+            if (opt.limitJerk && bounds_.jerk > opt.jMax)
+                fa *= 0.97 * opt.jMax / bounds_.jerk;
+            if (fv < 0.05 || fa < 0.05)
+                break;
+        }
+        if (!withinLimits)
+            throw std::runtime_error("BSplineTrajectory: no fit within the limits (proved bounds v " +
+                                     std::to_string(bounds_.velocity) + " m/s, a " +
+                                     std::to_string(bounds_.acceleration) + " m/s^2, jerk " +
+                                     std::to_string(bounds_.jerk) + " m/s^3)");
+
+        if (!opt.checkCollision || !si)
+            break;
+
+        // ---- dense collision check: consecutive checked points are at most checkStep apart (the speed is
+        // at most bounds_.velocity); the curve leaves the chord between them by at most aMax dt^2 / 8.
+        const double step = opt.checkStep / std::max(bounds_.velocity, 1e-6);
+        const auto samples = static_cast<std::size_t>(std::ceil(duration_ / step));
+        double collisionTime = -1.0;
+        for (std::size_t i = 0; i <= samples && collisionTime < 0.0; ++i)
+        {
+            const double t = std::min(duration_, static_cast<double>(i) * step);
+            const Vec3 v = velocity(t);
+            setState(*si, sb, position(t), std::atan2(v.y(), v.x()));
+            if (!si->isValid(sb) || (i > 0 && !si->checkMotion(sa, sb)))
+                collisionTime = t;
+            std::swap(sa, sb);
+        }
+        if (collisionTime < 0.0)
+            break;
+
+        // ---- refine the corner nearest to the collision, else the knot interval
+        const Vec3 where = position(collisionTime);
+        std::size_t corner = 0;
+        double best = std::numeric_limits<double>::infinity();
+        for (std::size_t i = 1; i + 1 < n; ++i)
+        {
+            const double d = (w[i] - where).norm();
+            if (cornerScale[i] > 0.0 && d < best && d <= ell[i] + 0.5)
+            {
+                best = d;
+                corner = i;
+            }
+        }
+        if (refinements_ >= opt.maxRefinements || (corner == 0 && dt_ < 0.02))
+            throw std::runtime_error(
+                "BSplineTrajectory: the fitted curve collides at t = " + std::to_string(collisionTime) +
+                " s, position " + str(where) + " after " + std::to_string(refinements_) +
+                " refinements (is the path itself valid, with clearance?)");
+        ++refinements_;
+        if (corner != 0)
+        {
+            cornerScale[corner] *= 0.5;
+            if (cornerScale[corner] < 0.02)
+                cornerScale[corner] = 0.0;
+        }
+        else
+            dt_ *= 0.5;
+        OMPL_DEBUG("BSplineTrajectory: collision at t = %.3f s, refining %s", collisionTime,
+                   corner != 0 ? ("corner " + std::to_string(corner)).c_str() : "the knot interval");
+    }
+    computeYawTable();
+}
+
+void BSplineTrajectory::computeDerivativePoints()
+{
+    const std::vector<Vec3>* prev = &control_;
+    double* maxima[3] = {&bounds_.velocity, &bounds_.acceleration, &bounds_.jerk};
+    for (auto& d : derivative_)
+    {
+        const std::size_t k = static_cast<std::size_t>(&d - derivative_);
+        d.resize(prev->size() - 1);
+        for (std::size_t i = 0; i + 1 < prev->size(); ++i)
+            d[i] = ((*prev)[i + 1] - (*prev)[i]) / dt_;
+        *maxima[k] = maxNorm(d);
+        prev = &d;
+    }
+}
+
+Eigen::Vector3d BSplineTrajectory::evaluate(const std::vector<Eigen::Vector3d>& points, unsigned order,
+                                            double t) const
+{
+    // De Boor's recursion on the uniform knots u_i = order + i of the order-th derivative spline (degree
+    // q = p - order); the curve's domain is u in [p, n + 1], t = (u - p) dt.
+    const int q = static_cast<int>(degree_) - static_cast<int>(order);
+    const int m = static_cast<int>(points.size()) - 1;
+    const double u = static_cast<double>(degree_) + std::clamp(t, 0.0, duration_) / dt_;
+    const double x = u - static_cast<double>(order);
+    const int k = std::clamp(static_cast<int>(std::floor(x)), q, m);
+    std::array<Vec3, 6> d;
+    for (int j = 0; j <= q; ++j)
+        d[static_cast<std::size_t>(j)] = points[static_cast<std::size_t>(j + k - q)];
+    for (int r = 1; r <= q; ++r)
+        for (int j = q; j >= r; --j)
+        {
+            const double alpha = (x - static_cast<double>(j + k - q)) / static_cast<double>(q + 1 - r);
+            d[static_cast<std::size_t>(j)] =
+                (1.0 - alpha) * d[static_cast<std::size_t>(j - 1)] + alpha * d[static_cast<std::size_t>(j)];
+        }
+    return d[static_cast<std::size_t>(q)];
+}
+
+Eigen::Vector3d BSplineTrajectory::position(double t) const
+{
+    return evaluate(control_, 0, t);
+}
+
+Eigen::Vector3d BSplineTrajectory::velocity(double t) const
+{
+    return evaluate(derivative_[0], 1, t);
+}
+
+Eigen::Vector3d BSplineTrajectory::acceleration(double t) const
+{
+    return evaluate(derivative_[1], 2, t);
+}
+
+Eigen::Vector3d BSplineTrajectory::jerk(double t) const
+{
+    return evaluate(derivative_[2], 3, t);
+}
+
+void BSplineTrajectory::computeYawTable()
+{
+    const auto count = static_cast<std::size_t>(std::floor(duration_ / yawStep_)) + 1;
+    heldYaw_.assign(count, std::numeric_limits<double>::quiet_NaN());
+    double last = std::numeric_limits<double>::quiet_NaN();
+    for (std::size_t i = 0; i < count; ++i)
+    {
+        const Vec3 v = velocity(static_cast<double>(i) * yawStep_);
+        if (std::hypot(v.x(), v.y()) > 1e-3)
+            last = std::atan2(v.y(), v.x());
+        heldYaw_[i] = last;
+    }
+    double ahead = 0.0;
+    for (std::size_t i = count; i-- > 0;)
+    {
+        if (std::isnan(heldYaw_[i]))
+            heldYaw_[i] = ahead;
+        else
+            ahead = heldYaw_[i];
+    }
+}
+
+double BSplineTrajectory::yaw(double t) const
+{
+    const double tc = std::clamp(t, 0.0, duration_);
+    const Vec3 v = velocity(tc);
+    if (std::hypot(v.x(), v.y()) > 1e-3)
+        return std::atan2(v.y(), v.x());
+    const auto i = std::min(heldYaw_.size() - 1, static_cast<std::size_t>(tc / yawStep_));
+    return heldYaw_[i];
+}
+
+std::vector<BSplineTrajectory::Sample> BSplineTrajectory::sample(double rate) const
+{
+    requirePositive(rate, "sample rate");
+    std::vector<Sample> out;
+    const auto count = static_cast<std::size_t>(std::floor(duration_ * rate));
+    out.reserve(count + 2);
+    for (std::size_t i = 0; i <= count + 1; ++i)
+    {
+        const double t = std::min(duration_, static_cast<double>(i) / rate);
+        if (!out.empty() && t <= out.back().t)
+            break;
+        out.push_back({t, position(t), velocity(t), acceleration(t), jerk(t), yaw(t)});
+    }
+    return out;
+}
+
+std::vector<double> BSplineTrajectory::knotTimes() const
+{
+    std::vector<double> times;
+    const auto spans = static_cast<std::size_t>(std::lround(duration_ / dt_));
+    for (std::size_t i = 0; i <= spans; ++i)
+        times.push_back(static_cast<double>(i) * dt_);
+    return times;
+}
+
+} // namespace ompl_mav
