@@ -1,0 +1,174 @@
+#pragma once
+
+#include <ompl/base/Planner.h>
+#include <ompl/geometric/PathGeometric.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace boost
+{
+namespace asio
+{
+class thread_pool;
+}
+} // namespace boost
+
+namespace ompl_mav
+{
+class OctoMapValidityChecker;
+
+/**
+ * The paper's multiple RRT* (Section III.C) for any planner: n instances made by a PlannerAllocator run at
+ * once on a thread pool created in setup() and reused by every solve(); each gives one candidate path,
+ * and the selected path is the lowest-cost candidate that keeps `safety_clearance` (m) from obstacles.
+ *
+ * Unlike ompl::tools::ParallelPlan this is an ompl::base::Planner (it runs in ompl::tools::Benchmark), it
+ * creates no thread per solve, and one instance finishing does not stop the others: every instance runs
+ * until the caller's termination condition, or, in `first` mode, until k instances have an exact solution.
+ *
+ * - Each instance has its own ProblemDefinition (a clone of the caller's) and its own RNG stream (OMPL
+ *   planners seed their RNGs from ompl::RNG's global seed generator; the instances and their samplers are
+ *   created one after another on the calling thread, so ompl::RNG::setSeed makes runs reproducible).
+ *   The SpaceInformation, validity checker and motion validator are shared and must be thread-safe.
+ * - The caller's termination condition is evaluated on the calling thread only (about every 0.5 ms) and
+ *   passed to the instances as an atomic flag. A solve whose condition is already true returns at once.
+ * - Cost of a candidate is the paper's eq. (3): path length + distance (m) from its last waypoint to the
+ *   goal. Candidates that reach the goal rank before approximate ones, then by cost. Clearance is the
+ *   minimum over the path sampled at most every `clearance_step` m (default 0.05): computed with
+ *   OctoMapValidityChecker's exact sphere clearance, skipping ahead by the clearance bound (clearance is
+ *   1-Lipschitz along the path), and a sample below `safety_clearance` is confirmed with
+ *   isValidInflated(state, safety_clearance). With another checker its clearance() is used.
+ * - The selected path is the caller's ProblemDefinition's only solution (earlier solutions are
+ *   cleared). If no candidate is safe, the safest is returned as an approximate solution and
+ *   selectionSafe() is false.
+ *
+ * Progress properties `best cost REAL` (best objective cost reported by any instance) and
+ * `iterations INTEGER` (total over instances) are safe to read while solve() runs.
+ */
+class ParallelPlan : public ompl::base::Planner
+{
+public:
+    /** One instance's path, as evaluated after a solve. */
+    struct Candidate
+    {
+        unsigned instance{0};
+        std::shared_ptr<ompl::geometric::PathGeometric> path;
+        double length{0.0};       ///< path length (m)
+        double goalDistance{0.0}; ///< distance (m) from the last waypoint to the goal
+        double cost{0.0};         ///< eq. (3): length + goalDistance (m)
+        bool exact{false};        ///< the instance reported an exact solution
+        double clearance{0.0};    ///< minimum clearance (m) along the path, <= 0 when it touches an obstacle
+        bool safe{false};         ///< clearance >= safety_clearance at every sample
+        bool rejected{false};     ///< set by rejectSelected()
+    };
+
+    /** n instances made by `allocator`; n = 0 means std::thread::hardware_concurrency(). */
+    ParallelPlan(const ompl::base::SpaceInformationPtr& si, ompl::base::PlannerAllocator allocator,
+                 unsigned n = 0);
+    ~ParallelPlan() override;
+
+    ompl::base::PlannerStatus solve(const ompl::base::PlannerTerminationCondition& ptc) override;
+    void clear() override;
+    void setup() override;
+    void getPlannerData(ompl::base::PlannerData& data) const override;
+    void setProblemDefinition(const ompl::base::ProblemDefinitionPtr& pdef) override;
+
+    /** Number of instances (and pool threads); changing it undoes setup(). Parameter `n`. */
+    void setInstanceCount(unsigned n);
+    unsigned getInstanceCount() const { return n_; }
+    /** Minimum clearance (m) a selected path keeps from obstacles. Parameter `safety_clearance`, default 0.
+     */
+    void setSafetyClearance(double metres);
+    double getSafetyClearance() const { return safetyClearance_; }
+    /** Largest spacing (m) of the clearance samples along a path, in (0, 0.05]. Parameter `clearance_step`.
+     */
+    void setClearanceStep(double metres);
+    double getClearanceStep() const { return clearanceStep_; }
+    /** Stop all instances once k of them have an exact solution; 0 (default) = run to the caller's
+     *  termination condition. Parameter `first`. */
+    void setFirstSolutions(unsigned k) { firstK_ = k; }
+    unsigned getFirstSolutions() const { return firstK_; }
+
+    /** The candidates of the last solve(), sorted: exact before approximate, then by eq. (3) cost. */
+    const std::vector<Candidate>& candidates() const { return candidates_; }
+    /** Index into candidates() of the selected path, -1 when there is none. */
+    int selectedIndex() const { return selected_; }
+    /** Whether the selected path keeps the safety clearance (false when the safest unsafe one was taken). */
+    bool selectionSafe() const { return selectedSafe_; }
+    /** Marks the selected candidate rejected and selects the next: the lowest-cost safe candidate not
+     *  rejected, else the safest one not rejected. Updates the caller's ProblemDefinition. Returns
+     *  whether a safe candidate is now selected. The next solve() starts again from the lowest cost. */
+    bool rejectSelected();
+
+    /** The planner instances (valid after setup()). */
+    const std::vector<ompl::base::PlannerPtr>& instances() const { return instances_; }
+    /** The pool's worker threads, recorded when the pool was made in setup(). */
+    const std::vector<std::thread::id>& workerThreadIds() const { return workerIds_; }
+    /** The thread each instance ran on in the last solve(). */
+    const std::vector<std::thread::id>& lastSolveThreadIds() const { return lastThreadIds_; }
+
+private:
+    struct alignas(64) Counter
+    {
+        std::atomic<std::uint64_t> value{0};
+    };
+
+    void syncInstances();
+    void runInstance(unsigned i);
+    void evaluate(unsigned i, Candidate& candidate) const;
+    void pathClearance(const ompl::geometric::PathGeometric& path, ompl::base::State* scratch,
+                       double& clearance, bool& safe) const;
+    void select(int from);
+    void publishSelection();
+    void destroyPool();
+    void onIntermediateSolution(unsigned i, const ompl::base::Planner* planner,
+                                const std::vector<const ompl::base::State*>& states, ompl::base::Cost cost);
+    std::string bestCostProperty() const;
+    std::string iterationsProperty() const;
+
+    ompl::base::PlannerAllocator allocator_;
+    unsigned n_;
+    double safetyClearance_{0.0};
+    double clearanceStep_{0.05};
+    unsigned firstK_{0};
+
+    std::vector<ompl::base::PlannerPtr> instances_;
+    std::vector<ompl::base::ProblemDefinitionPtr> instancePdefs_;
+    std::vector<ompl::base::PlannerStatus> statuses_;
+    std::vector<Candidate> slots_;
+    std::vector<bool> slotFilled_;
+    const ompl::base::ProblemDefinition* clonedFrom_{nullptr};
+    const ompl::base::Goal* clonedGoal_{nullptr};
+    unsigned clonedStarts_{0};
+    bool fresh_{true};
+
+    std::unique_ptr<boost::asio::thread_pool> pool_;
+    std::vector<std::thread::id> workerIds_;
+    std::vector<std::thread::id> lastThreadIds_;
+    std::mutex doneMutex_;
+    std::condition_variable doneCv_;
+    unsigned done_{0};
+
+    std::atomic<bool> stop_{false};
+    std::atomic<unsigned> solvedCount_{0};
+    std::unique_ptr<std::atomic<bool>[]> solved_;
+    std::unique_ptr<Counter[]> iterations_;
+    std::atomic<std::uint64_t> iterationBase_{0};
+    std::atomic<double> bestCost_;
+    std::mutex callbackMutex_;
+    ompl::base::ReportIntermediateSolutionFn callerCallback_;
+
+    const OctoMapValidityChecker* octoChecker_{nullptr};
+    std::vector<Candidate> candidates_;
+    int selected_{-1};
+    bool selectedSafe_{false};
+};
+
+} // namespace ompl_mav

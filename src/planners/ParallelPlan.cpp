@@ -1,0 +1,578 @@
+#include <ompl_mav/planners/ParallelPlan.h>
+
+#include <ompl_mav/collision/OctoMapValidityChecker.h>
+
+#include <ompl/base/PlannerData.h>
+#include <ompl/base/goals/GoalRegion.h>
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/util/Exception.h>
+#include <ompl/util/String.h>
+
+#include <boost/asio/post.hpp>
+#include <boost/asio/thread_pool.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace ompl_mav
+{
+namespace
+{
+unsigned resolveCount(unsigned n)
+{
+    if (n > 0)
+        return n;
+    const unsigned hw = std::thread::hardware_concurrency();
+    return hw > 0 ? hw : 1;
+}
+
+bool isInputFailure(ob::PlannerStatus::StatusType t)
+{
+    return t == ob::PlannerStatus::INVALID_START || t == ob::PlannerStatus::INVALID_GOAL ||
+           t == ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE;
+}
+
+void storeMin(std::atomic<double>& target, double value)
+{
+    double current = target.load(std::memory_order_relaxed);
+    while (value < current && !target.compare_exchange_weak(current, value, std::memory_order_relaxed))
+    {
+    }
+}
+
+// How long the calling thread sleeps between two evaluations of the caller's termination condition.
+constexpr std::chrono::microseconds kPollPeriod{500};
+} // namespace
+
+ParallelPlan::ParallelPlan(const ob::SpaceInformationPtr& si, ob::PlannerAllocator allocator, unsigned n)
+    : ob::Planner(si, "ParallelPlan"), allocator_(std::move(allocator)), n_(resolveCount(n)),
+      bestCost_(std::numeric_limits<double>::infinity())
+{
+    if (!allocator_)
+        throw ompl::Exception("ParallelPlan: the planner allocator is empty");
+    specs_.approximateSolutions = true;
+    specs_.optimizingPaths = true;
+    specs_.multithreaded = true;
+
+    declareParam<unsigned>("n", this, &ParallelPlan::setInstanceCount, &ParallelPlan::getInstanceCount,
+                           "1:64");
+    declareParam<double>("safety_clearance", this, &ParallelPlan::setSafetyClearance,
+                         &ParallelPlan::getSafetyClearance, "0.:0.05:5.");
+    declareParam<double>("clearance_step", this, &ParallelPlan::setClearanceStep,
+                         &ParallelPlan::getClearanceStep, "0.005:0.005:0.05");
+    declareParam<unsigned>("first", this, &ParallelPlan::setFirstSolutions, &ParallelPlan::getFirstSolutions,
+                           "0:64");
+
+    addPlannerProgressProperty("best cost REAL", [this] { return bestCostProperty(); });
+    addPlannerProgressProperty("iterations INTEGER", [this] { return iterationsProperty(); });
+}
+
+ParallelPlan::~ParallelPlan()
+{
+    destroyPool();
+}
+
+void ParallelPlan::setInstanceCount(unsigned n)
+{
+    if (n == 0)
+        throw ompl::Exception("ParallelPlan: the number of instances n must be at least 1, got 0");
+    if (n == n_)
+        return;
+    n_ = n;
+    destroyPool();
+    instances_.clear();
+    instancePdefs_.clear();
+    clonedFrom_ = nullptr;
+    setup_ = false;
+}
+
+void ParallelPlan::setSafetyClearance(double metres)
+{
+    if (!std::isfinite(metres) || metres < 0.0)
+        throw ompl::Exception("ParallelPlan: safety_clearance must be a finite distance >= 0 m, got " +
+                              ompl::toString(metres));
+    safetyClearance_ = metres;
+}
+
+void ParallelPlan::setClearanceStep(double metres)
+{
+    if (!std::isfinite(metres) || metres <= 0.0 || metres > 0.05)
+        throw ompl::Exception("ParallelPlan: clearance_step must be in (0, 0.05] m, got " +
+                              ompl::toString(metres));
+    clearanceStep_ = metres;
+}
+
+void ParallelPlan::setProblemDefinition(const ob::ProblemDefinitionPtr& pdef)
+{
+    ob::Planner::setProblemDefinition(pdef);
+    clonedFrom_ = nullptr;
+}
+
+void ParallelPlan::destroyPool()
+{
+    if (pool_)
+    {
+        pool_->join();
+        pool_.reset();
+    }
+    workerIds_.clear();
+}
+
+void ParallelPlan::setup()
+{
+    ob::Planner::setup();
+    if (pdef_ && !pdef_->hasOptimizationObjective())
+        pdef_->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si_));
+
+    if (instances_.size() != n_)
+    {
+        instances_.clear();
+        for (unsigned i = 0; i < n_; ++i)
+        {
+            ob::PlannerPtr planner = allocator_(si_);
+            if (!planner)
+                throw ompl::Exception(
+                    "ParallelPlan: the planner allocator returned no planner for instance " +
+                    std::to_string(i));
+            instances_.push_back(std::move(planner));
+        }
+        instancePdefs_.assign(n_, nullptr);
+        statuses_.assign(n_, ob::PlannerStatus(ob::PlannerStatus::UNKNOWN));
+        slots_.assign(n_, Candidate{});
+        lastThreadIds_.assign(n_, std::thread::id());
+        solved_ = std::make_unique<std::atomic<bool>[]>(n_);
+        iterations_ = std::make_unique<Counter[]>(n_);
+        clonedFrom_ = nullptr;
+    }
+    specs_.optimizingPaths = instances_.front()->getSpecs().optimizingPaths;
+    octoChecker_ = dynamic_cast<const OctoMapValidityChecker*>(si_->getStateValidityChecker().get());
+    if (pdef_)
+        syncInstances();
+
+    if (!pool_)
+    {
+        pool_ = std::make_unique<boost::asio::thread_pool>(n_);
+        // Every worker records its id and waits for the others, so that the n ids are n distinct threads.
+        struct Barrier
+        {
+            std::mutex mutex;
+            std::condition_variable cv;
+            unsigned arrived{0};
+            std::vector<std::thread::id> ids;
+        };
+        auto barrier = std::make_shared<Barrier>();
+        barrier->ids.resize(n_);
+        const unsigned n = n_;
+        for (unsigned i = 0; i < n; ++i)
+            boost::asio::post(*pool_,
+                              [barrier, i, n]
+                              {
+                                  std::unique_lock<std::mutex> lock(barrier->mutex);
+                                  barrier->ids[i] = std::this_thread::get_id();
+                                  if (++barrier->arrived == n)
+                                      barrier->cv.notify_all();
+                                  barrier->cv.wait(lock, [&] { return barrier->arrived == n; });
+                              });
+        std::unique_lock<std::mutex> lock(barrier->mutex);
+        barrier->cv.wait(lock, [&] { return barrier->arrived == n; });
+        workerIds_ = barrier->ids;
+    }
+    fresh_ = true;
+}
+
+void ParallelPlan::syncInstances()
+{
+    const bool current = clonedFrom_ == pdef_.get() && clonedGoal_ == pdef_->getGoal().get() &&
+                         clonedStarts_ == pdef_->getStartStateCount();
+    if (current)
+        return;
+    callerCallback_ = pdef_->getIntermediateSolutionCallback();
+    for (unsigned i = 0; i < n_; ++i)
+    {
+        ob::ProblemDefinitionPtr clone = pdef_->clone();
+        if (pdef_->hasOptimizationObjective())
+            clone->setOptimizationObjective(pdef_->getOptimizationObjective());
+        clone->setIntermediateSolutionCallback(
+            [this, i](const ob::Planner* planner, const std::vector<const ob::State*>& states,
+                      const ob::Cost cost) { onIntermediateSolution(i, planner, states, cost); });
+        instancePdefs_[i] = clone;
+        instances_[i]->setProblemDefinition(clone);
+        if (!instances_[i]->isSetup())
+            instances_[i]->setup();
+    }
+    clonedFrom_ = pdef_.get();
+    clonedGoal_ = pdef_->getGoal().get();
+    clonedStarts_ = pdef_->getStartStateCount();
+    fresh_ = true;
+}
+
+void ParallelPlan::clear()
+{
+    ob::Planner::clear();
+    for (auto& planner : instances_)
+        planner->clear();
+    for (auto& pd : instancePdefs_)
+        if (pd)
+            pd->clearSolutionPaths();
+    candidates_.clear();
+    selected_ = -1;
+    selectedSafe_ = false;
+    bestCost_.store(std::numeric_limits<double>::infinity());
+    iterationBase_.store(0);
+    for (unsigned i = 0; i < instances_.size(); ++i)
+        iterations_[i].value.store(0);
+    fresh_ = true;
+}
+
+void ParallelPlan::onIntermediateSolution(unsigned i, const ob::Planner* planner,
+                                          const std::vector<const ob::State*>& states, ob::Cost cost)
+{
+    storeMin(bestCost_, cost.value());
+    if (firstK_ > 0 && !solved_[i].exchange(true))
+        if (solvedCount_.fetch_add(1) + 1 >= firstK_)
+            stop_.store(true);
+    if (callerCallback_)
+    {
+        std::lock_guard<std::mutex> lock(callbackMutex_);
+        callerCallback_(planner, states, cost);
+    }
+}
+
+ob::PlannerStatus ParallelPlan::solve(const ob::PlannerTerminationCondition& ptc)
+{
+    try
+    {
+        checkValidity();
+    }
+    catch (const ompl::Exception& e)
+    {
+        OMPL_ERROR("%s: %s", getName().c_str(), e.what());
+        return ob::PlannerStatus::INVALID_START;
+    }
+    if (ptc())
+        return ob::PlannerStatus::TIMEOUT;
+
+    syncInstances();
+    if (fresh_)
+    {
+        // Instances allocate their samplers (and so draw their RNG seeds) in their first solve: doing that
+        // here, one after another, keeps the seeds independent of thread scheduling.
+        for (unsigned i = 0; i < n_; ++i)
+        {
+            instances_[i]->solve(ob::plannerAlwaysTerminatingCondition());
+            instancePdefs_[i]->clearSolutionPaths();
+        }
+        fresh_ = false;
+    }
+
+    candidates_.clear();
+    selected_ = -1;
+    selectedSafe_ = false;
+    stop_.store(false);
+    solvedCount_.store(0);
+    bestCost_.store(std::numeric_limits<double>::infinity());
+    for (unsigned i = 0; i < n_; ++i)
+    {
+        solved_[i].store(false);
+        slots_[i] = Candidate{};
+        statuses_[i] = ob::PlannerStatus(ob::PlannerStatus::UNKNOWN);
+    }
+    {
+        std::lock_guard<std::mutex> lock(doneMutex_);
+        done_ = 0;
+    }
+    for (unsigned i = 0; i < n_; ++i)
+        boost::asio::post(*pool_, [this, i] { runInstance(i); });
+
+    // The caller's condition is evaluated here only, so it need not be thread-safe; the instances see
+    // an atomic flag.
+    {
+        std::unique_lock<std::mutex> lock(doneMutex_);
+        while (done_ < n_)
+        {
+            if (!stop_.load(std::memory_order_relaxed))
+            {
+                lock.unlock();
+                if (ptc())
+                    stop_.store(true);
+                lock.lock();
+                doneCv_.wait_for(lock, kPollPeriod, [this] { return done_ == n_; });
+            }
+            else
+                doneCv_.wait(lock, [this] { return done_ == n_; });
+        }
+    }
+
+    // Progress: the instances' own iteration counts when they report them, else the count of
+    // termination-condition evaluations (one per iteration in OMPL's planners).
+    std::uint64_t total = iterationBase_.load();
+    std::uint64_t reported = 0;
+    bool allReport = true;
+    for (unsigned i = 0; i < n_; ++i)
+    {
+        total += iterations_[i].value.load();
+        const auto& props = instances_[i]->getPlannerProgressProperties();
+        auto it = props.find("iterations INTEGER");
+        if (it == props.end())
+        {
+            allReport = false;
+            continue;
+        }
+        try
+        {
+            reported += std::stoull(it->second());
+        }
+        catch (const std::exception&)
+        {
+            allReport = false;
+        }
+    }
+    for (unsigned i = 0; i < n_; ++i)
+        iterations_[i].value.store(0);
+    iterationBase_.store(allReport ? reported : total);
+
+    for (unsigned i = 0; i < n_; ++i)
+        if (slots_[i].path)
+            candidates_.push_back(std::move(slots_[i]));
+    std::stable_sort(candidates_.begin(), candidates_.end(),
+                     [](const Candidate& a, const Candidate& b)
+                     {
+                         if (a.exact != b.exact)
+                             return a.exact;
+                         return a.cost < b.cost;
+                     });
+    select(0);
+    publishSelection();
+
+    if (selected_ < 0)
+    {
+        bool allFailed = true;
+        for (unsigned i = 0; i < n_; ++i)
+            allFailed = allFailed && isInputFailure(static_cast<ob::PlannerStatus::StatusType>(statuses_[i]));
+        if (allFailed)
+            return statuses_.front();
+        return ob::PlannerStatus::TIMEOUT;
+    }
+    const Candidate& chosen = candidates_[selected_];
+    if (!selectedSafe_)
+    {
+        OMPL_WARN("%s: none of the %zu candidates keeps the safety clearance of %.3f m; returning the safest "
+                  "(clearance %.3f m) as an approximate solution",
+                  getName().c_str(), candidates_.size(), safetyClearance_, chosen.clearance);
+        return ob::PlannerStatus::APPROXIMATE_SOLUTION;
+    }
+    return chosen.exact ? ob::PlannerStatus::EXACT_SOLUTION : ob::PlannerStatus::APPROXIMATE_SOLUTION;
+}
+
+void ParallelPlan::runInstance(unsigned i)
+{
+    lastThreadIds_[i] = std::this_thread::get_id();
+    Counter& counter = iterations_[i];
+    const ob::PlannerTerminationCondition instancePtc(
+        [this, &counter]
+        {
+            counter.value.fetch_add(1, std::memory_order_relaxed);
+            return stop_.load(std::memory_order_relaxed);
+        });
+    ob::PlannerStatus status(ob::PlannerStatus::UNKNOWN);
+    try
+    {
+        status = instances_[i]->solve(instancePtc);
+        if (status == ob::PlannerStatus::EXACT_SOLUTION && firstK_ > 0 && !solved_[i].exchange(true))
+            if (solvedCount_.fetch_add(1) + 1 >= firstK_)
+                stop_.store(true);
+        evaluate(i, slots_[i]);
+    }
+    catch (const std::exception& e)
+    {
+        OMPL_ERROR("%s: instance %u failed: %s", getName().c_str(), i, e.what());
+        status = ob::PlannerStatus(ob::PlannerStatus::CRASH);
+        slots_[i] = Candidate{};
+    }
+    statuses_[i] = status;
+    std::lock_guard<std::mutex> lock(doneMutex_);
+    ++done_;
+    doneCv_.notify_one();
+}
+
+void ParallelPlan::evaluate(unsigned i, Candidate& candidate) const
+{
+    candidate = Candidate{};
+    const ob::ProblemDefinitionPtr& pd = instancePdefs_[i];
+    if (!pd->hasSolution())
+        return;
+    auto solution = std::dynamic_pointer_cast<og::PathGeometric>(pd->getSolutionPath());
+    if (!solution || solution->getStateCount() == 0)
+        return;
+    auto path = std::make_shared<og::PathGeometric>(*solution);
+    candidate.instance = i;
+    candidate.exact = !pd->hasApproximateSolution();
+    candidate.length = path->length();
+    const ob::State* last = path->getState(path->getStateCount() - 1);
+    double goalDistance = 0.0;
+    if (const auto* region = dynamic_cast<const ob::GoalRegion*>(pd->getGoal().get()))
+        goalDistance = region->distanceGoal(last);
+    else
+        pd->getGoal()->isSatisfied(last, &goalDistance);
+    candidate.goalDistance = std::max(0.0, goalDistance);
+    candidate.cost = candidate.length + candidate.goalDistance;
+    ob::State* scratch = si_->allocState();
+    pathClearance(*path, scratch, candidate.clearance, candidate.safe);
+    si_->freeState(scratch);
+    candidate.path = std::move(path);
+}
+
+void ParallelPlan::pathClearance(const og::PathGeometric& path, ob::State* scratch, double& clearance,
+                                 bool& safe) const
+{
+    const double tau = safetyClearance_;
+    const double step = clearanceStep_;
+    const ob::StateValidityChecker& checker = *si_->getStateValidityChecker();
+    // Exact sphere clearance is 1-Lipschitz in the position, so after a sample of clearance c no point
+    // within (c - min so far) of it can lower the minimum: the walk skips that far (at least `step`).
+    const bool lipschitz = octoChecker_ != nullptr && octoChecker_->isSphere();
+    double minimum = std::numeric_limits<double>::infinity();
+    bool unsafe = false;
+    auto sample = [&](const ob::State* s)
+    {
+        const double c = checker.clearance(s);
+        if (c < tau && !(lipschitz && octoChecker_->isValidInflated(s, tau)))
+            unsafe = true;
+        minimum = std::min(minimum, c);
+        return lipschitz ? std::max(step, c - minimum) : step;
+    };
+    auto segmentLength = [&](const ob::State* a, const ob::State* b) {
+        return lipschitz ? (octoChecker_->position(b) - octoChecker_->position(a)).norm()
+                         : si_->distance(a, b);
+    };
+
+    const std::size_t count = path.getStateCount();
+    double next = 0.0; // arc length from the current segment's start to the next sample
+    for (std::size_t k = 0; k + 1 < count; ++k)
+    {
+        const ob::State* a = path.getState(k);
+        const ob::State* b = path.getState(k + 1);
+        const double length = segmentLength(a, b);
+        while (next < length)
+        {
+            if (next <= 0.0)
+                next += sample(a);
+            else
+            {
+                si_->getStateSpace()->interpolate(a, b, next / length, scratch);
+                next += sample(scratch);
+            }
+        }
+        next -= length;
+    }
+    sample(path.getState(count - 1));
+    clearance = minimum;
+    safe = !unsafe;
+}
+
+void ParallelPlan::select(int from)
+{
+    selected_ = -1;
+    selectedSafe_ = false;
+    for (int k = std::max(0, from); k < static_cast<int>(candidates_.size()); ++k)
+        if (!candidates_[k].rejected && candidates_[k].safe)
+        {
+            selected_ = k;
+            selectedSafe_ = true;
+            return;
+        }
+    for (int k = 0; k < static_cast<int>(candidates_.size()); ++k)
+        if (!candidates_[k].rejected &&
+            (selected_ < 0 || candidates_[k].clearance > candidates_[selected_].clearance))
+            selected_ = k;
+}
+
+void ParallelPlan::publishSelection()
+{
+    pdef_->clearSolutionPaths();
+    if (selected_ < 0)
+        return;
+    const Candidate& chosen = candidates_[selected_];
+    const bool approximate = !chosen.exact || !selectedSafe_;
+    double difference = 0.0;
+    if (!chosen.exact)
+        difference = chosen.goalDistance;
+    else if (!selectedSafe_)
+        difference = safetyClearance_ - chosen.clearance;
+    ob::PlannerSolution solution(std::make_shared<og::PathGeometric>(*chosen.path));
+    if (approximate)
+        solution.setApproximate(difference);
+    solution.setPlannerName(getName());
+    if (pdef_->hasOptimizationObjective())
+        solution.setOptimized(pdef_->getOptimizationObjective(),
+                              chosen.path->cost(pdef_->getOptimizationObjective()),
+                              chosen.exact && selectedSafe_);
+    pdef_->addSolutionPath(solution);
+    if (pdef_->hasOptimizationObjective())
+        bestCost_.store(chosen.path->cost(pdef_->getOptimizationObjective()).value());
+}
+
+bool ParallelPlan::rejectSelected()
+{
+    if (selected_ < 0)
+        return false;
+    candidates_[selected_].rejected = true;
+    select(0);
+    publishSelection();
+    return selectedSafe_;
+}
+
+void ParallelPlan::getPlannerData(ob::PlannerData& data) const
+{
+    ob::Planner::getPlannerData(data);
+    for (unsigned i = 0; i < instances_.size(); ++i)
+    {
+        ob::PlannerData sub(si_);
+        instances_[i]->getPlannerData(sub);
+        std::vector<unsigned> index(sub.numVertices());
+        for (unsigned v = 0; v < sub.numVertices(); ++v)
+        {
+            const ob::PlannerDataVertex& vertex = sub.getVertex(v);
+            if (sub.isStartVertex(v))
+                index[v] = data.addStartVertex(vertex);
+            else if (sub.isGoalVertex(v))
+                index[v] = data.addGoalVertex(vertex);
+            else
+                index[v] = data.addVertex(vertex);
+            data.getVertex(index[v]).setTag(static_cast<int>(i));
+        }
+        std::vector<unsigned> targets;
+        for (unsigned v = 0; v < sub.numVertices(); ++v)
+        {
+            sub.getEdges(v, targets);
+            for (unsigned w : targets)
+            {
+                ob::Cost weight;
+                sub.getEdgeWeight(v, w, &weight);
+                data.addEdge(index[v], index[w], sub.getEdge(v, w), weight);
+            }
+        }
+    }
+}
+
+std::string ParallelPlan::bestCostProperty() const
+{
+    return ompl::toString(bestCost_.load(std::memory_order_relaxed));
+}
+
+std::string ParallelPlan::iterationsProperty() const
+{
+    std::uint64_t total = iterationBase_.load(std::memory_order_relaxed);
+    for (unsigned i = 0; i < n_ && iterations_; ++i)
+        total += iterations_[i].value.load(std::memory_order_relaxed);
+    return std::to_string(total);
+}
+
+} // namespace ompl_mav
