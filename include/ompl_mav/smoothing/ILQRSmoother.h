@@ -1,0 +1,159 @@
+#pragma once
+
+#include <ompl_mav/environment/ObstacleDistance.h>
+#include <ompl_mav/smoothing/ILQRSolver.h>
+#include <ompl_mav/smoothing/QuadrotorModel.h>
+#include <ompl_mav/smoothing/SmoothingCost.h>
+
+#include <ompl/base/PlannerTerminationCondition.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/geometric/PathGeometric.h>
+
+#include <cstddef>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace octomap
+{
+class OcTree;
+}
+
+namespace ompl_mav
+{
+class InstanceMap;
+
+/**
+ * Kinodynamic smoothing of a geometric path by iLQR on the quadrotor (the paper's Section III.D), used
+ * like ompl::geometric::PathSimplifier: `ILQRSmoother smoother(si); smoother.smooth(path, ptc);`.
+ *
+ * For every three consecutive waypoints P_{i-1}, P_i, P_{i+1} a window runs from the midpoint of the
+ * first segment to the midpoint of the second (or from `maxWindowHalfLength` metres before the corner to
+ * as far after it, when that is shorter; the parts of the path outside every window stay as they were).
+ * The vehicle enters and leaves each window in steady flight at the cruise speed along the segment, so
+ * position, velocity, attitude and body rates are continuous from one window to the next. Each window is
+ * a finite-horizon iLQR problem over N = round(length / (cruise speed * dt)) RK4 steps of the
+ * QuadrotorModel, whose cost (SmoothingCost) tracks the input polyline sampled in time at the cruise
+ * speed, regulates the rotor forces to hover thrust, pins the window's end state and repels obstacles
+ * with q * sum_i exp(-d_i) over the nearest obstacles.
+ *
+ * Obstacle distances come from any ObstacleDistance set with setObstacleDistance(); by default the
+ * smoother builds an InstanceMap over the path's region from the OcTree of the space's
+ * OctoMapValidityChecker (and reuses it while the tree and region stay covered). It never calls FCL
+ * distance.
+ *
+ * A window's trajectory replaces the polyline only if every state is valid, every motion between
+ * consecutive states is valid (si->checkMotion), every control lies within the rotor bounds and its
+ * end is within `snapTolerance` of the window's end point (which replaces the last state, so windows
+ * join exactly). Otherwise the window is retried with stiffer tracking (position weight times 10), up
+ * to `maxAttempts` solves, and then keeps its input; windows() says which.
+ *
+ * Works on RealVectorStateSpace(3) and SE3StateSpace paths; in SE3 the new states take the vehicle's
+ * attitude as orientation, the waypoints kept from the input keep theirs. Units: metres, seconds.
+ * Not thread-safe: one smoother per thread.
+ */
+class ILQRSmoother
+{
+public:
+    /** What happened to one window (one interior waypoint). */
+    struct WindowStatistics
+    {
+        std::size_t waypoint{0};  ///< index of the corner waypoint in the input path
+        unsigned steps{0};        ///< N
+        unsigned iterations{0};   ///< iLQR iterations over all attempts
+        unsigned attempts{0};     ///< solves run (0: not attempted)
+        double initialCost{0.0};  ///< of the first attempt's initial guess
+        double finalCost{0.0};    ///< of the last attempt
+        bool converged{false};    ///< last attempt met the relative tolerance
+        bool accepted{false};     ///< its trajectory is in the output path
+        std::string rejection;    ///< why the last attempt was rejected; empty when accepted
+    };
+
+    /** One window's trajectory (of the last attempt), readable after smooth(). */
+    struct Window
+    {
+        WindowStatistics statistics;
+        ILQRSolver::States states;      ///< N + 1 states, x_0 at the window's start
+        ILQRSolver::Controls controls;  ///< N rotor-force vectors (N)
+    };
+
+    explicit ILQRSmoother(const ompl::base::SpaceInformationPtr& si, const QuadrotorModel& model = QuadrotorModel());
+    ~ILQRSmoother();
+
+    /**
+     * Smooths `path` in place. Returns whether it changed (some window accepted). A path with fewer
+     * than 3 states is left as it was (returns false). Throws ompl::Exception when the path's space is
+     * neither RealVectorStateSpace(3) nor SE3StateSpace, std::invalid_argument naming the index of the
+     * first non-finite state. Windows not yet started when `ptc` fires keep their input; a solve stopped
+     * by ptc is used if it passes the checks.
+     */
+    bool smooth(ompl::geometric::PathGeometric& path, const ompl::base::PlannerTerminationCondition& ptc);
+    /** smooth() without a time limit. */
+    bool smooth(ompl::geometric::PathGeometric& path);
+
+    /** Cruise speed (m/s, > 0) at the window ends and along the reference. Default 1. */
+    void setCruiseSpeed(double speed);
+    double getCruiseSpeed() const { return cruiseSpeed_; }
+    /** RK4 / control time step (s, > 0). Default 0.05 (the authors'). */
+    void setTimeStep(double dt);
+    double getTimeStep() const { return dt_; }
+    /** Longest part (m, > 0) of a segment a window covers on each side of its corner. Default +inf:
+     *  midpoint to midpoint, as the paper says. */
+    void setMaxWindowHalfLength(double length);
+    double getMaxWindowHalfLength() const { return maxHalfLength_; }
+    /** Largest distance (m) between a window's last state and its end point that is snapped. Default 0.02. */
+    void setSnapTolerance(double tolerance);
+    double getSnapTolerance() const { return snapTolerance_; }
+    /** Solves per window, each with position tracking 10 times stiffer than the last. Default 3. */
+    void setMaxAttempts(unsigned attempts);
+    unsigned getMaxAttempts() const { return maxAttempts_; }
+
+    void setWeights(const SmoothingCost::Weights& weights) { weights_ = weights; }
+    const SmoothingCost::Weights& getWeights() const { return weights_; }
+    void setSolverOptions(const ILQRSolver::Options& options) { solver_.setOptions(options); }
+    const ILQRSolver::Options& getSolverOptions() const { return solver_.options(); }
+
+    /** Distances for the obstacle term; null (the default) means an InstanceMap of the checker's tree. */
+    void setObstacleDistance(std::shared_ptr<const ObstacleDistance> distance) { distance_ = std::move(distance); }
+    /** Vehicle radius (m) for the obstacle term; by default the OctoMapValidityChecker's, else 0. */
+    void setRobotRadius(double radius);
+    double getRobotRadius() const;
+
+    const QuadrotorModel& model() const { return solver_.model(); }
+    /** Windows of the last smooth(), in path order. */
+    const std::vector<Window>& windows() const { return windows_; }
+    /** Number of windows of the last smooth() that were accepted. */
+    std::size_t acceptedWindows() const;
+    /** Total iLQR iterations of the last smooth(). */
+    unsigned totalIterations() const;
+    /** The obstacle distance the last smooth() used (null when none was available). */
+    const ObstacleDistance* obstacleDistance() const { return activeDistance_; }
+
+private:
+    const ObstacleDistance* prepareDistance(const std::vector<Eigen::Vector3d>& points);
+    void writeState(const Eigen::Vector3d& p, const Eigen::Vector3d& attitude, ompl::base::State* state) const;
+
+    ompl::base::SpaceInformationPtr si_;
+    ILQRSolver solver_;
+    SmoothingCost cost_;
+    SmoothingCost::Weights weights_;
+    double cruiseSpeed_{1.0};
+    double dt_{0.05};
+    double maxHalfLength_{std::numeric_limits<double>::infinity()};
+    double snapTolerance_{0.02};
+    unsigned maxAttempts_{3};
+    double robotRadius_{-1.0};
+    bool isSE3_{false};
+
+    std::shared_ptr<const ObstacleDistance> distance_;
+    std::unique_ptr<InstanceMap> defaultMap_;
+    std::shared_ptr<const octomap::OcTree> defaultMapTree_;
+    Eigen::Vector3d defaultMapCentre_{Eigen::Vector3d::Zero()};
+    double defaultMapRange_{0.0};
+    const ObstacleDistance* activeDistance_{nullptr};
+
+    std::vector<Window> windows_;
+};
+
+}  // namespace ompl_mav

@@ -1,0 +1,112 @@
+#include <ompl_mav/smoothing/SmoothingCost.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace ompl_mav
+{
+namespace
+{
+QuadrotorModel::State blockWeights(double p, double v, double r, double w)
+{
+    QuadrotorModel::State q;
+    q << p, p, p, v, v, v, r, r, r, w, w, w;
+    return q;
+}
+}  // namespace
+
+void SmoothingCost::setProblem(const ILQRSolver::States& reference, const Control& regulated, const Weights& weights)
+{
+    if (reference.size() < 2)
+        throw std::invalid_argument("SmoothingCost::setProblem: the reference needs at least 2 states");
+    if (weights.obstacleCount > maxObstacles)
+        throw std::invalid_argument("SmoothingCost::setProblem: obstacleCount exceeds maxObstacles");
+    reference_ = reference;
+    regulated_ = regulated;
+    weights_ = weights;
+    q_ = blockWeights(weights.position, weights.velocity, weights.attitude, weights.angularVelocity);
+    qf_ = blockWeights(weights.terminalPosition, weights.terminalVelocity, weights.terminalAttitude,
+                       weights.terminalAngularVelocity);
+    near_.assign(reference.size(), NearObstacles{});
+}
+
+void SmoothingCost::setObstacles(const ObstacleDistance* distance, double robotRadius)
+{
+    distance_ = distance;
+    radius_ = robotRadius;
+}
+
+void SmoothingCost::setNominal(const ILQRSolver::States& states)
+{
+    const bool active = distance_ && weights_.obstacle > 0.0 && weights_.obstacleCount > 0;
+    std::array<ObstacleProximity, maxObstacles> found;
+    for (std::size_t k = 0; k < near_.size(); ++k)
+    {
+        NearObstacles& near = near_[k];
+        near.count = 0;
+        if (!active || k >= states.size())
+            continue;
+        const Eigen::Vector3d p = states[k].head<3>();
+        const std::size_t n = distance_->nearest(p, weights_.obstacleCount, found.data());
+        for (std::size_t i = 0; i < n; ++i)
+            if (found[i].distance - radius_ <= weights_.obstacleCutoff)
+                near.points[near.count++] = found[i].closestPoint;
+    }
+}
+
+double SmoothingCost::obstacleCost(std::size_t k, const Eigen::Vector3d& p) const
+{
+    if (k >= near_.size())
+        return 0.0;
+    double c = 0.0;
+    const NearObstacles& near = near_[k];
+    for (std::size_t i = 0; i < near.count; ++i)
+        c += std::exp(-weights_.obstacleSharpness * ((p - near.points[i]).norm() - radius_));
+    return weights_.obstacle * c;
+}
+
+double SmoothingCost::running(std::size_t k, const State& x, const Control& u) const
+{
+    const State e = x - reference_[k];
+    double c = 0.5 * e.dot(q_.cwiseProduct(e)) + 0.5 * weights_.control * (u - regulated_).squaredNorm();
+    if (near_[k].count > 0)
+        c += obstacleCost(k, x.head<3>());
+    return c;
+}
+
+void SmoothingCost::runningDerivatives(std::size_t k, const State& x, const Control& u, State& lx, Control& lu,
+                                       StateHessian& lxx, ControlHessian& luu) const
+{
+    lx = q_.cwiseProduct(x - reference_[k]);
+    lu = weights_.control * (u - regulated_);
+    lxx = q_.asDiagonal();
+    luu = ControlHessian::Identity() * weights_.control;
+    const NearObstacles& near = near_[k];
+    const double a = weights_.obstacleSharpness;
+    for (std::size_t i = 0; i < near.count; ++i)
+    {
+        const Eigen::Vector3d delta = x.head<3>() - near.points[i];
+        const double dist = delta.norm();
+        if (!(dist > 1e-9))
+            continue;  // inside the obstacle: no direction to push along
+        const Eigen::Vector3d normal = delta / dist;
+        const double e = weights_.obstacle * std::exp(-a * (dist - radius_));
+        lx.head<3>() -= a * e * normal;
+        lxx.topLeftCorner<3, 3>() += (a * a * e) * normal * normal.transpose();
+    }
+}
+
+double SmoothingCost::terminal(const State& x) const
+{
+    const State e = x - reference_.back();
+    return 0.5 * e.dot(qf_.cwiseProduct(e));
+}
+
+void SmoothingCost::terminalDerivatives(const State& x, State& lx, StateHessian& lxx) const
+{
+    lx = qf_.cwiseProduct(x - reference_.back());
+    lxx = qf_.asDiagonal();
+}
+
+}  // namespace ompl_mav
