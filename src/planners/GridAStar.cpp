@@ -371,7 +371,7 @@ public:
         ++*expanded_;
         if (u == goal_)
             throw GoalReached();
-        if ((*expanded_ & 63u) == 0 && (*ptc_)())
+        if ((*expanded_ & 63u) == 1 && (*ptc_)())
             throw Terminated();
     }
 
@@ -505,6 +505,8 @@ ob::PlannerStatus GridAStar::solve(const ob::PlannerTerminationCondition& ptc)
         return ob::PlannerStatus::INVALID_GOAL;
     }
 
+    if (ptc)
+        return ob::PlannerStatus::TIMEOUT;
     const Eigen::Vector3d start = getPosition(pdef_->getStartState(0));
     const Eigen::Vector3d goal = getPosition(goalState.get());
     VoxelGraph graph(si_, origin_, cell_, dims_, start, goal);

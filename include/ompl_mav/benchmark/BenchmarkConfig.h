@@ -1,0 +1,96 @@
+#pragma once
+
+#include <ompl_mav/planners/PlannerRegistry.h>
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <iosfwd>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace ompl_mav
+{
+
+/** A problem-file error: what() reads "FILE:LINE: key 'KEY': MESSAGE" (LINE is the section header's line,
+ *  or 0, for a key that is missing). */
+class ConfigError : public std::runtime_error
+{
+public:
+    ConfigError(const std::string& file, int line, const std::string& key, const std::string& message);
+    const std::string& file() const { return file_; }
+    int line() const { return line_; }
+    const std::string& key() const { return key_; }
+
+private:
+    std::string file_;
+    int line_;
+    std::string key_;
+};
+
+/** One planner instance of the `[planner]` section: its registry name, the line of `name =`, and the
+ *  `name.parameter = value` lines that followed it, in file order. */
+struct PlannerConfig
+{
+    std::string type;
+    int line{0};
+    std::vector<PlannerParameter> parameters;
+};
+
+/**
+ * A benchmark problem file: the INI format of OMPL.app's benchmark configurations (sections [problem],
+ * [benchmark], [planner]; `#` starts a comment), extended for MAV worlds. Units: metres, seconds, MB.
+ *
+ * [problem]   name, world (paper-boxes | forest | path to a .bt/.ot map, relative to the file),
+ *             seed (first world seed, default 0), worlds (how many seeds, default 1), robot_radius (0.3),
+ *             resolution (voxel size of generated worlds, 0.1), motion_step (0.05), checker (fcl),
+ *             start.x/y/z and goal.x/y/z (default: the generated world's; required for a map),
+ *             volume.min.x/y/z and volume.max.x/y/z (required for a map; not allowed otherwise).
+ * [benchmark] time_limit (required), mem_limit (4096), run_count (required), output (directory of the
+ *             logs; default the file's directory), first_solution (false; true = cost threshold +inf).
+ * [planner]   `rrtstar =` adds an instance; `rrtstar.range = 2` sets a declared parameter of the latest
+ *             rrtstar instance; `rrtstar.name = X` renames it. At least one planner.
+ * Unknown sections and keys, duplicate keys, missing required keys and malformed or out-of-range values
+ * throw ConfigError naming the file, the line and the key.
+ */
+struct BenchmarkConfig
+{
+    std::string file;
+    std::string name;
+    std::string world;
+    std::uint64_t seed{0};
+    unsigned worlds{1};
+    double robotRadius{0.3};
+    double resolution{0.1};
+    double motionStep{0.05};
+    std::string checker{"fcl"};
+    std::optional<Eigen::Vector3d> start;
+    std::optional<Eigen::Vector3d> goal;
+    std::optional<Eigen::Vector3d> volumeMin;
+    std::optional<Eigen::Vector3d> volumeMax;
+
+    double timeLimit{0.0};
+    double memLimit{4096.0};
+    unsigned runCount{0};
+    std::string output;
+    bool firstSolution{false};
+
+    std::vector<PlannerConfig> planners;
+
+    /** Whether `world` names a map file rather than a generated world. */
+    bool isMapFile() const;
+};
+
+/** Parses and validates a problem file; throws ConfigError (also when the file cannot be read). */
+BenchmarkConfig parseBenchmarkConfig(const std::string& path);
+/** The same from a stream; `file` names it in errors and anchors relative paths. */
+BenchmarkConfig parseBenchmarkConfig(std::istream& in, const std::string& file);
+
+/** Worlds the benchmark generates by name. */
+const std::vector<std::string>& generatedWorldNames();
+/** Validity checkers the `checker` key accepts. */
+const std::vector<std::string>& checkerNames();
+
+} // namespace ompl_mav

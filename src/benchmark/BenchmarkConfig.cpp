@@ -1,0 +1,457 @@
+#include <ompl_mav/benchmark/BenchmarkConfig.h>
+
+#include <boost/filesystem/path.hpp>
+#include <boost/program_options.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace ompl_mav
+{
+namespace po = boost::program_options;
+
+namespace
+{
+
+std::string trim(const std::string& s)
+{
+    const auto b = s.find_first_not_of(" \t\r");
+    if (b == std::string::npos)
+        return {};
+    const auto e = s.find_last_not_of(" \t\r");
+    return s.substr(b, e - b + 1);
+}
+
+/** A `key = value` line of the file with its full key (section.key) and line number. */
+struct Entry
+{
+    std::string key;
+    std::string value;
+    int line;
+};
+
+/**
+ * Boost.Program_options parses the file but reports no line numbers, so this scan reads the same syntax
+ * (sections, `key = value`, `#` comments) to map each option to its line and to reject what the parser
+ * would reject, with the line.
+ */
+struct Scan
+{
+    std::vector<Entry> entries;
+    std::map<std::string, int> sectionLines;
+};
+
+Scan scan(const std::string& text, const std::string& file)
+{
+    static const std::set<std::string> sections{"problem", "benchmark", "planner"};
+    Scan out;
+    std::istringstream in(text);
+    std::string raw, section;
+    int line = 0;
+    while (std::getline(in, raw))
+    {
+        ++line;
+        const std::string s = trim(raw.substr(0, raw.find('#')));
+        if (s.empty())
+            continue;
+        if (s.front() == '[')
+        {
+            if (s.back() != ']')
+                throw ConfigError(file, line, "", "malformed section header '" + s + "'");
+            section = trim(s.substr(1, s.size() - 2));
+            if (sections.count(section) == 0)
+                throw ConfigError(file, line, "",
+                                  "unknown section [" + section +
+                                      "] (expected [problem], [benchmark] or [planner])");
+            if (out.sectionLines.count(section) != 0)
+                throw ConfigError(file, line, "",
+                                  "section [" + section + "] repeated (first at line " +
+                                      std::to_string(out.sectionLines[section]) + ")");
+            out.sectionLines[section] = line;
+            continue;
+        }
+        const auto eq = s.find('=');
+        if (eq == std::string::npos)
+            throw ConfigError(file, line, "", "malformed line '" + s + "' (expected key = value)");
+        const std::string key = trim(s.substr(0, eq));
+        if (key.empty())
+            throw ConfigError(file, line, "", "empty key in '" + s + "'");
+        if (section.empty())
+            throw ConfigError(file, line, key, "key outside a section");
+        out.entries.push_back({section + "." + key, trim(s.substr(eq + 1)), line});
+    }
+    return out;
+}
+
+enum class Kind
+{
+    Text,
+    Real,
+    Count,
+    Seed,
+    Flag
+};
+
+const char* describe(Kind kind)
+{
+    switch (kind)
+    {
+    case Kind::Text:
+        return "a string";
+    case Kind::Real:
+        return "a real number";
+    case Kind::Count:
+        return "a positive integer";
+    case Kind::Seed:
+        return "a non-negative integer";
+    case Kind::Flag:
+        return "true or false";
+    }
+    return "";
+}
+
+const std::map<std::string, Kind>& keyKinds()
+{
+    static const std::map<std::string, Kind> kinds = []
+    {
+        std::map<std::string, Kind> k{{"problem.name", Kind::Text},
+                                      {"problem.world", Kind::Text},
+                                      {"problem.seed", Kind::Seed},
+                                      {"problem.worlds", Kind::Count},
+                                      {"problem.robot_radius", Kind::Real},
+                                      {"problem.resolution", Kind::Real},
+                                      {"problem.motion_step", Kind::Real},
+                                      {"problem.checker", Kind::Text},
+                                      {"benchmark.time_limit", Kind::Real},
+                                      {"benchmark.mem_limit", Kind::Real},
+                                      {"benchmark.run_count", Kind::Count},
+                                      {"benchmark.output", Kind::Text},
+                                      {"benchmark.first_solution", Kind::Flag}};
+        for (const char* point : {"start", "goal", "volume.min", "volume.max"})
+            for (const char* axis : {"x", "y", "z"})
+                k[std::string("problem.") + point + "." + axis] = Kind::Real;
+        return k;
+    }();
+    return kinds;
+}
+
+po::options_description makeDescription()
+{
+    po::options_description desc("mav_benchmark problem file");
+    for (const auto& [key, kind] : keyKinds())
+    {
+        switch (kind)
+        {
+        case Kind::Text:
+            desc.add_options()(key.c_str(), po::value<std::string>());
+            break;
+        case Kind::Real:
+            desc.add_options()(key.c_str(), po::value<double>());
+            break;
+        case Kind::Count:
+        case Kind::Seed:
+            desc.add_options()(key.c_str(), po::value<long long>());
+            break;
+        case Kind::Flag:
+            desc.add_options()(key.c_str(), po::value<bool>());
+            break;
+        }
+    }
+    return desc;
+}
+
+std::string directoryOf(const std::string& file)
+{
+    const boost::filesystem::path dir = boost::filesystem::path(file).parent_path();
+    return dir.empty() ? std::string(".") : dir.string();
+}
+
+} // namespace
+
+ConfigError::ConfigError(const std::string& file, int line, const std::string& key,
+                         const std::string& message)
+    : std::runtime_error(file + ":" + std::to_string(line) + ": " +
+                         (key.empty() ? "" : "key '" + key + "': ") + message),
+      file_(file), line_(line), key_(key)
+{
+}
+
+const std::vector<std::string>& generatedWorldNames()
+{
+    static const std::vector<std::string> names{"paper-boxes", "forest"};
+    return names;
+}
+
+const std::vector<std::string>& checkerNames()
+{
+    static const std::vector<std::string> names{"fcl"};
+    return names;
+}
+
+bool BenchmarkConfig::isMapFile() const
+{
+    return std::find(generatedWorldNames().begin(), generatedWorldNames().end(), world) ==
+           generatedWorldNames().end();
+}
+
+BenchmarkConfig parseBenchmarkConfig(const std::string& path)
+{
+    std::ifstream in(path);
+    if (!in)
+        throw ConfigError(path, 0, "", "cannot read the problem file");
+    return parseBenchmarkConfig(in, path);
+}
+
+BenchmarkConfig parseBenchmarkConfig(std::istream& in, const std::string& file)
+{
+    std::ostringstream buffer;
+    buffer << in.rdbuf();
+    const std::string text = buffer.str();
+    const Scan scanned = scan(text, file);
+
+    const po::options_description desc = makeDescription();
+    std::istringstream poInput(text);
+    po::parsed_options parsed(&desc);
+    try
+    {
+        parsed = po::parse_config_file(poInput, desc, /*allow_unregistered=*/true);
+    }
+    catch (const po::error& e)
+    {
+        throw ConfigError(file, 0, "", std::string("unreadable problem file: ") + e.what());
+    }
+    if (parsed.options.size() != scanned.entries.size())
+        throw ConfigError(file, 0, "", "internal error: scan and parser disagree on the number of keys");
+
+    BenchmarkConfig config;
+    config.file = file;
+    std::map<std::string, int> seen;
+    std::map<std::string, Eigen::Vector3d> points;
+    std::map<std::string, int> pointAxes;
+    std::map<std::string, int> pointLines;
+
+    const auto sectionLine = [&](const std::string& key)
+    {
+        const auto it = scanned.sectionLines.find(key.substr(0, key.find('.')));
+        return it == scanned.sectionLines.end() ? 0 : it->second;
+    };
+
+    for (std::size_t n = 0; n < parsed.options.size(); ++n)
+    {
+        const po::option& option = parsed.options[n];
+        const Entry& entry = scanned.entries[n];
+        if (option.string_key != entry.key)
+            throw ConfigError(file, entry.line, entry.key,
+                              "internal error: parser read '" + option.string_key + "'");
+        const std::string value = option.value.empty() ? std::string() : option.value.front();
+        const int line = entry.line;
+        const std::string& key = entry.key;
+
+        if (key.rfind("planner.", 0) == 0)
+        {
+            const std::string rest = key.substr(8);
+            const auto dot = rest.find('.');
+            const std::string type = rest.substr(0, dot);
+            if (!PlannerRegistry::defaults().has(type))
+            {
+                std::string known;
+                for (const std::string& name : PlannerRegistry::defaults().names())
+                    known += (known.empty() ? "" : ", ") + name;
+                throw ConfigError(file, line, key, "unknown planner '" + type + "' (known: " + known + ")");
+            }
+            if (dot == std::string::npos)
+            {
+                if (!value.empty())
+                    throw ConfigError(file, line, key,
+                                      "a planner line takes no value (write '" + type +
+                                          " =' and set parameters as '" + type + ".parameter = value')");
+                config.planners.push_back({type, line, {}});
+                continue;
+            }
+            const std::string parameter = rest.substr(dot + 1);
+            auto instance = std::find_if(config.planners.rbegin(), config.planners.rend(),
+                                         [&](const PlannerConfig& p) { return p.type == type; });
+            if (instance == config.planners.rend())
+                throw ConfigError(file, line, key,
+                                  "parameter of planner '" + type + "' before any '" + type + " =' line");
+            if (value.empty())
+                throw ConfigError(file, line, key, "empty value");
+            instance->parameters.push_back({parameter, value, file, line});
+            continue;
+        }
+
+        const auto kind = keyKinds().find(key);
+        if (option.unregistered || kind == keyKinds().end())
+            throw ConfigError(file, line, key, "unknown key");
+        if (seen.count(key) != 0)
+            throw ConfigError(file, line, key,
+                              "duplicate key (first at line " + std::to_string(seen[key]) + ")");
+        seen[key] = line;
+
+        po::parsed_options single(&desc);
+        single.options.push_back(option);
+        po::variables_map vm;
+        try
+        {
+            po::store(single, vm);
+        }
+        catch (const po::error&)
+        {
+            throw ConfigError(file, line, key,
+                              "malformed value '" + value + "' (expected " + describe(kind->second) + ")");
+        }
+        const po::variable_value& v = vm[key];
+        const auto bad = [&](const std::string& why) { throw ConfigError(file, line, key, why); };
+
+        switch (kind->second)
+        {
+        case Kind::Real:
+        {
+            const double x = v.as<double>();
+            if (!std::isfinite(x))
+                bad("value must be finite, got '" + value + "'");
+            const auto axisDot = key.rfind('.');
+            const std::string stem = key.substr(0, axisDot);
+            if (stem == "problem.start" || stem == "problem.goal" || stem == "problem.volume.min" ||
+                stem == "problem.volume.max")
+            {
+                const int axis = key.back() - 'x';
+                points.try_emplace(stem, Eigen::Vector3d::Zero());
+                points[stem][axis] = x;
+                pointAxes[stem] |= 1 << axis;
+                pointLines.try_emplace(stem, line);
+            }
+            else if (key == "problem.robot_radius" || key == "problem.resolution" ||
+                     key == "problem.motion_step" || key == "benchmark.time_limit" ||
+                     key == "benchmark.mem_limit")
+            {
+                if (!(x > 0.0))
+                    bad("value must be positive, got '" + value + "'");
+                if (key == "problem.robot_radius")
+                    config.robotRadius = x;
+                else if (key == "problem.resolution")
+                    config.resolution = x;
+                else if (key == "problem.motion_step")
+                    config.motionStep = x;
+                else if (key == "benchmark.time_limit")
+                    config.timeLimit = x;
+                else
+                    config.memLimit = x;
+            }
+            break;
+        }
+        case Kind::Count:
+        {
+            const long long x = v.as<long long>();
+            if (x < 1 || x > 1000000)
+                bad("value must be an integer in [1, 1000000], got '" + value + "'");
+            (key == "problem.worlds" ? config.worlds : config.runCount) = static_cast<unsigned>(x);
+            break;
+        }
+        case Kind::Seed:
+        {
+            const long long x = v.as<long long>();
+            if (x < 0)
+                bad("value must be a non-negative integer, got '" + value + "'");
+            config.seed = static_cast<std::uint64_t>(x);
+            break;
+        }
+        case Kind::Flag:
+            config.firstSolution = v.as<bool>();
+            break;
+        case Kind::Text:
+        {
+            const std::string& s = v.as<std::string>();
+            if (s.empty())
+                bad("empty value");
+            if (key == "problem.name")
+                config.name = s;
+            else if (key == "problem.world")
+                config.world = s;
+            else if (key == "problem.checker")
+            {
+                if (std::find(checkerNames().begin(), checkerNames().end(), s) == checkerNames().end())
+                    bad("unknown checker '" + s + "'");
+                config.checker = s;
+            }
+            else
+                config.output = s;
+            break;
+        }
+        }
+    }
+
+    for (const char* required : {"problem.world", "benchmark.time_limit", "benchmark.run_count"})
+        if (seen.count(required) == 0)
+            throw ConfigError(file, sectionLine(required), required, "missing required key");
+    if (config.planners.empty())
+        throw ConfigError(file, sectionLine("planner."), "planner", "no planner listed in [planner]");
+
+    for (const auto& [stem, axes] : pointAxes)
+        for (int axis = 0; axis < 3; ++axis)
+            if ((axes & (1 << axis)) == 0)
+                throw ConfigError(file, pointLines[stem], stem + "." + static_cast<char>('x' + axis),
+                                  "missing required key (" + stem.substr(8) + " needs x, y and z)");
+    const auto point = [&](const std::string& stem) -> std::optional<Eigen::Vector3d>
+    {
+        const auto it = points.find("problem." + stem);
+        return it == points.end() ? std::nullopt : std::optional<Eigen::Vector3d>(it->second);
+    };
+    config.start = point("start");
+    config.goal = point("goal");
+    config.volumeMin = point("volume.min");
+    config.volumeMax = point("volume.max");
+
+    const int worldLine = seen["problem.world"];
+    if (config.name.empty())
+        config.name = config.world;
+    if (config.isMapFile())
+    {
+        const std::string& w = config.world;
+        const bool octomapFile = w.size() > 3 && (w.compare(w.size() - 3, 3, ".bt") == 0 ||
+                                                  w.compare(w.size() - 3, 3, ".ot") == 0);
+        if (!octomapFile)
+            throw ConfigError(file, worldLine, "problem.world",
+                              "unknown world '" + w +
+                                  "' (expected paper-boxes, forest or a .bt/.ot map file)");
+        if (boost::filesystem::path(w).is_relative())
+            config.world = (boost::filesystem::path(directoryOf(file)) / w).string();
+        for (const char* stem : {"volume.min", "volume.max", "start", "goal"})
+            if (!point(stem))
+                throw ConfigError(file, worldLine, std::string("problem.") + stem + ".x",
+                                  std::string("missing required key (a map file needs ") + stem + ".x/y/z)");
+        if (config.worlds != 1)
+            throw ConfigError(file, seen["problem.worlds"], "problem.worlds",
+                              "a map file is one world: worlds must be 1 (use run_count for repetitions)");
+    }
+    else if (config.volumeMin || config.volumeMax)
+        throw ConfigError(file, pointLines[config.volumeMin ? "problem.volume.min" : "problem.volume.max"],
+                          config.volumeMin ? "problem.volume.min" : "problem.volume.max",
+                          "volume is set by the generated world '" + config.world +
+                              "' (only maps take a volume)");
+    if (config.volumeMin && config.volumeMax)
+    {
+        if (!((config.volumeMin->array() < config.volumeMax->array()).all()))
+            throw ConfigError(file, pointLines["problem.volume.max"], "problem.volume.max",
+                              "volume.max must exceed volume.min on every axis");
+        for (const char* stem : {"start", "goal"})
+        {
+            const Eigen::Vector3d p = *point(stem);
+            if ((p.array() < config.volumeMin->array()).any() ||
+                (p.array() > config.volumeMax->array()).any())
+                throw ConfigError(file, pointLines[std::string("problem.") + stem],
+                                  std::string("problem.") + stem,
+                                  std::string(stem) + " lies outside the volume");
+        }
+    }
+    if (config.output.empty())
+        config.output = directoryOf(file);
+    return config;
+}
+
+} // namespace ompl_mav
