@@ -5,8 +5,8 @@
 
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/SE3StateSpace.h>
-#include <ompl/util/Exception.h>
 #include <ompl/util/Console.h>
+#include <ompl/util/Exception.h>
 
 #include <algorithm>
 #include <cmath>
@@ -22,10 +22,10 @@ using Control = QuadrotorModel::Control;
 constexpr double degenerateLength = 1e-9;
 /** Extra range (m) of the default InstanceMap beyond the path's bounding sphere. */
 constexpr double mapMargin = 1.0;
-}  // namespace
+} // namespace
 
 ILQRSmoother::ILQRSmoother(const ompl::base::SpaceInformationPtr& si, const QuadrotorModel& model)
-  : si_(si), solver_(model)
+    : si_(si), solver_(model)
 {
     if (!si_)
         throw std::invalid_argument("ILQRSmoother: the SpaceInformation is null");
@@ -62,8 +62,9 @@ void ILQRSmoother::setMaxWindowHalfLength(double length)
 void ILQRSmoother::setSnapTolerance(double tolerance)
 {
     if (!(tolerance >= 0.0) || !std::isfinite(tolerance))
-        throw std::invalid_argument("ILQRSmoother::setSnapTolerance: tolerance must be finite and >= 0, got " +
-                                    std::to_string(tolerance));
+        throw std::invalid_argument(
+            "ILQRSmoother::setSnapTolerance: tolerance must be finite and >= 0, got " +
+            std::to_string(tolerance));
     snapTolerance_ = tolerance;
 }
 
@@ -118,8 +119,7 @@ const ObstacleDistance* ILQRSmoother::prepareDistance(const std::vector<Eigen::V
         hi = hi.cwiseMax(p);
     }
     const Eigen::Vector3d centre = 0.5 * (lo + hi);
-    const double range =
-        0.5 * (hi - lo).norm() + weights_.obstacleCutoff + getRobotRadius() + mapMargin;
+    const double range = 0.5 * (hi - lo).norm() + weights_.obstacleCutoff + getRobotRadius() + mapMargin;
     auto tree = checker->treePtr();
     const bool covered = defaultMap_ && defaultMapTree_ == tree &&
                          (centre - defaultMapCentre_).norm() + range <= defaultMapRange_;
@@ -162,7 +162,8 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path)
     return smooth(path, ompl::base::plannerNonTerminatingCondition());
 }
 
-bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path, const ompl::base::PlannerTerminationCondition& ptc)
+bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
+                          const ompl::base::PlannerTerminationCondition& ptc)
 {
     windows_.clear();
     activeDistance_ = nullptr;
@@ -185,8 +186,8 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path, const ompl::base
             const auto* se3 = s->as<ompl::base::SE3StateSpace::StateType>();
             points[i] = Eigen::Vector3d(se3->getX(), se3->getY(), se3->getZ());
             const auto& r = se3->rotation();
-            finite = points[i].allFinite() && std::isfinite(r.x) && std::isfinite(r.y) && std::isfinite(r.z) &&
-                     std::isfinite(r.w);
+            finite = points[i].allFinite() && std::isfinite(r.x) && std::isfinite(r.y) &&
+                     std::isfinite(r.z) && std::isfinite(r.w);
         }
         else
         {
@@ -195,7 +196,8 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path, const ompl::base
             finite = points[i].allFinite();
         }
         if (!finite)
-            throw std::invalid_argument("ILQRSmoother::smooth: state " + std::to_string(i) + " of the path is not finite");
+            throw std::invalid_argument("ILQRSmoother::smooth: state " + std::to_string(i) +
+                                        " of the path is not finite");
     }
 
     activeDistance_ = weights_.obstacle > 0.0 ? prepareDistance(points) : nullptr;
@@ -207,12 +209,14 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path, const ompl::base
     out.append(path.getState(0));
     ompl::base::State* scratch = si_->allocState();
     std::vector<ompl::base::State*> trial;
-    auto appendPoint = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& attitude) {
+    auto appendPoint = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& attitude)
+    {
         writeState(p, attitude, scratch);
         if (si_->distance(out.getState(out.getStateCount() - 1), scratch) > degenerateLength)
             out.append(scratch);
     };
-    auto appendInput = [&](std::size_t i) {
+    auto appendInput = [&](std::size_t i)
+    {
         if (si_->distance(out.getState(out.getStateCount() - 1), path.getState(i)) > degenerateLength)
             out.append(path.getState(i));
     };
@@ -346,7 +350,8 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path, const ompl::base
         }
         else
         {
-            OMPL_DEBUG("ILQRSmoother: window at waypoint %zu keeps its input (%s)", i, stats.rejection.c_str());
+            OMPL_DEBUG("ILQRSmoother: window at waypoint %zu keeps its input (%s)", i,
+                       stats.rejection.c_str());
             appendPoint(a, x0.segment<3>(6));
             appendInput(i);
             appendPoint(b, goal.segment<3>(6));
@@ -364,4 +369,4 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path, const ompl::base
     return changed;
 }
 
-}  // namespace ompl_mav
+} // namespace ompl_mav

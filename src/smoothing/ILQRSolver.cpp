@@ -39,8 +39,8 @@ bool factorFree(const Matrix4& h, const Mask& clamped, Eigen::LLT<Matrix4>& llt)
  * `clamped` marks the bounds that are active with the gradient pushing outwards and `llt` holds the
  * factor of the free block (see factorFree).
  */
-bool boxQP(const Matrix4& h, const Vector4& g, const Vector4& lower, const Vector4& upper, Vector4& x, Mask& clamped,
-           Eigen::LLT<Matrix4>& llt)
+bool boxQP(const Matrix4& h, const Vector4& g, const Vector4& lower, const Vector4& upper, Vector4& x,
+           Mask& clamped, Eigen::LLT<Matrix4>& llt)
 {
     auto value = [&](const Vector4& y) { return 0.5 * y.dot(h * y) + g.dot(y); };
     x = x.cwiseMax(lower).cwiseMin(upper);
@@ -83,11 +83,9 @@ bool boxQP(const Matrix4& h, const Vector4& g, const Vector4& lower, const Vecto
     return factorFree(h, clamped, llt);
 }
 
-}  // namespace
+} // namespace
 
-ILQRSolver::ILQRSolver(const QuadrotorModel& model) : ILQRSolver(model, Options{})
-{
-}
+ILQRSolver::ILQRSolver(const QuadrotorModel& model) : ILQRSolver(model, Options{}) {}
 
 ILQRSolver::ILQRSolver(const QuadrotorModel& model, const Options& options) : model_(model), options_(options)
 {
@@ -139,7 +137,7 @@ bool ILQRSolver::backwardPass(const ILQRCost& cost, double regularization, doubl
         Matrix4 quuReg = quu;
         quuReg.diagonal().array() += regularization;
 
-        Vector4 du = feedforward_[k];  // warm start from the previous iteration's step
+        Vector4 du = feedforward_[k]; // warm start from the previous iteration's step
         Mask clamped;
         if (!boxQP(quuReg, qu, uMin - nominalControls_[k], uMax - nominalControls_[k], du, clamped, llt))
             return false;
@@ -161,13 +159,14 @@ bool ILQRSolver::backwardPass(const ILQRCost& cost, double regularization, doubl
     return true;
 }
 
-ILQRSolver::Result ILQRSolver::solve(const State& x0, double dt, ILQRCost& cost, Controls& controls, States& states,
-                                     const ompl::base::PlannerTerminationCondition& ptc)
+ILQRSolver::Result ILQRSolver::solve(const State& x0, double dt, ILQRCost& cost, Controls& controls,
+                                     States& states, const ompl::base::PlannerTerminationCondition& ptc)
 {
     if (controls.empty())
         throw std::invalid_argument("ILQRSolver::solve: the horizon is empty (no controls)");
     if (!(dt > 0.0) || !std::isfinite(dt))
-        throw std::invalid_argument("ILQRSolver::solve: dt must be positive and finite, got " + std::to_string(dt));
+        throw std::invalid_argument("ILQRSolver::solve: dt must be positive and finite, got " +
+                                    std::to_string(dt));
     if (!x0.allFinite())
         throw std::invalid_argument("ILQRSolver::solve: the initial state is not finite");
 
@@ -236,7 +235,8 @@ ILQRSolver::Result ILQRSolver::solve(const State& x0, double dt, ILQRCost& cost,
             }
             jNew += cost.terminal(trialStates_[n]);
             const double expected = -(alpha * dv1 + alpha * alpha * dv2);
-            if (std::isfinite(jNew) && jNew < j && (expected <= 0.0 || (j - jNew) >= options_.armijo * expected))
+            if (std::isfinite(jNew) && jNew < j &&
+                (expected <= 0.0 || (j - jNew) >= options_.armijo * expected))
             {
                 accepted = true;
                 break;
@@ -272,4 +272,4 @@ ILQRSolver::Result ILQRSolver::solve(const State& x0, double dt, ILQRCost& cost,
     return result;
 }
 
-}  // namespace ompl_mav
+} // namespace ompl_mav

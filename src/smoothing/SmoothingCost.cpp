@@ -14,9 +14,10 @@ QuadrotorModel::State blockWeights(double p, double v, double r, double w)
     q << p, p, p, v, v, v, r, r, r, w, w, w;
     return q;
 }
-}  // namespace
+} // namespace
 
-void SmoothingCost::setProblem(const ILQRSolver::States& reference, const Control& regulated, const Weights& weights)
+void SmoothingCost::setProblem(const ILQRSolver::States& reference, const Control& regulated,
+                               const Weights& weights)
 {
     if (reference.size() < 2)
         throw std::invalid_argument("SmoothingCost::setProblem: the reference needs at least 2 states");
@@ -75,8 +76,8 @@ double SmoothingCost::running(std::size_t k, const State& x, const Control& u) c
     return c;
 }
 
-void SmoothingCost::runningDerivatives(std::size_t k, const State& x, const Control& u, State& lx, Control& lu,
-                                       StateHessian& lxx, ControlHessian& luu) const
+void SmoothingCost::runningDerivatives(std::size_t k, const State& x, const Control& u, State& lx,
+                                       Control& lu, StateHessian& lxx, ControlHessian& luu) const
 {
     lx = q_.cwiseProduct(x - reference_[k]);
     lu = weights_.control * (u - regulated_);
@@ -89,7 +90,7 @@ void SmoothingCost::runningDerivatives(std::size_t k, const State& x, const Cont
         const Eigen::Vector3d delta = x.head<3>() - near.points[i];
         const double dist = delta.norm();
         if (!(dist > 1e-9))
-            continue;  // inside the obstacle: no direction to push along
+            continue; // inside the obstacle: no direction to push along
         const Eigen::Vector3d normal = delta / dist;
         const double e = weights_.obstacle * std::exp(-a * (dist - radius_));
         lx.head<3>() -= a * e * normal;
@@ -109,4 +110,4 @@ void SmoothingCost::terminalDerivatives(const State& x, State& lx, StateHessian&
     lxx = qf_.asDiagonal();
 }
 
-}  // namespace ompl_mav
+} // namespace ompl_mav

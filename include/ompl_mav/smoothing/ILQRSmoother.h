@@ -59,26 +59,27 @@ public:
     /** What happened to one window (one interior waypoint). */
     struct WindowStatistics
     {
-        std::size_t waypoint{0};  ///< index of the corner waypoint in the input path
-        unsigned steps{0};        ///< N
-        unsigned iterations{0};   ///< iLQR iterations over all attempts
-        unsigned attempts{0};     ///< solves run (0: not attempted)
-        double initialCost{0.0};  ///< of the first attempt's initial guess
-        double finalCost{0.0};    ///< of the last attempt
-        bool converged{false};    ///< last attempt met the relative tolerance
-        bool accepted{false};     ///< its trajectory is in the output path
-        std::string rejection;    ///< why the last attempt was rejected; empty when accepted
+        std::size_t waypoint{0}; ///< index of the corner waypoint in the input path
+        unsigned steps{0};       ///< N
+        unsigned iterations{0};  ///< iLQR iterations over all attempts
+        unsigned attempts{0};    ///< solves run (0: not attempted)
+        double initialCost{0.0}; ///< of the first attempt's initial guess
+        double finalCost{0.0};   ///< of the last attempt
+        bool converged{false};   ///< last attempt met the relative tolerance
+        bool accepted{false};    ///< its trajectory is in the output path
+        std::string rejection;   ///< why the last attempt was rejected; empty when accepted
     };
 
     /** One window's trajectory (of the last attempt), readable after smooth(). */
     struct Window
     {
         WindowStatistics statistics;
-        ILQRSolver::States states;      ///< N + 1 states, x_0 at the window's start
-        ILQRSolver::Controls controls;  ///< N rotor-force vectors (N)
+        ILQRSolver::States states;     ///< N + 1 states, x_0 at the window's start
+        ILQRSolver::Controls controls; ///< N rotor-force vectors (N)
     };
 
-    explicit ILQRSmoother(const ompl::base::SpaceInformationPtr& si, const QuadrotorModel& model = QuadrotorModel());
+    explicit ILQRSmoother(const ompl::base::SpaceInformationPtr& si,
+                          const QuadrotorModel& model = QuadrotorModel());
     ~ILQRSmoother();
 
     /**
@@ -115,7 +116,10 @@ public:
     const ILQRSolver::Options& getSolverOptions() const { return solver_.options(); }
 
     /** Distances for the obstacle term; null (the default) means an InstanceMap of the checker's tree. */
-    void setObstacleDistance(std::shared_ptr<const ObstacleDistance> distance) { distance_ = std::move(distance); }
+    void setObstacleDistance(std::shared_ptr<const ObstacleDistance> distance)
+    {
+        distance_ = std::move(distance);
+    }
     /** Vehicle radius (m) for the obstacle term; by default the OctoMapValidityChecker's, else 0. */
     void setRobotRadius(double radius);
     double getRobotRadius() const;
@@ -132,7 +136,8 @@ public:
 
 private:
     const ObstacleDistance* prepareDistance(const std::vector<Eigen::Vector3d>& points);
-    void writeState(const Eigen::Vector3d& p, const Eigen::Vector3d& attitude, ompl::base::State* state) const;
+    void writeState(const Eigen::Vector3d& p, const Eigen::Vector3d& attitude,
+                    ompl::base::State* state) const;
 
     ompl::base::SpaceInformationPtr si_;
     ILQRSolver solver_;
@@ -156,4 +161,4 @@ private:
     std::vector<Window> windows_;
 };
 
-}  // namespace ompl_mav
+} // namespace ompl_mav

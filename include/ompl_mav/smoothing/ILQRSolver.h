@@ -31,9 +31,7 @@ public:
     /** Called on each new nominal trajectory before running/terminal are evaluated on it and on
      *  trajectories near it (the line search): a cost may refresh data that depends on the trajectory
      *  there, e.g. the nearest obstacles of each state. */
-    virtual void setNominal(const std::vector<State, Eigen::aligned_allocator<State>>& /*states*/)
-    {
-    }
+    virtual void setNominal(const std::vector<State, Eigen::aligned_allocator<State>>& /*states*/) {}
 
     virtual double running(std::size_t k, const State& x, const Control& u) const = 0;
     /** Gradient and (Gauss-Newton, positive semi-definite) Hessian of running(k, ., .); l_ux is zero. */
@@ -66,22 +64,22 @@ public:
     struct Options
     {
         unsigned maxIterations{30};
-        double relativeTolerance{1e-4};  ///< stop when (J_old - J_new) < tol * J_new
+        double relativeTolerance{1e-4}; ///< stop when (J_old - J_new) < tol * J_new
         double initialRegularization{1e-6};
         double minRegularization{1e-8};
         double maxRegularization{1e8};
         double regularizationFactor{10.0};
-        unsigned maxLineSearchSteps{10};  ///< step lengths 1, 1/2, 1/4, ...
-        double armijo{1e-4};              ///< accepted when the decrease is at least this share of the model's
+        unsigned maxLineSearchSteps{10}; ///< step lengths 1, 1/2, 1/4, ...
+        double armijo{1e-4};             ///< accepted when the decrease is at least this share of the model's
     };
 
     struct Result
     {
-        unsigned iterations{0};  ///< backward + forward passes that were run
+        unsigned iterations{0}; ///< backward + forward passes that were run
         double initialCost{0.0};
         double finalCost{0.0};
-        bool converged{false};   ///< the relative cost change fell below the tolerance
-        bool terminated{false};  ///< the termination condition stopped it
+        bool converged{false};  ///< the relative cost change fell below the tolerance
+        bool terminated{false}; ///< the termination condition stopped it
     };
 
     explicit ILQRSolver(const QuadrotorModel& model);
@@ -100,7 +98,8 @@ public:
                  const ompl::base::PlannerTerminationCondition& ptc);
 
 private:
-    double rollout(const State& x0, double dt, const ILQRCost& cost, const Controls& controls, States& states) const;
+    double rollout(const State& x0, double dt, const ILQRCost& cost, const Controls& controls,
+                   States& states) const;
     bool backwardPass(const ILQRCost& cost, double regularization, double& dv1, double& dv2);
 
     QuadrotorModel model_;
@@ -117,4 +116,4 @@ private:
     States trialStates_;
 };
 
-}  // namespace ompl_mav
+} // namespace ompl_mav

@@ -31,17 +31,17 @@ public:
 
     struct Weights
     {
-        double position{1.0};
-        double velocity{0.1};
+        double position{0.1};
+        double velocity{0.01};
         double attitude{1.0};
         double angularVelocity{0.1};
         double control{0.1};
-        double terminalPosition{1000.0};
+        double terminalPosition{1e4};
         double terminalVelocity{100.0};
         double terminalAttitude{100.0};
         double terminalAngularVelocity{10.0};
-        double obstacle{0.0};  ///< q
-        double obstacleSharpness{1.0};
+        double obstacle{0.02};         ///< q
+        double obstacleSharpness{5.0}; ///< 1/m
         std::size_t obstacleCount{4};  ///< nearest obstacles per state, at most maxObstacles
         double obstacleCutoff{2.0};    ///< obstacles farther than this (m, from the surface) are ignored
     };
@@ -84,4 +84,4 @@ private:
     std::vector<NearObstacles> near_;
 };
 
-}  // namespace ompl_mav
+} // namespace ompl_mav
