@@ -12,7 +12,6 @@
 #include <boost/asio/thread_pool.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -47,8 +46,6 @@ void storeMin(std::atomic<double>& target, double value)
     }
 }
 
-// How long the calling thread sleeps between two evaluations of the caller's termination condition.
-constexpr std::chrono::microseconds kPollPeriod{500};
 } // namespace
 
 ParallelPlan::ParallelPlan(const ob::SpaceInformationPtr& si, ob::PlannerAllocator allocator, unsigned n)
@@ -288,27 +285,15 @@ ob::PlannerStatus ParallelPlan::solve(const ob::PlannerTerminationCondition& ptc
         std::lock_guard<std::mutex> lock(doneMutex_);
         done_ = 0;
     }
+    callerPtc_ = &ptc;
     for (unsigned i = 0; i < n_; ++i)
         boost::asio::post(*pool_, [this, i] { runInstance(i); });
 
-    // The caller's condition is evaluated here only, so it need not be thread-safe; the instances see
-    // an atomic flag.
     {
         std::unique_lock<std::mutex> lock(doneMutex_);
-        while (done_ < n_)
-        {
-            if (!stop_.load(std::memory_order_relaxed))
-            {
-                lock.unlock();
-                if (ptc())
-                    stop_.store(true);
-                lock.lock();
-                doneCv_.wait_for(lock, kPollPeriod, [this] { return done_ == n_; });
-            }
-            else
-                doneCv_.wait(lock, [this] { return done_ == n_; });
-        }
+        doneCv_.wait(lock, [this] { return done_ == n_; });
     }
+    callerPtc_ = nullptr;
 
     // Progress: the instances' own iteration counts when they report them, else the count of
     // termination-condition evaluations (one per iteration in OMPL's planners).
@@ -375,11 +360,17 @@ void ParallelPlan::runInstance(unsigned i)
 {
     lastThreadIds_[i] = std::this_thread::get_id();
     Counter& counter = iterations_[i];
+    const ob::PlannerTerminationCondition& callerPtc = *callerPtc_;
     const ob::PlannerTerminationCondition instancePtc(
-        [this, &counter]
+        [this, &counter, &callerPtc]
         {
             counter.value.fetch_add(1, std::memory_order_relaxed);
-            return stop_.load(std::memory_order_relaxed);
+            if (stop_.load(std::memory_order_relaxed))
+                return true;
+            if (!callerPtc())
+                return false;
+            stop_.store(true, std::memory_order_relaxed);
+            return true;
         });
     ob::PlannerStatus status(ob::PlannerStatus::UNKNOWN);
     try

@@ -37,8 +37,9 @@ class OctoMapValidityChecker;
  *   planners seed their RNGs from ompl::RNG's global seed generator; the instances and their samplers are
  *   created one after another on the calling thread, so ompl::RNG::setSeed makes runs reproducible).
  *   The SpaceInformation, validity checker and motion validator are shared and must be thread-safe.
- * - The caller's termination condition is evaluated on the calling thread only (about every 0.5 ms) and
- *   passed to the instances as an atomic flag. A solve whose condition is already true returns at once.
+ * - Every instance evaluates the caller's termination condition (concurrently, as in OMPL's own parallel
+ *   planners; OMPL's timed and function conditions allow that); the first to see it true stops all. A
+ *   solve whose condition is already true returns TIMEOUT at once and changes nothing.
  * - Cost of a candidate is the paper's eq. (3): path length + distance (m) from its last waypoint to the
  *   goal. Candidates that reach the goal rank before approximate ones, then by cost. Clearance is the
  *   minimum over the path sampled at most every `clearance_step` m (default 0.05): computed with
@@ -156,6 +157,7 @@ private:
     std::condition_variable doneCv_;
     unsigned done_{0};
 
+    const ompl::base::PlannerTerminationCondition* callerPtc_{nullptr};
     std::atomic<bool> stop_{false};
     std::atomic<unsigned> solvedCount_{0};
     std::unique_ptr<std::atomic<bool>[]> solved_;

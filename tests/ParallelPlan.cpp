@@ -1,0 +1,589 @@
+#include "support/BruteForce.h"
+
+#include <ompl_mav/collision/OctoMapValidityChecker.h>
+#include <ompl_mav/collision/SpaceSetup.h>
+#include <ompl_mav/environment/WorldGenerators.h>
+#include <ompl_mav/planners/ParallelPlan.h>
+
+#include <ompl/base/PlannerData.h>
+#include <ompl/base/goals/GoalState.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
+#include <ompl/tools/benchmark/Benchmark.h>
+#include <ompl/util/RandomNumbers.h>
+#include <ompl/util/Time.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <set>
+#include <thread>
+
+using namespace ompl_mav;
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace
+{
+constexpr double kRadius = 0.3;
+
+void setPosition(ob::State* s, const Eigen::Vector3d& p)
+{
+    double* v = s->as<ob::RealVectorStateSpace::StateType>()->values;
+    v[0] = p.x();
+    v[1] = p.y();
+    v[2] = p.z();
+}
+
+Eigen::Vector3d positionOf(const ob::State* s)
+{
+    const double* v = s->as<ob::RealVectorStateSpace::StateType>()->values;
+    return {v[0], v[1], v[2]};
+}
+
+ob::ProblemDefinitionPtr makeProblem(const ob::SpaceInformationPtr& si, const Eigen::Vector3d& start,
+                                     const Eigen::Vector3d& goal)
+{
+    auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+    ob::State* s = si->allocState();
+    setPosition(s, start);
+    pdef->addStartState(s);
+    setPosition(s, goal);
+    pdef->setGoalState(s, 0.05);
+    si->freeState(s);
+    return pdef;
+}
+
+// A pillar in the middle of the straight line from start to goal: the routes below pass it at
+// different distances.
+World pillarWorld()
+{
+    World w;
+    w.name = "pillar";
+    w.lower = {0, 0, 0};
+    w.upper = {10, 10, 3};
+    w.start = {1, 5, 1.5};
+    w.goal = {9, 5, 1.5};
+    w.boxes.push_back({{4.6, 4.6, 0.0}, {5.4, 5.4, 3.0}});
+    w.tree = voxelise(w, 0.2);
+    return w;
+}
+
+// Routes from start to goal over a waypoint at (5, y, 1.5): y = 6 passes the pillar's corner with
+// about 0.19 m of clearance, y = 7 with about 0.95 m, y = 8.5 with about 2.4 m; cost grows with y.
+std::vector<Eigen::Vector3d> route(const World& w, double y)
+{
+    return {w.start, {5.0, y, 1.5}, w.goal};
+}
+
+/** A planner that returns a fixed path (when its termination condition is not already true). */
+class FixedPathPlanner : public ob::Planner
+{
+public:
+    FixedPathPlanner(const ob::SpaceInformationPtr& si, std::vector<Eigen::Vector3d> waypoints,
+                     std::shared_ptr<std::atomic<int>> solves)
+        : ob::Planner(si, "FixedPath"), waypoints_(std::move(waypoints)), solves_(std::move(solves))
+    {
+    }
+
+    ob::PlannerStatus solve(const ob::PlannerTerminationCondition& ptc) override
+    {
+        checkValidity();
+        if (ptc())
+            return ob::PlannerStatus::TIMEOUT;
+        ++*solves_;
+        auto path = std::make_shared<og::PathGeometric>(si_);
+        ob::State* s = si_->allocState();
+        for (const auto& p : waypoints_)
+        {
+            setPosition(s, p);
+            path->append(s);
+        }
+        si_->freeState(s);
+        pdef_->addSolutionPath(path, false, 0.0, getName());
+        return ob::PlannerStatus::EXACT_SOLUTION;
+    }
+
+private:
+    std::vector<Eigen::Vector3d> waypoints_;
+    std::shared_ptr<std::atomic<int>> solves_;
+};
+
+/** A planner that spins until its termination condition and records when it saw it true. */
+class BusyPlanner : public ob::Planner
+{
+public:
+    explicit BusyPlanner(const ob::SpaceInformationPtr& si) : ob::Planner(si, "Busy") {}
+
+    ob::PlannerStatus solve(const ob::PlannerTerminationCondition& ptc) override
+    {
+        checkValidity();
+        loops = 0;
+        while (!ptc())
+            ++loops;
+        stoppedAt = ompl::time::now();
+        return ob::PlannerStatus::TIMEOUT;
+    }
+
+    std::uint64_t loops{0};
+    ompl::time::point stoppedAt;
+};
+
+/** OMPL's RRTstar stopped after a fixed number of iterations, so runs do not depend on timing. */
+class CappedRRTstar : public og::RRTstar
+{
+public:
+    CappedRRTstar(const ob::SpaceInformationPtr& si, unsigned cap) : og::RRTstar(si), cap_(cap) {}
+
+    ob::PlannerStatus solve(const ob::PlannerTerminationCondition& ptc) override
+    {
+        unsigned count = 0;
+        return og::RRTstar::solve(ob::PlannerTerminationCondition([&] { return ptc() || ++count > cap_; }));
+    }
+
+private:
+    unsigned cap_;
+};
+
+std::vector<Eigen::Vector3d> positions(const og::PathGeometric& path)
+{
+    std::vector<Eigen::Vector3d> out;
+    for (std::size_t i = 0; i < path.getStateCount(); ++i)
+        out.push_back(positionOf(path.getState(i)));
+    return out;
+}
+
+// Reference: minimum over 1 cm samples of the exact distance to the occupied voxel boxes, minus the radius.
+double bruteClearance(const std::vector<test::VoxelBox>& boxes, const std::vector<Eigen::Vector3d>& waypoints)
+{
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k + 1 < waypoints.size(); ++k)
+    {
+        const double length = (waypoints[k + 1] - waypoints[k]).norm();
+        const int samples = std::max(1, static_cast<int>(std::ceil(length / 0.01)));
+        for (int j = 0; j <= samples; ++j)
+        {
+            const Eigen::Vector3d p =
+                waypoints[k] + (waypoints[k + 1] - waypoints[k]) * (double(j) / samples);
+            best = std::min(best, test::bruteDistance(boxes, p) - kRadius);
+        }
+    }
+    return best;
+}
+
+double pathLength(const std::vector<Eigen::Vector3d>& w)
+{
+    double l = 0.0;
+    for (std::size_t k = 0; k + 1 < w.size(); ++k)
+        l += (w[k + 1] - w[k]).norm();
+    return l;
+}
+
+struct FixedRoutes
+{
+    World world = pillarWorld();
+    ob::SpaceInformationPtr si = makeSpaceInformation(world, kRadius);
+    std::shared_ptr<std::atomic<int>> solves = std::make_shared<std::atomic<int>>(0);
+    // instance order deliberately not the cost order
+    std::vector<double> ys{8.5, 6.0, 7.0};
+
+    std::shared_ptr<ParallelPlan> planner(double safety)
+    {
+        auto next = std::make_shared<unsigned>(0);
+        auto plan = std::make_shared<ParallelPlan>(
+            si,
+            [this, next](const ob::SpaceInformationPtr& s) -> ob::PlannerPtr {
+                return std::make_shared<FixedPathPlanner>(s, route(world, ys[(*next)++ % ys.size()]), solves);
+            },
+            3);
+        plan->setSafetyClearance(safety);
+        plan->setProblemDefinition(makeProblem(si, world.start, world.goal));
+        plan->setup();
+        return plan;
+    }
+};
+
+double selectedY(const ParallelPlan& plan)
+{
+    const auto& c = plan.candidates()[plan.selectedIndex()];
+    return positionOf(c.path->getState(1)).y();
+}
+
+} // namespace
+
+TEST(ParallelPlan, CandidatesSortedByEq3CostWithBruteForceClearance)
+{
+    FixedRoutes f;
+    auto plan = f.planner(0.3);
+    ASSERT_EQ(plan->solve(ob::timedPlannerTerminationCondition(5.0)), ob::PlannerStatus::EXACT_SOLUTION);
+    const auto boxes = test::occupiedBoxes(*f.world.tree);
+    const auto& cands = plan->candidates();
+    ASSERT_EQ(cands.size(), 3u);
+    const std::vector<double> sortedYs{6.0, 7.0, 8.5};
+    for (std::size_t k = 0; k < cands.size(); ++k)
+    {
+        const auto w = route(f.world, sortedYs[k]);
+        EXPECT_DOUBLE_EQ(positionOf(cands[k].path->getState(1)).y(), sortedYs[k]);
+        EXPECT_NEAR(cands[k].length, pathLength(w), 1e-9);
+        // the goal is the path's last waypoint: eq. (3)'s second term is zero
+        EXPECT_NEAR(cands[k].goalDistance, 0.0, 1e-9);
+        EXPECT_NEAR(cands[k].cost, pathLength(w), 1e-9);
+        EXPECT_TRUE(cands[k].exact);
+        // samples every <= 5 cm: the reported minimum is at most the reference plus the curvature of
+        // the distance over half a step, and never below the 1 cm reference by more than that either
+        EXPECT_NEAR(cands[k].clearance, bruteClearance(boxes, w), 0.01) << "route y = " << sortedYs[k];
+    }
+    EXPECT_LT(cands[0].clearance, 0.3);
+    EXPECT_FALSE(cands[0].safe);
+    EXPECT_TRUE(cands[1].safe);
+    EXPECT_TRUE(cands[2].safe);
+}
+
+TEST(ParallelPlan, SelectionSkipsPathSqueezingPastObstacle)
+{
+    FixedRoutes f;
+    auto plan = f.planner(0.3);
+    auto pdef = plan->getProblemDefinition();
+    ASSERT_EQ(plan->solve(ob::timedPlannerTerminationCondition(5.0)), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_TRUE(plan->selectionSafe());
+    EXPECT_EQ(plan->selectedIndex(), 1);
+    EXPECT_DOUBLE_EQ(selectedY(*plan), 7.0);
+    // the caller's problem definition holds the selected path, as an exact solution, and only it
+    EXPECT_EQ(pdef->getSolutionCount(), 1u);
+    EXPECT_TRUE(pdef->hasExactSolution());
+    auto solution = pdef->getSolutionPath()->as<og::PathGeometric>();
+    EXPECT_DOUBLE_EQ(positionOf(solution->getState(1)).y(), 7.0);
+
+    // with no safety margin the cheapest path is taken
+    plan->setSafetyClearance(0.0);
+    ASSERT_EQ(plan->solve(ob::timedPlannerTerminationCondition(5.0)), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_DOUBLE_EQ(selectedY(*plan), 6.0);
+}
+
+TEST(ParallelPlan, RejectSelectedMovesToNextAndNewSolveResets)
+{
+    FixedRoutes f;
+    auto plan = f.planner(0.3);
+    auto pdef = plan->getProblemDefinition();
+    ASSERT_EQ(plan->solve(ob::timedPlannerTerminationCondition(5.0)), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_DOUBLE_EQ(selectedY(*plan), 7.0);
+    EXPECT_TRUE(plan->rejectSelected());
+    EXPECT_DOUBLE_EQ(selectedY(*plan), 8.5);
+    EXPECT_DOUBLE_EQ(positionOf(pdef->getSolutionPath()->as<og::PathGeometric>()->getState(1)).y(), 8.5);
+    // no safe candidate is left: the safest remaining (the squeezing one) is offered, as approximate
+    EXPECT_FALSE(plan->rejectSelected());
+    EXPECT_DOUBLE_EQ(selectedY(*plan), 6.0);
+    EXPECT_FALSE(plan->selectionSafe());
+    EXPECT_TRUE(pdef->hasApproximateSolution());
+    EXPECT_FALSE(plan->rejectSelected());
+    EXPECT_EQ(plan->selectedIndex(), -1);
+    EXPECT_FALSE(pdef->hasSolution());
+
+    ASSERT_EQ(plan->solve(ob::timedPlannerTerminationCondition(5.0)), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_DOUBLE_EQ(selectedY(*plan), 7.0);
+    for (const auto& c : plan->candidates())
+        EXPECT_FALSE(c.rejected);
+}
+
+TEST(ParallelPlan, NoSafeCandidateReturnsSafestAsApproximate)
+{
+    FixedRoutes f;
+    auto plan = f.planner(3.0);
+    auto pdef = plan->getProblemDefinition();
+    EXPECT_EQ(plan->solve(ob::timedPlannerTerminationCondition(5.0)),
+              ob::PlannerStatus::APPROXIMATE_SOLUTION);
+    EXPECT_FALSE(plan->selectionSafe());
+    EXPECT_DOUBLE_EQ(selectedY(*plan), 8.5);
+    EXPECT_TRUE(pdef->hasApproximateSolution());
+    for (const auto& c : plan->candidates())
+        EXPECT_FALSE(c.safe);
+}
+
+TEST(ParallelPlan, AlreadyTrueTerminationConditionRunsNothing)
+{
+    FixedRoutes f;
+    auto plan = f.planner(0.3);
+    EXPECT_EQ(plan->solve(ob::plannerAlwaysTerminatingCondition()), ob::PlannerStatus::TIMEOUT);
+    EXPECT_EQ(f.solves->load(), 0);
+    EXPECT_TRUE(plan->candidates().empty());
+}
+
+TEST(ParallelPlan, InvalidStartIsAStatusNotAnException)
+{
+    FixedRoutes f;
+    auto plan = std::make_shared<ParallelPlan>(
+        f.si, [](const ob::SpaceInformationPtr& s) { return std::make_shared<og::RRTstar>(s); }, 2);
+    // inside the pillar
+    plan->setProblemDefinition(makeProblem(f.si, {5, 5, 1.5}, f.world.goal));
+    EXPECT_EQ(plan->solve(ob::timedPlannerTerminationCondition(0.2)), ob::PlannerStatus::INVALID_START);
+    EXPECT_EQ(plan->selectedIndex(), -1);
+}
+
+TEST(ParallelPlan, OneFinishedInstanceDoesNotStopTheOthers)
+{
+    FixedRoutes f;
+    std::vector<std::shared_ptr<BusyPlanner>> busy;
+    auto next = std::make_shared<unsigned>(0);
+    auto plan = std::make_shared<ParallelPlan>(
+        f.si,
+        [&](const ob::SpaceInformationPtr& s) -> ob::PlannerPtr
+        {
+            if ((*next)++ == 0)
+                return std::make_shared<FixedPathPlanner>(s, route(f.world, 7.0), f.solves);
+            busy.push_back(std::make_shared<BusyPlanner>(s));
+            return busy.back();
+        },
+        3);
+    plan->setProblemDefinition(makeProblem(f.si, f.world.start, f.world.goal));
+    plan->setup();
+    const ompl::time::point start = ompl::time::now();
+    EXPECT_EQ(plan->solve(ob::timedPlannerTerminationCondition(0.1)), ob::PlannerStatus::EXACT_SOLUTION);
+    ASSERT_EQ(busy.size(), 2u);
+    for (const auto& b : busy)
+    {
+        EXPECT_GT(b->loops, 0u);
+        // they ran until the caller's condition fired, not until the first instance finished
+        EXPECT_GE(ompl::time::seconds(b->stoppedAt - start), 0.1);
+    }
+    // the two planners that run until the end had a pool thread each at once
+    const auto& ids = plan->lastSolveThreadIds();
+    EXPECT_NE(ids[1], ids[2]);
+
+    // `first` mode: one exact solution stops all, long before the caller's condition
+    plan->setFirstSolutions(1);
+    const auto callerPtc = ob::timedPlannerTerminationCondition(60.0);
+    EXPECT_EQ(plan->solve(callerPtc), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_FALSE(callerPtc());
+}
+
+TEST(ParallelPlan, TerminationConditionHonouredWithin10ms)
+{
+    World w = makePaperBoxes(1, 0.2);
+    auto si = makeSpaceInformation(w, kRadius);
+    // a 1 m extension (the paper's steering step) keeps one RRT* iteration well under a millisecond
+    auto plan = std::make_shared<ParallelPlan>(
+        si,
+        [](const ob::SpaceInformationPtr& s)
+        {
+            auto rrt = std::make_shared<og::RRTstar>(s);
+            rrt->setRange(1.0);
+            return rrt;
+        },
+        2);
+    plan->setProblemDefinition(makeProblem(si, w.start, w.goal));
+    plan->setup();
+    std::vector<double> late;
+    for (int run = 0; run < 5; ++run)
+    {
+        plan->clear();
+        std::atomic<bool> fired{false};
+        ompl::time::point firedAt;
+        std::thread trigger(
+            [&]
+            {
+                std::this_thread::sleep_for(std::chrono::milliseconds(300));
+                firedAt = ompl::time::now();
+                fired.store(true);
+            });
+        plan->solve(ob::PlannerTerminationCondition([&] { return fired.load(); }));
+        const ompl::time::point returned = ompl::time::now();
+        trigger.join();
+        late.push_back(ompl::time::seconds(returned - firedAt));
+        EXPECT_GE(plan->candidates().size(), 1u);
+    }
+    std::sort(late.begin(), late.end());
+    std::printf("delay from the condition firing to solve() returning, sorted: %.2f %.2f %.2f %.2f %.2f ms\n",
+                late[0] * 1e3, late[1] * 1e3, late[2] * 1e3, late[3] * 1e3, late[4] * 1e3);
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+    const double bound = 0.1; // instrumented code: only the order of magnitude is meaningful
+#else
+    const double bound = 0.01;
+#endif
+    // the smallest of five: on a shared machine the others include time the threads waited for a core
+    EXPECT_LT(late[0], bound) << "delay from the condition firing to solve() returning";
+}
+
+TEST(ParallelPlan, FixedSeedReproducesDistinctPaths)
+{
+    World w = makePaperBoxes(2, 0.2);
+    auto si = makeSpaceInformation(w, kRadius);
+    auto run = [&]
+    {
+        ompl::RNG::setSeed(4242);
+        auto plan = std::make_shared<ParallelPlan>(
+            si, [](const ob::SpaceInformationPtr& s) { return std::make_shared<CappedRRTstar>(s, 500); }, 3);
+        plan->setProblemDefinition(makeProblem(si, w.start, w.goal));
+        plan->setup();
+        plan->solve(ob::plannerNonTerminatingCondition());
+        std::vector<std::vector<Eigen::Vector3d>> paths(3);
+        for (const auto& c : plan->candidates())
+            paths[c.instance] = positions(*c.path);
+        return paths;
+    };
+    const auto a = run();
+    const auto b = run();
+    for (int i = 0; i < 3; ++i)
+    {
+        ASSERT_FALSE(a[i].empty());
+        EXPECT_EQ(a[i], b[i]) << "instance " << i;
+        for (int j = 0; j < i; ++j)
+            EXPECT_NE(a[i], a[j]) << "instances " << i << " and " << j;
+    }
+}
+
+TEST(ParallelPlan, SingleInstanceBehavesLikeThePlannerItRuns)
+{
+    World w = makePaperBoxes(3, 0.2);
+    auto si = makeSpaceInformation(w, kRadius);
+
+    ompl::RNG::setSeed(777);
+    auto single = std::make_shared<CappedRRTstar>(si, 500);
+    auto pdef = makeProblem(si, w.start, w.goal);
+    single->setProblemDefinition(pdef);
+    single->setup();
+    const auto singleStatus = single->solve(ob::plannerNonTerminatingCondition());
+    ASSERT_TRUE(pdef->hasSolution());
+    const auto expected = positions(*pdef->getSolutionPath()->as<og::PathGeometric>());
+
+    ompl::RNG::setSeed(777);
+    auto plan = std::make_shared<ParallelPlan>(
+        si, [](const ob::SpaceInformationPtr& s) { return std::make_shared<CappedRRTstar>(s, 500); }, 1);
+    auto pdef1 = makeProblem(si, w.start, w.goal);
+    plan->setProblemDefinition(pdef1);
+    plan->setup();
+    const auto status = plan->solve(ob::plannerNonTerminatingCondition());
+    EXPECT_EQ(ob::PlannerStatus::StatusType(status), ob::PlannerStatus::StatusType(singleStatus));
+    ASSERT_TRUE(pdef1->hasSolution());
+    EXPECT_EQ(positions(*pdef1->getSolutionPath()->as<og::PathGeometric>()), expected);
+}
+
+TEST(ParallelPlan, PlannerDataMergesEveryInstanceTree)
+{
+    World w = makePaperBoxes(4, 0.2);
+    auto si = makeSpaceInformation(w, kRadius);
+    auto plan = std::make_shared<ParallelPlan>(
+        si, [](const ob::SpaceInformationPtr& s) { return std::make_shared<CappedRRTstar>(s, 300); }, 2);
+    plan->setProblemDefinition(makeProblem(si, w.start, w.goal));
+    plan->setup();
+    plan->solve(ob::plannerNonTerminatingCondition());
+    ob::PlannerData merged(si);
+    plan->getPlannerData(merged);
+    unsigned vertices = 0, edges = 0;
+    for (const auto& inst : plan->instances())
+    {
+        ob::PlannerData one(si);
+        inst->getPlannerData(one);
+        vertices += one.numVertices();
+        edges += one.numEdges();
+    }
+    EXPECT_EQ(merged.numVertices(), vertices);
+    EXPECT_EQ(merged.numEdges(), edges);
+    EXPECT_EQ(merged.numStartVertices(), 2u);
+    std::set<int> tags;
+    for (unsigned v = 0; v < merged.numVertices(); ++v)
+        tags.insert(merged.getVertex(v).getTag());
+    EXPECT_EQ(tags, (std::set<int>{0, 1}));
+    EXPECT_TRUE(merged.properties.count("iterations INTEGER"));
+}
+
+TEST(ParallelPlanConcurrency, PoolThreadsAreReusedAcrossSolves)
+{
+    FixedRoutes f;
+    auto plan = f.planner(0.3);
+    const auto workers = plan->workerThreadIds();
+    ASSERT_EQ(workers.size(), 3u);
+    const std::set<std::thread::id> pool(workers.begin(), workers.end());
+    EXPECT_EQ(pool.size(), 3u);
+    EXPECT_EQ(pool.count(std::this_thread::get_id()), 0u);
+    for (int k = 0; k < 20; ++k)
+    {
+        plan->solve(ob::timedPlannerTerminationCondition(5.0));
+        EXPECT_EQ(plan->workerThreadIds(), workers);
+        for (const auto& id : plan->lastSolveThreadIds())
+            EXPECT_EQ(pool.count(id), 1u) << "solve " << k << " ran an instance outside the pool";
+    }
+    EXPECT_EQ(f.solves->load(), 60);
+}
+
+TEST(ParallelPlanConcurrency, ManySolvesWithProgressSampledEveryMillisecond)
+{
+    World w = makePaperBoxes(5, 0.2);
+    auto si = makeSpaceInformation(w, kRadius);
+    auto checker = std::dynamic_pointer_cast<OctoMapValidityChecker>(si->getStateValidityChecker());
+    auto plan = std::make_shared<ParallelPlan>(
+        si, [](const ob::SpaceInformationPtr& s) { return std::make_shared<og::RRTstar>(s); }, 4);
+    auto pdef = makeProblem(si, w.start, w.goal);
+    plan->setProblemDefinition(pdef);
+    plan->setSafetyClearance(0.05);
+    plan->setup();
+    const auto props = plan->getPlannerProgressProperties();
+    std::atomic<bool> done{false};
+    std::atomic<long> samples{0}, badSamples{0};
+    std::thread sampler(
+        [&]
+        {
+            while (!done.load())
+            {
+                for (const auto& [name, fn] : props)
+                {
+                    const std::string v = fn();
+                    if (v.empty())
+                        ++badSamples;
+                }
+                ++samples;
+                std::this_thread::sleep_for(std::chrono::milliseconds(1));
+            }
+        });
+    int solved = 0;
+    for (int k = 0; k < 20; ++k)
+    {
+        if (k % 5 == 0)
+            plan->clear();
+        pdef->clearSolutionPaths();
+        const auto status = plan->solve(ob::timedPlannerTerminationCondition(0.05));
+        if (!pdef->hasSolution())
+            continue;
+        ++solved;
+        const auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
+        for (std::size_t i = 0; i < path->getStateCount(); ++i)
+            EXPECT_TRUE(checker->isValid(path->getState(i)));
+        EXPECT_TRUE(path->check());
+        if (status == ob::PlannerStatus::EXACT_SOLUTION)
+        {
+            EXPECT_TRUE(plan->selectionSafe());
+        }
+    }
+    done.store(true);
+    sampler.join();
+    EXPECT_GT(solved, 0);
+    EXPECT_GT(samples.load(), 0);
+    EXPECT_EQ(badSamples.load(), 0);
+    EXPECT_GT(std::stoull(props.at("iterations INTEGER")()), 0u);
+}
+
+TEST(ParallelPlanConcurrency, RunsInOmplBenchmark)
+{
+    World w = makePaperBoxes(6, 0.2);
+    auto si = makeSpaceInformation(w, kRadius);
+    og::SimpleSetup ss(si);
+    {
+        const auto problem = makeProblem(si, w.start, w.goal);
+        ss.getProblemDefinition()->addStartState(problem->getStartState(0));
+        ss.getProblemDefinition()->setGoal(problem->getGoal());
+    }
+    ompl::tools::Benchmark bench(ss, "parallel-plan-test");
+    bench.addPlanner(std::make_shared<ParallelPlan>(
+        si, [](const ob::SpaceInformationPtr& s) { return std::make_shared<og::RRTstar>(s); }, 2));
+    ompl::tools::Benchmark::Request req(0.1, 1024.0, 3, 0.001, false, false, false);
+    bench.benchmark(req);
+    const auto& exp = bench.getRecordedExperimentData();
+    ASSERT_EQ(exp.planners.size(), 1u);
+    ASSERT_EQ(exp.planners[0].runs.size(), 3u);
+    EXPECT_FALSE(exp.planners[0].runsProgressData.empty());
+    for (const auto& run : exp.planners[0].runs)
+        EXPECT_EQ(run.at("solved BOOLEAN"), "1");
+}
