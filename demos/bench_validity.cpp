@@ -1,6 +1,8 @@
-// ns per OctoMapValidityChecker::isValid and ::clearance call on paper-boxes at 0.1 m, one and two
-// threads (Google Benchmark). States are uniform in the cube, the distribution a planner samples.
+// ns per isValid and clearance call on paper-boxes at 0.1 m, one and two threads, and checkMotion time
+// per metre, for both collision backends (Google Benchmark). States are uniform in the cube, the
+// distribution a planner samples; segments join random pairs of them.
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
+#include <ompl_mav/collision/FastSphereValidityChecker.h>
 #include <ompl_mav/collision/SpaceSetup.h>
 #include <ompl_mav/environment/WorldGenerators.h>
 
@@ -16,13 +18,9 @@ namespace
 {
 struct Fixture
 {
-    ompl_mav::World world = ompl_mav::makePaperBoxes(0, 0.1);
-    ob::SpaceInformationPtr si = ompl_mav::makeSpaceInformation(world, 0.3);
-    std::shared_ptr<ompl_mav::OctoMapValidityChecker> checker =
-        std::static_pointer_cast<ompl_mav::OctoMapValidityChecker>(si->getStateValidityChecker());
-    std::vector<ob::State*> states;
-
-    Fixture()
+    explicit Fixture(ompl_mav::CollisionBackend backend)
+      : si(ompl_mav::makeSpaceInformation(world, 0.3, 0.05, backend))
+      , checker(std::static_pointer_cast<ompl_mav::OctoMapValidityChecker>(si->getStateValidityChecker()))
     {
         std::mt19937_64 rng(1);
         std::uniform_real_distribution<double> u(0.0, 20.0);
@@ -36,17 +34,23 @@ struct Fixture
             states.push_back(s);
         }
     }
+
+    ompl_mav::World world = ompl_mav::makePaperBoxes(0, 0.1);
+    ob::SpaceInformationPtr si;
+    std::shared_ptr<ompl_mav::OctoMapValidityChecker> checker;
+    std::vector<ob::State*> states;
 };
 
-Fixture& fixture()
+// range(0): 0 = FCL backend, 1 = distance-field backend
+Fixture& fixture(const benchmark::State& state)
 {
-    static Fixture f;
-    return f;
+    static Fixture fcl(ompl_mav::CollisionBackend::Fcl), fast(ompl_mav::CollisionBackend::DistanceField);
+    return state.range(0) == 0 ? fcl : fast;
 }
 
 void IsValid(benchmark::State& state)
 {
-    Fixture& f = fixture();
+    Fixture& f = fixture(state);
     std::size_t i = static_cast<std::size_t>(state.thread_index()) * 977;
     for (auto _ : state)
         benchmark::DoNotOptimize(f.checker->isValid(f.states[i++ & 4095]));
@@ -54,7 +58,7 @@ void IsValid(benchmark::State& state)
 
 void Clearance(benchmark::State& state)
 {
-    Fixture& f = fixture();
+    Fixture& f = fixture(state);
     std::size_t i = static_cast<std::size_t>(state.thread_index()) * 977;
     for (auto _ : state)
         benchmark::DoNotOptimize(f.checker->clearance(f.states[i++ & 4095]));
@@ -62,7 +66,7 @@ void Clearance(benchmark::State& state)
 
 void CheckMotionPerMetre(benchmark::State& state)
 {
-    Fixture& f = fixture();
+    Fixture& f = fixture(state);
     std::size_t i = 0;
     double metres = 0.0;
     for (auto _ : state)
@@ -78,7 +82,7 @@ void CheckMotionPerMetre(benchmark::State& state)
 }
 }  // namespace
 
-BENCHMARK(IsValid)->Threads(1)->Threads(2)->UseRealTime();
-BENCHMARK(Clearance)->Threads(1)->Threads(2)->UseRealTime();
-BENCHMARK(CheckMotionPerMetre)->UseRealTime();
+BENCHMARK(IsValid)->ArgName("distance_field")->Arg(0)->Arg(1)->Threads(1)->Threads(2)->UseRealTime();
+BENCHMARK(Clearance)->ArgName("distance_field")->Arg(0)->Arg(1)->Threads(1)->Threads(2)->UseRealTime();
+BENCHMARK(CheckMotionPerMetre)->ArgName("distance_field")->Arg(0)->Arg(1)->UseRealTime();
 BENCHMARK_MAIN();

@@ -13,4 +13,4 @@ for e in json.load(open(sys.argv[1])):
 base=${cmd% -c *}
 base=${base% -o *}
 cd "$build"
-$base -fsyntax-only -x c++ "$file"
+eval "$base -fsyntax-only -x c++ \"$file\""

@@ -153,7 +153,7 @@ bool OctoMapValidityChecker::inBoundsAndFinite(const ompl::base::State* state) c
 
 bool OctoMapValidityChecker::collides(const fcl::CollisionGeometryd& geometry, const Eigen::Isometry3d& tf) const
 {
-    checks_.fetch_add(1, std::memory_order_relaxed);
+    countCheck();
     // The geometry overload of fcl::collide: constructing a CollisionObject would recompute the shared
     // geometry's local AABB, a write that races when several planners check states at once.
     fcl::CollisionRequestd request;
@@ -205,19 +205,21 @@ bool OctoMapValidityChecker::isValidInflated(const ompl::base::State* state, dou
     return !(unknownIsOccupied_ && touchesUnknown(tf.translation(), inflated.radius));
 }
 
+double OctoMapValidityChecker::centreDistance(const Eigen::Vector3d& p) const
+{
+    double best = std::numeric_limits<double>::infinity();
+    if (const octomap::OcTreeNode* root = tree_->getRoot())
+    {
+        const double rootHalf = std::ldexp(tree_->getResolution(), static_cast<int>(tree_->getTreeDepth()) - 1);
+        nearestOccupied(*tree_, root, Eigen::Vector3d::Zero(), rootHalf, p, best);
+    }
+    return best;
+}
+
 double OctoMapValidityChecker::clearance(const ompl::base::State* state) const
 {
     if (isSphere_)
-    {
-        double best = std::numeric_limits<double>::infinity();
-        const octomap::OcTreeNode* root = tree_->getRoot();
-        if (root)
-        {
-            const double rootHalf = std::ldexp(tree_->getResolution(), static_cast<int>(tree_->getTreeDepth()) - 1);
-            nearestOccupied(*tree_, root, Eigen::Vector3d::Zero(), rootHalf, position(state), best);
-        }
-        return best - radius_;
-    }
+        return centreDistance(position(state)) - radius_;
     fcl::DistanceRequestd request;
     fcl::DistanceResultd result;
     fcl::distance(geometry_.get(), pose(state), fclTree_.get(), fcl::Transform3d::Identity(), request, result);

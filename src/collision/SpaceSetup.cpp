@@ -1,13 +1,32 @@
+#include <ompl_mav/collision/ClearanceMotionValidator.h>
 #include <ompl_mav/collision/ConservativeMotionValidator.h>
+#include <ompl_mav/collision/FastSphereValidityChecker.h>
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 #include <ompl_mav/collision/SpaceSetup.h>
 
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 
+#include <stdexcept>
+
 namespace ompl_mav
 {
 
-ompl::base::SpaceInformationPtr makeSpaceInformation(const World& world, double robotRadius, double motionStep)
+const char* toString(CollisionBackend backend)
+{
+    return backend == CollisionBackend::Fcl ? "fcl" : "distance-field";
+}
+
+CollisionBackend parseCollisionBackend(const std::string& name)
+{
+    if (name == "fcl")
+        return CollisionBackend::Fcl;
+    if (name == "distance-field")
+        return CollisionBackend::DistanceField;
+    throw std::invalid_argument("unknown collision backend '" + name + "' (known: fcl, distance-field)");
+}
+
+ompl::base::SpaceInformationPtr makeSpaceInformation(const World& world, double robotRadius, double motionStep,
+                                                     CollisionBackend backend)
 {
     auto space = std::make_shared<ompl::base::RealVectorStateSpace>(3);
     ompl::base::RealVectorBounds bounds(3);
@@ -18,9 +37,18 @@ ompl::base::SpaceInformationPtr makeSpaceInformation(const World& world, double 
     }
     space->setBounds(bounds);
     auto si = std::make_shared<ompl::base::SpaceInformation>(space);
-    auto checker = std::make_shared<OctoMapValidityChecker>(si, world.tree, robotRadius);
-    si->setStateValidityChecker(checker);
-    si->setMotionValidator(std::make_shared<ConservativeMotionValidator>(si, checker, motionStep));
+    if (backend == CollisionBackend::Fcl)
+    {
+        auto checker = std::make_shared<OctoMapValidityChecker>(si, world.tree, robotRadius);
+        si->setStateValidityChecker(checker);
+        si->setMotionValidator(std::make_shared<ConservativeMotionValidator>(si, checker, motionStep));
+    }
+    else
+    {
+        auto checker = std::make_shared<FastSphereValidityChecker>(si, world.tree, robotRadius);
+        si->setStateValidityChecker(checker);
+        si->setMotionValidator(std::make_shared<ClearanceMotionValidator>(si, checker, 0.5 * motionStep));
+    }
     si->setup();
     return si;
 }

@@ -50,7 +50,7 @@ public:
 
     /** isValid with the sphere grown by `inflation` (m); for sphere vehicles only (throws otherwise).
      *  Motion checking and safety checks use it to stay conservative between samples. */
-    bool isValidInflated(const ompl::base::State* state, double inflation) const;
+    virtual bool isValidInflated(const ompl::base::State* state, double inflation) const;
 
     /** The vehicle's position (m) in a state of this space. */
     Eigen::Vector3d position(const ompl::base::State* state) const;
@@ -70,8 +70,15 @@ public:
     std::uint64_t collisionChecks() const { return checks_.load(std::memory_order_relaxed); }
     void resetCounters() { checks_.store(0, std::memory_order_relaxed); }
 
-private:
+    /** Exact distance (m) from the vehicle's centre to the nearest occupied voxel box (+inf if none):
+     *  an OcTree branch-and-bound search, ~5 us at 0.1 m. */
+    double centreDistance(const Eigen::Vector3d& p) const;
+
+protected:
     bool inBoundsAndFinite(const ompl::base::State* state) const;
+    void countCheck() const { checks_.fetch_add(1, std::memory_order_relaxed); }
+
+private:
     Eigen::Isometry3d pose(const ompl::base::State* state) const;
     bool collides(const fcl::CollisionGeometryd& geometry, const Eigen::Isometry3d& pose) const;
     bool touchesUnknown(const Eigen::Vector3d& centre, double radius) const;

@@ -4,16 +4,33 @@
 
 #include <ompl/base/SpaceInformation.h>
 
+#include <string>
+
 namespace ompl_mav
 {
 
+/** Which collision checking the whole pipeline uses. */
+enum class CollisionBackend
+{
+    /** OctoMapValidityChecker (FCL, any vehicle shape) + ConservativeMotionValidator (fixed steps). */
+    Fcl,
+    /** FastSphereValidityChecker (distance field, spheres) + ClearanceMotionValidator (sphere tracing). */
+    DistanceField,
+};
+
+/** "fcl" or "distance-field"; parseCollisionBackend throws std::invalid_argument naming other text. */
+const char* toString(CollisionBackend backend);
+CollisionBackend parseCollisionBackend(const std::string& name);
+
 /**
  * Builds the SpaceInformation every planner, benchmark and demo of the project plans in: a
- * RealVectorStateSpace(3) over the world's bounds (m), an OctoMapValidityChecker for a sphere of
- * `robotRadius` (m) on the world's OcTree, and a ConservativeMotionValidator sampling every
- * `motionStep` (m). setup() has been called.
+ * RealVectorStateSpace(3) over the world's bounds (m) and, for a sphere of `robotRadius` (m) on the
+ * world's OcTree, the validity checker and motion validator of `backend`. `motionStep` (m) is the
+ * ConservativeMotionValidator's sampling step; the ClearanceMotionValidator's minimum step is half of it,
+ * so both report false collisions only within motionStep/2 of a surface. setup() has been called.
  */
 ompl::base::SpaceInformationPtr makeSpaceInformation(const World& world, double robotRadius = 0.3,
-                                                     double motionStep = 0.05);
+                                                     double motionStep = 0.05,
+                                                     CollisionBackend backend = CollisionBackend::Fcl);
 
 }  // namespace ompl_mav

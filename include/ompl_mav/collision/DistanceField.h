@@ -1,0 +1,88 @@
+#pragma once
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+namespace octomap
+{
+class OcTree;
+}
+
+namespace ompl_mav
+{
+
+/**
+ * A dense Euclidean distance transform of an OcTree's occupied voxels over a box (the state-space
+ * bounds grown by a margin), at the tree's resolution: every cell stores the distance (m) from its
+ * centre to the nearest occupied voxel centre (Felzenszwalb and Huttenlocher's separable exact EDT).
+ *
+ * It answers one question in O(1) without allocation: a lower bound (m) on the exact distance from a
+ * point to the nearest occupied voxel box, never above it. Callers decide with the bound where it is
+ * conclusive and ask an exact query only near surfaces. Built once per map (for a local map that
+ * changes at 6 Hz the InstanceMap R-tree is the better structure: its rebuild is local and cheap).
+ *
+ * Why our own transform and not dynamicEDT3D: dynamicEDT3D answers the same centre-to-centre distance,
+ * but its build on these worlds is slower (it propagates a wavefront through a priority queue per
+ * cell, bench_collision measures both) and its queries go through a hash-keyed OcTree lookup; the
+ * separable transform is three linear passes over a flat array and a query is one array read.
+ */
+class DistanceField
+{
+public:
+    /** Transform of `tree`'s occupied voxels over [lower - margin, upper + margin] (m). */
+    DistanceField(const octomap::OcTree& tree, const Eigen::Vector3d& lower, const Eigen::Vector3d& upper,
+                  double margin = 1.0);
+
+    /** A lower bound (m) on the distance from p to the nearest occupied voxel box; 0 inside one. */
+    double lowerBound(const Eigen::Vector3d& p) const
+    {
+        double toBoundary;
+        const float centre = cellAt(p, toBoundary);
+        if (toBoundary <= 0.0)
+            return 0.0;
+        return std::max(0.0, std::min(static_cast<double>(centre) - slack_, toBoundary));
+    }
+
+    /** An upper bound (m) on that distance: the nearest site's box is no farther than its centre, which is
+     *  within half a cell diagonal of p's cell centre plus the stored distance. +inf outside the grid. */
+    double upperBound(const Eigen::Vector3d& p) const
+    {
+        double toBoundary;
+        const float centre = cellAt(p, toBoundary);
+        if (toBoundary <= 0.0)
+            return std::numeric_limits<double>::infinity();
+        return static_cast<double>(centre) + 0.5 * slack_;
+    }
+
+    double resolution() const { return resolution_; }
+    /** Cells along x, y, z. */
+    const Eigen::Matrix<long, 3, 1>& dimensions() const { return dims_; }
+    /** The grid's lower corner (m). */
+    const Eigen::Vector3d& origin() const { return origin_; }
+
+private:
+    // The stored distance of p's cell (+inf when there is no site) and p's distance (m) to the grid's
+    // boundary (<= 0 outside the grid, where nothing is known).
+    float cellAt(const Eigen::Vector3d& p, double& toBoundary) const
+    {
+        const Eigen::Vector3d g = (p - origin_) / resolution_;
+        toBoundary = resolution_ * std::min(g.minCoeff(), (dims_.cast<double>() - g).minCoeff());
+        if (toBoundary <= 0.0)
+            return 0.0f;
+        const auto i = static_cast<std::size_t>(g.x()), j = static_cast<std::size_t>(g.y()),
+                   k = static_cast<std::size_t>(g.z());
+        return cells_[(k * static_cast<std::size_t>(dims_.y()) + j) * static_cast<std::size_t>(dims_.x()) + i];
+    }
+
+    Eigen::Vector3d origin_;
+    Eigen::Matrix<long, 3, 1> dims_;
+    double resolution_;
+    double slack_;  // sqrt(3) * resolution: centre-to-centre distance to box distance, anywhere in a cell
+    std::vector<float> cells_;
+};
+
+}  // namespace ompl_mav

@@ -1,0 +1,43 @@
+#pragma once
+
+#include <ompl_mav/collision/DistanceField.h>
+#include <ompl_mav/collision/OctoMapValidityChecker.h>
+
+#include <memory>
+
+namespace ompl_mav
+{
+
+/**
+ * The fast path for sphere vehicles: validity from distances, not from FCL. A state is valid when the
+ * distance from the sphere's centre to the nearest occupied voxel box exceeds the radius (m). The
+ * DistanceField's O(1) lower bound decides almost every query; only states within about one voxel
+ * diagonal of the radius fall back to the exact OcTree search, so answers equal FCL's up to FCL's contact
+ * tolerance at the surface. clearance() stays exact (distance minus radius).
+ *
+ * It is an OctoMapValidityChecker (same constructor data, same unknown-space setting, same counters), so
+ * everything that works with the FCL checker works with this one; choose it for the whole pipeline with
+ * makeSpaceInformation's CollisionBackend. Thread-safe: queries only read.
+ */
+class FastSphereValidityChecker : public OctoMapValidityChecker
+{
+public:
+    /** Builds the distance field over the space's bounds grown by radius + 1 m. */
+    FastSphereValidityChecker(const ompl::base::SpaceInformationPtr& si, std::shared_ptr<const octomap::OcTree> tree,
+                              double robotRadius);
+
+    bool isValid(const ompl::base::State* state) const override;
+    bool isValidInflated(const ompl::base::State* state, double inflation) const override;
+
+    /** Clearance (m) of the sphere at p from the field alone: never above the exact clearance. */
+    double clearanceLowerBound(const Eigen::Vector3d& p) const { return field_->lowerBound(p) - robotRadius(); }
+
+    const DistanceField& field() const { return *field_; }
+
+private:
+    bool freeAt(const Eigen::Vector3d& p, double radius) const;
+
+    std::shared_ptr<const DistanceField> field_;
+};
+
+}  // namespace ompl_mav

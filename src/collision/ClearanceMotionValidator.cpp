@@ -1,0 +1,89 @@
+#include <ompl_mav/collision/ClearanceMotionValidator.h>
+#include <ompl_mav/collision/FastSphereValidityChecker.h>
+
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/util/Exception.h>
+
+#include <cmath>
+
+namespace ompl_mav
+{
+
+ClearanceMotionValidator::ClearanceMotionValidator(const ompl::base::SpaceInformationPtr& si,
+                                                   std::shared_ptr<const FastSphereValidityChecker> checker,
+                                                   double minStep)
+  : ompl::base::MotionValidator(si), checker_(std::move(checker)), minStep_(minStep)
+{
+    if (!checker_)
+        throw ompl::Exception("ClearanceMotionValidator: null validity checker");
+    if (!(minStep > 0.0) || !std::isfinite(minStep))
+        throw ompl::Exception("ClearanceMotionValidator: minimum step must be positive and finite, got " +
+                              std::to_string(minStep));
+}
+
+double ClearanceMotionValidator::freeFraction(const ompl::base::State* s1, const ompl::base::State* s2) const
+{
+    const Eigen::Vector3d a = checker_->position(s1), b = checker_->position(s2);
+    const double length = (b - a).norm();
+    const double radius = checker_->robotRadius();
+    if (checker_->unknownIsOccupied())
+    {
+        // unknown space is not in the distance field: fixed steps of 2 minStep with the sphere grown by
+        // minStep, as ConservativeMotionValidator does
+        const unsigned n = std::max(1u, static_cast<unsigned>(std::ceil(length / (2.0 * minStep_))));
+        ompl::base::State* probe = si_->allocState();
+        double free = 1.0;
+        for (unsigned i = 0; i <= n; ++i)
+        {
+            si_->getStateSpace()->interpolate(s1, s2, static_cast<double>(i) / n, probe);
+            if (!checker_->isValidInflated(probe, minStep_))
+            {
+                free = i == 0 ? 0.0 : static_cast<double>(i - 1) / n;
+                break;
+            }
+        }
+        si_->freeState(probe);
+        return free;
+    }
+    double travelled = 0.0;
+    while (true)
+    {
+        const Eigen::Vector3d p = length > 0.0 ? Eigen::Vector3d(a + (travelled / length) * (b - a)) : a;
+        double c = checker_->clearanceLowerBound(p);
+        if (c < minStep_)
+            c = checker_->centreDistance(p) - radius;
+        if (c < minStep_)
+            return length > 0.0 ? std::max(0.0, travelled - minStep_) / length : 0.0;
+        if (travelled + c >= length)
+            return 1.0;
+        travelled += c;
+    }
+}
+
+bool ClearanceMotionValidator::checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const
+{
+    // s2 must satisfy the bounds as well: the walk only measures distances
+    const bool valid = si_->satisfiesBounds(s2) && freeFraction(s1, s2) >= 1.0;
+    valid ? ++valid_ : ++invalid_;
+    return valid;
+}
+
+bool ClearanceMotionValidator::checkMotion(const ompl::base::State* s1, const ompl::base::State* s2,
+                                           std::pair<ompl::base::State*, double>& lastValid) const
+{
+    double t = freeFraction(s1, s2);
+    const bool valid = t >= 1.0 && si_->satisfiesBounds(s2);
+    if (valid)
+        ++valid_;
+    else
+    {
+        ++invalid_;
+        t = std::min(t, 1.0 - 1e-9);
+        if (lastValid.first)
+            si_->getStateSpace()->interpolate(s1, s2, t, lastValid.first);
+        lastValid.second = t;
+    }
+    return valid;
+}
+
+}  // namespace ompl_mav
