@@ -45,7 +45,9 @@ target_include_directories(ompl_mav PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(ompl_mav PUBLIC ${OMPL_MAV_DEPENDENCY_TARGETS})
-target_compile_definitions(ompl_mav PUBLIC OMPL_MAV_VERSION="${PROJECT_VERSION}")
+# Boost 1.74 headers used by Boost.Graph and Boost.Geometry include deprecated Boost headers; the
+# pragma notes they print are not ours to fix.
+target_compile_definitions(ompl_mav PUBLIC OMPL_MAV_VERSION="${PROJECT_VERSION}" BOOST_ALLOW_DEPRECATED_HEADERS)
 ompl_mav_warnings(ompl_mav)
 
 if(OMPL_MAV_BUILD_DEMOS)
