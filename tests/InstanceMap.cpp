@@ -1,4 +1,11 @@
+#include <ompl_mav/collision/InstanceMapClearance.h>
+#include <ompl_mav/collision/OctoMapValidityChecker.h>
+#include <ompl_mav/collision/SpaceSetup.h>
 #include <ompl_mav/environment/InstanceMap.h>
+#include <ompl_mav/environment/WorldGenerators.h>
+
+#include <ompl/base/ScopedState.h>
+#include <ompl/geometric/PathGeometric.h>
 
 #include <octomap/OcTree.h>
 
@@ -219,6 +226,7 @@ TEST(InstanceMapConcurrency, ReadersSeeWholeMaps)
 
     std::atomic<bool> done{false};
     std::atomic<int> bad{0};
+    std::atomic<int> reads{0};
     std::vector<std::thread> readers;
     for (int t = 0; t < 3; ++t)
         readers.emplace_back(
@@ -233,14 +241,112 @@ TEST(InstanceMapConcurrency, ReadersSeeWholeMaps)
                     const double d = map.distance(probe);
                     if ((!wholeA && !wholeB) || (d != dA && d != dB))
                         bad.fetch_add(1);
+                    reads.fetch_add(1);
                 }
             });
-    for (int i = 0; i < 300; ++i)
+    // Keep republishing until the readers have overlapped many updates.
+    for (int i = 0; i < 2000 || reads.load() < 3000; ++i)
         map.update(i % 2 == 0 ? a : b, Eigen::Vector3d::Zero(), 4.0);
     done.store(true);
     for (auto& r : readers)
         r.join();
     EXPECT_EQ(bad.load(), 0);
+    EXPECT_GE(reads.load(), 3000);
+}
+
+ompl_mav::World twoBoxWorld()
+{
+    ompl_mav::World w;
+    w.name = "two-boxes";
+    w.lower = Eigen::Vector3d(0, 0, 0);
+    w.upper = Eigen::Vector3d(6, 6, 4);
+    w.boxes.push_back({Eigen::Vector3d(2.0, 2.0, 0.0), Eigen::Vector3d(2.6, 3.0, 2.0)});
+    w.boxes.push_back({Eigen::Vector3d(3.6, 1.0, 1.0), Eigen::Vector3d(4.0, 1.4, 3.0)});
+    w.tree = ompl_mav::voxelise(w, 0.1);
+    return w;
+}
+
+ompl::geometric::PathGeometric makePath(const ompl::base::SpaceInformationPtr& si,
+                                        const std::vector<Eigen::Vector3d>& points)
+{
+    ompl::geometric::PathGeometric path(si);
+    ompl::base::ScopedState<> s(si);
+    for (const Eigen::Vector3d& p : points)
+    {
+        s[0] = p.x();
+        s[1] = p.y();
+        s[2] = p.z();
+        path.append(s.get());
+    }
+    return path;
+}
+
+// With every obstacle in range, the adapter's clearance equals the FCL checker's exact sphere clearance.
+TEST(InstanceMapClearance, MatchesTheValidityCheckersClearance)
+{
+    const ompl_mav::World w = twoBoxWorld();
+    const double radius = 0.3;
+    const auto si = ompl_mav::makeSpaceInformation(w, radius);
+    auto map = std::make_shared<InstanceMap>();
+    map->update(*w.tree, Eigen::Vector3d(3, 3, 2), 6.0);
+    ompl_mav::InstanceMapClearance adapter(si, map, radius, si->getStateValidityChecker());
+    const auto& checker = *si->getStateValidityChecker();
+
+    ompl::base::ScopedState<> s(si);
+    std::mt19937 gen(5);
+    std::uniform_real_distribution<double> ux(0.0, 6.0), uz(0.0, 4.0);
+    for (int i = 0; i < 300; ++i)
+    {
+        s[0] = ux(gen);
+        s[1] = ux(gen);
+        s[2] = uz(gen);
+        const double c = adapter.clearance(s.get());
+        ASSERT_NEAR(c, map->distance(adapter.position(s.get())) - radius, 1e-12);
+        if (c > 0.0) // in collision the checker reports penetration in its own way
+        {
+            ASSERT_NEAR(c, checker.clearance(s.get()), 1e-6) << s[0] << " " << s[1] << " " << s[2];
+        }
+        ASSERT_EQ(adapter.isValid(s.get()), checker.isValid(s.get()));
+    }
+    // Without a collision checker, validity is bounds plus positive clearance.
+    ompl_mav::InstanceMapClearance alone(si, map, radius);
+    s[0] = 1.5;
+    s[1] = 2.5;
+    s[2] = 1.0;
+    EXPECT_TRUE(alone.isValid(s.get())); // 0.5 m from the first box
+    s[0] = 1.75;
+    EXPECT_FALSE(alone.isValid(s.get())); // 0.25 m < radius
+    s[0] = -1.0;
+    EXPECT_FALSE(alone.isValid(s.get())); // out of bounds
+}
+
+TEST(InstanceMapClearance, MinimumAlongPathIsSampledAtFiveCentimetres)
+{
+    const ompl_mav::World w = twoBoxWorld();
+    const double radius = 0.2;
+    const auto si = ompl_mav::makeSpaceInformation(w, radius);
+    auto map = std::make_shared<InstanceMap>();
+    map->update(*w.tree, Eigen::Vector3d(3, 3, 2), 6.0);
+    ompl_mav::InstanceMapClearance adapter(si, map, radius);
+
+    // A straight pass beside the first box's face x = 2 at 0.8 m, then a leg into the open.
+    const auto pass = makePath(
+        si, {Eigen::Vector3d(1.2, 0.5, 1.0), Eigen::Vector3d(1.2, 4.5, 1.0), Eigen::Vector3d(0.5, 5.5, 3.5)});
+    EXPECT_NEAR(adapter.minimumClearance(pass), 0.8 - radius, 1e-9);
+
+    // Against a dense (1 mm) reference: never below it, and within half a step of it (1-Lipschitz).
+    const Eigen::Vector3d a(0.3, 0.2, 0.5), b(5.7, 5.1, 2.9);
+    const auto diagonal = makePath(si, {a, b});
+    double dense = std::numeric_limits<double>::infinity();
+    for (int k = 0; k <= 10000; ++k)
+        dense = std::min(dense, map->distance(a + (b - a) * (k / 10000.0)) - radius);
+    const double sampled = adapter.minimumClearance(diagonal);
+    EXPECT_GE(sampled, dense - 1e-12);
+    EXPECT_LE(sampled, dense + 0.025 + 1e-9);
+    EXPECT_LE(adapter.minimumClearance(diagonal, 0.001), dense + 1e-3);
+    EXPECT_THROW(adapter.minimumClearance(diagonal, 0.0), ompl::Exception);
+    EXPECT_EQ(adapter.minimumClearance(ompl::geometric::PathGeometric(si)),
+              std::numeric_limits<double>::infinity());
 }
 
 } // namespace
