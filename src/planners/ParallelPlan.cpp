@@ -46,6 +46,30 @@ void storeMin(std::atomic<double>& target, double value)
     }
 }
 
+void applyParameter(ob::Planner& planner, const std::string& name, const std::string& value)
+{
+    if (!planner.params().hasParam(name))
+        throw ompl::Exception("ParallelPlan: instance planner " + planner.getName() + " has no parameter '" +
+                              name + "'");
+    if (!planner.params().setParam(name, value))
+        throw ompl::Exception("ParallelPlan: instance planner " + planner.getName() + " rejected " + name +
+                              " = '" + value + "'");
+}
+
+// Termination-condition evaluations between two reads of an instance's own best cost.
+constexpr std::uint64_t kCostPollPeriod = 16;
+
+double parseCost(const std::string& text)
+{
+    try
+    {
+        return std::stod(text);
+    }
+    catch (const std::exception&)
+    {
+        return std::numeric_limits<double>::infinity();
+    }
+}
 } // namespace
 
 ParallelPlan::ParallelPlan(const ob::SpaceInformationPtr& si, ob::PlannerAllocator allocator, unsigned n)
@@ -106,6 +130,13 @@ void ParallelPlan::setClearanceStep(double metres)
     clearanceStep_ = metres;
 }
 
+void ParallelPlan::setInstanceParameter(const std::string& name, const std::string& value)
+{
+    for (auto& planner : instances_)
+        applyParameter(*planner, name, value);
+    instanceParams_[name] = value;
+}
+
 void ParallelPlan::setProblemDefinition(const ob::ProblemDefinitionPtr& pdef)
 {
     ob::Planner::setProblemDefinition(pdef);
@@ -138,6 +169,8 @@ void ParallelPlan::setup()
                 throw ompl::Exception(
                     "ParallelPlan: the planner allocator returned no planner for instance " +
                     std::to_string(i));
+            for (const auto& [name, value] : instanceParams_)
+                applyParameter(*planner, name, value);
             instances_.push_back(std::move(planner));
         }
         instancePdefs_.assign(n_, nullptr);
@@ -228,13 +261,22 @@ void ParallelPlan::clear()
     fresh_ = true;
 }
 
+void ParallelPlan::noteCost(unsigned i, double cost, bool solved)
+{
+    if (std::isfinite(cost))
+    {
+        storeMin(bestCost_, cost);
+        solved = true;
+    }
+    if (solved && firstK_ > 0 && !solved_[i].exchange(true))
+        if (solvedCount_.fetch_add(1) + 1 >= firstK_)
+            stop_.store(true);
+}
+
 void ParallelPlan::onIntermediateSolution(unsigned i, const ob::Planner* planner,
                                           const std::vector<const ob::State*>& states, ob::Cost cost)
 {
-    storeMin(bestCost_, cost.value());
-    if (firstK_ > 0 && !solved_[i].exchange(true))
-        if (solvedCount_.fetch_add(1) + 1 >= firstK_)
-            stop_.store(true);
+    noteCost(i, cost.value(), true);
     if (callerCallback_)
     {
         std::lock_guard<std::mutex> lock(callbackMutex_);
@@ -361,10 +403,18 @@ void ParallelPlan::runInstance(unsigned i)
     lastThreadIds_[i] = std::this_thread::get_id();
     Counter& counter = iterations_[i];
     const ob::PlannerTerminationCondition& callerPtc = *callerPtc_;
+    // The instance's own "best cost" property is read on the instance's own thread, so this works for
+    // planners whose properties are not safe to read from another thread (OMPL's RRTstar).
+    const auto& props = instances_[i]->getPlannerProgressProperties();
+    const auto costProp = props.find("best cost REAL");
+    const ob::Planner::PlannerProgressProperty* ownCost =
+        costProp == props.end() ? nullptr : &costProp->second;
     const ob::PlannerTerminationCondition instancePtc(
-        [this, &counter, &callerPtc]
+        [this, i, &counter, &callerPtc, ownCost]
         {
-            counter.value.fetch_add(1, std::memory_order_relaxed);
+            const std::uint64_t k = counter.value.fetch_add(1, std::memory_order_relaxed);
+            if (ownCost != nullptr && k % kCostPollPeriod == 0)
+                noteCost(i, parseCost((*ownCost)()));
             if (stop_.load(std::memory_order_relaxed))
                 return true;
             if (!callerPtc())
@@ -376,9 +426,10 @@ void ParallelPlan::runInstance(unsigned i)
     try
     {
         status = instances_[i]->solve(instancePtc);
-        if (status == ob::PlannerStatus::EXACT_SOLUTION && firstK_ > 0 && !solved_[i].exchange(true))
-            if (solvedCount_.fetch_add(1) + 1 >= firstK_)
-                stop_.store(true);
+        if (status == ob::PlannerStatus::EXACT_SOLUTION)
+            noteCost(i,
+                     ownCost != nullptr ? parseCost((*ownCost)()) : std::numeric_limits<double>::infinity(),
+                     true);
         evaluate(i, slots_[i]);
     }
     catch (const std::exception& e)

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -97,6 +98,10 @@ public:
     void setFirstSolutions(unsigned k) { firstK_ = k; }
     unsigned getFirstSolutions() const { return firstK_; }
 
+    /** Sets declared parameter `name` of every instance, now and whenever instances are made; throws
+     *  ompl::Exception naming the parameter and value when an instance rejects it. */
+    void setInstanceParameter(const std::string& name, const std::string& value);
+
     /** The candidates of the last solve(), sorted: exact before approximate, then by eq. (3) cost. */
     const std::vector<Candidate>& candidates() const { return candidates_; }
     /** Index into candidates() of the selected path, -1 when there is none. */
@@ -129,6 +134,7 @@ private:
     void select(int from);
     void publishSelection();
     void destroyPool();
+    void noteCost(unsigned i, double cost, bool solved = false);
     void onIntermediateSolution(unsigned i, const ompl::base::Planner* planner,
                                 const std::vector<const ompl::base::State*>& states, ompl::base::Cost cost);
     std::string bestCostProperty() const;
@@ -140,6 +146,7 @@ private:
     double clearanceStep_{0.05};
     unsigned firstK_{0};
 
+    std::map<std::string, std::string> instanceParams_;
     std::vector<ompl::base::PlannerPtr> instances_;
     std::vector<ompl::base::ProblemDefinitionPtr> instancePdefs_;
     std::vector<ompl::base::PlannerStatus> statuses_;
