@@ -174,7 +174,7 @@ TEST_F(GridAStarTest, EqualsDijkstraAroundThickBoxes)
     const Outcome a = planAStar(si, (from.cast<double>().array() + 0.5) * cell,
                                 (to.cast<double>().array() + 0.5) * cell, cell);
     ASSERT_EQ(a.status, ob::PlannerStatus::EXACT_SOLUTION);
-    EXPECT_NEAR(a.length, reference, 1e-9);
+    EXPECT_NEAR(a.length, reference, 1e-6);
     EXPECT_TRUE(a.allMotionsValid);
 }
 
@@ -190,7 +190,7 @@ TEST_F(GridAStarTest, EqualsDijkstraThroughThinWallHole)
     const Outcome a = planAStar(si, (from.cast<double>().array() + 0.5) * cell,
                                 (to.cast<double>().array() + 0.5) * cell, cell);
     ASSERT_EQ(a.status, ob::PlannerStatus::EXACT_SOLUTION);
-    EXPECT_NEAR(a.length, reference, 1e-9);
+    EXPECT_NEAR(a.length, reference, 1e-6);
     EXPECT_TRUE(a.allMotionsValid);
     EXPECT_GT(a.repairs, 0u);
 }

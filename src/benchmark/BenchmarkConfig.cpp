@@ -131,7 +131,8 @@ const std::map<std::string, Kind>& keyKinds()
                                       {"benchmark.mem_limit", Kind::Real},
                                       {"benchmark.run_count", Kind::Count},
                                       {"benchmark.output", Kind::Text},
-                                      {"benchmark.first_solution", Kind::Flag}};
+                                      {"benchmark.first_solution", Kind::Flag},
+                                      {"benchmark.stage_timing", Kind::Flag}};
         for (const char* point : {"start", "goal", "volume.min", "volume.max"})
             for (const char* axis : {"x", "y", "z"})
                 k[std::string("problem.") + point + "." + axis] = Kind::Real;
@@ -362,7 +363,7 @@ BenchmarkConfig parseBenchmarkConfig(std::istream& in, const std::string& file)
             break;
         }
         case Kind::Flag:
-            config.firstSolution = v.as<bool>();
+            (key == "benchmark.first_solution" ? config.firstSolution : config.stageTiming) = v.as<bool>();
             break;
         case Kind::Text:
         {
@@ -451,6 +452,8 @@ BenchmarkConfig parseBenchmarkConfig(std::istream& in, const std::string& file)
     }
     if (config.output.empty())
         config.output = directoryOf(file);
+    else if (boost::filesystem::path(config.output).is_relative())
+        config.output = (boost::filesystem::path(directoryOf(file)) / config.output).string();
     return config;
 }
 

@@ -215,7 +215,9 @@ private:
         if (it != valid_.end())
             return it->second;
         setPosition(scratch_.get(), position(v));
-        const bool ok = si_->isValid(scratch_.get()) && si_->checkMotion(scratch_.get(), scratch_.get());
+        // A motion validator checks a motion's end state, so a zero-length motion accepts exactly the
+        // states it considers valid, with whatever margin it applies (one query for plain validators).
+        const bool ok = si_->checkMotion(scratch_.get(), scratch_.get());
         valid_.emplace(v, ok);
         return ok;
     }
@@ -345,7 +347,9 @@ class EuclideanHeuristic : public boost::astar_heuristic<VoxelGraph, double>
 {
 public:
     EuclideanHeuristic(const VoxelGraph& graph, const Eigen::Vector3d& goal) : graph_(&graph), goal_(goal) {}
-    double operator()(Vertex v) const { return (graph_->position(v) - goal_).norm(); }
+    // Scaled by 1 + 1e-9 so that among vertices of equal f the one nearer the goal is expanded first (a
+    // tie-break: the path stays within 1e-9 * h(start) of the shortest).
+    double operator()(Vertex v) const { return (1.0 + 1e-9) * (graph_->position(v) - goal_).norm(); }
 
 private:
     const VoxelGraph* graph_;

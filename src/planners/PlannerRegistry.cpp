@@ -31,10 +31,10 @@ PlannerRegistry makeDefaults()
                   [](const ob::SpaceInformationPtr& si) -> ob::PlannerPtr
                   { return std::make_shared<og::InformedRRTstar>(si); }});
 
-    // ---- bitstar: OMPL's BIT* ----
-    registry.add({"bitstar", "OMPL's BITstar", [](const ob::SpaceInformationPtr& si) -> ob::PlannerPtr {
-                      return std::make_shared<og::BITstar>(si);
-                  }});
+    // ---- bitstar: OMPL's BIT* (its default, k-nearest version, which OMPL names kBITstar) ----
+    registry.add({"bitstar", "OMPL's BITstar (k-nearest)",
+                  [](const ob::SpaceInformationPtr& si) -> ob::PlannerPtr
+                  { return std::make_shared<og::BITstar>(si, "kBITstar"); }});
 
     // ---- cforest: OMPL's CForest (parallel RRT* sharing solutions) ----
     registry.add({"cforest", "OMPL's CForest", [](const ob::SpaceInformationPtr& si) -> ob::PlannerPtr {

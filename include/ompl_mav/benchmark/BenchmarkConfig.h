@@ -49,7 +49,8 @@ struct PlannerConfig
  *             start.x/y/z and goal.x/y/z (default: the generated world's; required for a map),
  *             volume.min.x/y/z and volume.max.x/y/z (required for a map; not allowed otherwise).
  * [benchmark] time_limit (required), mem_limit (4096), run_count (required), output (directory of the
- *             logs; default the file's directory), first_solution (false; true = cost threshold +inf).
+ *             logs, relative to the file; default the file's directory), first_solution (false; true = cost threshold +inf),
+ *             stage_timing (false; true = time collision checking, sampling, nearest neighbours).
  * [planner]   `rrtstar =` adds an instance; `rrtstar.range = 2` sets a declared parameter of the latest
  *             rrtstar instance; `rrtstar.name = X` renames it. At least one planner.
  * Unknown sections and keys, duplicate keys, missing required keys and malformed or out-of-range values
@@ -76,6 +77,7 @@ struct BenchmarkConfig
     unsigned runCount{0};
     std::string output;
     bool firstSolution{false};
+    bool stageTiming{false};
 
     std::vector<PlannerConfig> planners;
 

@@ -17,12 +17,13 @@ namespace ompl_mav
  * Grid nodes are voxel centres (k + 1/2) * resolution (m) inside the bounds, aligned with the OctoMap's
  * voxels when the resolution is the map's; the start and goal states are extra vertices joined to the
  * 27 nodes around them. Edge cost is the Euclidean length; the heuristic is the Euclidean distance to the
- * goal (admissible and consistent), so the path is a shortest path of the grid graph. The search runs
+ * goal (admissible), scaled by 1 + 1e-9 to break ties towards the goal, so the path is a shortest path
+ * of the grid graph to within 1e-9 of its length. The search runs
  * Boost.Graph's astar_search_no_init on an implicit graph: nodes are generated when first reached and
  * every per-node value lives in hash maps, so memory grows with the explored region only.
  *
- * Validity is the space's own: a node is usable when si->isValid and a zero-length si->checkMotion
- * accept it (the second call applies a motion validator's own margin, e.g. the conservative validator's
+ * Validity is the space's own: a node is usable when a zero-length si->checkMotion accepts it (a motion
+ * validator checks a motion's end state, with its own margin, e.g. the conservative validator's
  * inflation); edges are checked lazily with si->checkMotion once they lie on a candidate path, and a
  * failing edge is removed and the search repeated, so the returned path is valid by exactly the checker
  * and motion validator the sampling planners use. Works on RealVectorStateSpace(3) only.

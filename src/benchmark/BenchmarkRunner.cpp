@@ -1,0 +1,393 @@
+#include <ompl_mav/benchmark/BenchmarkRunner.h>
+#include <ompl_mav/benchmark/StageTiming.h>
+#include <ompl_mav/collision/OctoMapValidityChecker.h>
+#include <ompl_mav/collision/SpaceSetup.h>
+#include <ompl_mav/environment/OctoMapIO.h>
+#include <ompl_mav/environment/WorldGenerators.h>
+#include <ompl_mav/planners/PlannerRegistry.h>
+
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/config.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/tools/benchmark/Benchmark.h>
+
+#include <octomap/OcTree.h>
+
+#include <boost/filesystem.hpp>
+
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+namespace ompl_mav
+{
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+namespace ot = ompl::tools;
+
+namespace
+{
+
+std::string realString(double x)
+{
+    if (!std::isfinite(x))
+        return "inf";
+    std::ostringstream s;
+    s.precision(9);
+    s << x;
+    return s.str();
+}
+
+/** Solutions (seconds since the run started, cost) reported through the problem definition's
+ *  intermediate-solution callback; planners may report from several threads. */
+class SolutionRecorder
+{
+public:
+    void start()
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        start_ = std::chrono::steady_clock::now();
+        solutions_.clear();
+    }
+    void record(double cost)
+    {
+        const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+        std::lock_guard<std::mutex> lock(mutex_);
+        solutions_.emplace_back(t, cost);
+    }
+    std::vector<std::pair<double, double>> solutions() const
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        return solutions_;
+    }
+
+private:
+    mutable std::mutex mutex_;
+    std::chrono::steady_clock::time_point start_{std::chrono::steady_clock::now()};
+    std::vector<std::pair<double, double>> solutions_;
+};
+
+/** Best cost among (time, cost) samples at or before `t`; +inf when there is none. */
+double bestCostAt(const std::vector<std::pair<double, double>>& samples, double t)
+{
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& [time, cost] : samples)
+        if (time <= t && cost < best)
+            best = cost;
+    return best;
+}
+
+/** The benchmark with the real OMPL version in its log, and run properties completed from the progress
+ *  table for planners that do not report intermediate solutions. */
+class MavBenchmark : public ot::Benchmark
+{
+public:
+    MavBenchmark(og::SimpleSetup& setup, const std::string& name) : ot::Benchmark(setup, name) {}
+
+    bool saveResultsToStream(std::ostream& out) const override
+    {
+        std::ostringstream text;
+        if (!ot::Benchmark::saveResultsToStream(text))
+            return false;
+        std::string log = text.str();
+        // Debian's OMPL 1.5.2 is built with an empty OMPL_VERSION: write the version from its parts.
+        const std::string version = "OMPL version " + std::to_string(OMPL_MAJOR_VERSION) + "." +
+                                    std::to_string(OMPL_MINOR_VERSION) + "." +
+                                    std::to_string(OMPL_PATCH_VERSION);
+        if (log.rfind("OMPL version", 0) == 0)
+            log.replace(0, log.find('\n'), version);
+        else
+            log = version + "\n" + log;
+        out << log;
+        return static_cast<bool>(out);
+    }
+
+    void completeFromProgress(const std::vector<double>& costTimes, const std::vector<std::string>& costKeys,
+                              bool firstSolution)
+    {
+        for (PlannerExperiment& planner : exp_.planners)
+            for (std::size_t r = 0; r < planner.runs.size(); ++r)
+            {
+                RunProperties& run = planner.runs[r];
+                std::vector<std::pair<double, double>> samples;
+                if (r < planner.runsProgressData.size())
+                    for (const auto& sample : planner.runsProgressData[r])
+                    {
+                        const auto t = sample.find("time REAL");
+                        const auto c = sample.find("best cost REAL");
+                        if (t == sample.end() || c == sample.end())
+                            continue;
+                        try
+                        {
+                            const double cost = std::stod(c->second);
+                            if (std::isfinite(cost))
+                                samples.emplace_back(std::stod(t->second), cost);
+                        }
+                        catch (const std::exception&)
+                        {
+                        }
+                    }
+                const bool solved = run["solved BOOLEAN"] == "1" || run["solved BOOLEAN"] == "true";
+                if (run["time to first solution REAL"].empty() && solved)
+                {
+                    if (firstSolution)
+                        run["time to first solution REAL"] = run["time REAL"];
+                    else if (!samples.empty())
+                        run["time to first solution REAL"] = realString(samples.front().first);
+                    else
+                        run.erase("time to first solution REAL");
+                }
+                else if (run["time to first solution REAL"].empty())
+                    run.erase("time to first solution REAL");
+                for (std::size_t k = 0; k < costKeys.size(); ++k)
+                    if (run.count(costKeys[k]) != 0 && run[costKeys[k]] == "inf" && !samples.empty())
+                        run[costKeys[k]] = realString(bestCostAt(samples, costTimes[k]));
+            }
+    }
+};
+
+/** Progress on a terminal: worlds x planners x runs. */
+class ProgressBar
+{
+public:
+    ProgressBar(bool enabled, std::size_t total) : enabled_(enabled), total_(total) {}
+    void step(unsigned world, unsigned worlds, const std::string& planner)
+    {
+        ++done_;
+        if (!enabled_)
+            return;
+        const int width = 30;
+        const auto filled = static_cast<int>(width * (done_ - 1) / std::max<std::size_t>(total_, 1));
+        std::cerr << "\r[" << std::string(filled, '#') << std::string(width - filled, '-') << "] " << done_
+                  << '/' << total_ << "  world " << world + 1 << '/' << worlds << "  " << planner
+                  << "          " << std::flush;
+    }
+    void finish()
+    {
+        if (enabled_)
+            std::cerr << "\r[" << std::string(30, '#') << "] " << done_ << '/' << total_ << " done"
+                      << std::string(40, ' ') << '\n';
+    }
+
+private:
+    bool enabled_;
+    std::size_t total_;
+    std::size_t done_{0};
+};
+
+std::string sanitise(const std::string& s)
+{
+    std::string out;
+    for (char c : s)
+        out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
+    return out;
+}
+
+void setPosition(ob::ScopedState<>& state, const Eigen::Vector3d& p)
+{
+    for (unsigned a = 0; a < 3; ++a)
+        state[a] = p[a];
+}
+
+} // namespace
+
+World makeConfigWorld(const BenchmarkConfig& config, unsigned index)
+{
+    World world;
+    if (config.isMapFile())
+    {
+        world.name = boost::filesystem::path(config.world).stem().string();
+        world.tree = loadOctoMap(config.world);
+        world.lower = *config.volumeMin;
+        world.upper = *config.volumeMax;
+    }
+    else
+        world = makeWorld(config.world, config.seed + index, config.resolution, config.robotRadius);
+    if (config.start)
+        world.start = *config.start;
+    if (config.goal)
+        world.goal = *config.goal;
+    for (const auto& [key, p] :
+         {std::make_pair("problem.start", world.start), std::make_pair("problem.goal", world.goal)})
+        if ((p.array() < world.lower.array()).any() || (p.array() > world.upper.array()).any())
+            throw ConfigError(config.file, 0, key, "lies outside the world's bounds");
+    return world;
+}
+
+ob::SpaceInformationPtr makeConfigSpace(const BenchmarkConfig& config, const World& world)
+{
+    ob::SpaceInformationPtr si = makeSpaceInformation(world, config.robotRadius, config.motionStep);
+    if (config.stageTiming)
+        installStageTiming(si);
+    return si;
+}
+
+std::vector<ob::PlannerPtr> makeConfigPlanners(const BenchmarkConfig& config,
+                                               const ob::SpaceInformationPtr& si, const World& world)
+{
+    std::vector<ob::PlannerPtr> planners;
+    std::map<std::string, int> names;
+    for (const PlannerConfig& pc : config.planners)
+    {
+        ob::PlannerPtr planner = PlannerRegistry::defaults().allocate(pc.type, si);
+        // A*'s default grid is the map's; say it explicitly, since timing wrappers hide the checker type.
+        if (planner->params().hasParam("resolution") && pc.type == "astar" && world.tree)
+            planner->params().setParam("resolution", realString(world.tree->getResolution()));
+        for (const PlannerParameter& p : pc.parameters)
+        {
+            try
+            {
+                PlannerRegistry::setParameters(*planner, {{p.key, p.value, "", 0}});
+            }
+            catch (const std::exception& e)
+            {
+                throw ConfigError(config.file, p.line, "planner." + pc.type + "." + p.key,
+                                  std::string(e.what()).substr(std::string(e.what()).find(": ") + 2));
+            }
+        }
+        const int count = ++names[planner->getName()];
+        if (count > 1)
+            planner->setName(planner->getName() + "_" + std::to_string(count));
+        if (config.stageTiming)
+            installTimedNearestNeighbors(*planner);
+        planners.push_back(planner);
+    }
+    return planners;
+}
+
+std::string benchmarkLogPath(const BenchmarkConfig& config, unsigned index)
+{
+    return (boost::filesystem::path(config.output) /
+            (sanitise(config.name) + "-seed" + std::to_string(config.seed + index) + ".log"))
+        .string();
+}
+
+std::vector<std::string> runBenchmark(const BenchmarkConfig& config, bool progress)
+{
+    boost::filesystem::create_directories(config.output);
+    const std::vector<double> costTimes{0.1, 1.0};
+    const std::vector<std::string> costKeys{"cost at 100 ms REAL", "cost at 1 s REAL"};
+    StageTimers::global().excludeThread(std::this_thread::get_id());
+
+    ProgressBar bar(progress,
+                    static_cast<std::size_t>(config.worlds) * config.planners.size() * config.runCount);
+    std::vector<std::string> logs;
+    for (unsigned w = 0; w < config.worlds; ++w)
+    {
+        const World world = makeConfigWorld(config, w);
+        ob::SpaceInformationPtr si = makeSpaceInformation(world, config.robotRadius, config.motionStep);
+        const auto checker = std::dynamic_pointer_cast<OctoMapValidityChecker>(si->getStateValidityChecker());
+        if (config.stageTiming)
+            installStageTiming(si);
+
+        og::SimpleSetup setup(si);
+        ob::ScopedState<> start(si), goal(si);
+        setPosition(start, world.start);
+        setPosition(goal, world.goal);
+        setup.setStartAndGoalStates(start, goal);
+        auto objective = std::make_shared<ob::PathLengthOptimizationObjective>(si);
+        if (config.firstSolution)
+            objective->setCostThreshold(ob::Cost(std::numeric_limits<double>::infinity()));
+        setup.setOptimizationObjective(objective);
+
+        auto recorder = std::make_shared<SolutionRecorder>();
+        setup.getProblemDefinition()->setIntermediateSolutionCallback(
+            [recorder](const ob::Planner*, const std::vector<const ob::State*>&, const ob::Cost& cost)
+            { recorder->record(cost.value()); });
+
+        const std::uint64_t seed = config.seed + w;
+        MavBenchmark benchmark(setup, sanitise(config.name) + "-seed" + std::to_string(seed));
+        benchmark.addExperimentParameter("world", "TEXT", config.world);
+        benchmark.addExperimentParameter("world_seed", "INTEGER", std::to_string(seed));
+        benchmark.addExperimentParameter("robot_radius", "REAL", realString(config.robotRadius));
+        benchmark.addExperimentParameter("map_resolution", "REAL", realString(world.tree->getResolution()));
+        benchmark.addExperimentParameter("first_solution", "BOOLEAN", config.firstSolution ? "1" : "0");
+        benchmark.addExperimentParameter("checker", "TEXT", config.checker);
+        for (const ob::PlannerPtr& planner : makeConfigPlanners(config, si, world))
+            benchmark.addPlanner(planner);
+
+        benchmark.setPreRunEvent(
+            [&, w](const ob::PlannerPtr& planner)
+            {
+                bar.step(w, config.worlds, planner->getName());
+                if (checker)
+                    checker->resetCounters();
+                StageTimers::global().reset();
+                recorder->start();
+            });
+        benchmark.setPostRunEvent(
+            [&](const ob::PlannerPtr& /*planner*/, ot::Benchmark::RunProperties& run)
+            {
+                const std::uint64_t checksAtEnd = checker ? checker->collisionChecks() : 0;
+                const auto solutions = recorder->solutions();
+                if (!solutions.empty())
+                {
+                    run["time to first solution REAL"] = realString(solutions.front().first);
+                    run["first solution cost REAL"] = realString(solutions.front().second);
+                }
+                for (std::size_t k = 0; k < costTimes.size(); ++k)
+                    if (config.timeLimit >= costTimes[k])
+                        run[costKeys[k]] = realString(bestCostAt(solutions, costTimes[k]));
+                if (config.stageTiming)
+                {
+                    const double planning = std::stod(run["time REAL"]);
+                    const std::pair<Stage, std::string> stages[] = {
+                        {Stage::CollisionChecking, "collision checking"},
+                        {Stage::Sampling, "sampling"},
+                        {Stage::NearestNeighbours, "nearest neighbours"}};
+                    for (const auto& [stage, name] : stages)
+                    {
+                        if (stage == Stage::NearestNeighbours && StageTimers::global().calls(stage) == 0)
+                            continue;
+                        const double seconds = StageTimers::global().seconds(stage);
+                        run[name + " time REAL"] = realString(seconds);
+                        run[name + " share REAL"] = realString(planning > 0.0 ? seconds / planning : 0.0);
+                    }
+                }
+                if (checker)
+                {
+                    // The benchmark has already checked the solution path twice (at the space's segment
+                    // factor and at four times it): replay those checks to count the planner's own queries
+                    // only.
+                    std::uint64_t verification = 0;
+                    if (setup.haveSolutionPath())
+                    {
+                        checker->resetCounters();
+                        og::PathGeometric path = setup.getSolutionPath();
+                        path.check();
+                        const unsigned factor = si->getStateSpace()->getValidSegmentCountFactor();
+                        si->getStateSpace()->setValidSegmentCountFactor(factor * 4);
+                        path.check();
+                        si->getStateSpace()->setValidSegmentCountFactor(factor);
+                        verification = checker->collisionChecks();
+                    }
+                    run["collision checks INTEGER"] =
+                        std::to_string(checksAtEnd > verification ? checksAtEnd - verification : 0);
+                }
+            });
+
+        ot::Benchmark::Request request(config.timeLimit, config.memLimit, config.runCount);
+        request.displayProgress = false;
+        request.saveConsoleOutput = false;
+        request.simplify = false;
+        benchmark.benchmark(request);
+        benchmark.completeFromProgress(costTimes, costKeys, config.firstSolution);
+
+        const std::string path = benchmarkLogPath(config, w);
+        if (!benchmark.saveResultsToFile(path.c_str()))
+            throw std::runtime_error("mav_benchmark: cannot write the log '" + path + "'");
+        logs.push_back(path);
+    }
+    bar.finish();
+    return logs;
+}
+
+} // namespace ompl_mav
