@@ -1,0 +1,700 @@
+#include <ompl_mav/planners/AdaptiveRRTstar.h>
+
+#include <ompl/base/PlannerData.h>
+#include <ompl/base/goals/GoalSampleableRegion.h>
+#include <ompl/base/goals/GoalState.h>
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/tools/config/SelfConfig.h>
+#include <ompl/util/Exception.h>
+#include <ompl/util/String.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <string>
+
+namespace ompl_mav
+{
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace
+{
+// Before a solution exists, choose-parent and rewiring look at the k nearest only within this fraction of
+// `range`: it cut the collision checks to a first solution by 3x in our worlds (docs/adaptive-rrtstar.md).
+constexpr double kPreSolutionRadiusFactor = 0.5;
+// Default range as a fraction of the space's maximum extent (1.7 m in paper-boxes, 2.3 m in forest).
+constexpr double kDefaultRangeFraction = 0.05;
+} // namespace
+
+AdaptiveRRTstar::AdaptiveRRTstar(const ob::SpaceInformationPtr& si) : ob::Planner(si, "AdaptiveRRTstar")
+{
+    specs_.approximateSolutions = true;
+    specs_.optimizingPaths = true;
+    specs_.canReportIntermediateSolutions = true;
+
+    declareParam<double>("range", this, &AdaptiveRRTstar::setRange, &AdaptiveRRTstar::getRange,
+                         "0.:0.1:10000.");
+    declareParam<double>("goal_bias", this, &AdaptiveRRTstar::setGoalBias, &AdaptiveRRTstar::getGoalBias,
+                         "0.:.05:1.");
+    declareParam<double>("rewire_factor", this, &AdaptiveRRTstar::setRewireFactor,
+                         &AdaptiveRRTstar::getRewireFactor, "1.0:0.01:4.0");
+    declareParam<bool>("delay_collision_checking", this, &AdaptiveRRTstar::setDelayCollisionChecking,
+                       &AdaptiveRRTstar::getDelayCollisionChecking, "0,1");
+    declareParam<double>("horizon", this, &AdaptiveRRTstar::setHorizon, &AdaptiveRRTstar::getHorizon,
+                         "0.:0.5:10000.");
+    declareParam<double>("min_radius", this, &AdaptiveRRTstar::setMinRadius, &AdaptiveRRTstar::getMinRadius,
+                         "0.1:0.1:1000.");
+    declareParam<unsigned>("lattice_order", this, &AdaptiveRRTstar::setLatticeOrder,
+                           &AdaptiveRRTstar::getLatticeOrder, "1:1:64");
+    declareParam<bool>("use_lattice", this, &AdaptiveRRTstar::setUseLattice, &AdaptiveRRTstar::getUseLattice,
+                       "0,1");
+    declareParam<unsigned>("fallback_threshold", this, &AdaptiveRRTstar::setFallbackThreshold,
+                           &AdaptiveRRTstar::getFallbackThreshold, "0:1:1000");
+
+    addPlannerProgressProperty("iterations INTEGER", [this] { return std::to_string(iterations()); });
+    addPlannerProgressProperty("best cost REAL", [this] { return ompl::toString(bestCostValue()); });
+}
+
+AdaptiveRRTstar::~AdaptiveRRTstar()
+{
+    freeMemory();
+    if (rstate_)
+        si_->freeState(rstate_);
+    if (xstate_)
+        si_->freeState(xstate_);
+}
+
+void AdaptiveRRTstar::setRewireFactor(double factor)
+{
+    if (!(factor > 0.0))
+        throw ompl::Exception(getName(), "rewire_factor must be positive, got " + std::to_string(factor));
+    rewireFactor_ = factor;
+}
+
+void AdaptiveRRTstar::setHorizon(double horizon)
+{
+    if (!(horizon >= 0.0))
+        throw ompl::Exception(getName(), "horizon must be >= 0 (0 = off), got " + std::to_string(horizon));
+    horizon_ = horizon;
+    latticeDirty_ = true;
+}
+
+void AdaptiveRRTstar::setMinRadius(double radius)
+{
+    if (!(radius > 0.0) || !std::isfinite(radius))
+        throw ompl::Exception(getName(),
+                              "min_radius must be positive and finite, got " + std::to_string(radius));
+    minRadius_ = radius;
+    latticeDirty_ = true;
+}
+
+void AdaptiveRRTstar::setLatticeOrder(unsigned order)
+{
+    if (order == 0)
+        throw ompl::Exception(getName(), "lattice_order must be at least 1");
+    order_ = order;
+    latticeDirty_ = true;
+}
+
+void AdaptiveRRTstar::setUseLattice(bool use)
+{
+    useLattice_ = use;
+    latticeDirty_ = true;
+}
+
+void AdaptiveRRTstar::setFallbackThreshold(unsigned threshold)
+{
+    fallbackThreshold_ = threshold;
+    if (adaptive_)
+        adaptive_->setFallbackThreshold(threshold);
+}
+
+const EllipsoidLattice* AdaptiveRRTstar::lattice() const
+{
+    if (!adaptive_ || !useLattice_ || adaptive_->lattice().empty())
+        return nullptr;
+    return &adaptive_->lattice();
+}
+
+void AdaptiveRRTstar::setup()
+{
+    ob::Planner::setup();
+    if (range_ <= 0.0)
+    {
+        // See docs/adaptive-rrtstar.md: the range that minimised time to a first solution in our worlds.
+        range_ = kDefaultRangeFraction * si_->getMaximumExtent();
+    }
+    if (!nn_)
+        nn_.reset(ompl::tools::SelfConfig::getDefaultNearestNeighbors<Motion*>(this));
+    nn_->setDistanceFunction([this](const Motion* a, const Motion* b)
+                             { return si_->distance(a->state, b->state); });
+
+    if (pdef_ && pdef_->hasOptimizationObjective())
+        opt_ = pdef_->getOptimizationObjective();
+    else
+    {
+        opt_ = std::make_shared<ob::PathLengthOptimizationObjective>(si_);
+        if (pdef_)
+            pdef_->setOptimizationObjective(opt_);
+    }
+
+    const ob::StateSpace* space = si_->getStateSpace().get();
+    positional_ = AdaptiveEllipsoidSampler::supports(space);
+    if (!uniform_)
+        uniform_ = si_->allocStateSampler();
+    if (positional_ && !adaptive_)
+        adaptive_ = std::make_shared<AdaptiveEllipsoidSampler>(space, EllipsoidLattice(), fallbackThreshold_);
+    if (!positional_ && !warnedSampler_)
+    {
+        OMPL_WARN("%s: space '%s' is neither R^3 nor SE(3); sampling with its default sampler, no ellipsoid",
+                  getName().c_str(), space->getName().c_str());
+        warnedSampler_ = true;
+    }
+    if (!rstate_)
+        rstate_ = si_->allocState();
+    if (!xstate_)
+        xstate_ = si_->allocState();
+    latticeDirty_ = true;
+}
+
+void AdaptiveRRTstar::freeMemory()
+{
+    for (auto& m : motions_)
+        if (m.state)
+            si_->freeState(m.state);
+    motions_.clear();
+    for (auto* s : goalStates_)
+        si_->freeState(s);
+    goalStates_.clear();
+    if (horizonState_)
+        si_->freeState(horizonState_);
+    horizonState_ = nullptr;
+}
+
+void AdaptiveRRTstar::clear()
+{
+    ob::Planner::clear();
+    freeMemory();
+    if (nn_)
+        nn_->clear();
+    roots_.clear();
+    goalMotions_.clear();
+    bestGoal_ = nullptr;
+    approx_ = nullptr;
+    approxValue_ = std::numeric_limits<double>::infinity();
+    goalNode_ = nullptr;
+    latticeDirty_ = true;
+    iterations_ = 0;
+    bestCost_ = std::numeric_limits<double>::infinity();
+    motionChecks_ = 0;
+}
+
+Eigen::Vector3d AdaptiveRRTstar::position(const ob::State* s) const
+{
+    return AdaptiveEllipsoidSampler::position(si_->getStateSpace().get(), s);
+}
+
+bool AdaptiveRRTstar::checkMotion(const ob::State* a, const ob::State* b)
+{
+    ++motionChecks_;
+    return si_->checkMotion(a, b);
+}
+
+AdaptiveRRTstar::Motion* AdaptiveRRTstar::addMotion(const ob::State* state, Motion* parent, ob::Cost incCost)
+{
+    motions_.emplace_back();
+    Motion* m = &motions_.back();
+    m->state = si_->cloneState(state);
+    if (parent)
+        setParent(m, parent, incCost);
+    else
+        m->cost = opt_->identityCost();
+    nn_->add(m);
+    noteGoal(m);
+    noteCostChanged(m);
+    return m;
+}
+
+void AdaptiveRRTstar::setParent(Motion* m, Motion* parent, ob::Cost incCost)
+{
+    if (m->parent)
+    {
+        if (m->prevSibling)
+            m->prevSibling->nextSibling = m->nextSibling;
+        else
+            m->parent->firstChild = m->nextSibling;
+        if (m->nextSibling)
+            m->nextSibling->prevSibling = m->prevSibling;
+    }
+    m->parent = parent;
+    m->prevSibling = nullptr;
+    m->nextSibling = parent->firstChild;
+    if (parent->firstChild)
+        parent->firstChild->prevSibling = m;
+    parent->firstChild = m;
+    m->incCost = incCost;
+    m->cost = opt_->combineCosts(parent->cost, incCost);
+}
+
+void AdaptiveRRTstar::propagateCosts(Motion* m)
+{
+    stack_.clear();
+    for (Motion* c = m->firstChild; c; c = c->nextSibling)
+        stack_.push_back(c);
+    while (!stack_.empty())
+    {
+        Motion* c = stack_.back();
+        stack_.pop_back();
+        c->cost = opt_->combineCosts(c->parent->cost, c->incCost);
+        noteCostChanged(c);
+        for (Motion* g = c->firstChild; g; g = g->nextSibling)
+            stack_.push_back(g);
+    }
+}
+
+void AdaptiveRRTstar::noteGoal(Motion* m)
+{
+    if (horizonMode_)
+        return;
+    double distance = std::numeric_limits<double>::infinity();
+    const bool sat = pdef_->getGoal()->isSatisfied(m->state, &distance);
+    if (sat)
+    {
+        m->inGoal = true;
+        goalMotions_.push_back(m);
+    }
+    else if (distance < approxValue_)
+    {
+        approxValue_ = distance;
+        approx_ = m;
+    }
+}
+
+void AdaptiveRRTstar::noteCostChanged(Motion* m)
+{
+    // Costs only decrease, so the lowest eq. (3) cost is tracked exactly by looking at every change.
+    if (!horizonMode_ || !m->parent)
+        return;
+    const double eq3 = m->cost.value() + (position(m->state) - goalPos_).norm();
+    if (eq3 < approxValue_)
+    {
+        approxValue_ = eq3;
+        approx_ = m;
+    }
+}
+
+void AdaptiveRRTstar::updateBestGoal()
+{
+    for (Motion* g : goalMotions_)
+        if (!bestGoal_ || opt_->isCostBetterThan(g->cost, bestGoal_->cost))
+            bestGoal_ = g;
+    if (bestGoal_)
+        bestCost_.store(bestGoal_->cost.value(), std::memory_order_relaxed);
+}
+
+void AdaptiveRRTstar::sample(ob::State* s)
+{
+    if (adaptive_ && useLattice_)
+        adaptive_->sampleUniform(s);
+    else
+        uniform_->sampleUniform(s);
+}
+
+void AdaptiveRRTstar::reportSampleOutcome(bool valid)
+{
+    if (!adaptive_ || !useLattice_)
+        return;
+    if (valid)
+        adaptive_->reportValid();
+    else
+        adaptive_->reportInvalid();
+}
+
+void AdaptiveRRTstar::prepareSampler()
+{
+    if (!adaptive_)
+        return;
+    const Eigen::Vector3d target = horizonMode_ ? position(horizonState_) : goalPos_;
+    const bool haveTarget = !goalStates_.empty();
+    if (!latticeDirty_ && haveTarget && latticeStart_.isApprox(startPos_, 0.0) &&
+        latticeTarget_.isApprox(target, 0.0))
+        return;
+    latticeDirty_ = false;
+    latticeStart_ = startPos_;
+    latticeTarget_ = target;
+    if (!useLattice_ || !haveTarget)
+    {
+        adaptive_->setLattice(EllipsoidLattice());
+        return;
+    }
+    Eigen::Vector3d lower, upper;
+    AdaptiveEllipsoidSampler::positionBounds(si_->getStateSpace().get(), lower, upper);
+    try
+    {
+        adaptive_->setLattice(EllipsoidLattice::between(startPos_, target, lower, upper, minRadius_, order_));
+    }
+    catch (const std::exception& e)
+    {
+        OMPL_WARN("%s: no lattice (%s); sampling uniformly", getName().c_str(), e.what());
+        adaptive_->setLattice(EllipsoidLattice());
+    }
+}
+
+bool AdaptiveRRTstar::prepareProblem(ob::PlannerStatus& status)
+{
+    if (!pdef_)
+    {
+        OMPL_ERROR("%s: no problem definition", getName().c_str());
+        status = ob::PlannerStatus::ABORT;
+        return false;
+    }
+    if (!setup_)
+        setup();
+    if (pdef_->hasOptimizationObjective())
+        opt_ = pdef_->getOptimizationObjective();
+
+    // Starts: the valid ones. A different set of starts than the tree's roots is a new problem.
+    std::vector<const ob::State*> starts;
+    for (unsigned i = 0; i < pdef_->getStartStateCount(); ++i)
+    {
+        const ob::State* s = pdef_->getStartState(i);
+        if (si_->satisfiesBounds(s) && si_->isValid(s))
+            starts.push_back(s);
+        else
+            OMPL_WARN("%s: start state %u is invalid", getName().c_str(), i);
+    }
+    if (starts.empty())
+    {
+        OMPL_ERROR("%s: no valid start state", getName().c_str());
+        status = ob::PlannerStatus::INVALID_START;
+        return false;
+    }
+    const ob::GoalPtr& goal = pdef_->getGoal();
+    if (!goal)
+    {
+        OMPL_ERROR("%s: no goal", getName().c_str());
+        status = ob::PlannerStatus::INVALID_GOAL;
+        return false;
+    }
+
+    // Goal states: for goal bias, the lattice, the direct connection and the horizon.
+    std::vector<ob::State*> goals;
+    auto invalidGoal = [&]
+    {
+        for (auto* g : goals)
+            si_->freeState(g);
+        OMPL_ERROR("%s: the goal is invalid (in collision or out of bounds)", getName().c_str());
+        status = ob::PlannerStatus::INVALID_GOAL;
+        return false;
+    };
+    if (goal->hasType(ob::GOAL_STATE))
+    {
+        const ob::State* g = goal->as<ob::GoalState>()->getState();
+        if (!g || !si_->satisfiesBounds(g) || !si_->isValid(g))
+            return invalidGoal();
+        goals.push_back(si_->cloneState(g));
+    }
+    else if (goal->hasType(ob::GOAL_SAMPLEABLE_REGION))
+    {
+        const auto* gsr = goal->as<ob::GoalSampleableRegion>();
+        if (gsr->canSample())
+        {
+            const unsigned tries = std::min(50u, gsr->maxSampleCount());
+            ob::State* g = si_->allocState();
+            for (unsigned i = 0; i < tries; ++i)
+            {
+                gsr->sampleGoal(g);
+                if (si_->satisfiesBounds(g) && si_->isValid(g))
+                {
+                    goals.push_back(si_->cloneState(g));
+                    break;
+                }
+            }
+            si_->freeState(g);
+            if (goals.empty())
+                return invalidGoal();
+        }
+    }
+
+    bool sameRoots = roots_.size() == starts.size();
+    for (std::size_t i = 0; sameRoots && i < starts.size(); ++i)
+        sameRoots = si_->equalStates(roots_[i]->state, starts[i]);
+    bool sameGoal = goals.size() == goalStates_.size();
+    for (std::size_t i = 0; sameGoal && i < goals.size(); ++i)
+        sameGoal = si_->equalStates(goals[i], goalStates_[i]);
+
+    if (!sameRoots)
+    {
+        // A new start: the old tree grew from somewhere else; start afresh (keeping the statistics' meaning).
+        for (auto& m : motions_)
+            si_->freeState(m.state);
+        motions_.clear();
+        nn_->clear();
+        roots_.clear();
+        goalMotions_.clear();
+        bestGoal_ = nullptr;
+        approx_ = nullptr;
+        approxValue_ = std::numeric_limits<double>::infinity();
+        goalNode_ = nullptr;
+        bestCost_ = std::numeric_limits<double>::infinity();
+    }
+    if (!sameGoal || !sameRoots)
+    {
+        for (auto* g : goalStates_)
+            si_->freeState(g);
+        goalStates_ = goals;
+        goals.clear();
+    }
+    for (auto* g : goals)
+        si_->freeState(g);
+
+    startPos_ = positional_ ? position(starts.front()) : Eigen::Vector3d::Zero();
+    goalPos_ = positional_ && !goalStates_.empty() ? position(goalStates_.front()) : startPos_;
+    const bool wasHorizon = horizonMode_;
+    horizonMode_ =
+        positional_ && horizon_ > 0.0 && !goalStates_.empty() && (goalPos_ - startPos_).norm() > horizon_;
+    if (horizonMode_)
+    {
+        if (!horizonState_)
+            horizonState_ = si_->allocState();
+        si_->copyState(horizonState_, goalStates_.front());
+        AdaptiveEllipsoidSampler::setPosition(si_->getStateSpace().get(), horizonState_,
+                                              startPos_ + horizon_ * (goalPos_ - startPos_).normalized());
+    }
+
+    if (!sameGoal || wasHorizon != horizonMode_)
+    {
+        // The tree stays (it is still a tree of paths from the start); goal bookkeeping starts again.
+        goalMotions_.clear();
+        bestGoal_ = nullptr;
+        approx_ = nullptr;
+        approxValue_ = std::numeric_limits<double>::infinity();
+        goalNode_ = nullptr;
+        bestCost_ = std::numeric_limits<double>::infinity();
+        for (auto& m : motions_)
+        {
+            m.inGoal = false;
+            noteGoal(&m);
+            noteCostChanged(&m);
+            if (!goalStates_.empty() && si_->equalStates(m.state, goalStates_.front()))
+                goalNode_ = &m;
+        }
+        updateBestGoal();
+    }
+    if (roots_.empty())
+        for (const ob::State* s : starts)
+            roots_.push_back(addMotion(s, nullptr, opt_->identityCost()));
+    updateBestGoal();
+    prepareSampler();
+    return true;
+}
+
+ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& ptc)
+{
+    ob::PlannerStatus status;
+    if (!prepareProblem(status))
+        return status;
+
+    const ob::GoalPtr goal = pdef_->getGoal();
+    const unsigned dim = si_->getStateDimension();
+    const double kRRT = rewireFactor_ * std::exp(1.0) * (1.0 + 1.0 / static_cast<double>(dim));
+    const bool symmetric = opt_->isSymmetric();
+    const ob::State* biasTarget =
+        horizonMode_ ? horizonState_ : (goalStates_.empty() ? nullptr : goalStates_[0]);
+    const double horizon2 = horizon_ * horizon_;
+
+    while (!ptc())
+    {
+        iterations_.fetch_add(1, std::memory_order_relaxed);
+
+        // Sample (goal bias towards the goal or the horizon point), steer at most `range`.
+        if (biasTarget && rng_.uniform01() < goalBias_)
+            si_->copyState(rstate_, biasTarget);
+        else
+            sample(rstate_);
+        query_.state = rstate_;
+        Motion* nmotion = nn_->nearest(&query_);
+        const double d = si_->distance(nmotion->state, rstate_);
+        ob::State* dstate = rstate_;
+        if (d > range_)
+        {
+            si_->getStateSpace()->interpolate(nmotion->state, rstate_, range_ / d, xstate_);
+            dstate = xstate_;
+        }
+        si_->enforceBounds(dstate);
+        if (horizonMode_ && (position(dstate) - startPos_).squaredNorm() > horizon2)
+            continue;
+        if (si_->equalStates(nmotion->state, dstate))
+            continue;
+
+        if (!checkMotion(nmotion->state, dstate))
+        {
+            reportSampleOutcome(false);
+            continue;
+        }
+        reportSampleOutcome(true);
+
+        // Choose the parent among the k nearest (and the vertex we steered from).
+        query_.state = dstate;
+        const std::size_t k =
+            static_cast<std::size_t>(std::ceil(kRRT * std::log(static_cast<double>(nn_->size() + 1))));
+        nn_->nearestK(&query_, k, nbh_);
+        if (!bestGoal_)
+        {
+            // Before the first solution, only near neighbours (see the class comment: a long edge costs
+            // many collision checks and is rarely free, and cost does not matter yet).
+            const double maxDistance = kPreSolutionRadiusFactor * range_;
+            nbh_.erase(std::remove_if(nbh_.begin(), nbh_.end(),
+                                      [&](const Motion* m) {
+                                          return m != nmotion &&
+                                                 si_->distance(m->state, dstate) > maxDistance;
+                                      }),
+                       nbh_.end());
+        }
+        if (std::find(nbh_.begin(), nbh_.end(), nmotion) == nbh_.end())
+            nbh_.push_back(nmotion);
+        const std::size_t n = nbh_.size();
+        nbhCost_.resize(n);
+        nbhInc_.resize(n);
+        nbhValid_.assign(n, 0);
+        orderIdx_.resize(n);
+        for (std::size_t i = 0; i < n; ++i)
+        {
+            nbhInc_[i] = opt_->motionCost(nbh_[i]->state, dstate);
+            nbhCost_[i] = opt_->combineCosts(nbh_[i]->cost, nbhInc_[i]);
+            if (nbh_[i] == nmotion)
+                nbhValid_[i] = 1;
+        }
+        std::iota(orderIdx_.begin(), orderIdx_.end(), std::size_t{0});
+        std::sort(orderIdx_.begin(), orderIdx_.end(),
+                  [this](std::size_t a, std::size_t b)
+                  { return opt_->isCostBetterThan(nbhCost_[a], nbhCost_[b]); });
+        std::size_t best = n;
+        for (std::size_t idx : orderIdx_)
+        {
+            if (nbhValid_[idx] == 0)
+                nbhValid_[idx] = checkMotion(nbh_[idx]->state, dstate) ? 1 : -1;
+            if (nbhValid_[idx] == 1)
+            {
+                if (best == n || opt_->isCostBetterThan(nbhCost_[idx], nbhCost_[best]))
+                    best = idx;
+                if (delayCC_)
+                    break;
+            }
+        }
+        if (best == n)
+            continue; // cannot happen (nmotion is valid); kept for safety against asymmetric validators
+        Motion* motion = addMotion(dstate, nbh_[best], nbhInc_[best]);
+
+        // Rewire the neighbours through the new vertex where that lowers their cost.
+        for (std::size_t i = 0; i < n; ++i)
+        {
+            Motion* nb = nbh_[i];
+            if (i == best || !nb->parent)
+                continue;
+            const ob::Cost inc = symmetric ? nbhInc_[i] : opt_->motionCost(motion->state, nb->state);
+            const ob::Cost c = opt_->combineCosts(motion->cost, inc);
+            if (!opt_->isCostBetterThan(c, nb->cost))
+                continue;
+            const bool valid =
+                (symmetric && nbhValid_[i] != 0) ? nbhValid_[i] == 1 : checkMotion(motion->state, nb->state);
+            if (!valid)
+                continue;
+            setParent(nb, motion, inc);
+            noteCostChanged(nb);
+            propagateCosts(nb);
+        }
+
+        // Try the straight connection to the goal when it is in range and would improve the best cost.
+        if (!horizonMode_ && !goalStates_.empty() && !motion->inGoal && motion != goalNode_)
+        {
+            const ob::State* g = goalStates_.front();
+            if (si_->distance(motion->state, g) <= range_)
+            {
+                const ob::Cost inc = opt_->motionCost(motion->state, g);
+                const ob::Cost c = opt_->combineCosts(motion->cost, inc);
+                const Motion* current = goalNode_ ? goalNode_ : bestGoal_;
+                if ((!current || opt_->isCostBetterThan(c, current->cost)) && checkMotion(motion->state, g))
+                {
+                    if (goalNode_)
+                    {
+                        setParent(goalNode_, motion, inc);
+                        noteCostChanged(goalNode_);
+                        propagateCosts(goalNode_);
+                    }
+                    else
+                        goalNode_ = addMotion(g, motion, inc);
+                }
+            }
+        }
+        if (!goalNode_ && motion->inGoal && !goalStates_.empty() &&
+            si_->equalStates(motion->state, goalStates_[0]))
+            goalNode_ = motion;
+
+        updateBestGoal();
+        if (bestGoal_ && opt_->isSatisfied(bestGoal_->cost))
+            break;
+        if (horizonMode_ && approx_ && opt_->isSatisfied(approx_->cost) &&
+            (position(approx_->state) - startPos_).norm() >= 0.9 * horizon_)
+            break;
+    }
+    return finish();
+}
+
+ob::PlannerStatus AdaptiveRRTstar::finish()
+{
+    Motion* end = bestGoal_;
+    bool approximate = false;
+    double difference = 0.0;
+    if (!end && approx_)
+    {
+        end = approx_;
+        approximate = true;
+        difference = approxValue_;
+        if (horizonMode_)
+            pdef_->getGoal()->isSatisfied(end->state, &difference);
+    }
+    if (!end)
+        return ob::PlannerStatus::TIMEOUT;
+
+    stack_.clear();
+    for (Motion* m = end; m; m = m->parent)
+        stack_.push_back(m);
+    auto path = std::make_shared<og::PathGeometric>(si_);
+    path->getStates().reserve(stack_.size());
+    for (auto it = stack_.rbegin(); it != stack_.rend(); ++it)
+        path->append((*it)->state);
+
+    ob::PlannerSolution solution(path);
+    solution.setPlannerName(getName());
+    if (approximate)
+        solution.setApproximate(difference);
+    solution.setOptimized(opt_, end->cost, !approximate && opt_->isSatisfied(end->cost));
+    pdef_->addSolutionPath(solution);
+    OMPL_DEBUG("%s: %zu vertices, %llu iterations, cost %.3f%s", getName().c_str(), motions_.size(),
+               static_cast<unsigned long long>(iterations()), end->cost.value(),
+               approximate ? " (approximate)" : "");
+    return {true, approximate};
+}
+
+void AdaptiveRRTstar::getPlannerData(ob::PlannerData& data) const
+{
+    ob::Planner::getPlannerData(data);
+    for (const auto& m : motions_)
+    {
+        if (!m.parent)
+            data.addStartVertex(ob::PlannerDataVertex(m.state));
+        else
+            data.addEdge(ob::PlannerDataVertex(m.parent->state), ob::PlannerDataVertex(m.state));
+        if (m.inGoal)
+            data.addGoalVertex(ob::PlannerDataVertex(m.state));
+    }
+    if (bestGoal_)
+        data.properties["best cost REAL"] = ompl::toString(bestGoal_->cost.value());
+    data.properties["iterations INTEGER"] = std::to_string(iterations());
+}
+
+} // namespace ompl_mav
