@@ -1,3 +1,4 @@
+#include <ompl_mav/planners/AdaptiveRRTstar.h>
 #include <ompl_mav/planners/GridAStar.h>
 #include <ompl_mav/planners/PlannerRegistry.h>
 
@@ -45,6 +46,11 @@ PlannerRegistry makeDefaults()
     registry.add({"astar", "GridAStar: A* on a 26-connected voxel grid",
                   [](const ob::SpaceInformationPtr& si) -> ob::PlannerPtr
                   { return std::make_shared<GridAStar>(si); }});
+
+    // ---- adaptiverrtstar: the paper's improved RRT* with the adaptive ellipsoidal search space (issue 3) ----
+    registry.add({"adaptiverrtstar", "AdaptiveRRTstar: the paper's improved RRT* (adaptive ellipsoid lattice)",
+                  [](const ob::SpaceInformationPtr& si) -> ob::PlannerPtr
+                  { return std::make_shared<AdaptiveRRTstar>(si); }});
 
     return registry;
 }
