@@ -4,6 +4,7 @@
 
 #include <boost/geometry.hpp>
 #include <boost/geometry/index/rtree.hpp>
+#include <boost/iterator/function_output_iterator.hpp>
 
 #include <algorithm>
 #include <atomic>
@@ -23,7 +24,7 @@ namespace
 using BPoint = bg::model::point<double, 3, bg::cs::cartesian>;
 using BBox = bg::model::box<BPoint>;
 // Packing ignores the split algorithm; 16 entries per node keeps the tree shallow for a few 10^4 boxes.
-using RTree = bgi::rtree<BBox, bgi::quadratic<16, 4>>;
+using RTree = bgi::rtree<BBox, bgi::quadratic<8, 4>>;
 
 /** Closest point of box b to p, and the squared distance to it; exact, 0 inside. */
 double closestOnBox(const BBox& b, const Eigen::Vector3d& p, Eigen::Vector3d& closest)
@@ -140,11 +141,13 @@ double InstanceMap::distance(const Snapshot* map, const Eigen::Vector3d& p)
 {
     if (map == nullptr || map->tree.empty())
         return std::numeric_limits<double>::infinity();
-    const BPoint q(p.x(), p.y(), p.z());
+    // The non-incremental query is cheaper than the query iterator; its one result is the box with the
+    // least comparable (squared) point-box distance, which is the exact nearest box.
     double best = std::numeric_limits<double>::infinity();
     Eigen::Vector3d closest;
-    for (auto it = map->tree.qbegin(bgi::nearest(q, 1)); it != map->tree.qend(); ++it)
-        best = std::min(best, closestOnBox(*it, p, closest));
+    map->tree.query(bgi::nearest(BPoint(p.x(), p.y(), p.z()), 1),
+                    boost::make_function_output_iterator(
+                        [&](const BBox& b) { best = std::min(best, closestOnBox(b, p, closest)); }));
     return std::sqrt(best);
 }
 
@@ -159,14 +162,21 @@ std::size_t InstanceMap::nearest(const Eigen::Vector3d& p, std::size_t k, Obstac
     const std::shared_ptr<const Snapshot> map = snapshot();
     if (!map || map->tree.empty() || k == 0)
         return 0;
-    const BPoint q(p.x(), p.y(), p.z());
+    // The query returns the k boxes of least comparable (squared) point-box distance in no stated order:
+    // sort them by their exact distance.
     std::size_t n = 0;
-    // The query iterator yields boxes in increasing comparable (squared) point-box distance.
-    for (auto it = map->tree.qbegin(bgi::nearest(q, static_cast<unsigned>(k)));
-         it != map->tree.qend() && n < k; ++it, ++n)
-    {
-        out[n].distance = std::sqrt(closestOnBox(*it, p, out[n].closestPoint));
-    }
+    map->tree.query(bgi::nearest(BPoint(p.x(), p.y(), p.z()), static_cast<unsigned>(k)),
+                    boost::make_function_output_iterator(
+                        [&](const BBox& b)
+                        {
+                            if (n < k)
+                            {
+                                out[n].distance = std::sqrt(closestOnBox(b, p, out[n].closestPoint));
+                                ++n;
+                            }
+                        }));
+    std::sort(out, out + n,
+              [](const ObstacleProximity& a, const ObstacleProximity& b) { return a.distance < b.distance; });
     return n;
 }
 

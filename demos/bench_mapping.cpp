@@ -1,0 +1,283 @@
+// The paper's Fig. 6: map-update time per depth scan. A simulated D435 flies along a fixed path through
+// a `forest` world (one scan per 1/6 s of flight); every scan is inserted into OcTrees at 0.1 m and 0.2 m
+// (insertPointCloud), then, for the same tree and the same 4 m region, we time
+//   - InstanceMap::update (the R-tree rebuild),
+//   - dynamicEDT3D rebuilt over the region (DynamicEDTOctomap construction + update()), the like-for-like
+//     baseline for a map that follows the vehicle,
+//   - dynamicEDT3D kept incrementally over a fixed box around the whole path (update() of the changes),
+// and the nearest-distance query time of InstanceMap::distance against DynamicEDTOctomap::getDistance at
+// the same random points. Writes one CSV row per scan and prints medians and ratios.
+//
+//   bench_mapping [--scans 200] [--seed 0] [--queries 1000] [--out mapping.csv]
+#include <ompl_mav/environment/DepthCamera.h>
+#include <ompl_mav/environment/InstanceMap.h>
+#include <ompl_mav/environment/OctoMapMapper.h>
+#include <ompl_mav/environment/WorldGenerators.h>
+
+#include <dynamicEDT3D/dynamicEDTOctomap.h>
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace
+{
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point t0)
+{
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+double percentile(std::vector<double> v, double q)
+{
+    if (v.empty())
+        return std::nan("");
+    const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * double(v.size() - 1) + 0.5));
+    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
+    return v[k];
+}
+
+octomap::point3d toOcto(const Eigen::Vector3d& p)
+{
+    return octomap::point3d(float(p.x()), float(p.y()), float(p.z()));
+}
+
+/** One map resolution: the mapper timed for insertPointCloud, its InstanceMap, and a second tree with
+ *  change detection fed the same scans for the incremental EDT (so change detection does not slow the
+ *  timed insertion). */
+struct Channel
+{
+    Channel(double resolution, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, float maxDist)
+        : mapper(settings(resolution)), incrementalMapper(settings(resolution))
+    {
+        incrementalEdt = std::make_unique<DynamicEDTOctomap>(maxDist, &incrementalMapper.tree(), toOcto(lo),
+                                                             toOcto(hi), false);
+    }
+    static ompl_mav::OctoMapMapperSettings settings(double resolution)
+    {
+        ompl_mav::OctoMapMapperSettings s;
+        s.resolution = resolution;
+        return s;
+    }
+
+    ompl_mav::OctoMapMapper mapper;
+    ompl_mav::OctoMapMapper incrementalMapper;
+    ompl_mav::InstanceMap instanceMap;
+    std::unique_ptr<DynamicEDTOctomap> incrementalEdt;
+    std::vector<double> insertMs, rebuildMs, edtLocalMs, edtIncrementalMs, queryImUs, queryEdtUs, boxes;
+    std::vector<double> batchImUs, batchSnapshotUs, batchEdtUs; // per scan: mean over a timed batch
+    std::vector<double> distanceGap; // |EDT - InstanceMap| where both are below the EDT's clamp
+};
+} // namespace
+
+int main(int argc, char** argv)
+{
+    int scans = 200;
+    unsigned seed = 0;
+    int queries = 1000;
+    std::string out = "mapping.csv";
+    for (int i = 1; i + 1 < argc; i += 2)
+    {
+        const std::string a = argv[i];
+        if (a == "--scans")
+            scans = std::atoi(argv[i + 1]);
+        else if (a == "--seed")
+            seed = unsigned(std::atoi(argv[i + 1]));
+        else if (a == "--queries")
+            queries = std::atoi(argv[i + 1]);
+        else if (a == "--out")
+            out = argv[i + 1];
+        else
+        {
+            std::cerr << "unknown option " << a << "\n";
+            return 2;
+        }
+    }
+
+    const double range = 4.0;
+    const float edtMaxDist = float(range);
+    const ompl_mav::World world = ompl_mav::makeForest(seed, 0.2);
+    ompl_mav::DepthCamera camera(ompl_mav::DepthCameraSettings{}, 1);
+
+    // The flight: x from -18 to 18 m at 1 m height (1.2 m/s at 6 Hz for 200 scans), weaving gently in y
+    // and yaw; a pose inside or next to a pillar is moved sideways until 0.5 m clear.
+    std::vector<Eigen::Isometry3d> poses;
+    for (int i = 0; i < scans; ++i)
+    {
+        const double s = scans > 1 ? double(i) / double(scans - 1) : 0.0;
+        Eigen::Vector3d p(-18.0 + 36.0 * s, 1.5 * std::sin(2.0 * M_PI * 2.0 * s), 1.0);
+        for (int k = 1; world.distanceToObstacles(p) < 0.5 && k < 40; ++k)
+            p.y() += (k % 2 == 1 ? 1.0 : -1.0) * 0.1 * k;
+        const double yaw = 0.5 * std::sin(2.0 * M_PI * 5.0 * s);
+        poses.push_back(ompl_mav::DepthCamera::pose(p, yaw));
+    }
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+    for (const auto& T : poses)
+    {
+        lo = lo.cwiseMin(T.translation());
+        hi = hi.cwiseMax(T.translation());
+    }
+    lo -= Eigen::Vector3d::Constant(range + 0.5);
+    hi += Eigen::Vector3d::Constant(range + 0.5);
+    lo.z() = std::max(lo.z(), world.lower.z());
+    hi.z() = std::min(hi.z(), world.upper.z());
+
+    std::vector<std::unique_ptr<Channel>> channels;
+    channels.push_back(std::make_unique<Channel>(0.1, lo, hi, edtMaxDist));
+    channels.push_back(std::make_unique<Channel>(0.2, lo, hi, edtMaxDist));
+
+    std::ofstream csv(out);
+    csv << "scan,x,y,z,points,raycast_ms";
+    for (const char* r : {"01", "02"})
+        for (const char* c : {"insert_ms", "boxes", "instancemap_ms", "edt_local_ms", "edt_incremental_ms",
+                              "query_instancemap_us", "query_edt_us", "batch_instancemap_us",
+                              "batch_snapshot_us", "batch_edt_us"})
+            csv << "," << c << "_" << r;
+    csv << "\n";
+
+    std::mt19937_64 rng(seed + 17);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::vector<Eigen::Vector3d> points(static_cast<std::size_t>(queries));
+    std::vector<double> raycastMs, scanQueryIm, scanQueryEdt;
+    ompl_mav::DepthScan scan;
+    double sink = 0.0;
+
+    for (int i = 0; i < scans; ++i)
+    {
+        const Eigen::Isometry3d& pose = poses[std::size_t(i)];
+        const Eigen::Vector3d centre = pose.translation();
+        auto t0 = Clock::now();
+        camera.scan(world, pose, scan);
+        raycastMs.push_back(msSince(t0));
+        // Query points: uniform in the region's cube, clipped to the world's height.
+        for (auto& q : points)
+        {
+            q = centre + 0.75 * range * Eigen::Vector3d(u(rng), u(rng), u(rng));
+            q.z() = std::clamp(q.z(), world.lower.z() + 0.05, world.upper.z() - 0.05);
+        }
+        csv << i << "," << centre.x() << "," << centre.y() << "," << centre.z() << "," << scan.points.size()
+            << "," << raycastMs.back();
+
+        for (auto& chp : channels)
+        {
+            Channel& ch = *chp;
+            octomap::OcTree& tree = ch.mapper.tree();
+            t0 = Clock::now();
+            ch.mapper.insert(scan);
+            ch.insertMs.push_back(msSince(t0));
+
+            t0 = Clock::now();
+            ch.boxes.push_back(double(ch.instanceMap.update(tree, centre, range)));
+            ch.rebuildMs.push_back(msSince(t0));
+
+            // dynamicEDT3D over the same region, built from the same tree.
+            t0 = Clock::now();
+            DynamicEDTOctomap local(edtMaxDist, &tree, toOcto(centre - Eigen::Vector3d::Constant(range)),
+                                    toOcto(centre + Eigen::Vector3d::Constant(range)), false);
+            local.update();
+            ch.edtLocalMs.push_back(msSince(t0));
+            tree.enableChangeDetection(false); // the EDT switched it on; the timed tree must not pay for it
+            tree.resetChangeDetection();
+
+            ch.incrementalMapper.insert(scan);
+            t0 = Clock::now();
+            ch.incrementalEdt->update();
+            ch.edtIncrementalMs.push_back(msSince(t0));
+
+            scanQueryIm.clear();
+            scanQueryEdt.clear();
+            for (const auto& q : points)
+            {
+                auto q0 = Clock::now();
+                const double d = ch.instanceMap.distance(q);
+                scanQueryIm.push_back(std::chrono::duration<double, std::micro>(Clock::now() - q0).count());
+                const octomap::point3d oq = toOcto(q);
+                q0 = Clock::now();
+                const float e = local.getDistance(oq);
+                scanQueryEdt.push_back(std::chrono::duration<double, std::micro>(Clock::now() - q0).count());
+                sink += d + double(e);
+                if (e >= 0.0f && double(e) < 0.9 * range && std::isfinite(d))
+                    ch.distanceGap.push_back(std::abs(double(e) - d));
+            }
+            // The same queries timed as one batch (no clock call per query): InstanceMap::distance,
+            // the same against one snapshot (no atomic load per query), and the EDT.
+            double acc = 0.0;
+            t0 = Clock::now();
+            for (const auto& q : points)
+                acc += ch.instanceMap.distance(q);
+            ch.batchImUs.push_back(1e3 * msSince(t0) / double(points.size()));
+            const auto snap = ch.instanceMap.snapshot();
+            t0 = Clock::now();
+            for (const auto& q : points)
+                acc += ompl_mav::InstanceMap::distance(snap.get(), q);
+            ch.batchSnapshotUs.push_back(1e3 * msSince(t0) / double(points.size()));
+            t0 = Clock::now();
+            for (const auto& q : points)
+                acc += double(local.getDistance(toOcto(q)));
+            ch.batchEdtUs.push_back(1e3 * msSince(t0) / double(points.size()));
+            sink += acc;
+            ch.queryImUs.insert(ch.queryImUs.end(), scanQueryIm.begin(), scanQueryIm.end());
+            ch.queryEdtUs.insert(ch.queryEdtUs.end(), scanQueryEdt.begin(), scanQueryEdt.end());
+            csv << "," << ch.insertMs.back() << "," << ch.boxes.back() << "," << ch.rebuildMs.back() << ","
+                << ch.edtLocalMs.back() << "," << ch.edtIncrementalMs.back() << ","
+                << percentile(scanQueryIm, 0.5) << "," << percentile(scanQueryEdt, 0.5) << ","
+                << ch.batchImUs.back() << "," << ch.batchSnapshotUs.back() << "," << ch.batchEdtUs.back();
+        }
+        csv << "\n";
+        if ((i + 1) % 25 == 0)
+            std::cerr << "scan " << (i + 1) << "/" << scans << "\n";
+    }
+
+    std::printf(
+        "bench_mapping: forest seed %u, %d scans, %zu rays/scan, range %.1f m, EDT max distance %.1f m\n",
+        seed, scans, camera.rayDirections().size(), range, double(edtMaxDist));
+    std::printf("raycast (true shapes) per scan: median %.2f ms\n", percentile(raycastMs, 0.5));
+    const char* names[] = {"0.1 m", "0.2 m"};
+    for (std::size_t c = 0; c < channels.size(); ++c)
+    {
+        const Channel& ch = *channels[c];
+        std::vector<double> ratioLocal, ratioIncremental;
+        for (std::size_t i = 0; i < ch.rebuildMs.size(); ++i)
+        {
+            ratioLocal.push_back(ch.rebuildMs[i] / ch.edtLocalMs[i]);
+            ratioIncremental.push_back(ch.rebuildMs[i] / ch.edtIncrementalMs[i]);
+        }
+        std::printf("\n[%s] boxes in range: median %.0f, max %.0f\n", names[c], percentile(ch.boxes, 0.5),
+                    percentile(ch.boxes, 1.0));
+        std::printf("  insertPointCloud      ms: median %8.3f  p95 %8.3f\n", percentile(ch.insertMs, 0.5),
+                    percentile(ch.insertMs, 0.95));
+        std::printf("  InstanceMap rebuild   ms: median %8.3f  p95 %8.3f\n", percentile(ch.rebuildMs, 0.5),
+                    percentile(ch.rebuildMs, 0.95));
+        std::printf("  dynamicEDT3D region   ms: median %8.3f  p95 %8.3f\n", percentile(ch.edtLocalMs, 0.5),
+                    percentile(ch.edtLocalMs, 0.95));
+        std::printf("  dynamicEDT3D incr.    ms: median %8.3f  p95 %8.3f\n",
+                    percentile(ch.edtIncrementalMs, 0.5), percentile(ch.edtIncrementalMs, 0.95));
+        std::printf("  rebuild / EDT region  per scan: median %.4f   (target <= 0.25)\n",
+                    percentile(ratioLocal, 0.5));
+        std::printf("  rebuild / EDT incr.   per scan: median %.4f\n", percentile(ratioIncremental, 0.5));
+        std::printf("  query InstanceMap     us: median %.3f  p95 %.3f   (target median <= 1 us)\n",
+                    percentile(ch.queryImUs, 0.5), percentile(ch.queryImUs, 0.95));
+        std::printf("  query EDT getDistance us: median %.3f  p95 %.3f\n", percentile(ch.queryEdtUs, 0.5),
+                    percentile(ch.queryEdtUs, 0.95));
+        std::printf("  batch mean per query  us: InstanceMap %.3f, on one snapshot %.3f, EDT %.3f (medians "
+                    "over scans)\n",
+                    percentile(ch.batchImUs, 0.5), percentile(ch.batchSnapshotUs, 0.5),
+                    percentile(ch.batchEdtUs, 0.5));
+        std::printf(
+            "  |EDT - exact| below the clamp: median %.3f m, p95 %.3f m (EDT measures cell centres)\n",
+            percentile(ch.distanceGap, 0.5), percentile(ch.distanceGap, 0.95));
+    }
+    std::printf("\nCSV: %s (checksum %.3f)\n", out.c_str(), sink);
+    return 0;
+}
