@@ -239,6 +239,15 @@ int main(int argc, char** argv)
             std::cerr << "scan " << (i + 1) << "/" << scans << "\n";
     }
 
+    // What one pair of clock reads costs here: it is included in every per-query time above.
+    std::vector<double> clockUs;
+    for (int i = 0; i < 10000; ++i)
+    {
+        const auto c0 = Clock::now();
+        clockUs.push_back(std::chrono::duration<double, std::micro>(Clock::now() - c0).count());
+    }
+    std::printf("clock overhead per timed call: median %.3f us (included in the per-query times)\n",
+                percentile(clockUs, 0.5));
     std::printf(
         "bench_mapping: forest seed %u, %d scans, %zu rays/scan, range %.1f m, EDT max distance %.1f m\n",
         seed, scans, camera.rayDirections().size(), range, double(edtMaxDist));
