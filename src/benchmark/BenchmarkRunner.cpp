@@ -275,7 +275,6 @@ std::vector<std::string> runBenchmark(const BenchmarkConfig& config, bool progre
     boost::filesystem::create_directories(config.output);
     const std::vector<double> costTimes{0.1, 1.0};
     const std::vector<std::string> costKeys{"cost at 100 ms REAL", "cost at 1 s REAL"};
-    StageTimers::global().excludeThread(std::this_thread::get_id());
 
     ProgressBar bar(progress,
                     static_cast<std::size_t>(config.worlds) * config.planners.size() * config.runCount);
@@ -327,6 +326,34 @@ std::vector<std::string> runBenchmark(const BenchmarkConfig& config, bool progre
             [&](const ob::PlannerPtr& /*planner*/, ot::Benchmark::RunProperties& run)
             {
                 const std::uint64_t checksAtEnd = checker ? checker->collisionChecks() : 0;
+                double stageSeconds[static_cast<int>(Stage::Count)];
+                for (int s = 0; s < static_cast<int>(Stage::Count); ++s)
+                    stageSeconds[s] = StageTimers::global().seconds(static_cast<Stage>(s));
+                const bool timedNearest = StageTimers::global().calls(Stage::NearestNeighbours) > 0;
+
+                // Before this event the benchmark checked the solution path twice (at the space's segment
+                // factor and at four times it), on the planning thread: replay those checks and subtract
+                // their queries and time, so only the planner's own collision checking is reported.
+                std::uint64_t verificationChecks = 0;
+                double verificationSeconds = 0.0;
+                if (setup.haveSolutionPath())
+                {
+                    if (checker)
+                        checker->resetCounters();
+                    StageTimers::global().reset();
+                    og::PathGeometric path = setup.getSolutionPath();
+                    path.check();
+                    const unsigned factor = si->getStateSpace()->getValidSegmentCountFactor();
+                    si->getStateSpace()->setValidSegmentCountFactor(factor * 4);
+                    path.check();
+                    si->getStateSpace()->setValidSegmentCountFactor(factor);
+                    verificationChecks = checker ? checker->collisionChecks() : 0;
+                    verificationSeconds = StageTimers::global().seconds(Stage::CollisionChecking);
+                }
+                if (checker)
+                    run["collision checks INTEGER"] = std::to_string(
+                        checksAtEnd > verificationChecks ? checksAtEnd - verificationChecks : 0);
+
                 const auto solutions = recorder->solutions();
                 if (!solutions.empty())
                 {
@@ -338,6 +365,8 @@ std::vector<std::string> runBenchmark(const BenchmarkConfig& config, bool progre
                         run[costKeys[k]] = realString(bestCostAt(solutions, costTimes[k]));
                 if (config.stageTiming)
                 {
+                    stageSeconds[static_cast<int>(Stage::CollisionChecking)] = std::max(
+                        0.0, stageSeconds[static_cast<int>(Stage::CollisionChecking)] - verificationSeconds);
                     const double planning = std::stod(run["time REAL"]);
                     const std::pair<Stage, std::string> stages[] = {
                         {Stage::CollisionChecking, "collision checking"},
@@ -345,32 +374,12 @@ std::vector<std::string> runBenchmark(const BenchmarkConfig& config, bool progre
                         {Stage::NearestNeighbours, "nearest neighbours"}};
                     for (const auto& [stage, name] : stages)
                     {
-                        if (stage == Stage::NearestNeighbours && StageTimers::global().calls(stage) == 0)
+                        if (stage == Stage::NearestNeighbours && !timedNearest)
                             continue;
-                        const double seconds = StageTimers::global().seconds(stage);
+                        const double seconds = stageSeconds[static_cast<int>(stage)];
                         run[name + " time REAL"] = realString(seconds);
                         run[name + " share REAL"] = realString(planning > 0.0 ? seconds / planning : 0.0);
                     }
-                }
-                if (checker)
-                {
-                    // The benchmark has already checked the solution path twice (at the space's segment
-                    // factor and at four times it): replay those checks to count the planner's own queries
-                    // only.
-                    std::uint64_t verification = 0;
-                    if (setup.haveSolutionPath())
-                    {
-                        checker->resetCounters();
-                        og::PathGeometric path = setup.getSolutionPath();
-                        path.check();
-                        const unsigned factor = si->getStateSpace()->getValidSegmentCountFactor();
-                        si->getStateSpace()->setValidSegmentCountFactor(factor * 4);
-                        path.check();
-                        si->getStateSpace()->setValidSegmentCountFactor(factor);
-                        verification = checker->collisionChecks();
-                    }
-                    run["collision checks INTEGER"] =
-                        std::to_string(checksAtEnd > verification ? checksAtEnd - verification : 0);
                 }
             });
 

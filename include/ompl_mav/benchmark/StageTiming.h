@@ -12,7 +12,6 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
-#include <thread>
 #include <vector>
 
 namespace ompl_mav
@@ -30,20 +29,16 @@ enum class Stage
 /**
  * Process-wide wall-clock totals (ns) and call counts per stage, summed over all threads, filled by the
  * wrappers below. Measured with std::chrono::steady_clock around each call (about 40 ns of overhead per
- * call, below 1 % of a ~5 us FCL query). The benchmark resets them before each run.
+ * call, below 1 % of a ~5 us FCL query). The benchmark resets them before each run and subtracts its own
+ * checks of the solution path (which OMPL 1.5.2 runs on the planning thread) by replaying them.
  */
 class StageTimers
 {
 public:
     static StageTimers& global();
     void reset();
-    /** Calls made from this thread are not counted (the benchmark's own checks of a solution path run
-     *  on the main thread after the planning thread ended). Default: none excluded. */
-    void excludeThread(std::thread::id id) { excluded_ = id; }
     void add(Stage stage, std::uint64_t ns)
     {
-        if (std::this_thread::get_id() == excluded_)
-            return;
         ns_[static_cast<int>(stage)].fetch_add(ns, std::memory_order_relaxed);
         calls_[static_cast<int>(stage)].fetch_add(1, std::memory_order_relaxed);
     }
@@ -54,7 +49,6 @@ public:
 private:
     std::atomic<std::uint64_t> ns_[static_cast<int>(Stage::Count)]{};
     std::atomic<std::uint64_t> calls_[static_cast<int>(Stage::Count)]{};
-    std::thread::id excluded_{};
 };
 
 /** Adds the lifetime of the object to a stage's total. */
