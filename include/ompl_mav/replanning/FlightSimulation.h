@@ -1,0 +1,164 @@
+#pragma once
+
+#include <ompl_mav/environment/DepthCamera.h>
+#include <ompl_mav/environment/OctoMapMapper.h>
+#include <ompl_mav/environment/World.h>
+#include <ompl_mav/replanning/PDRegulator.h>
+#include <ompl_mav/replanning/Replanner.h>
+
+#include <ompl/base/SpaceInformation.h>
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <functional>
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace ompl_mav
+{
+class OctoMapValidityChecker;
+
+/** Faults injected into a simulated flight (s, m, m/s). */
+struct FlightFaults
+{
+    /** Every `dropoutPeriod` s (first at dropoutPeriod) depth and odometry stop for `dropoutLength` s;
+     *  0 length or period: none. */
+    double dropoutLength{0.0};
+    double dropoutPeriod{0.0};
+    /** Standard deviation of zero-mean Gaussian noise on each odometry position axis (m) and velocity
+     *  axis (m/s). The depth cloud is registered with the noisy position, so the map inherits the error. */
+    double odometryPositionNoise{0.0};
+    double odometryVelocityNoise{0.0};
+};
+
+/** Settings of a FlightSimulation (SI units). */
+struct FlightSettings
+{
+    Eigen::Vector3d start{Eigen::Vector3d::Zero()};
+    Eigen::Vector3d goal{Eigen::Vector3d::Zero()};
+    double robotRadius{0.3};
+    /** The vehicle's velocity (and yaw rate) follows the command with this first-order lag (s). */
+    double timeConstant{0.2};
+    double integrationRate{100.0}; ///< Hz
+    double odometryRate{20.0};     ///< Hz; the regulator runs on each odometry message
+    double depthRate{6.0};         ///< Hz
+    double maxFlightTime{120.0};   ///< s of simulated time before the flight counts as failed
+    double recordRate{20.0};       ///< Hz of the recorded samples
+    std::uint32_t seed{0};         ///< camera and odometry noise
+    DepthCameraSettings camera{};
+    OctoMapMapperSettings mapper{};
+    /** Bounds and robot radius are taken from the world and robotRadius. */
+    ReplannerSettings replanner{};
+    PDRegulatorGains gains{};
+    FlightFaults faults{};
+};
+
+/** One recorded instant of a flight. */
+struct FlightSample
+{
+    double time;
+    Eigen::Vector3d position;
+    Eigen::Vector3d velocity;
+    double yaw;
+    Eigen::Vector3d desired;
+    ReplannerState state;
+    double clearance; ///< to the true obstacles, minus the radius (m)
+};
+
+/** What the live status line shows. */
+struct FlightStatus
+{
+    double time;
+    Eigen::Vector3d position;
+    ReplannerState state;
+    unsigned plans;
+    double distanceToGoal;
+    double minClearance;
+};
+
+/** Order statistics of a list of durations (s). */
+struct DurationStatistics
+{
+    std::size_t count{0};
+    double p50{0.0};
+    double p95{0.0};
+    double max{0.0};
+    double mean{0.0};
+    static DurationStatistics of(std::vector<double> values);
+};
+
+/** The outcome of one flight. */
+struct FlightResult
+{
+    bool reached{false};
+    std::string failure; ///< empty when reached
+    /** Times the vehicle's sphere entered a true obstacle (or left the bounds). */
+    unsigned collisions{0};
+    double minClearance{0.0}; ///< m, over the flight, to the true shapes minus the radius
+    double flightTime{0.0};   ///< s of simulated time until the goal was reached (or the end)
+    double pathLength{0.0};   ///< m flown
+    unsigned plans{0};
+    unsigned replans{0};
+    unsigned scans{0};
+    unsigned dropouts{0};
+    std::vector<ReplannerTransition> transitions;
+    std::vector<GenCycleTiming> cycles;
+    std::vector<double> execChecks; ///< s per Exec map check
+    std::vector<double> mapping;    ///< s per OctoMap insertion of a depth scan
+    std::vector<FlightSample> samples;
+    std::vector<std::vector<Eigen::Vector3d>> planned; ///< every trajectory produced, 10 Hz samples
+    double wallTime{0.0};                              ///< s the simulation took
+};
+
+/**
+ * A closed-loop flight of the paper's whole system (Fig. 2 and Fig. 4) in a World whose true shapes only
+ * the simulated depth camera sees: depth at 6 Hz -> OctoMapMapper (incremental) -> Replanner -> desired
+ * state -> PDRegulator at the 20 Hz odometry rate -> velocity commands -> a vehicle whose velocity and yaw
+ * rate follow the commands with a first-order lag, integrated at 100 Hz. Collisions and clearance are
+ * measured against the true shapes with the vehicle radius.
+ *
+ * A world without shapes (a loaded .bt map) is its own truth: the camera casts rays through its OcTree
+ * and clearance is the exact distance to its occupied voxels.
+ *
+ * Planning is synchronous: the Replanner's step() runs inside the loop and measures its wall-clock
+ * duration; simulated time then advances by that duration while the vehicle keeps flying the previous
+ * trajectory (the replanner is busy until then, and a new trajectory takes effect only then). The
+ * figures are therefore those of this machine, load included. Sensor drop-outs stop depth and
+ * odometry; while odometry is missing for more than 0.2 s the regulator commands a hover (zero velocity).
+ */
+class FlightSimulation
+{
+public:
+    /** Throws std::invalid_argument saying what is wrong: start or goal outside the world's bounds or
+     *  within robotRadius of a true obstacle, a non-positive rate, time constant or flight time, negative
+     *  fault settings. */
+    FlightSimulation(const World& world, const FlightSettings& settings);
+
+    /** Flies once; `status` (optional) is called about every 0.25 s of simulated time. */
+    FlightResult run(const std::function<void(const FlightStatus&)>& status = {});
+
+    const FlightSettings& settings() const { return settings_; }
+
+private:
+    bool inDropout(double t) const;
+
+    const World& world_;
+    FlightSettings settings_;
+    /** Distance (m) from a point to the true obstacles: the shapes, or a loaded map's voxels. */
+    std::function<double(const Eigen::Vector3d&)> distance_;
+    ompl::base::SpaceInformationPtr truthSpace_;
+    std::shared_ptr<const OctoMapValidityChecker> truthChecker_;
+};
+
+/** The JSON summary of a flight (reached, collisions, min_clearance, flight_time, path_length, replans,
+ *  transitions, stage times p50/p95 in ms, ...); `extra` is inserted verbatim as leading members
+ *  (e.g. "\"seed\": 3, "), it must end with a comma or be empty. */
+std::string flightSummaryJson(const FlightResult& result, const std::string& extra = "");
+
+/** CSV of the recorded samples: t,x,y,z,vx,vy,vz,yaw,xd,yd,zd,state,clearance. */
+void writeFlightCsv(const FlightResult& result, std::ostream& out);
+
+} // namespace ompl_mav

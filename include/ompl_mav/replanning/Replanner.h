@@ -1,0 +1,227 @@
+#pragma once
+
+#include <ompl_mav/replanning/PDRegulator.h>
+#include <ompl_mav/trajectory/BSplineTrajectory.h>
+
+#include <ompl/base/SpaceInformation.h>
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace octomap
+{
+class OcTree;
+}
+
+namespace ompl_mav
+{
+class InstanceMap;
+class MapValidityChecker;
+class MultiRRTstar;
+class ILQRSmoother;
+
+/** The three states of the paper's Fig. 2. */
+enum class ReplannerState
+{
+    Wait,
+    Gen,
+    Exec,
+};
+const char* toString(ReplannerState state);
+
+/** Settings of the Replanner; lengths in m, times in s. */
+struct ReplannerSettings
+{
+    /** The map's bounds: goals outside are refused, plans stay inside. */
+    Eigen::Vector3d lower{Eigen::Vector3d::Constant(-1.0)};
+    Eigen::Vector3d upper{Eigen::Vector3d::Constant(1.0)};
+    double robotRadius{0.3};
+    /** Added to the radius for planning (hard: a plan never comes closer than radius + margin). */
+    double planningMargin{0.1};
+    /** MultiRRTstar's safety_clearance beyond radius + margin (soft: the safest path is taken if none
+     *  keeps it). */
+    double safetyClearance{0.2};
+    /** The planning horizon: a goal farther away is replaced by the freest point on rings around the
+     *  horizon point towards it (the authors' rule; AdaptiveRRTstar then plans an exact path to it). */
+    double horizon{6.0};
+    /** InstanceMap range around the vehicle; <= 0 means horizon + 2 m. */
+    double mapRange{0.0};
+    /** MultiRRTstar instances (0 = one per hardware thread) and wall-clock budget of one solve. */
+    unsigned instances{2};
+    double planningTime{0.03};
+    /** Wall-clock budget of the iLQR smoothing of one path; 0 turns smoothing off. */
+    double smoothingTime{0.03};
+    /** Gen -> Gen retries before Gen -> Wait. */
+    unsigned retryBudget{4};
+    /** Exec -> Gen when the trajectory ends short of the goal and less than this path length is left. */
+    double replanDistance{3.0};
+    /** The goal is reached when the trajectory ending at it is finished and the vehicle is this close. */
+    double goalTolerance{0.3};
+    /** Sensors count as stopped when no depth scan or no odometry came for this long. */
+    double sensorTimeout{0.4};
+    /** A replan joins the trajectory being flown this far ahead of the time it starts planning. */
+    double joinLatency{0.15};
+    /** In Wait with a goal held (after a failed Gen or a sensor stop), Gen is retried after this long. */
+    double waitRetryPeriod{0.5};
+    /** When the remaining trajectory collides closer than this (along the trajectory), the vehicle holds
+     *  position while it replans instead of flying on. */
+    double brakeDistance{2.0};
+    /** Dynamic limits of the trajectories flown. */
+    BSplineTrajectoryOptions trajectory{};
+};
+
+/** One logged transition of the state machine (time in s of the caller's clock). */
+struct ReplannerTransition
+{
+    double time;
+    ReplannerState from;
+    ReplannerState to;
+    std::string reason;
+};
+
+/** Wall-clock durations (s) of one Gen cycle's stages. */
+struct GenCycleTiming
+{
+    double time{0.0};       ///< caller's clock when the cycle ran (s)
+    double mapUpdate{0.0};  ///< InstanceMap update around the vehicle
+    double plan{0.0};       ///< MultiRRTstar solve + safe selection
+    double smooth{0.0};     ///< ILQRSmoother
+    double trajectory{0.0}; ///< BSplineTrajectory fit (and re-selection after a failed fit)
+    double total{0.0};      ///< the whole cycle
+    bool success{false};
+};
+
+/** The set point for the regulator: position (m), velocity (m/s), yaw (rad), yaw rate (rad/s). */
+struct DesiredState
+{
+    RegulatorOdometry odometry;
+    /** No trajectory: hold `odometry.position` (velocity zero). */
+    bool hold{true};
+};
+
+/**
+ * The replanner of the paper's Fig. 2: a Wait/Gen/Exec state machine that turns odometry, depth-built maps
+ * and a goal into the trajectory the PD regulator tracks. Every transition is logged with its time and
+ * reason.
+ *
+ * - Wait: no goal, or the sensor stream was interrupted. Wait -> Gen when a goal inside the map and not
+ *   occupied is held and the sensors are live (after a failed Gen or a sensor stop, once waitRetryPeriod
+ *   has passed). A goal outside the bounds or inside a mapped obstacle is refused (logged as Wait -> Wait).
+ * - Gen: one planning cycle per step(): InstanceMap update around the vehicle -> MultiRRTstar to the goal,
+ *   or to the freest point on the horizon towards it (from the point of the current trajectory joinLatency
+ * ahead, or from the vehicle at rest) -> safe selection -> ILQRSmoother -> BSplineTrajectory joined C^2 to
+ * the trajectory being flown; when the smoothed path or its trajectory is unusable the selected path is
+ * rejected (ParallelPlan::rejectSelected) and the next candidate is tried. Gen -> Exec on success, Gen -> Gen
+ * on failure up to retryBudget, Gen -> Wait when no path can be found.
+ * - Exec: after each new map, the remaining trajectory is checked against it: Exec -> Gen when it collides
+ *   or when the horizon end is near (less than replanDistance left and the goal not at its end);
+ *   Exec -> Wait when the sensors stop or at the goal.
+ *
+ * The caller drives it with onOdometry(), onMap() and step() on one thread, and reads desired(t) for the
+ * regulator; times are the caller's (simulated) clock in s, durations are measured wall-clock.
+ * A new trajectory becomes effective at the caller's time plus the cycle's measured duration (the
+ * planning latency), so a synchronous simulation stays honest.
+ */
+class Replanner
+{
+public:
+    /** Throws std::invalid_argument naming a bad setting. */
+    explicit Replanner(const ReplannerSettings& settings);
+    ~Replanner();
+    Replanner(const Replanner&) = delete;
+    Replanner& operator=(const Replanner&) = delete;
+
+    /** Sets the goal (m). Returns false, logs a Wait -> Wait transition with the reason, and keeps no goal
+     *  when it is outside the bounds (or, in a map already received, occupied). */
+    bool setGoal(double time, const Eigen::Vector3d& goal);
+    void clearGoal(double time, const std::string& reason);
+
+    void onOdometry(double time, const RegulatorOdometry& odometry);
+    /** A depth scan was inserted into `tree`; the tree must outlive the next step(). */
+    void onMap(double time, const octomap::OcTree& tree);
+
+    /** Runs the state machine at `time`; returns the wall-clock seconds it spent (planning latency). */
+    double step(double time);
+
+    /** The set point at `time`. */
+    DesiredState desired(double time) const;
+
+    ReplannerState state() const { return state_; }
+    const std::vector<ReplannerTransition>& transitions() const { return transitions_; }
+    const std::vector<GenCycleTiming>& genCycles() const { return cycles_; }
+    /** Wall-clock seconds of every Exec check of the remaining trajectory (map update + check). */
+    const std::vector<double>& execChecks() const { return checks_; }
+    bool hasGoal() const { return hasGoal_; }
+    bool goalReached() const { return reached_; }
+    const Eigen::Vector3d& goal() const { return goal_; }
+    /** Successful Gen cycles (trajectories produced); replans are those after the first. */
+    unsigned plans() const { return plans_; }
+    const ReplannerSettings& settings() const { return settings_; }
+    /** The InstanceMap the planner sees. */
+    const InstanceMap& instanceMap() const { return *map_; }
+    /** Positions (m) of every trajectory produced, sampled at 10 Hz, for pictures. */
+    const std::vector<std::vector<Eigen::Vector3d>>& plannedTrajectories() const { return planned_; }
+    /** The trajectory being flown (null before the first plan) and its start time (s). */
+    std::shared_ptr<const BSplineTrajectory> trajectory() const { return active_.trajectory; }
+
+private:
+    struct Flown
+    {
+        std::shared_ptr<const BSplineTrajectory> trajectory;
+        double start{0.0};     ///< caller's time of the trajectory's t = 0
+        double effective{0.0}; ///< caller's time from which it is flown
+        bool endsAtGoal{false};
+    };
+
+    void transition(double time, ReplannerState to, const std::string& reason);
+    void updateMap(double time);
+    /** One Gen cycle; returns whether a trajectory was produced; `why` says why not. */
+    bool generate(double time, std::string& why);
+    /** Distance (m) along the remaining trajectory to its first sample in collision, or +inf. */
+    double collisionAhead(double time) const;
+    bool sensorsLive(double time) const;
+    /** The goal when it is within the horizon (towardsGoal true), else the planning target on it. */
+    Eigen::Vector3d planningTarget(const Eigen::Vector3d& start, bool& towardsGoal) const;
+    bool goalOccupied() const;
+    const Flown* flownAt(double time) const;
+    void hold(double time);
+
+    ReplannerSettings settings_;
+    std::shared_ptr<InstanceMap> map_;
+    ompl::base::SpaceInformationPtr si_;
+    std::shared_ptr<MapValidityChecker> checker_;
+    std::shared_ptr<MultiRRTstar> planner_;
+    std::unique_ptr<ILQRSmoother> smoother_;
+
+    ReplannerState state_{ReplannerState::Wait};
+    std::vector<ReplannerTransition> transitions_;
+    std::vector<GenCycleTiming> cycles_;
+    std::vector<double> checks_;
+    std::vector<std::vector<Eigen::Vector3d>> planned_;
+
+    Eigen::Vector3d goal_{Eigen::Vector3d::Zero()};
+    bool hasGoal_{false};
+    bool reached_{false};
+    RegulatorOdometry odometry_;
+    double lastOdometry_{-1e300};
+    double lastScan_{-1e300};
+    const octomap::OcTree* tree_{nullptr};
+    bool mapDirty_{false};
+    bool mapFresh_{false};
+    unsigned attempts_{0};
+    double waitSince_{0.0};
+    bool retryAfterWait_{false};
+    unsigned plans_{0};
+
+    Flown active_;
+    Flown pending_;
+    bool hasPending_{false};
+    bool holding_{true};
+    Eigen::Vector3d holdPosition_{Eigen::Vector3d::Zero()};
+    double holdYaw_{0.0};
+};
+
+} // namespace ompl_mav

@@ -1,0 +1,656 @@
+#include <ompl_mav/environment/InstanceMap.h>
+#include <ompl_mav/planners/MultiRRTstar.h>
+#include <ompl_mav/replanning/MapMotionValidator.h>
+#include <ompl_mav/replanning/MapValidityChecker.h>
+#include <ompl_mav/replanning/Replanner.h>
+#include <ompl_mav/smoothing/ILQRSmoother.h>
+
+#include <ompl/base/PlannerTerminationCondition.h>
+#include <ompl/base/ProblemDefinition.h>
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/util/Console.h>
+
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace ompl_mav
+{
+
+namespace
+{
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point start)
+{
+    return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+std::string fmt(const Eigen::Vector3d& p)
+{
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "(%.2f, %.2f, %.2f)", p.x(), p.y(), p.z());
+    return buf;
+}
+
+std::string fmt(double v, int precision = 2)
+{
+    char buf[48];
+    std::snprintf(buf, sizeof buf, "%.*f", precision, v);
+    return buf;
+}
+
+void setPosition(ob::State* s, const Eigen::Vector3d& p)
+{
+    double* v = s->as<ob::RealVectorStateSpace::StateType>()->values;
+    v[0] = p.x();
+    v[1] = p.y();
+    v[2] = p.z();
+}
+
+void requirePositive(double v, const char* name)
+{
+    if (!(v > 0.0) || !std::isfinite(v))
+        throw std::invalid_argument(std::string("Replanner: setting ") + name +
+                                    " must be finite and > 0, got " + std::to_string(v));
+}
+
+void requireNonNegative(double v, const char* name)
+{
+    if (!(v >= 0.0) || !std::isfinite(v))
+        throw std::invalid_argument(std::string("Replanner: setting ") + name +
+                                    " must be finite and >= 0, got " + std::to_string(v));
+}
+} // namespace
+
+const char* toString(ReplannerState state)
+{
+    switch (state)
+    {
+    case ReplannerState::Wait:
+        return "Wait";
+    case ReplannerState::Gen:
+        return "Gen";
+    case ReplannerState::Exec:
+        return "Exec";
+    }
+    return "?";
+}
+
+Replanner::Replanner(const ReplannerSettings& settings) : settings_(settings)
+{
+    const ReplannerSettings& s = settings_;
+    if (!s.lower.allFinite() || !s.upper.allFinite() || !(s.lower.array() < s.upper.array()).all())
+        throw std::invalid_argument("Replanner: bounds must be finite with lower < upper, got lower " +
+                                    fmt(s.lower) + " upper " + fmt(s.upper));
+    requirePositive(s.robotRadius, "robotRadius");
+    requireNonNegative(s.planningMargin, "planningMargin");
+    requireNonNegative(s.safetyClearance, "safetyClearance");
+    requirePositive(s.horizon, "horizon");
+    requirePositive(s.planningTime, "planningTime");
+    requireNonNegative(s.smoothingTime, "smoothingTime");
+    requireNonNegative(s.replanDistance, "replanDistance");
+    requirePositive(s.goalTolerance, "goalTolerance");
+    requirePositive(s.sensorTimeout, "sensorTimeout");
+    requireNonNegative(s.joinLatency, "joinLatency");
+    requireNonNegative(s.waitRetryPeriod, "waitRetryPeriod");
+    requireNonNegative(s.brakeDistance, "brakeDistance");
+    if (!(s.mapRange <= 0.0 || std::isfinite(s.mapRange)))
+        throw std::invalid_argument("Replanner: setting mapRange must be finite");
+    if (s.mapRange <= 0.0)
+        settings_.mapRange = s.horizon + 2.0;
+
+    map_ = std::make_shared<InstanceMap>();
+    auto space = std::make_shared<ob::RealVectorStateSpace>(3);
+    ob::RealVectorBounds bounds(3);
+    for (int a = 0; a < 3; ++a)
+    {
+        bounds.setLow(a, s.lower[a]);
+        bounds.setHigh(a, s.upper[a]);
+    }
+    space->setBounds(bounds);
+    si_ = std::make_shared<ob::SpaceInformation>(space);
+    checker_ = std::make_shared<MapValidityChecker>(si_, map_, s.robotRadius + s.planningMargin);
+    si_->setStateValidityChecker(checker_);
+    si_->setMotionValidator(std::make_shared<MapMotionValidator>(si_, checker_, 0.02));
+    si_->setup();
+
+    planner_ = std::make_shared<MultiRRTstar>(si_, s.instances);
+    planner_->setSafetyClearance(s.safetyClearance);
+    // The horizon is applied by planningTarget(): every target is within reach, so AdaptiveRRTstar plans
+    // exact paths (its own horizon mode ranks vertices by eq. (3), which ties along a straight line and
+    // can end a path anywhere short of the horizon).
+    planner_->setInstanceParameter("horizon", "0");
+    planner_->setInstanceParameter("range", "1.5");
+    planner_->setup();
+
+    smoother_ = std::make_unique<ILQRSmoother>(si_);
+    smoother_->setObstacleDistance(map_);
+    smoother_->setRobotRadius(s.robotRadius + s.planningMargin);
+    smoother_->setCruiseSpeed(std::min(1.0, s.trajectory.vMax));
+}
+
+Replanner::~Replanner() = default;
+
+void Replanner::transition(double time, ReplannerState to, const std::string& reason)
+{
+    transitions_.push_back({time, state_, to, reason});
+    OMPL_DEBUG("Replanner %.2f s: %s -> %s (%s)", time, toString(state_), toString(to), reason.c_str());
+    state_ = to;
+}
+
+bool Replanner::setGoal(double time, const Eigen::Vector3d& goal)
+{
+    const ReplannerSettings& s = settings_;
+    if (!goal.allFinite() || (goal.array() < s.lower.array()).any() || (goal.array() > s.upper.array()).any())
+    {
+        transitions_.push_back({time, state_, state_,
+                                "goal " + fmt(goal) + " refused: outside the map bounds " + fmt(s.lower) +
+                                    " - " + fmt(s.upper)});
+        return false;
+    }
+    const Eigen::Vector3d previous = goal_;
+    const bool had = hasGoal_;
+    goal_ = goal;
+    if (goalOccupied())
+    {
+        goal_ = previous;
+        transitions_.push_back({time, state_, state_, "goal " + fmt(goal) + " refused: occupied in the map"});
+        return false;
+    }
+    hasGoal_ = true;
+    reached_ = false;
+    retryAfterWait_ = false;
+    if (state_ == ReplannerState::Exec || (had && state_ == ReplannerState::Gen))
+    {
+        attempts_ = 0;
+        transition(time, ReplannerState::Gen, "new goal " + fmt(goal));
+    }
+    return true;
+}
+
+void Replanner::clearGoal(double time, const std::string& reason)
+{
+    hasGoal_ = false;
+    if (state_ != ReplannerState::Wait)
+    {
+        hold(time);
+        transition(time, ReplannerState::Wait, reason);
+    }
+    else
+        transitions_.push_back({time, state_, state_, reason});
+}
+
+void Replanner::onOdometry(double time, const RegulatorOdometry& odometry)
+{
+    odometry_ = odometry;
+    lastOdometry_ = time;
+}
+
+void Replanner::onMap(double time, const octomap::OcTree& tree)
+{
+    tree_ = &tree;
+    lastScan_ = time;
+    mapDirty_ = true;
+    mapFresh_ = true;
+}
+
+bool Replanner::sensorsLive(double time) const
+{
+    return time - lastScan_ <= settings_.sensorTimeout && time - lastOdometry_ <= settings_.sensorTimeout;
+}
+
+bool Replanner::goalOccupied() const
+{
+    if (!tree_)
+        return false;
+    const double r = settings_.robotRadius;
+    const octomap::point3d lo(static_cast<float>(goal_.x() - r), static_cast<float>(goal_.y() - r),
+                              static_cast<float>(goal_.z() - r));
+    const octomap::point3d hi(static_cast<float>(goal_.x() + r), static_cast<float>(goal_.y() + r),
+                              static_cast<float>(goal_.z() + r));
+    for (auto it = tree_->begin_leafs_bbx(lo, hi), end = tree_->end_leafs_bbx(); it != end; ++it)
+    {
+        if (!tree_->isNodeOccupied(*it))
+            continue;
+        const double half = 0.5 * it.getSize();
+        const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
+        const Eigen::Vector3d d = ((goal_ - c).cwiseAbs().array() - half).cwiseMax(0.0);
+        if (d.norm() < r)
+            return true;
+    }
+    return false;
+}
+
+void Replanner::updateMap(double /*time*/)
+{
+    if (!tree_)
+        return;
+    map_->update(*tree_, odometry_.position, settings_.mapRange);
+    mapDirty_ = false;
+}
+
+const Replanner::Flown* Replanner::flownAt(double time) const
+{
+    if (hasPending_ && time >= pending_.effective)
+        return &pending_;
+    if (!holding_ && active_.trajectory)
+        return &active_;
+    return nullptr;
+}
+
+void Replanner::hold(double /*time*/)
+{
+    holding_ = true;
+    hasPending_ = false;
+    holdPosition_ = odometry_.position;
+    holdYaw_ = odometry_.yaw;
+}
+
+DesiredState Replanner::desired(double time) const
+{
+    DesiredState d;
+    const Flown* f = flownAt(time);
+    if (!f)
+    {
+        d.odometry.position = holdPosition_;
+        d.odometry.yaw = holdYaw_;
+        d.hold = true;
+        return d;
+    }
+    const BSplineTrajectory& traj = *f->trajectory;
+    const double tau = std::clamp(time - f->start, 0.0, traj.duration());
+    d.odometry.position = traj.position(tau);
+    d.odometry.velocity = traj.velocity(tau);
+    d.odometry.yaw = traj.yaw(tau);
+    constexpr double h = 0.05;
+    d.odometry.yawRate = tau + h <= traj.duration()
+                             ? PDRegulator::angleDifference(traj.yaw(tau + h), d.odometry.yaw) / h
+                             : 0.0;
+    d.hold = false;
+    return d;
+}
+
+double Replanner::collisionAhead(double time) const
+{
+    const Flown* f = flownAt(time);
+    if (!f)
+        return std::numeric_limits<double>::infinity();
+    const BSplineTrajectory& traj = *f->trajectory;
+    const double threshold = settings_.robotRadius + 0.5 * settings_.planningMargin;
+    const double dt = 0.05 / std::max(0.1, settings_.trajectory.vMax);
+    double along = 0.0;
+    Eigen::Vector3d last = traj.position(std::clamp(time - f->start, 0.0, traj.duration()));
+    for (double tau = std::max(0.0, time - f->start);; tau += dt)
+    {
+        const double t = std::min(tau, traj.duration());
+        const Eigen::Vector3d p = traj.position(t);
+        along += (p - last).norm();
+        last = p;
+        if (map_->distance(p) <= threshold)
+            return along;
+        if (t >= traj.duration())
+            break;
+    }
+    return std::numeric_limits<double>::infinity();
+}
+
+bool Replanner::generate(double time, std::string& why)
+{
+    const ReplannerSettings& s = settings_;
+    const Clock::time_point cycleStart = Clock::now();
+    GenCycleTiming timing;
+    timing.time = time;
+    auto finish = [&](bool ok)
+    {
+        timing.total = secondsSince(cycleStart);
+        timing.success = ok;
+        cycles_.push_back(timing);
+        checker_->setRadius(s.robotRadius + s.planningMargin);
+        return ok;
+    };
+
+    // 1. InstanceMap around the vehicle.
+    Clock::time_point t0 = Clock::now();
+    updateMap(time);
+    timing.mapUpdate = secondsSince(t0);
+
+    // 2. Where the new trajectory starts: on the one being flown, joinLatency ahead, or at rest here.
+    Eigen::Vector3d start = odometry_.position;
+    Eigen::Vector3d v0 = Eigen::Vector3d::Zero(), a0 = Eigen::Vector3d::Zero();
+    bool joined = false;
+    double startTime = time;
+    if (const Flown* f = flownAt(time))
+    {
+        const double tau = time + s.joinLatency - f->start;
+        if (tau < f->trajectory->duration())
+        {
+            start = f->trajectory->position(tau);
+            v0 = f->trajectory->velocity(tau);
+            a0 = f->trajectory->acceleration(tau);
+            joined = true;
+            startTime = time + s.joinLatency;
+        }
+        else
+            start = f->trajectory->position(f->trajectory->duration());
+    }
+    if (!start.allFinite())
+    {
+        why = "start " + fmt(start) + " is not finite";
+        return finish(false);
+    }
+    // A start closer than radius + margin to the updated map (the map moved, or the vehicle drifted):
+    // plan with the margin it still has, as long as the vehicle itself is free.
+    const double startDistance = map_->distance(start);
+    if (startDistance <= s.robotRadius + s.planningMargin)
+    {
+        if (startDistance <= s.robotRadius + 0.02)
+        {
+            why = "start " + fmt(start) + " is in collision with the map (distance " + fmt(startDistance) +
+                  " m)";
+            return finish(false);
+        }
+        checker_->setRadius(startDistance - 0.02);
+    }
+
+    // 3. MultiRRTstar towards the goal, or, beyond the horizon, towards the freest point on the horizon.
+    t0 = Clock::now();
+    bool towardsGoal = true;
+    const Eigen::Vector3d target = planningTarget(start, towardsGoal);
+    auto pdef = std::make_shared<ob::ProblemDefinition>(si_);
+    ob::State* st = si_->allocState();
+    setPosition(st, start);
+    pdef->addStartState(st);
+    setPosition(st, target);
+    pdef->setGoalState(st, 1e-3);
+    si_->freeState(st);
+    pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si_));
+    planner_->setProblemDefinition(pdef);
+    const ob::PlannerStatus status = planner_->solve(ob::timedPlannerTerminationCondition(s.planningTime));
+    timing.plan = secondsSince(t0);
+    if (!(status == ob::PlannerStatus::EXACT_SOLUTION || status == ob::PlannerStatus::APPROXIMATE_SOLUTION) ||
+        planner_->selectedIndex() < 0)
+    {
+        why = std::string("MultiRRTstar: ") + status.asString();
+        return finish(false);
+    }
+
+    // 4-5. Smooth the selected path and fit the trajectory; reject the selection when that fails.
+    std::shared_ptr<BSplineTrajectory> trajectory;
+    bool endsAtGoal = false;
+    const std::size_t candidates = planner_->candidates().size();
+    for (std::size_t attempt = 0; attempt < candidates && !trajectory; ++attempt)
+    {
+        const ParallelPlan::Candidate& c = planner_->candidates()[planner_->selectedIndex()];
+        if (c.rejected || c.clearance <= 0.0)
+            break;
+        og::PathGeometric raw(*c.path);
+        endsAtGoal =
+            towardsGoal && (MapValidityChecker::position(raw.getStates().back()) - goal_).norm() < 1e-3;
+        if (raw.length() < 0.05 && !endsAtGoal)
+        {
+            why = "selected path is shorter than 5 cm";
+            if (!planner_->rejectSelected() && planner_->selectedIndex() < 0)
+                break;
+            continue;
+        }
+        og::PathGeometric smoothed(raw);
+        t0 = Clock::now();
+        bool changed = false;
+        if (s.smoothingTime > 0.0 && smoothed.getStateCount() >= 3)
+        {
+            try
+            {
+                changed = smoother_->smooth(smoothed, ob::timedPlannerTerminationCondition(s.smoothingTime));
+            }
+            catch (const std::exception& e)
+            {
+                OMPL_WARN("Replanner: smoothing failed (%s); using the unsmoothed path", e.what());
+                changed = false;
+            }
+        }
+        timing.smooth += secondsSince(t0);
+        t0 = Clock::now();
+        for (int variant = changed ? 0 : 1; variant < 2 && !trajectory; ++variant)
+        {
+            try
+            {
+                trajectory =
+                    std::make_shared<BSplineTrajectory>(variant == 0 ? smoothed : raw, s.trajectory, v0, a0);
+            }
+            catch (const std::exception& e)
+            {
+                why = std::string("trajectory: ") + e.what();
+            }
+        }
+        timing.trajectory += secondsSince(t0);
+        if (!trajectory)
+        {
+            const bool safe = planner_->rejectSelected();
+            const int sel = planner_->selectedIndex();
+            if (sel < 0 || planner_->candidates()[sel].rejected ||
+                (!safe && planner_->candidates()[sel].clearance <= 0))
+                break;
+        }
+    }
+    if (!trajectory)
+    {
+        if (why.empty())
+            why = "no usable candidate path";
+        return finish(false);
+    }
+
+    const double elapsed = secondsSince(cycleStart);
+    pending_.trajectory = trajectory;
+    pending_.effective = time + elapsed;
+    pending_.start = joined ? startTime : pending_.effective;
+    pending_.endsAtGoal = endsAtGoal;
+    hasPending_ = true;
+    std::vector<Eigen::Vector3d> samples;
+    for (double t = 0.0; t < trajectory->duration(); t += 0.1)
+        samples.push_back(trajectory->position(t));
+    samples.push_back(trajectory->position(trajectory->duration()));
+    planned_.push_back(std::move(samples));
+    why.clear();
+    return finish(true);
+}
+
+Eigen::Vector3d Replanner::planningTarget(const Eigen::Vector3d& start, bool& towardsGoal) const
+{
+    const ReplannerSettings& s = settings_;
+    const Eigen::Vector3d toGoal = goal_ - start;
+    towardsGoal = toGoal.norm() <= s.horizon;
+    if (towardsGoal)
+        return goal_;
+    // The authors' rule: the freest point on rings around the horizon point, nearest ring first; the
+    // horizon shrinks when a whole disc is blocked.
+    const Eigen::Vector3d d = toGoal.normalized();
+    Eigen::Vector3d u = d.cross(Eigen::Vector3d::UnitZ());
+    if (u.norm() < 1e-6)
+        u = Eigen::Vector3d::UnitX();
+    u.normalize();
+    const Eigen::Vector3d w = d.cross(u).normalized();
+    const double free = s.robotRadius + s.planningMargin;
+    const Eigen::Vector3d lo = s.lower.array() + free, hi = s.upper.array() - free;
+    constexpr double kPi = 3.14159265358979323846;
+    Eigen::Vector3d fallback = start + s.horizon * d;
+    for (double shrink : {1.0, 0.8, 0.6, 0.4})
+    {
+        const Eigen::Vector3d centre = start + shrink * s.horizon * d;
+        for (double ring : {0.0, 0.4, 0.8, 1.2, 1.6, 2.0, 2.5, 3.0})
+        {
+            double best = -std::numeric_limits<double>::infinity();
+            Eigen::Vector3d bestPoint = centre;
+            const int count = ring == 0.0 ? 1 : 16;
+            for (int k = 0; k < count; ++k)
+            {
+                const double a = 2.0 * kPi * k / count;
+                const Eigen::Vector3d p = centre + ring * (std::cos(a) * u + std::sin(a) * w);
+                if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any())
+                    continue;
+                const double c = std::min(map_->distance(p) - free, 2.0);
+                if (c > best)
+                {
+                    best = c;
+                    bestPoint = p;
+                }
+            }
+            if (best > s.safetyClearance)
+                return bestPoint;
+        }
+    }
+    return fallback;
+}
+
+double Replanner::step(double time)
+{
+    const Clock::time_point stepStart = Clock::now();
+    const ReplannerSettings& s = settings_;
+    if (hasPending_ && time >= pending_.effective)
+    {
+        active_ = pending_;
+        hasPending_ = false;
+        holding_ = false;
+    }
+
+    if (state_ == ReplannerState::Wait)
+    {
+        if (!hasGoal_ || !sensorsLive(time) || (retryAfterWait_ && time - waitSince_ < s.waitRetryPeriod))
+            return secondsSince(stepStart);
+        if (goalOccupied())
+        {
+            clearGoal(time, "goal " + fmt(goal_) + " refused: occupied in the map");
+            return secondsSince(stepStart);
+        }
+        attempts_ = 0;
+        transition(time, ReplannerState::Gen,
+                   retryAfterWait_ ? "have goal, sensors live: retry after waiting"
+                                   : "have goal " + fmt(goal_));
+        retryAfterWait_ = false;
+    }
+
+    if (state_ == ReplannerState::Gen)
+    {
+        if (!sensorsLive(time))
+        {
+            hold(time);
+            retryAfterWait_ = true;
+            waitSince_ = time;
+            transition(time, ReplannerState::Wait, "sensor stream interrupted while planning");
+            return secondsSince(stepStart);
+        }
+        if (goalOccupied())
+        {
+            clearGoal(time, "goal " + fmt(goal_) + " became occupied in the updated map");
+            return secondsSince(stepStart);
+        }
+        std::string why;
+        if (generate(time, why))
+        {
+            ++plans_;
+            attempts_ = 0;
+            mapFresh_ = false;
+            const GenCycleTiming& c = cycles_.back();
+            transition(time, ReplannerState::Exec,
+                       "success: trajectory of " + fmt(pending_.trajectory->duration()) + " s" +
+                           (pending_.endsAtGoal ? " to the goal" : " to the horizon") + " in " +
+                           fmt(1e3 * c.total, 1) + " ms");
+        }
+        else if (++attempts_ > s.retryBudget)
+        {
+            hold(time);
+            retryAfterWait_ = true;
+            waitSince_ = time;
+            transition(time, ReplannerState::Wait,
+                       "no path found after " + std::to_string(attempts_) + " attempts: " + why);
+        }
+        else
+            transition(time, ReplannerState::Gen,
+                       "not successful (attempt " + std::to_string(attempts_) + " of " +
+                           std::to_string(s.retryBudget + 1) + "): " + why);
+        return secondsSince(stepStart);
+    }
+
+    if (state_ == ReplannerState::Exec)
+    {
+        if (!sensorsLive(time))
+        {
+            hold(time);
+            retryAfterWait_ = true;
+            waitSince_ = time;
+            const double depthGap = time - lastScan_, odometryGap = time - lastOdometry_;
+            const bool depthLost = depthGap > s.sensorTimeout;
+            transition(time, ReplannerState::Wait,
+                       std::string("sensor stream interrupted (no ") + (depthLost ? "depth" : "odometry") +
+                           " for " + fmt(depthLost ? depthGap : odometryGap) + " s)");
+            return secondsSince(stepStart);
+        }
+        const Flown* f = flownAt(time);
+        if (!f)
+        {
+            attempts_ = 0;
+            transition(time, ReplannerState::Gen, "no trajectory to execute");
+            return secondsSince(stepStart);
+        }
+        const BSplineTrajectory& traj = *f->trajectory;
+        const double tau = time - f->start;
+        const Eigen::Vector3d end = traj.position(traj.duration());
+        if (f->endsAtGoal && tau >= traj.duration() && (odometry_.position - goal_).norm() <= s.goalTolerance)
+        {
+            reached_ = true;
+            hasGoal_ = false;
+            hold(time);
+            holdPosition_ = goal_;
+            transition(time, ReplannerState::Wait,
+                       "goal reached (" + fmt((odometry_.position - goal_).norm()) + " m from it)");
+            return secondsSince(stepStart);
+        }
+        if (mapFresh_)
+        {
+            const Clock::time_point c0 = Clock::now();
+            mapFresh_ = false;
+            if (mapDirty_)
+                updateMap(time);
+            const double ahead = collisionAhead(time);
+            checks_.push_back(secondsSince(c0));
+            if (std::isfinite(ahead))
+            {
+                if (ahead < s.brakeDistance)
+                    hold(time);
+                attempts_ = 0;
+                transition(time, ReplannerState::Gen,
+                           "remaining trajectory collides with the updated map " + fmt(ahead) + " m ahead" +
+                               (ahead < s.brakeDistance ? " (holding position)" : ""));
+                return secondsSince(stepStart);
+            }
+        }
+        if (!f->endsAtGoal && (end - odometry_.position).norm() < s.replanDistance)
+        {
+            attempts_ = 0;
+            transition(time, ReplannerState::Gen,
+                       "horizon end near (" + fmt((end - odometry_.position).norm()) + " m left)");
+            return secondsSince(stepStart);
+        }
+        if (f->endsAtGoal && tau >= traj.duration() + 3.0)
+        {
+            attempts_ = 0;
+            transition(time, ReplannerState::Gen,
+                       "trajectory finished " + fmt((odometry_.position - goal_).norm()) +
+                           " m from the goal");
+        }
+    }
+    return secondsSince(stepStart);
+}
+
+} // namespace ompl_mav
