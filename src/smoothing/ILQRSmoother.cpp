@@ -257,8 +257,20 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
             continue;
         }
 
+        // The horizon is the time the corner takes at cruise speed once it is cut: the length of the
+        // quadratic Bezier a -> P_i -> b (which has the window's end tangents), not of the polyline; the
+        // reference runs along the polyline in that time.
         const double length = h1 + h2;
-        const unsigned steps = std::max(4u, static_cast<unsigned>(std::lround(length / (v * dt_))));
+        double cutLength = 0.0;
+        Eigen::Vector3d previous = a;
+        for (int j = 1; j <= 32; ++j)
+        {
+            const double t = j / 32.0;
+            const Eigen::Vector3d q = (1 - t) * (1 - t) * a + 2 * t * (1 - t) * points[i] + t * t * b;
+            cutLength += (q - previous).norm();
+            previous = q;
+        }
+        const unsigned steps = std::max(4u, static_cast<unsigned>(std::lround(cutLength / (v * dt_))));
         stats.steps = steps;
         reference.resize(steps + 1);
         ILQRSolver::Controls guess(steps);

@@ -127,13 +127,13 @@ bool ILQRSolver::backwardPass(const ILQRCost& cost, double regularization, doubl
         const auto& a = a_[k];
         const auto& b = b_[k];
         cost.runningDerivatives(k, nominalStates_[k], nominalControls_[k], lx, lu, lxx, luu);
-        const State qx = lx + a.transpose() * vx;
-        const Vector4 qu = lu + b.transpose() * vx;
-        const Eigen::Matrix<double, 12, 12> va = vxx * a;
-        const Eigen::Matrix<double, 12, 4> vb = vxx * b;
-        Eigen::Matrix<double, 12, 12> qxx = lxx + a.transpose() * va;
-        Matrix4 quu = luu + b.transpose() * vb;
-        const Eigen::Matrix<double, 4, 12> qux = b.transpose() * va;
+        const State qx = lx + a.transpose().lazyProduct(vx);
+        const Vector4 qu = lu + b.transpose().lazyProduct(vx);
+        const Eigen::Matrix<double, 12, 12> va = vxx.lazyProduct(a);
+        const Eigen::Matrix<double, 12, 4> vb = vxx.lazyProduct(b);
+        Eigen::Matrix<double, 12, 12> qxx = lxx + a.transpose().lazyProduct(va);
+        Matrix4 quu = luu + b.transpose().lazyProduct(vb);
+        const Eigen::Matrix<double, 4, 12> qux = b.transpose().lazyProduct(va);
         Matrix4 quuReg = quu;
         quuReg.diagonal().array() += regularization;
 
@@ -146,14 +146,16 @@ bool ILQRSolver::backwardPass(const ILQRCost& cost, double regularization, doubl
             if (clamped(i))
                 quxFree.row(i).setZero();
         Eigen::Matrix<double, 4, 12>& gain = gains_[k];
-        gain = -llt.solve(quxFree);
+        const Matrix4 inverse = llt.solve(Matrix4::Identity());
+        gain = -inverse.lazyProduct(quxFree);
         feedforward_[k] = du;
 
         dv1 += du.dot(qu);
         dv2 += 0.5 * du.dot(quu * du);
-        const Eigen::Matrix<double, 12, 4> kq = gain.transpose() * quu;
+        const Eigen::Matrix<double, 12, 4> kq = gain.transpose().lazyProduct(quu);
         vx = qx + kq * du + gain.transpose() * qu + qux.transpose() * du;
-        vxx = qxx + kq * gain + gain.transpose() * qux + qux.transpose() * gain;
+        const Eigen::Matrix<double, 12, 12> cross = gain.transpose().lazyProduct(qux);
+        vxx = qxx + kq.lazyProduct(gain) + cross + cross.transpose();
         vxx = 0.5 * (vxx + vxx.transpose()).eval();
     }
     return true;
@@ -257,7 +259,9 @@ ILQRSolver::Result ILQRSolver::solve(const State& x0, double dt, ILQRCost& cost,
             mu = 0.0;
         // The cost may depend on the nominal (nearest obstacles): re-evaluate it there before comparing.
         cost.setNominal(nominalStates_);
-        const double jRefreshed = rollout(x0, dt, cost, nominalControls_, nominalStates_);
+        double jRefreshed = cost.terminal(nominalStates_[n]);
+        for (std::size_t k = 0; k < n; ++k)
+            jRefreshed += cost.running(k, nominalStates_[k], nominalControls_[k]);
         const double decrease = j - jNew;
         j = jRefreshed;
         if (decrease < options_.relativeTolerance * j)

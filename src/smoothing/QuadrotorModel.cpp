@@ -239,9 +239,10 @@ void stageDerivative(const QuadrotorModel::StageJacobian& j, double drag,
     {
         const StageDerivative& m = *previous;
         out.middleRows<3>(0) = scale * m.middleRows<3>(3);
-        out.middleRows<3>(3) = scale * (-drag * m.middleRows<3>(3) + j.dvdr * m.middleRows<3>(6));
-        out.middleRows<3>(6) = scale * (j.drdr * m.middleRows<3>(6) + j.drdw * m.middleRows<3>(9));
-        out.middleRows<3>(9) = scale * (j.dwdw * m.middleRows<3>(9));
+        out.middleRows<3>(3) = scale * (-drag * m.middleRows<3>(3) + j.dvdr.lazyProduct(m.middleRows<3>(6)));
+        out.middleRows<3>(6) =
+            scale * (j.drdr.lazyProduct(m.middleRows<3>(6)) + j.drdw.lazyProduct(m.middleRows<3>(9)));
+        out.middleRows<3>(9) = scale * (j.dwdw.lazyProduct(m.middleRows<3>(9)));
     }
     else
         out.setZero();

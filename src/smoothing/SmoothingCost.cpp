@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace ompl_mav
@@ -49,7 +50,12 @@ void SmoothingCost::setNominal(const ILQRSolver::States& states)
         if (!active || k >= states.size())
             continue;
         const Eigen::Vector3d p = states[k].head<3>();
+        // The nearest obstacle was beyond the cutoff by more than the state has moved since: it still is.
+        if ((p - near.queried).norm() < near.nearestDistance - radius_ - weights_.obstacleCutoff)
+            continue;
         const std::size_t n = distance_->nearest(p, weights_.obstacleCount, found.data());
+        near.queried = p;
+        near.nearestDistance = n > 0 ? found[0].distance : std::numeric_limits<double>::infinity();
         for (std::size_t i = 0; i < n; ++i)
             if (found[i].distance - radius_ <= weights_.obstacleCutoff)
                 near.points[near.count++] = found[i].closestPoint;
@@ -71,6 +77,11 @@ double SmoothingCost::running(std::size_t k, const State& x, const Control& u) c
 {
     const State e = x - reference_[k];
     double c = 0.5 * e.dot(q_.cwiseProduct(e)) + 0.5 * weights_.control * (u - regulated_).squaredNorm();
+    if (weights_.speed > 0.0)
+    {
+        const double de = x.segment<3>(3).norm() - reference_[k].segment<3>(3).norm();
+        c += 0.5 * weights_.speed * de * de;
+    }
     if (near_[k].count > 0)
         c += obstacleCost(k, x.head<3>());
     return c;
@@ -83,6 +94,14 @@ void SmoothingCost::runningDerivatives(std::size_t k, const State& x, const Cont
     lu = weights_.control * (u - regulated_);
     lxx = q_.asDiagonal();
     luu = ControlHessian::Identity() * weights_.control;
+    const double speed = x.segment<3>(3).norm();
+    if (weights_.speed > 0.0 && speed > 1e-9)
+    {
+        const Eigen::Vector3d direction = x.segment<3>(3) / speed;
+        const double de = speed - reference_[k].segment<3>(3).norm();
+        lx.segment<3>(3) += weights_.speed * de * direction;
+        lxx.block<3, 3>(3, 3) += weights_.speed * direction * direction.transpose();
+    }
     const NearObstacles& near = near_[k];
     const double a = weights_.obstacleSharpness;
     for (std::size_t i = 0; i < near.count; ++i)

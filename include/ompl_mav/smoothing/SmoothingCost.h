@@ -14,13 +14,14 @@ namespace ompl_mav
  * The cost of one smoothing window (the paper's Section III.D), dimensionless:
  *
  *   running(k)  = 1/2 (x_k - x^ref_k)' Q (x_k - x^ref_k) + 1/2 R |u_k - u_hover|^2
- *                 + q sum_i exp(-sharpness * d_i(p_k))
+ *                 + 1/2 S (|v_k| - |v^ref_k|)^2 + q sum_i exp(-sharpness * d_i(p_k))
  *   terminal    = 1/2 (x_N - x_goal)' Q_f (x_N - x_goal)
  *
- * with Q, Q_f diagonal (weights per block: position 1/m^2, velocity s^2/m^2, attitude 1/rad^2, angular
- * velocity s^2/rad^2), R in 1/N^2, d_i the distance (m) from the vehicle's surface (a sphere of
- * `robotRadius`) to the i-th nearest obstacle and `sharpness` in 1/m (1 gives the paper's exp(-d)).
- * The nearest obstacles of each state are looked up through an ObstacleDistance once per nominal
+ * with S the speed weight (a smooth path needs a steady speed: a vehicle that slows down in a turn turns
+ * tighter for the same effort), Q, Q_f diagonal (weights per block: position 1/m^2, velocity s^2/m^2,
+ * attitude 1/rad^2, angular velocity s^2/rad^2), R in 1/N^2, d_i the distance (m) from the vehicle's surface
+ * (a sphere of `robotRadius`) to the i-th nearest obstacle and `sharpness` in 1/m (1 gives the paper's
+ * exp(-d)). The nearest obstacles of each state are looked up through an ObstacleDistance once per nominal
  * trajectory (setNominal) and held fixed while the line search evaluates trajectories near it; the
  * obstacle term's Hessian is its Gauss-Newton part, so the cost's Hessians are positive semi-definite.
  */
@@ -31,8 +32,10 @@ public:
 
     struct Weights
     {
-        double position{0.1};
-        double velocity{0.01};
+        double position{0.01};
+        double velocity{0.0};
+        double speed{
+            1.0}; ///< on (|v| - |v_ref|)^2, s^2/m^2: keeps the speed, so the path's shape follows the time
         double attitude{1.0};
         double angularVelocity{0.1};
         double control{0.1};
@@ -43,7 +46,7 @@ public:
         double obstacle{0.02};         ///< q
         double obstacleSharpness{5.0}; ///< 1/m
         std::size_t obstacleCount{4};  ///< nearest obstacles per state, at most maxObstacles
-        double obstacleCutoff{2.0};    ///< obstacles farther than this (m, from the surface) are ignored
+        double obstacleCutoff{1.0};    ///< obstacles farther than this (m, from the surface) are ignored
     };
 
     SmoothingCost() = default;
@@ -72,6 +75,8 @@ private:
     {
         std::size_t count{0};
         std::array<Eigen::Vector3d, maxObstacles> points;
+        Eigen::Vector3d queried{Eigen::Vector3d::Zero()}; ///< where nearest() was last asked
+        double nearestDistance{-1.0};                     ///< its answer (m); < 0 before the first
     };
 
     ILQRSolver::States reference_;

@@ -1,0 +1,381 @@
+// Benchmark of ILQRSmoother against OMPL's PathSimplifier::smoothBSpline on the same planner paths
+// (BENCHMARKS.md, "smoothing"). For each world of each kind: plan with OMPL's RRTstar for a fixed time
+// (the raw, unsimplified path), build the InstanceMap over the path's region once (timed apart), then
+// smooth copies of the path with both smoothers and measure time, validity against the true shapes,
+// clearance, rotor forces, OMPL's smoothness() at 5 cm spacing and length ratio. A second part times
+// iLQR iterations for windows of 50 and 100 steps.
+//
+//   bench_smoothing [--worlds N] [--plan-time s] [--kinds paper-boxes,forest]
+
+#include <ompl_mav/collision/OctoMapValidityChecker.h>
+#include <ompl_mav/collision/SpaceSetup.h>
+#include <ompl_mav/environment/InstanceMap.h>
+#include <ompl_mav/environment/WorldGenerators.h>
+#include <ompl_mav/smoothing/ILQRSmoother.h>
+
+#include <ompl/base/ProblemDefinition.h>
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathSimplifier.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+using namespace ompl_mav;
+
+namespace
+{
+
+double seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b)
+{
+    return std::chrono::duration<double>(b - a).count();
+}
+
+double quantile(std::vector<double> v, double q)
+{
+    if (v.empty())
+        return std::nan("");
+    std::sort(v.begin(), v.end());
+    const double pos = q * (v.size() - 1);
+    const std::size_t i = static_cast<std::size_t>(pos);
+    const double f = pos - i;
+    return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+}
+
+std::vector<Eigen::Vector3d> positions(const og::PathGeometric& path)
+{
+    std::vector<Eigen::Vector3d> out;
+    for (std::size_t i = 0; i < path.getStateCount(); ++i)
+    {
+        const double* v = path.getState(i)->as<ob::RealVectorStateSpace::StateType>()->values;
+        out.emplace_back(v[0], v[1], v[2]);
+    }
+    return out;
+}
+
+/** Minimum clearance (m) of the polyline from the true shapes, sampled every 1 cm. */
+double minClearance(const World& world, const og::PathGeometric& path, double radius)
+{
+    const auto p = positions(path);
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 1; i < p.size(); ++i)
+    {
+        const int n = std::max(1, static_cast<int>(std::ceil((p[i] - p[i - 1]).norm() / 0.01)));
+        for (int j = 0; j <= n; ++j)
+            best = std::min(best, world.distanceToObstacles(p[i - 1] + (p[i] - p[i - 1]) * (double(j) / n)) -
+                                      radius);
+    }
+    return best;
+}
+
+double smoothnessAt(og::PathGeometric path, double spacing)
+{
+    path.interpolate(static_cast<unsigned>(std::ceil(path.length() / spacing)) + 1);
+    return path.smoothness();
+}
+
+struct Sample
+{
+    double timeMs, cpuMs, length, clearance, smoothness;
+    bool valid;
+};
+
+struct KindResult
+{
+    std::string kind;
+    int worlds{0}, solved{0};
+    std::vector<double> mapMs, mapBoxes;
+    std::vector<Sample> input, ilqr, bspline;
+    std::vector<double> iterationsPerWindow;
+    std::size_t windows{0}, accepted{0};
+    double maxForce{0.0};
+    bool forcesWithinBounds{true};
+};
+
+/** ms per iLQR iteration on a corner window of `steps` steps in world 0 (obstacle term on). */
+void timeIterations(const World& world, const ob::SpaceInformationPtr& si, unsigned steps)
+{
+    InstanceMap map;
+    map.update(*world.tree, 0.5 * (world.lower + world.upper), 0.5 * (world.upper - world.lower).norm());
+    QuadrotorModel model;
+    ILQRSolver::Options options;
+    ILQRSolver solver(model, options);
+    const double v = 1.0, dt = 0.05;
+    const double half = 0.5 * steps * v * dt;
+    // A right-angle corner in free space near the middle of the world: x then y.
+    Eigen::Vector3d corner = 0.5 * (world.lower + world.upper);
+    for (int tries = 0; tries < 1000 && world.distanceToObstacles(corner) < half + 0.5; ++tries)
+        corner += Eigen::Vector3d(0.37, 0.21, 0.0);
+    double fin = 0.0, fout = 0.0;
+    QuadrotorModel::State x0 = model.trimState(Eigen::Vector3d(v, 0, 0), fin);
+    x0.head<3>() = corner - Eigen::Vector3d(half, 0, 0);
+    QuadrotorModel::State goal = model.trimState(Eigen::Vector3d(0, v, 0), fout);
+    goal.head<3>() = corner + Eigen::Vector3d(0, half, 0);
+    ILQRSolver::States ref(steps + 1);
+    for (unsigned k = 0; k <= steps; ++k)
+    {
+        const double s = 2.0 * half * k / steps;
+        ref[k] = s < half ? x0 : goal;
+        ref[k].head<3>() = s < half ? Eigen::Vector3d(x0.head<3>() + Eigen::Vector3d(s, 0, 0))
+                                    : Eigen::Vector3d(corner + Eigen::Vector3d(0, s - half, 0));
+    }
+    ref[steps] = goal;
+    SmoothingCost cost;
+    cost.setProblem(ref, QuadrotorModel::Control::Constant(model.hoverForce()), SmoothingCost::Weights{});
+    cost.setObstacles(&map, 0.3);
+    std::vector<double> perIteration, perIterationCpu;
+    for (int trial = 0; trial < 30; ++trial)
+    {
+        ILQRSolver::Controls u(steps, QuadrotorModel::Control::Constant(fin));
+        ILQRSolver::States x;
+        const auto t0 = std::chrono::steady_clock::now();
+        const std::clock_t c0 = std::clock();
+        const auto r = solver.solve(x0, dt, cost, u, x, ob::plannerNonTerminatingCondition());
+        const double cpu = 1e3 * double(std::clock() - c0) / CLOCKS_PER_SEC;
+        const auto t1 = std::chrono::steady_clock::now();
+        if (r.iterations > 0)
+        {
+            perIteration.push_back(1e3 * seconds(t0, t1) / r.iterations);
+            perIterationCpu.push_back(cpu / r.iterations);
+        }
+    }
+    std::printf("| %u | %.4f | %.4f | %.4f | %zu |\n", steps, quantile(perIteration, 0.5),
+                quantile(perIteration, 0.95), quantile(perIterationCpu, 0.5), perIteration.size());
+    (void)si;
+}
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+    int worlds = 100;
+    double planTime = 0.5;
+    std::vector<std::string> kinds{"paper-boxes", "forest"};
+    SmoothingCost::Weights weights;
+    double speed = 1.0, dt = 0.05;
+    double tolerance = ILQRSolver::Options{}.relativeTolerance;
+    int maxIterations = static_cast<int>(ILQRSolver::Options{}.maxIterations);
+    for (int i = 1; i < argc; ++i)
+    {
+        const std::string a = argv[i];
+        if (a == "--worlds" && i + 1 < argc)
+            worlds = std::atoi(argv[++i]);
+        else if (a == "--plan-time" && i + 1 < argc)
+            planTime = std::atof(argv[++i]);
+        else if (a == "--position-weight" && i + 1 < argc)
+            weights.position = std::atof(argv[++i]);
+        else if (a == "--velocity-weight" && i + 1 < argc)
+            weights.velocity = std::atof(argv[++i]);
+        else if (a == "--attitude-weight" && i + 1 < argc)
+            weights.attitude = std::atof(argv[++i]);
+        else if (a == "--rate-weight" && i + 1 < argc)
+            weights.angularVelocity = std::atof(argv[++i]);
+        else if (a == "--control-weight" && i + 1 < argc)
+            weights.control = std::atof(argv[++i]);
+        else if (a == "--obstacle-weight" && i + 1 < argc)
+            weights.obstacle = std::atof(argv[++i]);
+        else if (a == "--tolerance" && i + 1 < argc)
+            tolerance = std::atof(argv[++i]);
+        else if (a == "--max-iterations" && i + 1 < argc)
+            maxIterations = std::atoi(argv[++i]);
+        else if (a == "--speed" && i + 1 < argc)
+            speed = std::atof(argv[++i]);
+        else if (a == "--dt" && i + 1 < argc)
+            dt = std::atof(argv[++i]);
+        else if (a == "--kinds" && i + 1 < argc)
+        {
+            kinds.clear();
+            std::stringstream ss(argv[++i]);
+            for (std::string k; std::getline(ss, k, ',');)
+                kinds.push_back(k);
+        }
+        else
+        {
+            std::fprintf(
+                stderr,
+                "usage: %s [--worlds N] [--plan-time s] [--kinds paper-boxes,forest] [--position-weight w] "
+                "[--velocity-weight w] [--attitude-weight w] [--rate-weight w] [--control-weight w] "
+                "[--obstacle-weight q] [--tolerance t] [--max-iterations n] [--speed m/s] [--dt s]\n",
+                argv[0]);
+            return 2;
+        }
+    }
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+    ompl::RNG::setSeed(42);
+    const double radius = 0.3;
+
+    std::vector<KindResult> results;
+    for (const std::string& kind : kinds)
+    {
+        KindResult res;
+        res.kind = kind;
+        for (int seed = 0; seed < worlds; ++seed)
+        {
+            ++res.worlds;
+            const World world = makeWorld(kind, static_cast<std::uint64_t>(seed), 0.1, radius);
+            auto si = makeSpaceInformation(world, radius, 0.05);
+            auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+            ob::ScopedState<> start(si->getStateSpace()), goal(si->getStateSpace());
+            for (int a = 0; a < 3; ++a)
+            {
+                start[a] = world.start[a];
+                goal[a] = world.goal[a];
+            }
+            pdef->setStartAndGoalStates(start, goal);
+            pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
+            og::RRTstar planner(si);
+            planner.setProblemDefinition(pdef);
+            planner.setup();
+            const ob::PlannerStatus status = planner.solve(ob::timedPlannerTerminationCondition(planTime));
+            if (status != ob::PlannerStatus::EXACT_SOLUTION)
+                continue;
+            ++res.solved;
+            const og::PathGeometric input = *pdef->getSolutionPath()->as<og::PathGeometric>();
+
+            // The InstanceMap over the path's region, built once, as the pipeline's mapping stage does.
+            auto map = std::make_shared<InstanceMap>();
+            {
+                const auto p = positions(input);
+                Eigen::Vector3d lo = p.front(), hi = p.front();
+                for (const auto& q : p)
+                {
+                    lo = lo.cwiseMin(q);
+                    hi = hi.cwiseMax(q);
+                }
+                const auto t0 = std::chrono::steady_clock::now();
+                const std::size_t boxes =
+                    map->update(*world.tree, 0.5 * (lo + hi), 0.5 * (hi - lo).norm() + 4.0);
+                res.mapMs.push_back(1e3 * seconds(t0, std::chrono::steady_clock::now()));
+                res.mapBoxes.push_back(static_cast<double>(boxes));
+            }
+
+            auto measure = [&](const og::PathGeometric& p, double ms, double cpuMs)
+            {
+                Sample s;
+                s.timeMs = ms;
+                s.cpuMs = cpuMs;
+                s.length = p.length() / input.length();
+                s.clearance = minClearance(world, p, radius);
+                s.smoothness = smoothnessAt(p, 0.05);
+                s.valid = p.check() && s.clearance > 0.0;
+                return s;
+            };
+            res.input.push_back(measure(input, 0.0, 0.0));
+
+            og::PathGeometric smoothed(input);
+            ILQRSmoother smoother(si);
+            smoother.setObstacleDistance(map);
+            smoother.setWeights(weights);
+            smoother.setCruiseSpeed(speed);
+            smoother.setTimeStep(dt);
+            ILQRSolver::Options options = smoother.getSolverOptions();
+            options.relativeTolerance = tolerance;
+            options.maxIterations = static_cast<unsigned>(maxIterations);
+            smoother.setSolverOptions(options);
+            auto t0 = std::chrono::steady_clock::now();
+            std::clock_t c0 = std::clock();
+            smoother.smooth(smoothed, ob::plannerNonTerminatingCondition());
+            const double ilqrCpu = 1e3 * double(std::clock() - c0) / CLOCKS_PER_SEC;
+            const double ilqrMs = 1e3 * seconds(t0, std::chrono::steady_clock::now());
+            res.ilqr.push_back(measure(smoothed, ilqrMs, ilqrCpu));
+            for (const auto& w : smoother.windows())
+            {
+                ++res.windows;
+                res.accepted += w.statistics.accepted ? 1 : 0;
+                if (w.statistics.attempts > 0)
+                    res.iterationsPerWindow.push_back(w.statistics.iterations);
+                if (w.statistics.accepted)
+                    for (const auto& u : w.controls)
+                    {
+                        res.maxForce = std::max(res.maxForce, u.maxCoeff());
+                        res.forcesWithinBounds = res.forcesWithinBounds && smoother.model().withinBounds(u);
+                    }
+            }
+
+            og::PathGeometric bspline(input);
+            og::PathSimplifier simplifier(si);
+            t0 = std::chrono::steady_clock::now();
+            c0 = std::clock();
+            simplifier.smoothBSpline(bspline);
+            const double bsCpu = 1e3 * double(std::clock() - c0) / CLOCKS_PER_SEC;
+            const double bsMs = 1e3 * seconds(t0, std::chrono::steady_clock::now());
+            res.bspline.push_back(measure(bspline, bsMs, bsCpu));
+            std::fprintf(stderr,
+                         "%s %d: windows %zu accepted %zu, ilqr %.2f ms smooth %.1f vs bspline %.1f\n",
+                         kind.c_str(), seed, smoother.windows().size(), smoother.acceptedWindows(), ilqrMs,
+                         res.ilqr.back().smoothness, res.bspline.back().smoothness);
+        }
+        results.push_back(res);
+    }
+
+    std::printf(
+        "\nPaths: OMPL RRTstar, %.2f s per world, raw (unsimplified); vehicle radius %.1f m; OcTree 0.1 m.\n",
+        planTime, radius);
+    std::printf(
+        "\n| world | worlds | solved | method | time median (ms) | time p95 (ms) | CPU median (ms) | CPU p95 "
+        "(ms) | valid | min clearance (m) | "
+        "smoothness@5cm median | smoothness ratio to B-spline (median) | length ratio median (max) |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for (const auto& r : results)
+    {
+        auto row = [&](const char* name, const std::vector<Sample>& s)
+        {
+            std::vector<double> t, cpu, c, sm, l, ratio;
+            int valid = 0;
+            for (std::size_t i = 0; i < s.size(); ++i)
+            {
+                t.push_back(s[i].timeMs);
+                cpu.push_back(s[i].cpuMs);
+                c.push_back(s[i].clearance);
+                sm.push_back(s[i].smoothness);
+                l.push_back(s[i].length);
+                ratio.push_back(s[i].smoothness / r.bspline[i].smoothness);
+                valid += s[i].valid ? 1 : 0;
+            }
+            std::printf("| %s | %d | %d | %s | %.2f | %.2f | %.2f | %.2f | %d/%zu | %.3f | %.2f | %.3f | "
+                        "%.3f (%.3f) |\n",
+                        r.kind.c_str(), r.worlds, r.solved, name, quantile(t, 0.5), quantile(t, 0.95),
+                        quantile(cpu, 0.5), quantile(cpu, 0.95), valid, s.size(),
+                        c.empty() ? std::nan("") : *std::min_element(c.begin(), c.end()), quantile(sm, 0.5),
+                        quantile(ratio, 0.5), quantile(l, 0.5),
+                        l.empty() ? std::nan("") : *std::max_element(l.begin(), l.end()));
+        };
+        row("input (RRTstar)", r.input);
+        row("ILQRSmoother", r.ilqr);
+        row("smoothBSpline", r.bspline);
+    }
+    std::printf(
+        "\n| world | windows | accepted | iterations/window median (p95) | max rotor force (N) | forces "
+        "within "
+        "[0, 2.5] N | InstanceMap build median (ms) | boxes median |\n|---|---|---|---|---|---|---|---|\n");
+    for (const auto& r : results)
+        std::printf("| %s | %zu | %.1f %% | %.0f (%.0f) | %.3f | %s | %.1f | %.0f |\n", r.kind.c_str(),
+                    r.windows, r.windows ? 100.0 * r.accepted / r.windows : 0.0,
+                    quantile(r.iterationsPerWindow, 0.5), quantile(r.iterationsPerWindow, 0.95), r.maxForce,
+                    r.forcesWithinBounds ? "yes" : "NO", quantile(r.mapMs, 0.5), quantile(r.mapBoxes, 0.5));
+
+    std::printf("\niLQR iteration time (paper-boxes world 0, corner window, obstacle term on, default "
+                "options, 30 trials)\n\n| steps | ms/iteration median (wall) | p95 (wall) | ms/iteration "
+                "median (CPU) | "
+                "trials |\n|---|---|---|---|---|\n");
+    const World world = makeWorld("paper-boxes", 0, 0.1, radius);
+    auto si = makeSpaceInformation(world, radius, 0.05);
+    timeIterations(world, si, 50);
+    timeIterations(world, si, 100);
+    return 0;
+}
