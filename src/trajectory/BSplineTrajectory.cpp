@@ -329,31 +329,54 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
     degree_ = opt.degree;
     const int p = static_cast<int>(degree_);
     dt_ = opt.knotInterval > 0.0 ? opt.knotInterval : (opt.limitJerk ? 0.4 : 0.1);
-    const bool joined = v0.norm() > 0.0 || a0.norm() > 0.0;
-    const double startSpeed = v0.norm();
 
-    // A joined start must leave along v0: a short lead-in segment in that direction, whose far end is a
-    // corner rounded like the others, so the curve's tangent at t = 0 is v0's.
-    if (startSpeed > 1e-9)
+    // The first p control points are fixed by the start state (below); the profile takes over from the
+    // point and velocity of the start's quadratic p0 + v0 t + a0 t^2 / 2 at ts, the Greville time of the last
+    // of them, so that the control points are samples of one C^1 curve. When that velocity does not point
+    // along the path, a short lead-in segment in its direction is inserted, its far end a corner like the
+    // others, so the curve leaves tangent to the motion.
+    const std::vector<Vec3> input = std::move(w);
+    const auto spliceOf = [&](double dt, Vec3& q, Vec3& u)
     {
-        const Vec3 d = v0 / startSpeed;
-        const Vec3 seg = w[1] - w[0];
-        const double theta = std::acos(std::clamp(d.dot(seg.normalized()), -1.0, 1.0));
-        if (theta > 1e-3)
+        const double ts = 0.5 * (p - 1) * dt;
+        q = input[0] + v0 * ts + 0.5 * a0 * ts * ts;
+        u = v0 + a0 * ts;
+    };
+    Vec3 qs, us;
+    spliceOf(dt_, qs, us);
+    const bool lead =
+        us.norm() > 1e-9 &&
+        std::acos(std::clamp(us.normalized().dot((input[1] - qs).normalized()), -1.0, 1.0)) > 1e-3;
+    const std::size_t n = input.size() + (lead ? 1 : 0);
+    const auto geometry = [&](double& startSpeed)
+    {
+        spliceOf(dt_, qs, us);
+        startSpeed = us.norm();
+        if (startSpeed > opt.vMax)
+            throw std::invalid_argument(
+                "BSplineTrajectory: start velocity " + str(v0) + " and acceleration " + str(a0) + " reach " +
+                std::to_string(startSpeed) + " m/s within the first knot interval, above the limit");
+        std::vector<Vec3> g = input;
+        g[0] = qs;
+        if ((input[1] - qs).norm() < 1e-6)
+            throw std::runtime_error(
+                "BSplineTrajectory: the start's motion reaches waypoint 1 within the first "
+                "knot interval; the path is too short for the start velocity");
+        if (lead)
         {
+            const Vec3 d = startSpeed > 1e-9 ? Vec3(us / startSpeed) : Vec3(v0.normalized());
+            const Vec3 seg = input[1] - qs;
+            const double theta = std::acos(std::clamp(d.dot(seg.normalized()), -1.0, 1.0));
             const double radius = 1.5 * startSpeed * startSpeed / (kLateralShare * kMargin * opt.aMax);
-            const double lead =
+            const double length =
                 std::clamp(radius * std::tan(0.5 * std::min(theta, 2.5)), 0.02, 0.5 * seg.norm());
-            w.insert(w.begin() + 1, w[0] + d * lead);
+            g.insert(g.begin() + 1, qs + d * length);
         }
-    }
+        return g;
+    };
 
-    const std::size_t n = w.size();
     std::vector<double> cornerScale(n, 1.0);
-    cornerScale.front() = cornerScale.back() = 0.0;
     std::vector<double> segment(n - 1);
-    for (std::size_t i = 0; i + 1 < n; ++i)
-        segment[i] = (w[i + 1] - w[i]).norm();
 
     ompl::base::State* sa = si ? si->allocState() : nullptr;
     ompl::base::State* sb = si ? si->allocState() : nullptr;
@@ -378,11 +401,15 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
     double fa = kMargin * (opt.limitJerk ? std::min(1.0, opt.jMax * dt_ / (0.75 * opt.aMax)) : 1.0);
     for (;;)
     {
+        double startSpeed = 0.0;
+        w = geometry(startSpeed);
+        for (std::size_t i = 0; i + 1 < n; ++i)
+            segment[i] = (w[i + 1] - w[i]).norm();
         // ---- fit within the limits for the current corners and knot interval
         bool withinLimits = false;
         for (int attempt = 0; attempt < 60 && !withinLimits; ++attempt)
         {
-            const double vP = fv * opt.vMax;
+            const double vP = std::max(fv * opt.vMax, startSpeed);
             const double aP = fa * opt.aMax;
             // Tangent length of each corner's arc: the radius that lets the corner be taken at vP,
             // limited by the adjacent segments (shared with the neighbouring corners), times the refinement.
@@ -409,13 +436,13 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
                                          " m/s within the limits (too short or too sharp to slow down)");
 
             // Control point k sits at the Greville time g_k = (k - (p - 1) / 2) dt of the spline, so samples
-            // of the profile there reproduce it; a rest start shifts the profile by (p - 1) / 2 dt so that
-            // the first p points coincide (zero velocity and acceleration at t = 0). A joined start samples
-            // the quadratic p0 + v0 t + a0 t^2 / 2 for the first p points, offset by the B-spline's smoothing
-            // of a quadratic, -a0 (p + 1) dt^2 / 24, which makes position, velocity and acceleration at t = 0
-            // exact; the offset fades out over the next points.
+            // of a curve there reproduce it. The first p points sample the start's quadratic, offset by the
+            // B-spline's smoothing of a quadratic, -a0 (p + 1) dt^2 / 24, which makes position, velocity and
+            // acceleration at t = 0 exactly p0, v0, a0 (all equal p0 for a start at rest: zero velocity and
+            // acceleration); the offset fades out over the next points. The rest sample the profile, which
+            // starts at ts = g_{p-1} where the quadratic ends.
             ProfileCursor cursor(rounded, profile);
-            const double shift = joined ? 0.0 : 0.5 * (p - 1) * dt_;
+            const double ts = 0.5 * (p - 1) * dt_;
             const Vec3 offset = -a0 * (p + 1) * dt_ * dt_ / 24.0;
             constexpr int fade = 10;
             control_.clear();
@@ -423,18 +450,15 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
             for (int k = 0;; ++k)
             {
                 const double g = (k - 0.5 * (p - 1)) * dt_;
-                const double tau = g - shift;
-                if (joined && k < p)
+                if (k < p)
                 {
-                    control_.push_back(w.front() + v0 * g + 0.5 * a0 * g * g + offset);
+                    control_.push_back(input[0] + v0 * g + 0.5 * a0 * g * g + offset);
                     continue;
                 }
-                if (tau >= profile.duration)
+                if (g - ts >= profile.duration)
                     break;
-                Vec3 q = cursor.at(tau);
-                if (joined)
-                    q += offset * std::max(0.0, 1.0 - static_cast<double>(k - p + 1) / fade);
-                control_.push_back(q);
+                control_.push_back(cursor.at(g - ts) +
+                                   offset * std::max(0.0, 1.0 - static_cast<double>(k - p + 1) / fade));
             }
             for (int c = 0; c < p; ++c)
                 control_.push_back(end);
@@ -445,7 +469,7 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
                            (!opt.limitJerk || bounds_.jerk <= opt.jMax);
             if (withinLimits)
                 break;
-            if (joined)
+            if (v0.norm() > 0.0 || a0.norm() > 0.0)
             {
                 // The first derivative control points are fixed by the start state; no time scaling helps
                 // them.
@@ -482,48 +506,60 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
         // at most bounds_.velocity); the curve leaves the chord between them by at most aMax dt^2 / 8.
         const double step = opt.checkStep / std::max(bounds_.velocity, 1e-6);
         const auto samples = static_cast<std::size_t>(std::ceil(duration_ / step));
+        // Every colliding sample is mapped to the corner nearest to it, so one pass refines all of them.
+        std::vector<bool> refine(n, false);
+        bool needFinerKnots = false;
         double collisionTime = -1.0;
-        for (std::size_t i = 0; i <= samples && collisionTime < 0.0; ++i)
+        for (std::size_t i = 0; i <= samples; ++i)
         {
             const double t = std::min(duration_, static_cast<double>(i) * step);
             const Vec3 v = velocity(t);
-            setState(*si, sb, position(t), std::atan2(v.y(), v.x()));
+            const Vec3 x = position(t);
+            setState(*si, sb, x, std::atan2(v.y(), v.x()));
             if (!si->isValid(sb) || (i > 0 && !si->checkMotion(sa, sb)))
-                collisionTime = t;
+            {
+                if (collisionTime < 0.0)
+                    collisionTime = t;
+                std::size_t corner = 0;
+                double best = std::numeric_limits<double>::infinity();
+                for (std::size_t c = 1; c + 1 < n; ++c)
+                {
+                    const double d = (w[c] - x).norm();
+                    if (cornerScale[c] > 0.0 && d < best && d <= ell[c] + 1.0)
+                    {
+                        best = d;
+                        corner = c;
+                    }
+                }
+                if (corner != 0)
+                    refine[corner] = true;
+                else
+                    needFinerKnots = true;
+            }
             std::swap(sa, sb);
         }
         if (collisionTime < 0.0)
             break;
 
-        // ---- refine the corner nearest to the collision, else the knot interval
-        const Vec3 where = position(collisionTime);
-        std::size_t corner = 0;
-        double best = std::numeric_limits<double>::infinity();
-        for (std::size_t i = 1; i + 1 < n; ++i)
-        {
-            const double d = (w[i] - where).norm();
-            if (cornerScale[i] > 0.0 && d < best && d <= ell[i] + 0.5)
-            {
-                best = d;
-                corner = i;
-            }
-        }
-        if (refinements_ >= opt.maxRefinements || (corner == 0 && dt_ < 0.02))
+        // ---- refine the corners nearest to the collisions, else the knot interval
+        if (refinements_ >= opt.maxRefinements || (needFinerKnots && dt_ < 0.02))
             throw std::runtime_error(
                 "BSplineTrajectory: the fitted curve collides at t = " + std::to_string(collisionTime) +
-                " s, position " + str(where) + " after " + std::to_string(refinements_) +
+                " s, position " + str(position(collisionTime)) + " after " + std::to_string(refinements_) +
                 " refinements (is the path itself valid, with clearance?)");
         ++refinements_;
-        if (corner != 0)
-        {
-            cornerScale[corner] *= 0.5;
-            if (cornerScale[corner] < 0.02)
-                cornerScale[corner] = 0.0;
-        }
-        else
+        for (std::size_t c = 1; c + 1 < n; ++c)
+            if (refine[c])
+            {
+                cornerScale[c] *= 0.25;
+                if (cornerScale[c] < 0.01)
+                    cornerScale[c] = 0.0;
+            }
+        if (needFinerKnots)
             dt_ *= 0.5;
-        OMPL_DEBUG("BSplineTrajectory: collision at t = %.3f s, refining %s", collisionTime,
-                   corner != 0 ? ("corner " + std::to_string(corner)).c_str() : "the knot interval");
+        OMPL_DEBUG("BSplineTrajectory: collision at t = %.3f s, refining %zu corners%s", collisionTime,
+                   static_cast<std::size_t>(std::count(refine.begin(), refine.end(), true)),
+                   needFinerKnots ? " and the knot interval" : "");
     }
     computeYawTable();
 }

@@ -1,0 +1,218 @@
+// Benchmark of BSplineTrajectory on planner paths in both benchmark worlds (BENCHMARKS.md):
+// build time per path, and the duration against the rest-to-rest lower bound of the path's length
+// (L / vMax + vMax / aMax), for the cubic, the quintic and the jerk-limited cubic fits. Baseline in the
+// same run: the same control points spacing with ONE global knot interval scaled until the derivative
+// control points meet the limits (control points every 0.3 m along the path, EGO-Planner's initial fit).
+//
+//   bench_trajectory [--worlds N] [--plan-time S] [--resolution M] [--repeats R]
+// Paths: OMPL's RRTstar (path length objective), run for --plan-time s on world seeds 0..N-1 of each kind.
+
+#include <ompl_mav/collision/SpaceSetup.h>
+#include <ompl_mav/environment/WorldGenerators.h>
+#include <ompl_mav/trajectory/BSplineTrajectory.h>
+
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+#include <ompl/util/Time.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+using ompl_mav::BSplineTrajectory;
+using Vec3 = Eigen::Vector3d;
+
+namespace
+{
+
+double quantile(std::vector<double> v, double q)
+{
+    if (v.empty())
+        return 0.0;
+    std::sort(v.begin(), v.end());
+    const double pos = q * static_cast<double>(v.size() - 1);
+    const auto i = static_cast<std::size_t>(pos);
+    const double f = pos - static_cast<double>(i);
+    return i + 1 < v.size() ? v[i] * (1.0 - f) + v[i + 1] * f : v[i];
+}
+
+std::vector<Vec3> positions(const og::PathGeometric& path)
+{
+    std::vector<Vec3> out;
+    for (std::size_t i = 0; i < path.getStateCount(); ++i)
+    {
+        const double* x = path.getState(i)->as<ob::RealVectorStateSpace::StateType>()->values;
+        out.emplace_back(x[0], x[1], x[2]);
+    }
+    return out;
+}
+
+/** Baseline: cubic B-spline, control points every `spacing` m along the polyline, 3 copies at each end,
+ *  one global knot interval: the smallest for which every derivative control point meets the limits. */
+double globalIntervalDuration(const std::vector<Vec3>& w, double spacing, double vMax, double aMax)
+{
+    std::vector<Vec3> cp(2, w.front());
+    for (std::size_t i = 0; i + 1 < w.size(); ++i)
+    {
+        const double len = (w[i + 1] - w[i]).norm();
+        const int steps = std::max(1, static_cast<int>(std::ceil(len / spacing)));
+        for (int j = 0; j < steps; ++j)
+            cp.push_back(w[i] + (w[i + 1] - w[i]) * (static_cast<double>(j) / steps));
+    }
+    for (int c = 0; c < 3; ++c)
+        cp.push_back(w.back());
+    double v = 0.0, a = 0.0;
+    for (std::size_t i = 0; i + 1 < cp.size(); ++i)
+        v = std::max(v, (cp[i + 1] - cp[i]).norm());
+    for (std::size_t i = 0; i + 2 < cp.size(); ++i)
+        a = std::max(a, (cp[i + 2] - 2.0 * cp[i + 1] + cp[i]).norm());
+    const double dt = std::max(v / vMax, std::sqrt(a / aMax));
+    return static_cast<double>(cp.size() - 3) * dt;
+}
+
+struct Variant
+{
+    std::string name;
+    BSplineTrajectory::Options options;
+    std::vector<double> ratio, buildMs, refinements, maxV, maxA, maxJ;
+    unsigned failures{0};
+};
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+    unsigned worlds = 10;
+    double planTime = 1.0;
+    double resolution = 0.1;
+    unsigned repeats = 3;
+    for (int i = 1; i + 1 < argc; i += 2)
+    {
+        const std::string flag = argv[i];
+        if (flag == "--worlds")
+            worlds = static_cast<unsigned>(std::atoi(argv[i + 1]));
+        else if (flag == "--plan-time")
+            planTime = std::atof(argv[i + 1]);
+        else if (flag == "--resolution")
+            resolution = std::atof(argv[i + 1]);
+        else if (flag == "--repeats")
+            repeats = static_cast<unsigned>(std::max(1, std::atoi(argv[i + 1])));
+        else
+        {
+            std::fprintf(stderr, "unknown flag %s\n", flag.c_str());
+            return 2;
+        }
+    }
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+    ompl::RNG::setSeed(1);
+    std::printf(
+        "# bench_trajectory: %u worlds per kind, RRTstar %.2f s per path, OctoMap %.2f m, vehicle 0.3 m, "
+        "%u builds per path (median)\n",
+        worlds, planTime, resolution, repeats);
+    for (const std::string kind : {"paper-boxes", "forest"})
+    {
+        std::vector<Variant> variants(3);
+        variants[0].name = "cubic";
+        variants[1].name = "quintic";
+        variants[1].options.degree = 5;
+        variants[2].name = "cubic+jerk";
+        variants[2].options.limitJerk = true;
+        std::vector<double> baseline, lengths;
+        unsigned noPath = 0;
+        for (unsigned seed = 0; seed < worlds; ++seed)
+        {
+            const auto world = ompl_mav::makeWorld(kind, seed, resolution, 0.3);
+            const auto si = ompl_mav::makeSpaceInformation(world, 0.3);
+            og::SimpleSetup ss(si);
+            ob::ScopedState<> start(si), goal(si);
+            for (int a = 0; a < 3; ++a)
+            {
+                start[a] = world.start[a];
+                goal[a] = world.goal[a];
+            }
+            ss.setStartAndGoalStates(start, goal);
+            ss.setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
+            ss.setPlanner(std::make_shared<og::RRTstar>(si));
+            if (ss.solve(planTime) != ob::PlannerStatus::EXACT_SOLUTION)
+            {
+                ++noPath;
+                continue;
+            }
+            const og::PathGeometric& path = ss.getSolutionPath();
+            const double length = path.length();
+            lengths.push_back(length);
+            const double lb = BSplineTrajectory::restToRestLowerBound(length, 2.0, 3.0);
+            baseline.push_back(globalIntervalDuration(positions(path), 0.3, 2.0, 3.0) / lb);
+            for (auto& var : variants)
+            {
+                try
+                {
+                    std::vector<double> times;
+                    double duration = 0.0;
+                    unsigned refinements = 0;
+                    BSplineTrajectory::Bounds sampled{0, 0, 0};
+                    for (unsigned r = 0; r < repeats; ++r)
+                    {
+                        const ompl::time::point t0 = ompl::time::now();
+                        const BSplineTrajectory traj(path, var.options);
+                        times.push_back(1e3 * ompl::time::seconds(ompl::time::now() - t0));
+                        duration = traj.duration();
+                        refinements = traj.refinements();
+                        if (r == 0)
+                            for (const auto& s : traj.sample(1000.0))
+                            {
+                                sampled.velocity = std::max(sampled.velocity, s.velocity.norm());
+                                sampled.acceleration = std::max(sampled.acceleration, s.acceleration.norm());
+                                sampled.jerk = std::max(sampled.jerk, s.jerk.norm());
+                            }
+                    }
+                    var.buildMs.push_back(quantile(times, 0.5));
+                    var.ratio.push_back(duration / lb);
+                    var.refinements.push_back(refinements);
+                    var.maxV.push_back(sampled.velocity);
+                    var.maxA.push_back(sampled.acceleration);
+                    var.maxJ.push_back(sampled.jerk);
+                }
+                catch (const std::exception& e)
+                {
+                    ++var.failures;
+                    std::fprintf(stderr, "%s seed %u %s: %s\n", kind.c_str(), seed, var.name.c_str(),
+                                 e.what());
+                }
+            }
+        }
+        std::printf("\n## %s: %zu paths (no RRTstar path in %u worlds), path length median %.2f m\n\n",
+                    kind.c_str(), lengths.size(), noPath, quantile(lengths, 0.5));
+        std::printf(
+            "| fit | duration / lower bound: median | p90 | max | build ms: median | p90 | refinements: "
+            "median | max sampled abs v, a, jerk (1 kHz) | failures |\n");
+        std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+        for (const auto& var : variants)
+        {
+            const double mv = var.maxV.empty() ? 0.0 : *std::max_element(var.maxV.begin(), var.maxV.end());
+            const double ma = var.maxA.empty() ? 0.0 : *std::max_element(var.maxA.begin(), var.maxA.end());
+            const double mj = var.maxJ.empty() ? 0.0 : *std::max_element(var.maxJ.begin(), var.maxJ.end());
+            std::printf("| %s | %.3f | %.3f | %.3f | %.2f | %.2f | %.0f | %.3f, %.3f, %.2f | %u |\n",
+                        var.name.c_str(), quantile(var.ratio, 0.5), quantile(var.ratio, 0.9),
+                        var.ratio.empty() ? 0.0 : *std::max_element(var.ratio.begin(), var.ratio.end()),
+                        quantile(var.buildMs, 0.5), quantile(var.buildMs, 0.9),
+                        quantile(var.refinements, 0.5), mv, ma, mj, var.failures);
+        }
+        std::printf(
+            "| baseline: one global knot interval, 0.3 m control points | %.3f | %.3f | %.3f | - | - | - | "
+            "- | - |\n",
+            quantile(baseline, 0.5), quantile(baseline, 0.9),
+            baseline.empty() ? 0.0 : *std::max_element(baseline.begin(), baseline.end()));
+        std::fflush(stdout);
+    }
+    return 0;
+}

@@ -1,0 +1,475 @@
+#include <ompl_mav/collision/SpaceSetup.h>
+#include <ompl_mav/environment/WorldGenerators.h>
+#include <ompl_mav/trajectory/BSplineTrajectory.h>
+
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/spaces/SE3StateSpace.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <gtest/gtest.h>
+#include <unsupported/Eigen/Splines>
+
+#include <cmath>
+#include <random>
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+using ompl_mav::BSplineTrajectory;
+using Vec3 = Eigen::Vector3d;
+
+namespace
+{
+
+constexpr double kRadius = 0.3;
+
+/** A random zig-zag of `n` waypoints with segments 0.5-4 m long and turns up to ~150 degrees. */
+std::vector<Vec3> zigzag(unsigned seed, int n)
+{
+    std::mt19937 gen(seed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::uniform_real_distribution<double> len(0.5, 4.0);
+    std::vector<Vec3> w{Vec3::Zero()};
+    for (int i = 1; i < n; ++i)
+        w.push_back(w.back() + Vec3(u(gen), u(gen), 0.5 * u(gen)).normalized() * len(gen));
+    return w;
+}
+
+std::vector<BSplineTrajectory::Options> optionVariants()
+{
+    BSplineTrajectory::Options cubic;
+    BSplineTrajectory::Options quintic;
+    quintic.degree = 5;
+    BSplineTrajectory::Options jerk;
+    jerk.limitJerk = true;
+    BSplineTrajectory::Options quinticJerk = jerk;
+    quinticJerk.degree = 5;
+    return {cubic, quintic, jerk, quinticJerk};
+}
+
+/** An R^3 SpaceInformation over a box with an optional set of spherical obstacles (no OctoMap needed). */
+ob::SpaceInformationPtr sphereWorld(const std::vector<std::pair<Vec3, double>>& obstacles, double lo,
+                                    double hi)
+{
+    auto space = std::make_shared<ob::RealVectorStateSpace>(3);
+    space->setBounds(lo, hi);
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    si->setStateValidityChecker(
+        [space, obstacles](const ob::State* s)
+        {
+            if (!space->satisfiesBounds(s))
+                return false;
+            const double* x = s->as<ob::RealVectorStateSpace::StateType>()->values;
+            const Vec3 p(x[0], x[1], x[2]);
+            for (const auto& [c, r] : obstacles)
+                if ((p - c).norm() < r + kRadius)
+                    return false;
+            return true;
+        });
+    si->setStateValidityCheckingResolution(0.001);
+    si->setup();
+    return si;
+}
+
+} // namespace
+
+TEST(BSplineTrajectory, DerivativesMatchFiniteDifferences)
+{
+    for (const auto& opt : optionVariants())
+    {
+        const BSplineTrajectory traj(zigzag(1, 6), nullptr, opt);
+        const double h = 1e-5;
+        const auto knots = traj.knotTimes();
+        for (double t = 0.013; t < traj.duration() - 0.01; t += 0.0377)
+        {
+            // stay away from knots, where the cubic's jerk jumps
+            const double frac = std::fmod(t / traj.knotInterval(), 1.0);
+            if (frac < 1e-3 || frac > 1.0 - 1e-3)
+                continue;
+            const Vec3 fdV = (traj.position(t + h) - traj.position(t - h)) / (2 * h);
+            const Vec3 fdA = (traj.velocity(t + h) - traj.velocity(t - h)) / (2 * h);
+            const Vec3 fdJ = (traj.acceleration(t + h) - traj.acceleration(t - h)) / (2 * h);
+            EXPECT_LT((fdV - traj.velocity(t)).norm(), 1e-6) << "t " << t;
+            EXPECT_LT((fdA - traj.acceleration(t)).norm(), 1e-5) << "t " << t;
+            EXPECT_LT((fdJ - traj.jerk(t)).norm(), 1e-4) << "t " << t;
+        }
+        EXPECT_GT(knots.size(), 10u);
+    }
+}
+
+TEST(BSplineTrajectory, MatchesEigenSplineReference)
+{
+    for (unsigned degree : {3u, 5u})
+    {
+        BSplineTrajectory::Options opt;
+        opt.degree = degree;
+        const BSplineTrajectory traj(zigzag(2, 5), nullptr, opt);
+        const auto& cp = traj.controlPoints();
+        const int n = static_cast<int>(cp.size());
+        const int p = static_cast<int>(degree);
+        // Eigen's spline on the same uniform knots 0, 1, ..., n + p (parameter u = p + t / dt).
+        Eigen::Array<double, 1, Eigen::Dynamic> knots(n + p + 1);
+        for (int i = 0; i <= n + p; ++i)
+            knots[i] = i;
+        Eigen::Matrix<double, 3, Eigen::Dynamic> ctrl(3, n);
+        for (int i = 0; i < n; ++i)
+            ctrl.col(i) = cp[static_cast<std::size_t>(i)];
+        const Eigen::Spline<double, 3> ref(knots, ctrl);
+        const double dt = traj.knotInterval();
+        for (double t = 0.0; t <= traj.duration(); t += 0.0731)
+        {
+            const Eigen::Matrix<double, 3, Eigen::Dynamic> d = ref.derivatives(p + t / dt, 3).matrix();
+            EXPECT_LT((traj.position(t) - d.col(0)).norm(), 1e-9);
+            EXPECT_LT((traj.velocity(t) - d.col(1) / dt).norm(), 1e-8);
+            EXPECT_LT((traj.acceleration(t) - d.col(2) / (dt * dt)).norm(), 1e-7);
+            EXPECT_LT((traj.jerk(t) - d.col(3) / (dt * dt * dt)).norm(), 1e-6);
+        }
+    }
+}
+
+TEST(BSplineTrajectory, LimitsHoldAtTenKilohertzAndFromControlPoints)
+{
+    for (const auto& opt : optionVariants())
+        for (unsigned seed = 0; seed < 4; ++seed)
+        {
+            const BSplineTrajectory traj(zigzag(10 + seed, 8), nullptr, opt);
+            const auto& b = traj.derivativeBounds();
+            EXPECT_LE(b.velocity, opt.vMax);
+            EXPECT_LE(b.acceleration, opt.aMax);
+            if (opt.limitJerk)
+            {
+                EXPECT_LE(b.jerk, opt.jMax);
+            }
+            // Reference: the bounds computed here from the control points, independently of the class.
+            const auto& cp = traj.controlPoints();
+            const double dt = traj.knotInterval();
+            double v = 0, a = 0, j = 0;
+            for (std::size_t i = 0; i + 1 < cp.size(); ++i)
+                v = std::max(v, (cp[i + 1] - cp[i]).norm() / dt);
+            for (std::size_t i = 0; i + 2 < cp.size(); ++i)
+                a = std::max(a, (cp[i + 2] - 2 * cp[i + 1] + cp[i]).norm() / (dt * dt));
+            for (std::size_t i = 0; i + 3 < cp.size(); ++i)
+                j = std::max(j, (cp[i + 3] - 3 * cp[i + 2] + 3 * cp[i + 1] - cp[i]).norm() / (dt * dt * dt));
+            EXPECT_NEAR(b.velocity, v, 1e-9);
+            EXPECT_NEAR(b.acceleration, a, 1e-9);
+            EXPECT_NEAR(b.jerk, j, 1e-9);
+            double sv = 0, sa = 0, sj = 0;
+            for (const auto& s : traj.sample(10000.0))
+            {
+                sv = std::max(sv, s.velocity.norm());
+                sa = std::max(sa, s.acceleration.norm());
+                sj = std::max(sj, s.jerk.norm());
+            }
+            EXPECT_LE(sv, b.velocity + 1e-12);
+            EXPECT_LE(sa, b.acceleration + 1e-12);
+            EXPECT_LE(sj, b.jerk + 1e-12);
+            EXPECT_LE(sv, opt.vMax);
+            EXPECT_LE(sa, opt.aMax);
+            if (opt.limitJerk)
+            {
+                EXPECT_LE(sj, opt.jMax);
+            }
+        }
+}
+
+TEST(BSplineTrajectory, DurationRespectsLowerBoundAndIsCloseOnALine)
+{
+    // A straight 20 m line: the lower bound is L / v + v / a; the profile only adds the spline's ramp.
+    const std::vector<Vec3> line{Vec3::Zero(), Vec3(20, 0, 0)};
+    const BSplineTrajectory traj(line, nullptr);
+    const double lb = BSplineTrajectory::restToRestLowerBound(20.0, 2.0, 3.0);
+    EXPECT_NEAR(lb, 20.0 / 2.0 + 2.0 / 3.0, 1e-12);
+    EXPECT_GE(traj.duration(), lb);
+    EXPECT_LE(traj.duration(), 1.05 * lb);
+    // A short line takes the triangle profile's time 2 sqrt(L / a) at least.
+    EXPECT_NEAR(BSplineTrajectory::restToRestLowerBound(0.5, 2.0, 3.0), 2 * std::sqrt(0.5 / 3.0), 1e-12);
+    const BSplineTrajectory shortTraj(std::vector<Vec3>{Vec3::Zero(), Vec3(0.5, 0, 0)}, nullptr);
+    EXPECT_GE(shortTraj.duration(), 2 * std::sqrt(0.5 / 3.0));
+}
+
+TEST(BSplineTrajectory, EndpointsAndRestBoundaries)
+{
+    for (const auto& opt : optionVariants())
+    {
+        const auto w = zigzag(3, 5);
+        const BSplineTrajectory traj(w, nullptr, opt);
+        const double T = traj.duration();
+        EXPECT_LT((traj.position(0.0) - w.front()).norm(), 1e-12);
+        EXPECT_LT((traj.position(T) - w.back()).norm(), 1e-12);
+        for (double t : {0.0, T})
+        {
+            EXPECT_LT(traj.velocity(t).norm(), 1e-12);
+            EXPECT_LT(traj.acceleration(t).norm(), 1e-9);
+        }
+        // clamping outside [0, T]
+        EXPECT_EQ(traj.position(-3.0), traj.position(0.0));
+        EXPECT_EQ(traj.position(T + 5.0), traj.position(T));
+        EXPECT_EQ(traj.velocity(T + 5.0), traj.velocity(T));
+    }
+}
+
+TEST(BSplineTrajectory, SecondOrderContinuousAtEveryKnot)
+{
+    for (const auto& opt : optionVariants())
+    {
+        const BSplineTrajectory traj(zigzag(4, 6), nullptr, opt);
+        const double e = 1e-7;
+        const auto knots = traj.knotTimes();
+        ASSERT_NEAR(knots.back(), traj.duration(), 1e-9);
+        for (std::size_t k = 1; k + 1 < knots.size(); ++k)
+        {
+            const double t = knots[k];
+            // each jump is at most the next derivative's bound times the gap 2e (plus rounding)
+            const auto& b = traj.derivativeBounds();
+            EXPECT_LE((traj.position(t + e) - traj.position(t - e)).norm(), 2 * e * b.velocity + 1e-12);
+            EXPECT_LE((traj.velocity(t + e) - traj.velocity(t - e)).norm(), 2 * e * b.acceleration + 1e-10);
+            EXPECT_LE((traj.acceleration(t + e) - traj.acceleration(t - e)).norm(), 2 * e * b.jerk + 1e-8);
+            if (opt.degree == 5)
+            {
+                EXPECT_LE((traj.jerk(t + e) - traj.jerk(t - e)).norm(), 1e-4);
+            }
+        }
+    }
+}
+
+TEST(BSplineTrajectory, ReplanningJoinIsSecondOrderContinuous)
+{
+    for (const auto& opt : optionVariants())
+    {
+        const auto w = zigzag(5, 6);
+        const BSplineTrajectory first(w, nullptr, opt);
+        // Join at a knot in the middle (where the replanner should join) and at an arbitrary time.
+        for (double tj : {first.knotTimes()[first.knotTimes().size() / 2], 0.37 * first.duration()})
+        {
+            const Vec3 p0 = first.position(tj);
+            const Vec3 v0 = first.velocity(tj);
+            const Vec3 a0 = first.acceleration(tj);
+            // The new plan: from the join to a new goal, going on roughly in the direction of travel.
+            const std::vector<Vec3> path{p0, p0 + 3.0 * v0.normalized() + Vec3(0, 0.5, 0),
+                                         p0 + 6.0 * v0.normalized() + Vec3(1, 2, 0)};
+            const BSplineTrajectory second(path, nullptr, opt, v0, a0);
+            EXPECT_LT((second.position(0) - p0).norm(), 1e-9);
+            EXPECT_LT((second.velocity(0) - v0).norm(), 1e-9);
+            EXPECT_LT((second.acceleration(0) - a0).norm(), 1e-7);
+            EXPECT_LT((second.position(second.duration()) - path.back()).norm(), 1e-12);
+            EXPECT_LT(second.velocity(second.duration()).norm(), 1e-12);
+            const auto& b = second.derivativeBounds();
+            EXPECT_LE(b.velocity, opt.vMax);
+            EXPECT_LE(b.acceleration, opt.aMax);
+            if (opt.limitJerk)
+            {
+                EXPECT_LE(b.jerk, opt.jMax);
+            }
+            // Flying first until tj and then second: no jump in position, velocity or acceleration.
+            const double e = 1e-6;
+            EXPECT_LT((second.position(e) - first.position(tj - e)).norm(), 2 * e * opt.vMax + 1e-9);
+            EXPECT_LT((second.velocity(e) - first.velocity(tj - e)).norm(), 2 * e * opt.aMax + 1e-9);
+        }
+    }
+}
+
+TEST(BSplineTrajectory, YawFacesTravelAndHoldsWhenStopped)
+{
+    const std::vector<Vec3> w{Vec3(0, 0, 1), Vec3(0, 5, 1), Vec3(-5, 5, 1)};
+    const BSplineTrajectory traj(w, nullptr);
+    EXPECT_NEAR(traj.yaw(0.0), M_PI / 2, 1e-9); // at rest: the first heading ahead
+    EXPECT_NEAR(traj.yaw(0.5), M_PI / 2, 1e-9);
+    EXPECT_NEAR(std::abs(traj.yaw(traj.duration() - 0.3)), M_PI, 1e-6);
+    EXPECT_NEAR(std::abs(traj.yaw(traj.duration())), M_PI, 1e-6); // held at the end
+    double prev = traj.yaw(0.0);
+    for (double t = 0.001; t <= traj.duration(); t += 0.001)
+    {
+        const double y = traj.yaw(t);
+        EXPECT_LT(std::abs(std::remainder(y - prev, 2 * M_PI)), 0.05) << "t " << t; // no jumps
+        const Vec3 v = traj.velocity(t);
+        if (std::hypot(v.x(), v.y()) > 1e-3)
+        {
+            EXPECT_NEAR(std::cos(y), v.x() / std::hypot(v.x(), v.y()), 1e-9);
+            EXPECT_NEAR(std::sin(y), v.y() / std::hypot(v.x(), v.y()), 1e-9);
+        }
+        prev = y;
+    }
+    // vertical flight: no horizontal motion, heading 0 held throughout
+    const BSplineTrajectory up(std::vector<Vec3>{Vec3::Zero(), Vec3(0, 0, 3)}, nullptr);
+    EXPECT_EQ(up.yaw(1.0), 0.0);
+}
+
+TEST(BSplineTrajectory, SampleAtFixedRate)
+{
+    const BSplineTrajectory traj(zigzag(6, 4), nullptr);
+    const auto s = traj.sample(50.0);
+    ASSERT_GE(s.size(), 2u);
+    EXPECT_EQ(s.front().t, 0.0);
+    EXPECT_DOUBLE_EQ(s.back().t, traj.duration());
+    for (std::size_t i = 1; i + 1 < s.size(); ++i)
+        EXPECT_NEAR(s[i].t, i / 50.0, 1e-12);
+    EXPECT_LE(s.back().t - s[s.size() - 2].t, 1.0 / 50.0 + 1e-12);
+    EXPECT_EQ(s[3].position, traj.position(s[3].t));
+    EXPECT_EQ(s[3].jerk, traj.jerk(s[3].t));
+}
+
+TEST(BSplineTrajectory, RefinesACutCornerUntilFree)
+{
+    // An L-shaped path around a spherical obstacle that sits just inside the corner: the rounded corner
+    // would cut through it; the fit must refine until the vehicle sphere stays clear.
+    const std::vector<Vec3> w{Vec3(0, 0, 5), Vec3(6, 0, 5), Vec3(6, 6, 5)};
+    const Vec3 obstacle(5.2, 0.8, 5.0);
+    const double r = 0.5; // the corner (6, 0) is 1.13 m from the centre: the path clears it by 0.33 m
+    const auto si = sphereWorld({{obstacle, r}}, -2.0, 12.0);
+    BSplineTrajectory::Options noCheck;
+    noCheck.checkCollision = false;
+    const BSplineTrajectory unchecked(w, si, noCheck);
+    bool uncheckedCollides = false;
+    for (const auto& s : unchecked.sample(1000.0))
+        uncheckedCollides |= (s.position - obstacle).norm() < r + kRadius;
+    ASSERT_TRUE(uncheckedCollides) << "the test needs a corner the unrefined curve cuts";
+
+    const BSplineTrajectory traj(w, si);
+    EXPECT_GT(traj.refinements(), 0u);
+    for (const auto& s : traj.sample(1000.0))
+        EXPECT_GE((s.position - obstacle).norm(), r + kRadius) << "t " << s.t;
+    EXPECT_LE(traj.derivativeBounds().acceleration, 3.0);
+}
+
+TEST(BSplineTrajectory, ThrowsWhenThePathItselfCollides)
+{
+    const std::vector<Vec3> w{Vec3(0, 0, 5), Vec3(10, 0, 5)};
+    const auto si = sphereWorld({{Vec3(5, 0, 5), 0.5}}, -2.0, 12.0);
+    EXPECT_THROW(BSplineTrajectory(w, si), std::runtime_error);
+}
+
+TEST(BSplineTrajectory, CollisionFreeOnPlannerPathsInBothWorlds)
+{
+    ompl::RNG::setSeed(42);
+    for (const std::string name : {"paper-boxes", "forest"})
+        for (std::uint64_t seed : {0u, 1u})
+        {
+            const auto world = ompl_mav::makeWorld(name, seed, 0.2, kRadius);
+            const auto si = ompl_mav::makeSpaceInformation(world, kRadius);
+            og::SimpleSetup ss(si);
+            ss.setStartAndGoalStates(
+                [&]
+                {
+                    ob::ScopedState<> s(si);
+                    for (int a = 0; a < 3; ++a)
+                        s[a] = world.start[a];
+                    return s;
+                }(),
+                [&]
+                {
+                    ob::ScopedState<> g(si);
+                    for (int a = 0; a < 3; ++a)
+                        g[a] = world.goal[a];
+                    return g;
+                }());
+            ss.setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
+            ss.setPlanner(std::make_shared<og::RRTstar>(si));
+            // Stop soon after the first solution (rewiring with a 5 cm motion check is what costs).
+            unsigned iterations = 0;
+            const auto status = ss.solve(ob::plannerOrTerminationCondition(
+                ob::timedPlannerTerminationCondition(60.0),
+                ob::PlannerTerminationCondition(
+                    [&] { return ++iterations > 300 && ss.haveExactSolutionPath(); })));
+            ASSERT_TRUE(status == ob::PlannerStatus::EXACT_SOLUTION) << name << " " << seed;
+            const og::PathGeometric& path = ss.getSolutionPath();
+            for (const auto& opt : optionVariants())
+            {
+                const BSplineTrajectory traj(path, opt);
+                // Reference: the true world shapes at 1 cm spacing along the curve (the OcTree covers them).
+                const double step = 0.01 / opt.vMax;
+                for (double t = 0.0; t <= traj.duration(); t += step)
+                {
+                    const Vec3 p = traj.position(t);
+                    ASSERT_FALSE(world.sphereCollides(p, kRadius)) << name << " " << seed << " t " << t;
+                    ASSERT_TRUE((p.array() >= world.lower.array()).all() &&
+                                (p.array() <= world.upper.array()).all());
+                }
+                EXPECT_LE(traj.derivativeBounds().velocity, opt.vMax);
+                EXPECT_LE(traj.derivativeBounds().acceleration, opt.aMax);
+                EXPECT_GE(traj.duration(), BSplineTrajectory::restToRestLowerBound(
+                                               (world.goal - world.start).norm(), opt.vMax, opt.aMax));
+            }
+        }
+}
+
+TEST(BSplineTrajectory, AcceptsSE3Paths)
+{
+    auto space = std::make_shared<ob::SE3StateSpace>();
+    ob::RealVectorBounds bounds(3);
+    bounds.setLow(-10);
+    bounds.setHigh(10);
+    space->setBounds(bounds);
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    si->setStateValidityChecker([](const ob::State*) { return true; });
+    si->setup();
+    og::PathGeometric path(si);
+    for (const Vec3& p : {Vec3(0, 0, 0), Vec3(3, 0, 1), Vec3(3, 4, 1)})
+    {
+        ob::ScopedState<ob::SE3StateSpace> s(si);
+        s->setXYZ(p.x(), p.y(), p.z());
+        s->rotation().setIdentity();
+        path.append(s.get());
+    }
+    const BSplineTrajectory traj(path);
+    EXPECT_LT((traj.position(0) - Vec3(0, 0, 0)).norm(), 1e-12);
+    EXPECT_LT((traj.position(traj.duration()) - Vec3(3, 4, 1)).norm(), 1e-12);
+}
+
+TEST(BSplineTrajectory, RejectsBadInput)
+{
+    const std::vector<Vec3> ok{Vec3::Zero(), Vec3(1, 0, 0), Vec3(2, 1, 0)};
+    auto expectMessage = [](auto&& make, const std::string& fragment)
+    {
+        try
+        {
+            make();
+            ADD_FAILURE() << "no exception, expected one mentioning '" << fragment << "'";
+        }
+        catch (const std::invalid_argument& e)
+        {
+            EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+        }
+    };
+    expectMessage([] { BSplineTrajectory(std::vector<Vec3>{Vec3::Zero()}, nullptr); },
+                  "at least 2 waypoints");
+    expectMessage([] { BSplineTrajectory(std::vector<Vec3>{}, nullptr); }, "at least 2 waypoints");
+    expectMessage(
+        [] {
+            BSplineTrajectory(std::vector<Vec3>{Vec3::Zero(), Vec3(1, 0, 0), Vec3(1, 0, 0)}, nullptr);
+        },
+        "waypoint 2 repeats waypoint 1");
+    expectMessage(
+        [] {
+            BSplineTrajectory(std::vector<Vec3>{Vec3::Zero(), Vec3(NAN, 0, 0)}, nullptr);
+        },
+        "waypoint 1 is not finite");
+    for (const auto& [field, value] : std::vector<std::pair<std::string, double>>{
+             {"vMax", 0.0}, {"vMax", -1.0}, {"aMax", 0.0}, {"jMax", -2.0}, {"aMax", INFINITY}, {"vMax", NAN}})
+    {
+        BSplineTrajectory::Options o;
+        (field == "vMax" ? o.vMax : field == "aMax" ? o.aMax : o.jMax) = value;
+        expectMessage([&] { BSplineTrajectory(ok, nullptr, o); }, field);
+    }
+    BSplineTrajectory::Options deg4;
+    deg4.degree = 4;
+    expectMessage([&] { BSplineTrajectory(ok, nullptr, deg4); }, "degree");
+    BSplineTrajectory::Options badKnot;
+    badKnot.knotInterval = -0.1;
+    expectMessage([&] { BSplineTrajectory(ok, nullptr, badKnot); }, "knotInterval");
+    expectMessage([&] { BSplineTrajectory(ok, nullptr, {}, Vec3(NAN, 0, 0)); }, "start velocity");
+    expectMessage([&] { BSplineTrajectory(ok, nullptr, {}, Vec3::Zero(), Vec3(0, INFINITY, 0)); },
+                  "start acceleration");
+    expectMessage([&] { BSplineTrajectory(ok, nullptr, {}, Vec3(5, 0, 0)); }, "exceeds vMax");
+    expectMessage([&] { BSplineTrajectory(ok, nullptr, {}, Vec3::Zero(), Vec3(0, 4, 0)); }, "exceeds aMax");
+    const BSplineTrajectory traj(ok, nullptr);
+    expectMessage([&] { traj.sample(0.0); }, "sample rate");
+    // A path in a space that has no position.
+    auto so2 = std::make_shared<ob::RealVectorStateSpace>(2);
+    so2->setBounds(-1, 1);
+    auto si2 = std::make_shared<ob::SpaceInformation>(so2);
+    si2->setup();
+    og::PathGeometric p2(si2);
+    expectMessage([&] { BSplineTrajectory{p2}; }, "RealVectorStateSpace(3)");
+}
