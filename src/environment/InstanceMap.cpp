@@ -7,6 +7,7 @@
 #include <boost/iterator/function_output_iterator.hpp>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <iterator>
@@ -52,7 +53,15 @@ public:
 
 struct InstanceMap::Builder
 {
+    /** A node still to visit: the lowest voxel key it covers and its depth. */
+    struct Frame
+    {
+        const octomap::OcTreeNode* node;
+        std::array<int, 3> minKey;
+        unsigned depth;
+    };
     std::vector<BBox> boxes;
+    std::vector<Frame> stack;
 };
 
 InstanceMap::InstanceMap() : builder_(std::make_unique<Builder>()) {}
@@ -78,52 +87,67 @@ std::size_t InstanceMap::update(const octomap::OcTree& tree, const Eigen::Vector
     const double range2 = range * range;
     const unsigned maxDepth = tree.getTreeDepth();
 
-    // Key-space bounding box of every voxel whose centre can be within range; clamped to the tree's keys.
-    octomap::OcTreeKey minKey, maxKey;
-    const double limit = tree.getNodeSize(0) * 0.5 - res;
-    for (unsigned i = 0; i < 3; ++i)
-    {
-        minKey[i] = tree.coordToKey(std::clamp(centre[i] - range, -limit, limit));
-        maxKey[i] = tree.coordToKey(std::clamp(centre[i] + range, -limit, limit));
-    }
-
-    const auto inRange = [&](const octomap::OcTreeKey& key, Eigen::Vector3d& c)
-    {
-        c = Eigen::Vector3d(tree.keyToCoord(key[0]), tree.keyToCoord(key[1]), tree.keyToCoord(key[2]));
-        return (c - centre).squaredNorm() <= range2;
-    };
     const auto push = [&](const Eigen::Vector3d& c)
     {
         boxes.emplace_back(BPoint(c.x() - half, c.y() - half, c.z() - half),
                            BPoint(c.x() + half, c.y() + half, c.z() + half));
     };
+    // Lower corner (m) of the voxel with key index k on one axis.
+    const double maxVal = double(tree.coordToKey(0.0)); // the key of the voxel [0, res)
+    const auto lowerCorner = [&](int k) { return (double(k) - maxVal) * res; };
 
-    Eigen::Vector3d c;
-    for (auto it = tree.begin_leafs_bbx(minKey, maxKey), end = tree.end_leafs_bbx(); it != end; ++it)
+    // Depth-first walk that only enters nodes which overlap the range ball and are occupied: an inner
+    // node's occupancy is the maximum of its children's (OctoMap keeps it so on every non-lazy update), so
+    // a free or unknown subtree holds no occupied voxel and is skipped whole. This avoids visiting the
+    // many free leaves the sensor's rays carve.
+    std::vector<Builder::Frame>& stack = builder_->stack;
+    stack.clear();
+    if (tree.getRoot() != nullptr)
+        stack.push_back({tree.getRoot(), {0, 0, 0}, 0});
+    while (!stack.empty())
     {
-        if (!tree.isNodeOccupied(*it))
-            continue;
-        const unsigned depth = it.getDepth();
-        if (depth == maxDepth)
+        const Builder::Frame f = stack.back();
+        stack.pop_back();
+        const int size = 1 << (maxDepth - f.depth); // edge length in voxels
+        Eigen::Vector3d lo, hi;
+        for (int a = 0; a < 3; ++a)
         {
-            if (inRange(it.getKey(), c))
-                push(c);
+            lo[a] = lowerCorner(f.minKey[a]);
+            hi[a] = lo[a] + size * res;
+        }
+        // No voxel centre of this node is within range if its whole box is farther away.
+        if ((centre.cwiseMax(lo).cwiseMin(hi) - centre).squaredNorm() > range2 ||
+            !tree.isNodeOccupied(f.node))
+            continue;
+        if (tree.nodeHasChildren(f.node))
+        {
+            const int childSize = size / 2;
+            for (unsigned i = 0; i < 8; ++i)
+                if (tree.nodeChildExists(f.node, i))
+                    stack.push_back(
+                        {tree.getNodeChild(f.node, i),
+                         {f.minKey[0] + ((i & 1) ? childSize : 0), f.minKey[1] + ((i & 2) ? childSize : 0),
+                          f.minKey[2] + ((i & 4) ? childSize : 0)},
+                         f.depth + 1});
             continue;
         }
-        // A pruned leaf covers a cube of voxels: emit those whose centre is in range.
-        const int cube = 1 << (maxDepth - depth);
-        const octomap::OcTreeKey base = it.getIndexKey();
-        octomap::OcTreeKey key;
-        for (int dx = 0; dx < cube; ++dx)
-            for (int dy = 0; dy < cube; ++dy)
-                for (int dz = 0; dz < cube; ++dz)
+        // An occupied leaf, possibly pruned (a cube of size^3 voxels): emit the voxels whose centre is in
+        // range.
+        Eigen::Vector3d c;
+        for (int dx = 0; dx < size; ++dx)
+        {
+            c.x() = lo.x() + (dx + 0.5) * res;
+            for (int dy = 0; dy < size; ++dy)
+            {
+                c.y() = lo.y() + (dy + 0.5) * res;
+                for (int dz = 0; dz < size; ++dz)
                 {
-                    key[0] = static_cast<octomap::key_type>(base[0] + dx);
-                    key[1] = static_cast<octomap::key_type>(base[1] + dy);
-                    key[2] = static_cast<octomap::key_type>(base[2] + dz);
-                    if (inRange(key, c))
+                    c.z() = lo.z() + (dz + 0.5) * res;
+                    if ((c - centre).squaredNorm() <= range2)
                         push(c);
                 }
+            }
+        }
     }
 
     auto next = std::make_shared<const Snapshot>(boxes, centre, range, res);
