@@ -1,16 +1,17 @@
 // Benchmark of ILQRSmoother against OMPL's PathSimplifier::smoothBSpline on the same planner paths
-// (BENCHMARKS.md, "smoothing"). For each world of each kind: plan with OMPL's RRTstar for a fixed time
-// (the raw, unsimplified path), build the InstanceMap over the path's region once (timed apart), then
-// smooth copies of the path with both smoothers and measure time, validity against the true shapes,
-// clearance, rotor forces, OMPL's smoothness() at 5 cm spacing and length ratio. A second part times
+// (BENCHMARKS.md, "smoothing"). For each world of each kind: plan with AdaptiveRRTstar (or OMPL's RRTstar)
+// for a fixed time (the raw, unsimplified path), build the InstanceMap over the path's region once (timed
+// apart), then smooth copies of the path with both smoothers and measure time, validity against the true
+// shapes, clearance, rotor forces, OMPL's smoothness() at 5 cm spacing and length ratio. A second part times
 // iLQR iterations for windows of 50 and 100 steps.
 //
-//   bench_smoothing [--worlds N] [--plan-time s] [--kinds paper-boxes,forest]
+//   bench_smoothing [--worlds N] [--plan-time s] [--planner adaptive|rrtstar] [--kinds paper-boxes,forest]
 
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 #include <ompl_mav/collision/SpaceSetup.h>
 #include <ompl_mav/environment/InstanceMap.h>
 #include <ompl_mav/environment/WorldGenerators.h>
+#include <ompl_mav/planners/AdaptiveRRTstar.h>
 #include <ompl_mav/smoothing/ILQRSmoother.h>
 
 #include <ompl/base/ProblemDefinition.h>
@@ -100,7 +101,7 @@ struct KindResult
     std::string kind;
     int worlds{0}, solved{0};
     std::vector<double> mapMs, mapBoxes;
-    std::vector<Sample> input, ilqr, bspline;
+    std::vector<Sample> input, ilqr, ilqrShortcut, bspline;
     std::vector<double> iterationsPerWindow;
     std::size_t windows{0}, accepted{0};
     double maxForce{0.0};
@@ -168,6 +169,7 @@ int main(int argc, char** argv)
     std::vector<std::string> kinds{"paper-boxes", "forest"};
     SmoothingCost::Weights weights;
     double speed = 1.0, dt = 0.05;
+    std::string plannerName = "adaptive";
     double tolerance = ILQRSolver::Options{}.relativeTolerance;
     int maxIterations = static_cast<int>(ILQRSolver::Options{}.maxIterations);
     for (int i = 1; i < argc; ++i)
@@ -189,6 +191,8 @@ int main(int argc, char** argv)
             weights.control = std::atof(argv[++i]);
         else if (a == "--obstacle-weight" && i + 1 < argc)
             weights.obstacle = std::atof(argv[++i]);
+        else if (a == "--planner" && i + 1 < argc)
+            plannerName = argv[++i];
         else if (a == "--tolerance" && i + 1 < argc)
             tolerance = std::atof(argv[++i]);
         else if (a == "--max-iterations" && i + 1 < argc)
@@ -208,7 +212,9 @@ int main(int argc, char** argv)
         {
             std::fprintf(
                 stderr,
-                "usage: %s [--worlds N] [--plan-time s] [--kinds paper-boxes,forest] [--position-weight w] "
+                "usage: %s [--worlds N] [--plan-time s] [--planner adaptive|rrtstar] [--kinds "
+                "paper-boxes,forest] "
+                "[--position-weight w] "
                 "[--velocity-weight w] [--attitude-weight w] [--rate-weight w] [--control-weight w] "
                 "[--obstacle-weight q] [--tolerance t] [--max-iterations n] [--speed m/s] [--dt s]\n",
                 argv[0]);
@@ -238,10 +244,14 @@ int main(int argc, char** argv)
             }
             pdef->setStartAndGoalStates(start, goal);
             pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
-            og::RRTstar planner(si);
-            planner.setProblemDefinition(pdef);
-            planner.setup();
-            const ob::PlannerStatus status = planner.solve(ob::timedPlannerTerminationCondition(planTime));
+            ob::PlannerPtr planner;
+            if (plannerName == "rrtstar")
+                planner = std::make_shared<og::RRTstar>(si);
+            else
+                planner = std::make_shared<AdaptiveRRTstar>(si);
+            planner->setProblemDefinition(pdef);
+            planner->setup();
+            const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(planTime));
             if (status != ob::PlannerStatus::EXACT_SOLUTION)
                 continue;
             ++res.solved;
@@ -307,6 +317,31 @@ int main(int argc, char** argv)
                     }
             }
 
+            // The same smoother after the greedy shortcut of waypoints (setShortcutFirst).
+            {
+                og::PathGeometric shortcut(input);
+                ILQRSmoother second(si);
+                second.setObstacleDistance(map);
+                second.setWeights(weights);
+                second.setCruiseSpeed(speed);
+                second.setTimeStep(dt);
+                second.setSolverOptions(smoother.getSolverOptions());
+                second.setShortcutFirst(true);
+                const auto s0 = std::chrono::steady_clock::now();
+                const std::clock_t sc0 = std::clock();
+                second.smooth(shortcut, ob::plannerNonTerminatingCondition());
+                const double cpu = 1e3 * double(std::clock() - sc0) / CLOCKS_PER_SEC;
+                res.ilqrShortcut.push_back(
+                    measure(shortcut, 1e3 * seconds(s0, std::chrono::steady_clock::now()), cpu));
+                for (const auto& w : second.windows())
+                    if (w.statistics.accepted)
+                        for (const auto& u : w.controls)
+                        {
+                            res.maxForce = std::max(res.maxForce, u.maxCoeff());
+                            res.forcesWithinBounds = res.forcesWithinBounds && second.model().withinBounds(u);
+                        }
+            }
+
             og::PathGeometric bspline(input);
             og::PathSimplifier simplifier(si);
             t0 = std::chrono::steady_clock::now();
@@ -355,8 +390,9 @@ int main(int argc, char** argv)
                         quantile(ratio, 0.5), quantile(l, 0.5),
                         l.empty() ? std::nan("") : *std::max_element(l.begin(), l.end()));
         };
-        row("input (RRTstar)", r.input);
+        row("input (planner)", r.input);
         row("ILQRSmoother", r.ilqr);
+        row("ILQRSmoother + shortcut", r.ilqrShortcut);
         row("smoothBSpline", r.bspline);
     }
     std::printf(

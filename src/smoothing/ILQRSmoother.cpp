@@ -172,12 +172,11 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
     if (!isR3 && !isSE3_)
         throw ompl::Exception("ILQRSmoother: state space '" + space->getName() +
                               "' is neither RealVectorStateSpace(3) nor SE3StateSpace");
-    const std::size_t n = path.getStateCount();
-    if (n < 3)
+    if (path.getStateCount() < 3)
         return false;
 
-    std::vector<Eigen::Vector3d> points(n);
-    for (std::size_t i = 0; i < n; ++i)
+    std::vector<Eigen::Vector3d> points(path.getStateCount());
+    for (std::size_t i = 0; i < points.size(); ++i)
     {
         const ompl::base::State* s = path.getState(i);
         bool finite;
@@ -200,6 +199,40 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
                                         " of the path is not finite");
     }
 
+    // The waypoints the windows use: all of them, or those left by the greedy shortcut.
+    std::vector<std::size_t> kept(points.size());
+    for (std::size_t i = 0; i < kept.size(); ++i)
+        kept[i] = i;
+    if (shortcutFirst_)
+    {
+        kept.assign(1, 0);
+        while (kept.back() + 1 < points.size())
+        {
+            std::size_t far = kept.back() + 1;
+            while (far + 1 < points.size() &&
+                   si_->checkMotion(path.getState(kept.back()), path.getState(far + 1)))
+                ++far;
+            kept.push_back(far);
+        }
+    }
+    const std::size_t n = kept.size();
+    {
+        std::vector<Eigen::Vector3d> reduced(n);
+        for (std::size_t i = 0; i < n; ++i)
+            reduced[i] = points[kept[i]];
+        points.swap(reduced);
+    }
+    if (n < 3)
+    {
+        if (n == path.getStateCount())
+            return false;
+        ompl::geometric::PathGeometric shortcut(si_);
+        for (std::size_t i : kept)
+            shortcut.append(path.getState(i));
+        path = shortcut;
+        return true;
+    }
+
     activeDistance_ = weights_.obstacle > 0.0 ? prepareDistance(points) : nullptr;
     cost_.setObstacles(activeDistance_, getRobotRadius());
     const QuadrotorModel& model = solver_.model();
@@ -217,8 +250,9 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
     };
     auto appendInput = [&](std::size_t i)
     {
-        if (si_->distance(out.getState(out.getStateCount() - 1), path.getState(i)) > degenerateLength)
-            out.append(path.getState(i));
+        const ompl::base::State* input = path.getState(kept[i]);
+        if (si_->distance(out.getState(out.getStateCount() - 1), input) > degenerateLength)
+            out.append(input);
     };
 
     bool changed = false;
@@ -228,7 +262,7 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
     {
         Window& window = windows_[i - 1];
         WindowStatistics& stats = window.statistics;
-        stats.waypoint = i;
+        stats.waypoint = kept[i];
         const Eigen::Vector3d d1 = points[i] - points[i - 1];
         const Eigen::Vector3d d2 = points[i + 1] - points[i];
         const double l1 = d1.norm(), l2 = d2.norm();
@@ -376,9 +410,12 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
     const std::size_t rejected = windows_.size() - acceptedWindows();
     if (rejected > 0)
         OMPL_INFORM("ILQRSmoother: %zu of %zu windows kept their input", rejected, windows_.size());
-    if (changed)
+    if (changed || n != path.getStateCount())
+    {
         path = out;
-    return changed;
+        return true;
+    }
+    return false;
 }
 
 } // namespace ompl_mav

@@ -49,6 +49,8 @@ class InstanceMap;
  * join exactly). Otherwise the window is retried with stiffer tracking (position weight times 10), up
  * to `maxAttempts` solves, and then keeps its input; windows() says which.
  *
+ * Optionally (setShortcutFirst) waypoints that a valid straight motion can skip are dropped first.
+ *
  * Works on RealVectorStateSpace(3) and SE3StateSpace paths; in SE3 the new states take the vehicle's
  * attitude as orientation, the waypoints kept from the input keep theirs. Units: metres, seconds.
  * Not thread-safe: one smoother per thread.
@@ -110,6 +112,13 @@ public:
     void setMaxAttempts(unsigned attempts);
     unsigned getMaxAttempts() const { return maxAttempts_; }
 
+    /** Before the windows, drop every waypoint the path can skip by a valid straight motion (greedy, from
+     *  the start: each waypoint connects to the farthest of the following ones before the first invalid
+     *  straight line). Fewer, longer segments give the windows room to turn. Default false: the paper's
+     *  windows on the path as given. */
+    void setShortcutFirst(bool shortcut) { shortcutFirst_ = shortcut; }
+    bool getShortcutFirst() const { return shortcutFirst_; }
+
     void setWeights(const SmoothingCost::Weights& weights) { weights_ = weights; }
     const SmoothingCost::Weights& getWeights() const { return weights_; }
     void setSolverOptions(const ILQRSolver::Options& options) { solver_.setOptions(options); }
@@ -150,6 +159,7 @@ private:
     unsigned maxAttempts_{3};
     double robotRadius_{-1.0};
     bool isSE3_{false};
+    bool shortcutFirst_{false};
 
     std::shared_ptr<const ObstacleDistance> distance_;
     std::unique_ptr<InstanceMap> defaultMap_;
