@@ -6,7 +6,7 @@
 Writes DIR/NAME-time-to-first-solution.png (box plots per planner, log scale) and, when the database has a
 progress table with best costs, DIR/NAME-cost-over-time.png (median and quartiles of the best cost over
 time per planner). With --table prints markdown tables: success, mean/median time to first solution and
-ratios of medians to each baseline; cost after 0.1 s and 1 s and its coefficient of variation when
+ratios of medians (over solved runs) to each baseline; cost after 0.1 s and 1 s and its coefficient of variation when
 recorded; and the share of planning time per stage when the runs were timed by stage.
 """
 import argparse
@@ -137,23 +137,30 @@ def plot_costs(conn, runs, names, path):
 
 
 def print_tables(runs, names, baselines, experiments):
-    print("Worlds (experiments): %d; runs per planner: %s" % (
+    print("Worlds (experiments): %d; runs per planner: %s. Means and medians are over solved runs unless said." % (
         experiments, ", ".join("%s %d" % (n, len(runs[n])) for n in names)))
     print()
-    base = {b: statistics.median(values(runs[b], "time_to_first_solution")) for b in baselines
-            if b in runs and values(runs[b], "time_to_first_solution")}
-    head = "| planner | success | mean time to first solution (s) | median (s) |" + \
-           "".join(" median / %s |" % b for b in base)
+    def censored_median(n):
+        t = values(runs[n], "time_to_first_solution")
+        all_runs = sorted(t + [math.inf] * (len(runs[n]) - len(t)))
+        return statistics.median(all_runs) if all_runs else math.inf
+
+    base = {b: censored_median(b) for b in baselines if b in runs and censored_median(b) < math.inf}
+    head = "| planner | success | mean time to first solution (s) | median (s) | median, unsolved as > limit (s) |" + \
+           "".join(" median / %s (unsolved as > limit) |" % b for b in base)
     print(head)
-    print("|" + " --- |" * (4 + len(base)))
+    print("|" + " --- |" * (5 + len(base)))
     for n in names:
         t = values(runs[n], "time_to_first_solution")
         solved = sum(1 for r in runs[n] if r.get("solved"))
-        row = "| %s | %d/%d (%.0f %%) | %s | %s |" % (
+        censored = sorted(t + [math.inf] * (len(runs[n]) - len(t)))
+        overall = statistics.median(censored) if censored else None
+        row = "| %s | %d/%d (%.0f %%) | %s | %s | %s |" % (
             n, solved, len(runs[n]), 100.0 * solved / max(1, len(runs[n])),
-            fmt(statistics.mean(t)) if t else "-", fmt(statistics.median(t)) if t else "-")
+            fmt(statistics.mean(t)) if t else "-", fmt(statistics.median(t)) if t else "-",
+            "> limit" if overall == math.inf else fmt(overall))
         for b, m in base.items():
-            row += " %s |" % (fmt(statistics.median(t) / m, 3) if t and m > 0 else "-")
+            row += " %s |" % (fmt(overall / m, 3) if overall < math.inf and m > 0 else "-")
         print(row)
     cost_keys = [k for k in ("cost_at_100_ms", "cost_at_1_s") if any(values(runs[n], k, False) for n in names)]
     if cost_keys:
