@@ -6,7 +6,8 @@
 //     baseline for a map that follows the vehicle,
 //   - dynamicEDT3D kept incrementally over a fixed box around the whole path (update() of the changes),
 // and the nearest-distance query time of InstanceMap::distance against DynamicEDTOctomap::getDistance at
-// the same random points. Writes one CSV row per scan and prints medians and ratios.
+// the same random points. Writes one CSV row per scan and prints medians and ratios. Update and batch
+// times are thread CPU time; single-query latencies are wall-clock (steady_clock).
 //
 //   bench_mapping [--scans 200] [--seed 0] [--queries 1000] [--out mapping.csv]
 #include <ompl_mav/environment/DepthCamera.h>
@@ -23,6 +24,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -34,9 +36,18 @@ namespace
 {
 using Clock = std::chrono::steady_clock;
 
-double msSince(Clock::time_point t0)
+/** This thread's CPU time (ms): update and batch timings use it, so that time slices lost to the other
+ *  jobs of a shared machine do not count. Per-query latencies use the wall clock (steady_clock). */
+double cpuMs()
 {
-    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return 1e3 * double(ts.tv_sec) + 1e-6 * double(ts.tv_nsec);
+}
+
+double msSince(double t0)
+{
+    return cpuMs() - t0;
 }
 
 double percentile(std::vector<double> v, double q)
@@ -157,7 +168,7 @@ int main(int argc, char** argv)
     {
         const Eigen::Isometry3d& pose = poses[std::size_t(i)];
         const Eigen::Vector3d centre = pose.translation();
-        auto t0 = Clock::now();
+        double t0 = cpuMs();
         camera.scan(world, pose, scan);
         raycastMs.push_back(msSince(t0));
         // Query points: uniform in the region's cube, clipped to the world's height.
@@ -173,16 +184,16 @@ int main(int argc, char** argv)
         {
             Channel& ch = *chp;
             octomap::OcTree& tree = ch.mapper.tree();
-            t0 = Clock::now();
+            t0 = cpuMs();
             ch.mapper.insert(scan);
             ch.insertMs.push_back(msSince(t0));
 
-            t0 = Clock::now();
+            t0 = cpuMs();
             ch.boxes.push_back(double(ch.instanceMap.update(tree, centre, range)));
             ch.rebuildMs.push_back(msSince(t0));
 
             // dynamicEDT3D over the same region, built from the same tree.
-            t0 = Clock::now();
+            t0 = cpuMs();
             DynamicEDTOctomap local(edtMaxDist, &tree, toOcto(centre - Eigen::Vector3d::Constant(range)),
                                     toOcto(centre + Eigen::Vector3d::Constant(range)), false);
             local.update();
@@ -191,7 +202,7 @@ int main(int argc, char** argv)
             tree.resetChangeDetection();
 
             ch.incrementalMapper.insert(scan);
-            t0 = Clock::now();
+            t0 = cpuMs();
             ch.incrementalEdt->update();
             ch.edtIncrementalMs.push_back(msSince(t0));
 
@@ -213,16 +224,16 @@ int main(int argc, char** argv)
             // The same queries timed as one batch (no clock call per query): InstanceMap::distance,
             // the same against one snapshot (no atomic load per query), and the EDT.
             double acc = 0.0;
-            t0 = Clock::now();
+            t0 = cpuMs();
             for (const auto& q : points)
                 acc += ch.instanceMap.distance(q);
             ch.batchImUs.push_back(1e3 * msSince(t0) / double(points.size()));
             const auto snap = ch.instanceMap.snapshot();
-            t0 = Clock::now();
+            t0 = cpuMs();
             for (const auto& q : points)
                 acc += ompl_mav::InstanceMap::distance(snap.get(), q);
             ch.batchSnapshotUs.push_back(1e3 * msSince(t0) / double(points.size()));
-            t0 = Clock::now();
+            t0 = cpuMs();
             for (const auto& q : points)
                 acc += double(local.getDistance(toOcto(q)));
             ch.batchEdtUs.push_back(1e3 * msSince(t0) / double(points.size()));

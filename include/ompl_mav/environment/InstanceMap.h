@@ -26,6 +26,9 @@ namespace ompl_mav
  * m) of the update's `centre`. Pruned (merged) OcTree leaves are split into voxels of the tree's
  * resolution, so one box is always one voxel and `nearest(p, k)` returns k voxels, exactly as a brute force
  * over the voxels would.
+ * update() walks only the OcTree branches that overlap the range ball and whose inner-node occupancy
+ * (the maximum of their children's, as OctoMap maintains it) is occupied, so it never visits the free space
+ * the sensor carves. A tree filled with lazy updates must have had updateInnerOccupancy() called first.
  *
  * distance(p) is the exact distance from p to the nearest voxel box (0 on or inside one), not to a box
  * corner or centre; +inf when the map holds no voxel (never updated, or nothing occupied in range).
