@@ -493,3 +493,29 @@ TEST(ILQRSmoother, TerminationConditionIsHonoured)
         EXPECT_TRUE(path.check());
     }
 }
+
+TEST(ILQRSmoother, ShortcutFirstDropsSkippableWaypoints)
+{
+    // A wall between x = 2.5 and 3.5 for y < 2: the zig-zag's first corners can be skipped, the detour
+    // around the wall cannot.
+    const World world = cornerWorld({{Eigen::Vector3d(2.5, -2.0, -1.0), Eigen::Vector3d(3.5, 2.0, 3.0)}});
+    auto si = makeSpaceInformation(world, 0.2, 0.05);
+    const std::vector<Eigen::Vector3d> input{{0, 0, 1},   {0.5, 0.3, 1}, {1, 0, 1}, {1.5, 0.3, 1},
+                                             {2, 2.8, 1}, {4, 2.8, 1},   {5, 0, 1}};
+    og::PathGeometric path = makePath(si, input);
+    ASSERT_TRUE(path.check());
+    ILQRSmoother smoother(si);
+    smoother.setShortcutFirst(true);
+    EXPECT_TRUE(smoother.smooth(path));
+    EXPECT_TRUE(path.check());
+    // The windows are those of the shortcut path: fewer corners than the input's five.
+    EXPECT_LT(smoother.windows().size(), input.size() - 2);
+    EXPECT_GE(smoother.windows().size(), 1u);
+    for (const auto& w : smoother.windows())
+        EXPECT_GT(w.statistics.waypoint, 1u); // waypoints 1 and 2 can be skipped from the start
+    const auto out = positions(path);
+    EXPECT_LE((out.front() - input.front()).norm(), 1e-12);
+    EXPECT_LE((out.back() - input.back()).norm(), 1e-12);
+    EXPECT_GT(minClearance(world, out, 0.2), 0.0);
+    expectWindowsWithinBounds(smoother);
+}
