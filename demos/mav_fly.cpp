@@ -201,7 +201,7 @@ int main(int argc, char** argv)
         if ((settings.faults.dropoutLength > 0.0) != (settings.faults.dropoutPeriod > 0.0))
             throw std::invalid_argument(
                 "options --dropout-length and --dropout-period must be given together");
-        ompl::msg::setLogLevel(verbose ? ompl::msg::LOG_INFO : ompl::msg::LOG_ERROR);
+        ompl::msg::setLogLevel(verbose ? ompl::msg::LOG_INFO : ompl::msg::LOG_NONE);
 
         if (!mapFile.empty())
         {

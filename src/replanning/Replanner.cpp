@@ -116,8 +116,10 @@ Replanner::Replanner(const ReplannerSettings& settings) : settings_(settings)
     ob::RealVectorBounds bounds(3);
     for (int a = 0; a < 3; ++a)
     {
-        bounds.setLow(a, s.lower[a]);
-        bounds.setHigh(a, s.upper[a]);
+        // The whole sphere stays inside the map.
+        const double shrink = s.upper[a] - s.lower[a] > 4.0 * s.robotRadius ? s.robotRadius : 0.0;
+        bounds.setLow(a, s.lower[a] + shrink);
+        bounds.setHigh(a, s.upper[a] - shrink);
     }
     space->setBounds(bounds);
     si_ = std::make_shared<ob::SpaceInformation>(space);
@@ -288,7 +290,8 @@ double Replanner::collisionAhead(double time) const
     if (!f)
         return std::numeric_limits<double>::infinity();
     const BSplineTrajectory& traj = *f->trajectory;
-    const double threshold = settings_.robotRadius + 0.5 * settings_.planningMargin;
+    const double threshold =
+        std::min(settings_.robotRadius + 0.5 * settings_.planningMargin, f->radius - 0.01);
     const double dt = 0.05 / std::max(0.1, settings_.trajectory.vMax);
     double along = 0.0;
     Eigen::Vector3d last = traj.position(std::clamp(time - f->start, 0.0, traj.duration()));
@@ -331,6 +334,7 @@ bool Replanner::generate(double time, std::string& why)
     Eigen::Vector3d v0 = Eigen::Vector3d::Zero(), a0 = Eigen::Vector3d::Zero();
     bool joined = false;
     double startTime = time;
+    Eigen::Vector3d planStart = start;
     if (const Flown* f = flownAt(time))
     {
         const double tau = time + s.joinLatency - f->start;
@@ -341,10 +345,23 @@ bool Replanner::generate(double time, std::string& why)
             a0 = f->trajectory->acceleration(tau);
             joined = true;
             startTime = time + s.joinLatency;
+            // Plan from a little further along the trajectory being flown, so that the new trajectory
+            // leaves the join along v0 for a while before it turns (a sharp turn right at the join cannot
+            // be followed at speed).
+            planStart = start;
+            const double lead = tau + s.leadTime;
+            if (lead < f->trajectory->duration())
+            {
+                const Eigen::Vector3d q = f->trajectory->position(lead);
+                if (map_->distance(q) > s.robotRadius + s.planningMargin && (q - start).norm() > 0.05)
+                    planStart = q;
+            }
         }
         else
             start = f->trajectory->position(f->trajectory->duration());
     }
+    if (!joined)
+        planStart = start;
     if (!start.allFinite())
     {
         why = "start " + fmt(start) + " is not finite";
@@ -352,10 +369,12 @@ bool Replanner::generate(double time, std::string& why)
     }
     // A start closer than radius + margin to the updated map (the map moved, or the vehicle drifted):
     // plan with the margin it still has, as long as the vehicle itself is free.
-    const double startDistance = map_->distance(start);
+    const double startDistance = std::min(map_->distance(start), map_->distance(planStart));
     if (startDistance <= s.robotRadius + s.planningMargin)
     {
-        if (startDistance <= s.robotRadius + 0.02)
+        // The map's voxels cover surfaces conservatively (up to half a voxel diagonal), so a map distance
+        // below the radius need not be a collision: escape with a radius down to half the vehicle's.
+        if (startDistance - 0.02 < 0.5 * s.robotRadius)
         {
             why = "start " + fmt(start) + " is in collision with the map (distance " + fmt(startDistance) +
                   " m)";
@@ -367,17 +386,18 @@ bool Replanner::generate(double time, std::string& why)
     // 3. MultiRRTstar towards the goal, or, beyond the horizon, towards the freest point on the horizon.
     t0 = Clock::now();
     bool towardsGoal = true;
-    const Eigen::Vector3d target = planningTarget(start, towardsGoal);
+    const Eigen::Vector3d target = planningTarget(planStart, towardsGoal);
     auto pdef = std::make_shared<ob::ProblemDefinition>(si_);
     ob::State* st = si_->allocState();
-    setPosition(st, start);
+    setPosition(st, planStart);
     pdef->addStartState(st);
     setPosition(st, target);
     pdef->setGoalState(st, 1e-3);
     si_->freeState(st);
     pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si_));
     planner_->setProblemDefinition(pdef);
-    const ob::PlannerStatus status = planner_->solve(ob::timedPlannerTerminationCondition(s.planningTime));
+    const ob::PlannerStatus status =
+        planner_->solve(ob::timedPlannerTerminationCondition(s.planningTime * (1.0 + attempts_)));
     timing.plan = secondsSince(t0);
     if (!(status == ob::PlannerStatus::EXACT_SOLUTION || status == ob::PlannerStatus::APPROXIMATE_SOLUTION) ||
         planner_->selectedIndex() < 0)
@@ -396,6 +416,13 @@ bool Replanner::generate(double time, std::string& why)
         if (c.rejected || c.clearance <= 0.0)
             break;
         og::PathGeometric raw(*c.path);
+        if (planStart != start)
+        {
+            ob::State* js = si_->allocState();
+            setPosition(js, start);
+            raw.prepend(js);
+            si_->freeState(js);
+        }
         endsAtGoal =
             towardsGoal && (MapValidityChecker::position(raw.getStates().back()) - goal_).norm() < 1e-3;
         if (raw.length() < 0.05 && !endsAtGoal)
@@ -422,12 +449,17 @@ bool Replanner::generate(double time, std::string& why)
         }
         timing.smooth += secondsSince(t0);
         t0 = Clock::now();
-        for (int variant = changed ? 0 : 1; variant < 2 && !trajectory; ++variant)
+        // Cruise a little below vMax so that later joins (whose first knot interval is fixed by the start
+        // state) stay within the limits; then retry at the full limit.
+        for (int variant = changed ? 0 : 2; variant < 4 && !trajectory; ++variant)
         {
+            BSplineTrajectoryOptions options = s.trajectory;
+            if (variant % 2 == 0)
+                options.vMax *= 0.95;
             try
             {
                 trajectory =
-                    std::make_shared<BSplineTrajectory>(variant == 0 ? smoothed : raw, s.trajectory, v0, a0);
+                    std::make_shared<BSplineTrajectory>(variant < 2 ? smoothed : raw, options, v0, a0);
             }
             catch (const std::exception& e)
             {
@@ -456,6 +488,7 @@ bool Replanner::generate(double time, std::string& why)
     pending_.effective = time + elapsed;
     pending_.start = joined ? startTime : pending_.effective;
     pending_.endsAtGoal = endsAtGoal;
+    pending_.radius = checker_->radius();
     hasPending_ = true;
     std::vector<Eigen::Vector3d> samples;
     for (double t = 0.0; t < trajectory->duration(); t += 0.1)
@@ -499,14 +532,18 @@ Eigen::Vector3d Replanner::planningTarget(const Eigen::Vector3d& start, bool& to
                 const Eigen::Vector3d p = centre + ring * (std::cos(a) * u + std::sin(a) * w);
                 if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any())
                     continue;
-                const double c = std::min(map_->distance(p) - free, 2.0);
-                if (c > best)
+                const double c = map_->distance(p) - free;
+                if (!(c > s.safetyClearance))
+                    continue;
+                // Freest, capped at 1 m so that open space ties, and level with the horizon point.
+                const double score = std::min(c, 1.0) - 0.3 * std::abs(p.z() - centre.z());
+                if (score > best)
                 {
-                    best = c;
+                    best = score;
                     bestPoint = p;
                 }
             }
-            if (best > s.safetyClearance)
+            if (std::isfinite(best))
                 return bestPoint;
         }
     }
@@ -567,7 +604,15 @@ double Replanner::step(double time)
                            (pending_.endsAtGoal ? " to the goal" : " to the horizon") + " in " +
                            fmt(1e3 * c.total, 1) + " ms");
         }
-        else if (++attempts_ > s.retryBudget)
+        else if (++attempts_ <= s.retryBudget && !holding_ && std::isfinite(collisionAhead(time)))
+        {
+            hold(time);
+            transition(time, ReplannerState::Gen,
+                       "not successful (attempt " + std::to_string(attempts_) + " of " +
+                           std::to_string(s.retryBudget + 1) + "): " + why +
+                           "; the trajectory being flown collides ahead: holding position");
+        }
+        else if (attempts_ > s.retryBudget)
         {
             hold(time);
             retryAfterWait_ = true;

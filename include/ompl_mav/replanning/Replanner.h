@@ -40,16 +40,17 @@ struct ReplannerSettings
     Eigen::Vector3d upper{Eigen::Vector3d::Constant(1.0)};
     double robotRadius{0.3};
     /** Added to the radius for planning (hard: a plan never comes closer than radius + margin). */
-    double planningMargin{0.1};
+    double planningMargin{0.15};
     /** MultiRRTstar's safety_clearance beyond radius + margin (soft: the safest path is taken if none
      *  keeps it). */
-    double safetyClearance{0.2};
+    double safetyClearance{0.25};
     /** The planning horizon: a goal farther away is replaced by the freest point on rings around the
      *  horizon point towards it (the authors' rule; AdaptiveRRTstar then plans an exact path to it). */
     double horizon{6.0};
     /** InstanceMap range around the vehicle; <= 0 means horizon + 2 m. */
     double mapRange{0.0};
-    /** MultiRRTstar instances (0 = one per hardware thread) and wall-clock budget of one solve. */
+    /** MultiRRTstar instances (0 = one per hardware thread) and wall-clock budget of one solve; the k-th
+     *  retry of a Gen cycle gets (k + 1) times the budget. */
     unsigned instances{2};
     double planningTime{0.03};
     /** Wall-clock budget of the iLQR smoothing of one path; 0 turns smoothing off. */
@@ -64,6 +65,9 @@ struct ReplannerSettings
     double sensorTimeout{0.4};
     /** A replan joins the trajectory being flown this far ahead of the time it starts planning. */
     double joinLatency{0.15};
+    /** A joined replan plans from the point this far (s) beyond the join on the trajectory being flown,
+     *  and the new path starts with the straight segment from the join to it. */
+    double leadTime{0.4};
     /** In Wait with a goal held (after a failed Gen or a sensor stop), Gen is retried after this long. */
     double waitRetryPeriod{0.5};
     /** When the remaining trajectory collides closer than this (along the trajectory), the vehicle holds
@@ -174,6 +178,7 @@ private:
         double start{0.0};     ///< caller's time of the trajectory's t = 0
         double effective{0.0}; ///< caller's time from which it is flown
         bool endsAtGoal{false};
+        double radius{0.0}; ///< the checker radius (m) it was planned with
     };
 
     void transition(double time, ReplannerState to, const std::string& reason);
