@@ -3,6 +3,8 @@
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 #include <ompl_mav/collision/SpaceSetup.h>
 #include <ompl_mav/environment/WorldGenerators.h>
+#include <ompl_mav/planners/AdaptiveRRTstar.h>
+#include <ompl_mav/planners/MultiRRTstar.h>
 #include <ompl_mav/planners/ParallelPlan.h>
 
 #include <ompl/base/PlannerData.h>
@@ -19,7 +21,9 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <map>
 #include <set>
 #include <thread>
 
@@ -137,7 +141,10 @@ public:
 class CappedRRTstar : public og::RRTstar
 {
 public:
-    CappedRRTstar(const ob::SpaceInformationPtr& si, unsigned cap) : og::RRTstar(si), cap_(cap) {}
+    CappedRRTstar(const ob::SpaceInformationPtr& si, unsigned cap) : og::RRTstar(si), cap_(cap)
+    {
+        setRange(2.0);
+    }
 
     ob::PlannerStatus solve(const ob::PlannerTerminationCondition& ptc) override
     {
@@ -157,19 +164,27 @@ std::vector<Eigen::Vector3d> positions(const og::PathGeometric& path)
     return out;
 }
 
-// Reference: minimum over 1 cm samples of the exact distance to the occupied voxel boxes, minus the radius.
+// Reference: minimum over 1 cm samples of the exact distance to the occupied voxel boxes, minus the
+// radius. Only boxes within 3 m of a segment are searched (clearances in these tests are smaller).
 double bruteClearance(const std::vector<test::VoxelBox>& boxes, const std::vector<Eigen::Vector3d>& waypoints)
 {
     double best = std::numeric_limits<double>::infinity();
+    std::vector<test::VoxelBox> near;
     for (std::size_t k = 0; k + 1 < waypoints.size(); ++k)
     {
+        const Eigen::Vector3d lo = waypoints[k].cwiseMin(waypoints[k + 1]).array() - 3.0;
+        const Eigen::Vector3d hi = waypoints[k].cwiseMax(waypoints[k + 1]).array() + 3.0;
+        near.clear();
+        for (const auto& b : boxes)
+            if ((b.max.array() >= lo.array()).all() && (b.min.array() <= hi.array()).all())
+                near.push_back(b);
         const double length = (waypoints[k + 1] - waypoints[k]).norm();
         const int samples = std::max(1, static_cast<int>(std::ceil(length / 0.01)));
         for (int j = 0; j <= samples; ++j)
         {
             const Eigen::Vector3d p =
                 waypoints[k] + (waypoints[k + 1] - waypoints[k]) * (double(j) / samples);
-            best = std::min(best, test::bruteDistance(boxes, p) - kRadius);
+            best = std::min(best, test::bruteDistance(near, p) - kRadius);
         }
     }
     return best;
@@ -586,4 +601,132 @@ TEST(ParallelPlanConcurrency, RunsInOmplBenchmark)
     EXPECT_FALSE(exp.planners[0].runsProgressData.empty());
     for (const auto& run : exp.planners[0].runs)
         EXPECT_EQ(run.at("solved BOOLEAN"), "1");
+}
+
+TEST(MultiRRTstar, ForwardedParametersMatchAdaptiveRRTstarDefaults)
+{
+    World w = pillarWorld();
+    auto si = makeSpaceInformation(w, kRadius);
+    AdaptiveRRTstar single(si);
+    MultiRRTstar multi(si, 2);
+    std::map<std::string, std::string> a, m;
+    single.params().getParams(a);
+    multi.params().getParams(m);
+    for (const auto& [name, value] : a)
+    {
+        ASSERT_TRUE(m.count(name)) << name;
+        EXPECT_EQ(m[name], value) << name;
+    }
+    // a forwarded value reaches every instance, made before or after it was set
+    multi.params().setParam("range", "1.5");
+    multi.setProblemDefinition(makeProblem(si, w.start, w.goal));
+    multi.setup();
+    multi.params().setParam("goal_bias", "0.2");
+    for (const auto& inst : multi.instances())
+    {
+        EXPECT_DOUBLE_EQ(inst->as<AdaptiveRRTstar>()->getRange(), 1.5);
+        EXPECT_DOUBLE_EQ(inst->as<AdaptiveRRTstar>()->getGoalBias(), 0.2);
+    }
+    EXPECT_THROW(multi.setInstanceParameter("no_such_parameter", "1"), ompl::Exception);
+}
+
+TEST(MultiRRTstar, SingleInstanceBehavesLikeAdaptiveRRTstar)
+{
+    World w = makePaperBoxes(7, 0.2);
+    auto si = makeSpaceInformation(w, kRadius);
+    constexpr unsigned kIterations = 1500;
+
+    ompl::RNG::setSeed(99);
+    auto single = std::make_shared<AdaptiveRRTstar>(si);
+    auto pdef = makeProblem(si, w.start, w.goal);
+    single->setProblemDefinition(pdef);
+    single->setup();
+    // MultiRRTstar evaluates the condition once on entry: start one ahead
+    unsigned count = 1;
+    single->solve(ob::PlannerTerminationCondition([&] { return ++count > kIterations; }));
+    ASSERT_TRUE(pdef->hasSolution());
+    const auto expected = positions(*pdef->getSolutionPath()->as<og::PathGeometric>());
+
+    ompl::RNG::setSeed(99);
+    auto multi = std::make_shared<MultiRRTstar>(si, 1);
+    auto pdef1 = makeProblem(si, w.start, w.goal);
+    multi->setProblemDefinition(pdef1);
+    multi->setup();
+    unsigned count1 = 0;
+    multi->solve(ob::PlannerTerminationCondition([&] { return ++count1 > kIterations; }));
+    ASSERT_TRUE(pdef1->hasSolution());
+    EXPECT_EQ(positions(*pdef1->getSolutionPath()->as<og::PathGeometric>()), expected);
+}
+
+TEST(MultiRRTstar, CandidatesDifferAreSortedAndValid)
+{
+    World w = makePaperBoxes(8, 0.2);
+    auto si = makeSpaceInformation(w, kRadius);
+    auto multi = std::make_shared<MultiRRTstar>(si, 4);
+    auto pdef = makeProblem(si, w.start, w.goal);
+    multi->setProblemDefinition(pdef);
+    multi->setup();
+    multi->solve(ob::timedPlannerTerminationCondition(0.5));
+    const auto& cands = multi->candidates();
+    ASSERT_EQ(cands.size(), 4u);
+    const auto boxes = test::occupiedBoxes(*w.tree);
+    const double straight = (w.goal - w.start).norm();
+    for (std::size_t k = 0; k < cands.size(); ++k)
+    {
+        if (k > 0 && cands[k].exact == cands[k - 1].exact)
+        {
+            EXPECT_LE(cands[k - 1].cost, cands[k].cost);
+        }
+        EXPECT_GE(cands[k].cost, straight - 1e-9);
+        EXPECT_TRUE(cands[k].path->check());
+        const auto p = positions(*cands[k].path);
+        EXPECT_NEAR(cands[k].cost, pathLength(p) + cands[k].goalDistance, 1e-9);
+        EXPECT_NEAR(cands[k].goalDistance, (p.back() - w.goal).norm(), 1e-9);
+        EXPECT_NEAR(cands[k].clearance, bruteClearance(boxes, p), 0.01);
+        for (std::size_t j = 0; j < k; ++j)
+            EXPECT_NE(p, positions(*cands[j].path));
+    }
+}
+
+TEST(MultiRRTstarConcurrency, ManySolvesWithProgressSampledEveryMillisecond)
+{
+    World w = makePaperBoxes(9, 0.2);
+    auto si = makeSpaceInformation(w, kRadius);
+    auto multi = std::make_shared<MultiRRTstar>(si, 4);
+    auto pdef = makeProblem(si, w.start, w.goal);
+    multi->setProblemDefinition(pdef);
+    multi->setSafetyClearance(0.05);
+    multi->setup();
+    const auto props = multi->getPlannerProgressProperties();
+    std::atomic<bool> done{false};
+    std::atomic<long> samples{0};
+    std::atomic<bool> costSeen{false};
+    std::thread sampler(
+        [&]
+        {
+            while (!done.load())
+            {
+                if (std::isfinite(std::stod(props.at("best cost REAL")())))
+                    costSeen.store(true);
+                std::stoull(props.at("iterations INTEGER")());
+                ++samples;
+                std::this_thread::sleep_for(std::chrono::milliseconds(1));
+            }
+        });
+    int solved = 0;
+    for (int k = 0; k < 20; ++k)
+    {
+        if (k % 5 == 0)
+            multi->clear();
+        if (multi->solve(ob::timedPlannerTerminationCondition(0.05)) == ob::PlannerStatus::EXACT_SOLUTION)
+        {
+            ++solved;
+            EXPECT_TRUE(pdef->getSolutionPath()->as<og::PathGeometric>()->check());
+        }
+    }
+    done.store(true);
+    sampler.join();
+    EXPECT_GT(solved, 0);
+    EXPECT_GT(samples.load(), 0);
+    EXPECT_TRUE(costSeen.load());
 }

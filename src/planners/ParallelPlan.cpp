@@ -7,7 +7,13 @@
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/util/Exception.h>
 #include <ompl/util/String.h>
+#include <ompl/util/Time.h>
 
+// ThreadSanitizer does not model atomic_thread_fence; under it Asio's fenced blocks are left out, so Asio
+// synchronises through its scheduler's mutex alone, which TSan does see.
+#if defined(__SANITIZE_THREAD__) && !defined(BOOST_ASIO_DISABLE_FENCED_BLOCK)
+#define BOOST_ASIO_DISABLE_FENCED_BLOCK
+#endif
 #include <boost/asio/post.hpp>
 #include <boost/asio/thread_pool.hpp>
 
@@ -267,6 +273,9 @@ void ParallelPlan::noteCost(unsigned i, double cost, bool solved)
     {
         storeMin(bestCost_, cost);
         solved = true;
+        // as a single planner stops when the objective is satisfied (a threshold of +inf: the first solution)
+        if (objective_ != nullptr && objective_->isSatisfied(ob::Cost(cost)))
+            stop_.store(true);
     }
     if (solved && firstK_ > 0 && !solved_[i].exchange(true))
         if (solvedCount_.fetch_add(1) + 1 >= firstK_)
@@ -328,6 +337,7 @@ ob::PlannerStatus ParallelPlan::solve(const ob::PlannerTerminationCondition& ptc
         done_ = 0;
     }
     callerPtc_ = &ptc;
+    objective_ = pdef_->hasOptimizationObjective() ? pdef_->getOptimizationObjective().get() : nullptr;
     for (unsigned i = 0; i < n_; ++i)
         boost::asio::post(*pool_, [this, i] { runInstance(i); });
 
@@ -446,6 +456,7 @@ void ParallelPlan::runInstance(unsigned i)
 
 void ParallelPlan::evaluate(unsigned i, Candidate& candidate) const
 {
+    const ompl::time::point started = ompl::time::now();
     candidate = Candidate{};
     const ob::ProblemDefinitionPtr& pd = instancePdefs_[i];
     if (!pd->hasSolution())
@@ -468,6 +479,7 @@ void ParallelPlan::evaluate(unsigned i, Candidate& candidate) const
     ob::State* scratch = si_->allocState();
     pathClearance(*path, scratch, candidate.clearance, candidate.safe);
     si_->freeState(scratch);
+    candidate.evaluationTime = ompl::time::seconds(ompl::time::now() - started);
     candidate.path = std::move(path);
 }
 

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <ompl/base/OptimizationObjective.h>
 #include <ompl/base/Planner.h>
 #include <ompl/geometric/PathGeometric.h>
 
@@ -39,7 +40,9 @@ class OctoMapValidityChecker;
  *   created one after another on the calling thread, so ompl::RNG::setSeed makes runs reproducible).
  *   The SpaceInformation, validity checker and motion validator are shared and must be thread-safe.
  * - Every instance evaluates the caller's termination condition (concurrently, as in OMPL's own parallel
- *   planners; OMPL's timed and function conditions allow that); the first to see it true stops all. A
+ *   planners; OMPL's timed and function conditions allow that); the first to see it true stops all. As a
+ *   single planner does, all stop once an instance's best cost satisfies the caller's optimization
+ *   objective (a threshold of +inf: the first solution). A
  *   solve whose condition is already true returns TIMEOUT at once and changes nothing.
  * - Cost of a candidate is the paper's eq. (3): path length + distance (m) from its last waypoint to the
  *   goal. Candidates that reach the goal rank before approximate ones, then by cost. Clearance is the
@@ -69,6 +72,7 @@ public:
         double clearance{0.0};    ///< minimum clearance (m) along the path, <= 0 when it touches an obstacle
         bool safe{false};         ///< clearance >= safety_clearance at every sample
         bool rejected{false};     ///< set by rejectSelected()
+        double evaluationTime{0.0}; ///< seconds spent computing cost and clearance (on the instance's thread)
     };
 
     /** n instances made by `allocator`; n = 0 means std::thread::hardware_concurrency(). */
@@ -165,6 +169,7 @@ private:
     unsigned done_{0};
 
     const ompl::base::PlannerTerminationCondition* callerPtc_{nullptr};
+    const ompl::base::OptimizationObjective* objective_{nullptr};
     std::atomic<bool> stop_{false};
     std::atomic<unsigned> solvedCount_{0};
     std::unique_ptr<std::atomic<bool>[]> solved_;
