@@ -1,5 +1,7 @@
 #include <ompl_mav/planners/AdaptiveRRTstar.h>
 #include <ompl_mav/planners/GridAStar.h>
+#include <ompl_mav/planners/MultiRRTstar.h>
+#include <ompl_mav/planners/ParallelPlan.h>
 #include <ompl_mav/planners/PlannerRegistry.h>
 
 #include <ompl/geometric/planners/cforest/CForest.h>
@@ -51,6 +53,20 @@ PlannerRegistry makeDefaults()
     registry.add({"adaptiverrtstar", "AdaptiveRRTstar: the paper's improved RRT* (adaptive ellipsoid lattice)",
                   [](const ob::SpaceInformationPtr& si) -> ob::PlannerPtr
                   { return std::make_shared<AdaptiveRRTstar>(si); }});
+
+    // ---- multirrtstar: the paper's multiple RRT*, ParallelPlan over AdaptiveRRTstar (issue 4; parameter n) ----
+    registry.add({"multirrtstar", "MultiRRTstar: n AdaptiveRRTstar on a thread pool, cheapest safe path",
+                  [](const ob::SpaceInformationPtr& si) -> ob::PlannerPtr
+                  { return std::make_shared<MultiRRTstar>(si); }});
+
+    // ---- parallelplan: ParallelPlan over OMPL's RRTstar (issue 4; parameter n) ----
+    registry.add({"parallelplan", "ParallelPlan: n OMPL RRTstar on a thread pool, cheapest safe path",
+                  [](const ob::SpaceInformationPtr& si) -> ob::PlannerPtr
+                  {
+                      return std::make_shared<ParallelPlan>(
+                          si, [](const ob::SpaceInformationPtr& s) -> ob::PlannerPtr
+                          { return std::make_shared<og::RRTstar>(s); });
+                  }});
 
     return registry;
 }
