@@ -6,12 +6,12 @@
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/tools/config/SelfConfig.h>
-#include <ompl/util/Exception.h>
 #include <ompl/util/String.h>
 
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
 #include <string>
 
 namespace ompl_mav
@@ -25,6 +25,11 @@ namespace
 // Before a solution exists, choose-parent and rewiring look at the k nearest only within this fraction of
 // `range`: it cut the collision checks to a first solution by 3x in our worlds (docs/adaptive-rrtstar.md).
 constexpr double kPreSolutionRadiusFactor = 0.5;
+// Share of samples drawn uniformly from the bounds even while the lattice is in use. The fallback after
+// consecutive invalid picks handles a blocked ellipsoid; this handles a path that leaves the ellipsoid
+// through free space (then extensions keep succeeding inside it and the fallback never triggers), and so
+// keeps the planner probabilistically complete.
+constexpr double kUniformFraction = 0.05;
 // Default range as a fraction of the space's maximum extent (1.7 m in paper-boxes, 2.3 m in forest).
 constexpr double kDefaultRangeFraction = 0.05;
 } // namespace
@@ -70,14 +75,16 @@ AdaptiveRRTstar::~AdaptiveRRTstar()
 void AdaptiveRRTstar::setRewireFactor(double factor)
 {
     if (!(factor > 0.0))
-        throw ompl::Exception(getName(), "rewire_factor must be positive, got " + std::to_string(factor));
+        throw std::invalid_argument(getName() + ": rewire_factor must be positive, got " +
+                                    std::to_string(factor));
     rewireFactor_ = factor;
 }
 
 void AdaptiveRRTstar::setHorizon(double horizon)
 {
     if (!(horizon >= 0.0))
-        throw ompl::Exception(getName(), "horizon must be >= 0 (0 = off), got " + std::to_string(horizon));
+        throw std::invalid_argument(getName() + ": horizon must be >= 0 (0 = off), got " +
+                                    std::to_string(horizon));
     horizon_ = horizon;
     latticeDirty_ = true;
 }
@@ -85,8 +92,8 @@ void AdaptiveRRTstar::setHorizon(double horizon)
 void AdaptiveRRTstar::setMinRadius(double radius)
 {
     if (!(radius > 0.0) || !std::isfinite(radius))
-        throw ompl::Exception(getName(),
-                              "min_radius must be positive and finite, got " + std::to_string(radius));
+        throw std::invalid_argument(getName() + ": min_radius must be positive and finite, got " +
+                                    std::to_string(radius));
     minRadius_ = radius;
     latticeDirty_ = true;
 }
@@ -94,7 +101,7 @@ void AdaptiveRRTstar::setMinRadius(double radius)
 void AdaptiveRRTstar::setLatticeOrder(unsigned order)
 {
     if (order == 0)
-        throw ompl::Exception(getName(), "lattice_order must be at least 1");
+        throw std::invalid_argument(getName() + ": lattice_order must be at least 1");
     order_ = order;
     latticeDirty_ = true;
 }
@@ -297,7 +304,7 @@ void AdaptiveRRTstar::updateBestGoal()
 
 void AdaptiveRRTstar::sample(ob::State* s)
 {
-    if (adaptive_ && useLattice_)
+    if (adaptive_ && useLattice_ && rng_.uniform01() >= kUniformFraction)
         adaptive_->sampleUniform(s);
     else
         uniform_->sampleUniform(s);
@@ -657,8 +664,8 @@ ob::PlannerStatus AdaptiveRRTstar::finish()
         if (horizonMode_)
             pdef_->getGoal()->isSatisfied(end->state, &difference);
     }
-    if (!end)
-        return ob::PlannerStatus::TIMEOUT;
+    if (!end || (approximate && !end->parent))
+        return ob::PlannerStatus::TIMEOUT; // nothing beyond the start is not a solution
 
     stack_.clear();
     for (Motion* m = end; m; m = m->parent)

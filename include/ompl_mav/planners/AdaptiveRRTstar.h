@@ -38,6 +38,11 @@ namespace ompl_mav
  * plain k nearest are used, so asymptotically this is k-nearest RRT*. The default range is 5 % of the
  * space's maximum extent (1.7 m in paper-boxes, 2.3 m in forest; the paper's code used 1.0 m).
  *
+ * Sampling: 5 % of the samples are uniform over the bounds even with the lattice, so that a path leaving
+ * the ellipsoid through free space is still found (the sampler's fallback after consecutive invalid
+ * picks only covers a blocked ellipsoid); setters throw std::invalid_argument for out-of-range values,
+ * which params().setParam reports as false.
+ *
  * Planning horizon (`horizon`, m; 0 = off): when the goal is farther from the start than the horizon,
  * the tree is kept within the horizon ball, the lattice and the goal bias aim at the horizon point towards
  * the goal, and the result is an approximate solution to the vertex with the lowest cost of the paper's

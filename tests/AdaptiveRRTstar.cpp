@@ -1,0 +1,574 @@
+#include <ompl_mav/collision/SpaceSetup.h>
+#include <ompl_mav/environment/WorldGenerators.h>
+#include <ompl_mav/planners/AdaptiveRRTstar.h>
+
+#include <ompl/base/PlannerData.h>
+#include <ompl/base/ProblemDefinition.h>
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/spaces/SE3StateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <queue>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <unistd.h>
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+using ompl_mav::AdaptiveRRTstar;
+
+namespace
+{
+const double kInf = std::numeric_limits<double>::infinity();
+
+struct Problem
+{
+    ompl_mav::World world;
+    ob::SpaceInformationPtr si;
+    ob::ProblemDefinitionPtr pdef;
+    std::shared_ptr<ob::PathLengthOptimizationObjective> opt;
+};
+
+ob::ScopedState<> stateAt(const ob::SpaceInformationPtr& si, const Eigen::Vector3d& p)
+{
+    ob::ScopedState<> s(si);
+    for (int i = 0; i < 3; ++i)
+        s[i] = p[i];
+    return s;
+}
+
+Problem makeProblem(const std::string& name, std::uint64_t seed, double threshold = kInf)
+{
+    Problem p{ompl_mav::makeWorld(name, seed, 0.2), nullptr, nullptr, nullptr};
+    p.si = ompl_mav::makeSpaceInformation(p.world);
+    p.pdef = std::make_shared<ob::ProblemDefinition>(p.si);
+    p.pdef->setStartAndGoalStates(stateAt(p.si, p.world.start), stateAt(p.si, p.world.goal));
+    p.opt = std::make_shared<ob::PathLengthOptimizationObjective>(p.si);
+    p.opt->setCostThreshold(ob::Cost(threshold));
+    p.pdef->setOptimizationObjective(p.opt);
+    return p;
+}
+
+Eigen::Vector3d pos(const ob::State* s)
+{
+    const double* v = s->as<ob::RealVectorStateSpace::StateType>()->values;
+    return {v[0], v[1], v[2]};
+}
+
+// Every state valid, every edge motion-valid, ends at start and goal, cost >= straight line.
+void expectValidPath(const Problem& p, bool exact = true)
+{
+    ASSERT_TRUE(p.pdef->hasSolution());
+    auto* path = p.pdef->getSolutionPath()->as<og::PathGeometric>();
+    ASSERT_GE(path->getStateCount(), 2u);
+    for (std::size_t i = 0; i < path->getStateCount(); ++i)
+        EXPECT_TRUE(p.si->isValid(path->getState(i)));
+    for (std::size_t i = 0; i + 1 < path->getStateCount(); ++i)
+        EXPECT_TRUE(p.si->checkMotion(path->getState(i), path->getState(i + 1))) << "edge " << i;
+    EXPECT_LT((pos(path->getState(0)) - p.world.start).norm(), 1e-9);
+    if (exact)
+    {
+        EXPECT_LT((pos(path->getState(path->getStateCount() - 1)) - p.world.goal).norm(), 1e-9);
+        EXPECT_GE(path->length(), (p.world.goal - p.world.start).norm() - 1e-9);
+    }
+}
+
+// Stop at the first solution (OMPL's convention: cost threshold +inf).
+ob::OptimizationObjectivePtr firstSolution(const ob::SpaceInformationPtr& si)
+{
+    auto opt = std::make_shared<ob::PathLengthOptimizationObjective>(si);
+    opt->setCostThreshold(ob::Cost(kInf));
+    return opt;
+}
+
+ob::PlannerTerminationCondition iterationLimit(const AdaptiveRRTstar& planner, std::uint64_t n)
+{
+    return ob::PlannerTerminationCondition([&planner, n] { return planner.iterations() >= n; });
+}
+
+class Quiet : public ::testing::Environment
+{
+public:
+    void SetUp() override { ompl::msg::setLogLevel(ompl::msg::LOG_ERROR); }
+};
+const auto* const kQuiet = ::testing::AddGlobalTestEnvironment(new Quiet);
+} // namespace
+
+TEST(AdaptiveRRTstar, FindsValidPathsInBothWorlds)
+{
+    for (const std::string name : {"paper-boxes", "forest"})
+        for (std::uint64_t seed : {0u, 1u, 2u})
+        {
+            auto p = makeProblem(name, seed);
+            auto planner = std::make_shared<AdaptiveRRTstar>(p.si);
+            planner->setProblemDefinition(p.pdef);
+            planner->setup();
+            ASSERT_EQ(planner->solve(ob::timedPlannerTerminationCondition(30.0)),
+                      ob::PlannerStatus::EXACT_SOLUTION)
+                << name << " " << seed;
+            expectValidPath(p);
+            ASSERT_NE(planner->lattice(), nullptr);
+            EXPECT_TRUE(planner->lattice()->insideEllipsoid(p.world.start));
+            EXPECT_NEAR(planner->bestCostValue(),
+                        p.pdef->getSolutionPath()->as<og::PathGeometric>()->length(), 1e-6);
+        }
+}
+
+TEST(AdaptiveRRTstar, DeclaresItsParametersWithRanges)
+{
+    auto p = makeProblem("paper-boxes", 0);
+    AdaptiveRRTstar planner(p.si);
+    for (const char* name : {"range", "goal_bias", "rewire_factor", "delay_collision_checking", "horizon",
+                             "min_radius", "lattice_order", "use_lattice", "fallback_threshold"})
+    {
+        ASSERT_TRUE(planner.params().hasParam(name)) << name;
+        EXPECT_FALSE(planner.params()[name].getRangeSuggestion().empty()) << name;
+    }
+    EXPECT_TRUE(planner.params().setParam("goal_bias", "0.25"));
+    EXPECT_DOUBLE_EQ(planner.getGoalBias(), 0.25);
+    EXPECT_TRUE(planner.params().setParam("lattice_order", "6"));
+    EXPECT_EQ(planner.getLatticeOrder(), 6u);
+    EXPECT_FALSE(planner.params().setParam("min_radius", "-1"));
+    EXPECT_TRUE(planner.getPlannerProgressProperties().count("iterations INTEGER"));
+    EXPECT_TRUE(planner.getPlannerProgressProperties().count("best cost REAL"));
+}
+
+TEST(AdaptiveRRTstar, BadInputGivesAStatusNotAnException)
+{
+    auto p = makeProblem("paper-boxes", 0);
+    const auto& box = p.world.boxes.front();
+    const Eigen::Vector3d inside = 0.5 * (box.min + box.max);
+    {
+        auto pdef = std::make_shared<ob::ProblemDefinition>(p.si);
+        pdef->setStartAndGoalStates(stateAt(p.si, inside), stateAt(p.si, p.world.goal));
+        AdaptiveRRTstar planner(p.si);
+        planner.setProblemDefinition(pdef);
+        EXPECT_EQ(planner.solve(ob::timedPlannerTerminationCondition(1.0)), ob::PlannerStatus::INVALID_START);
+    }
+    {
+        auto pdef = std::make_shared<ob::ProblemDefinition>(p.si);
+        pdef->setGoalState(stateAt(p.si, p.world.goal)); // no start at all
+        AdaptiveRRTstar planner(p.si);
+        planner.setProblemDefinition(pdef);
+        EXPECT_EQ(planner.solve(ob::timedPlannerTerminationCondition(1.0)), ob::PlannerStatus::INVALID_START);
+    }
+    {
+        auto pdef = std::make_shared<ob::ProblemDefinition>(p.si);
+        pdef->setStartAndGoalStates(stateAt(p.si, Eigen::Vector3d(-5, 1, 1)), stateAt(p.si, p.world.goal));
+        AdaptiveRRTstar planner(p.si);
+        planner.setProblemDefinition(pdef);
+        EXPECT_EQ(planner.solve(ob::timedPlannerTerminationCondition(1.0)), ob::PlannerStatus::INVALID_START);
+    }
+    {
+        auto pdef = std::make_shared<ob::ProblemDefinition>(p.si);
+        pdef->setStartAndGoalStates(stateAt(p.si, p.world.start), stateAt(p.si, inside));
+        AdaptiveRRTstar planner(p.si);
+        planner.setProblemDefinition(pdef);
+        EXPECT_EQ(planner.solve(ob::timedPlannerTerminationCondition(1.0)), ob::PlannerStatus::INVALID_GOAL);
+    }
+    {
+        auto pdef = std::make_shared<ob::ProblemDefinition>(p.si);
+        pdef->addStartState(stateAt(p.si, p.world.start)); // no goal
+        AdaptiveRRTstar planner(p.si);
+        planner.setProblemDefinition(pdef);
+        EXPECT_EQ(planner.solve(ob::timedPlannerTerminationCondition(1.0)), ob::PlannerStatus::INVALID_GOAL);
+    }
+}
+
+TEST(AdaptiveRRTstar, TerminationConditionAlreadyTrueDoesNoWork)
+{
+    auto p = makeProblem("forest", 0);
+    AdaptiveRRTstar planner(p.si);
+    planner.setProblemDefinition(p.pdef);
+    planner.setup();
+    EXPECT_EQ(planner.solve(ob::plannerAlwaysTerminatingCondition()), ob::PlannerStatus::TIMEOUT);
+    EXPECT_EQ(planner.iterations(), 0u);
+    EXPECT_EQ(planner.motionChecks(), 0u);
+    EXPECT_EQ(planner.numVertices(), 1u); // the start only
+}
+
+TEST(AdaptiveRRTstar, EnclosedGoalHasNoExactSolution)
+{
+    ompl_mav::World w;
+    w.name = "shell";
+    w.lower = Eigen::Vector3d::Zero();
+    w.upper = Eigen::Vector3d::Constant(10.0);
+    w.start = Eigen::Vector3d(1, 1, 1);
+    w.goal = Eigen::Vector3d(7, 7, 7);
+    const double in = 1.2, out = 1.8; // a closed box shell around the goal, 0.6 m thick
+    for (int axis = 0; axis < 3; ++axis)
+        for (double side : {-1.0, 1.0})
+        {
+            ompl_mav::Box b{w.goal.array() - out, w.goal.array() + out};
+            b.min[axis] = side < 0 ? w.goal[axis] - out : w.goal[axis] + in;
+            b.max[axis] = side < 0 ? w.goal[axis] - in : w.goal[axis] + out;
+            w.boxes.push_back(b);
+        }
+    w.tree = ompl_mav::voxelise(w, 0.2);
+    auto si = ompl_mav::makeSpaceInformation(w);
+    auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+    pdef->setStartAndGoalStates(stateAt(si, w.start), stateAt(si, w.goal));
+    AdaptiveRRTstar planner(si);
+    planner.setProblemDefinition(pdef);
+    const auto status = planner.solve(iterationLimit(planner, 3000));
+    EXPECT_NE(status, ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_FALSE(pdef->hasExactSolution());
+    EXPECT_EQ(planner.bestCostValue(), kInf);
+    ob::PlannerData data(si);
+    planner.getPlannerData(data);
+    for (unsigned i = 0; i < data.numVertices(); ++i) // nothing ever got inside the shell
+        EXPECT_GT((pos(data.getVertex(i).getState()) - w.goal).cwiseAbs().maxCoeff(), in);
+}
+
+TEST(AdaptiveRRTstar, ProgressPropertiesAreSafeToReadDuringSolve)
+{
+    auto p = makeProblem("paper-boxes", 3);
+    auto planner = std::make_shared<AdaptiveRRTstar>(p.si);
+    planner->setProblemDefinition(p.pdef);
+    planner->setup();
+    const auto props = planner->getPlannerProgressProperties();
+    std::atomic<bool> stop{false};
+    std::atomic<long> reads{0}, bad{0};
+    const double straight = (p.world.goal - p.world.start).norm();
+    std::thread reader(
+        [&]
+        {
+            while (!stop)
+            {
+                const long long it = std::stoll(props.at("iterations INTEGER")());
+                const double cost = std::stod(props.at("best cost REAL")());
+                if (it < 0 || !(cost == kInf || cost >= straight - 1e-9))
+                    ++bad;
+                ++reads;
+                std::this_thread::sleep_for(std::chrono::milliseconds(1));
+            }
+        });
+    for (int i = 0; i < 100; ++i)
+    {
+        planner->clear();
+        p.pdef->clearSolutionPaths();
+        EXPECT_EQ(planner->solve(ob::timedPlannerTerminationCondition(10.0)),
+                  ob::PlannerStatus::EXACT_SOLUTION);
+    }
+    stop = true;
+    reader.join();
+    EXPECT_EQ(bad, 0);
+    EXPECT_GT(reads, 0);
+}
+
+TEST(AdaptiveRRTstar, PlannerDataIsTheTree)
+{
+    auto p = makeProblem("paper-boxes", 1);
+    AdaptiveRRTstar planner(p.si);
+    planner.setProblemDefinition(p.pdef);
+    ASSERT_EQ(planner.solve(ob::timedPlannerTerminationCondition(10.0)), ob::PlannerStatus::EXACT_SOLUTION);
+    ob::PlannerData data(p.si);
+    planner.getPlannerData(data);
+    EXPECT_EQ(data.numVertices(), planner.numVertices());
+    EXPECT_EQ(data.numEdges(), planner.numVertices() - 1);
+    EXPECT_EQ(data.numStartVertices(), 1u);
+    EXPECT_GE(data.numGoalVertices(), 1u);
+    // Every vertex but the start has exactly one parent and every edge is motion-valid.
+    std::vector<int> inDegree(data.numVertices(), 0);
+    for (unsigned v = 0; v < data.numVertices(); ++v)
+    {
+        std::vector<unsigned> out;
+        data.getEdges(v, out);
+        for (unsigned w : out)
+        {
+            ++inDegree[w];
+            EXPECT_TRUE(p.si->checkMotion(data.getVertex(v).getState(), data.getVertex(w).getState()));
+        }
+    }
+    for (unsigned v = 0; v < data.numVertices(); ++v)
+        EXPECT_EQ(inDegree[v], data.isStartVertex(v) ? 0 : 1);
+}
+
+TEST(AdaptiveRRTstar, ClearResetsAndRepeatedSolveContinues)
+{
+    auto p = makeProblem("forest", 1, 0.0); // threshold 0: never satisfied, runs to the limit
+    AdaptiveRRTstar planner(p.si);
+    planner.setProblemDefinition(p.pdef);
+    std::uint64_t limit = 5000;
+    ASSERT_EQ(planner.solve(iterationLimit(planner, limit)), ob::PlannerStatus::EXACT_SOLUTION);
+    double cost = planner.bestCostValue();
+    std::size_t vertices = planner.numVertices();
+    // OMPL's planner-test manner: the cost never increases over repeated solves, and the tree grows.
+    for (int i = 0; i < 5; ++i)
+    {
+        limit += 200;
+        ASSERT_EQ(planner.solve(iterationLimit(planner, limit)), ob::PlannerStatus::EXACT_SOLUTION);
+        EXPECT_LE(planner.bestCostValue(), cost + 1e-12);
+        EXPECT_GE(planner.numVertices(), vertices);
+        EXPECT_LE(p.pdef->getSolutionPath()->as<og::PathGeometric>()->length(), cost + 1e-9);
+        cost = planner.bestCostValue();
+        vertices = planner.numVertices();
+    }
+    expectValidPath(p);
+    planner.clear();
+    EXPECT_EQ(planner.iterations(), 0u);
+    EXPECT_EQ(planner.numVertices(), 0u);
+    EXPECT_EQ(planner.bestCostValue(), kInf);
+    EXPECT_EQ(planner.motionChecks(), 0u);
+    p.pdef->clearSolutionPaths();
+    ASSERT_EQ(planner.solve(iterationLimit(planner, 5000)), ob::PlannerStatus::EXACT_SOLUTION);
+    expectValidPath(p);
+}
+
+TEST(AdaptiveRRTstar, StopsWhenTheCostThresholdIsMet)
+{
+    auto p = makeProblem("paper-boxes", 2, 0.0);
+    // A threshold that some solution meets: 3 % above what 4000 iterations reach.
+    double reachable = 0.0;
+    {
+        AdaptiveRRTstar probe(p.si);
+        probe.setProblemDefinition(p.pdef);
+        ASSERT_EQ(probe.solve(iterationLimit(probe, 4000)), ob::PlannerStatus::EXACT_SOLUTION);
+        reachable = probe.bestCostValue();
+    }
+    p.opt->setCostThreshold(ob::Cost(1.03 * reachable));
+    p.pdef->clearSolutionPaths();
+    AdaptiveRRTstar planner(p.si);
+    planner.setProblemDefinition(p.pdef);
+    const std::uint64_t cap = 1000000;
+    ASSERT_EQ(planner.solve(iterationLimit(planner, cap)), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_LT(planner.iterations(), cap); // it stopped by itself
+    EXPECT_LE(planner.bestCostValue(), 1.03 * reachable);
+    EXPECT_TRUE(p.pdef->hasOptimizedSolution());
+    expectValidPath(p);
+}
+
+TEST(AdaptiveRRTstar, HorizonGivesTheBestEq3PointWithinIt)
+{
+    auto p = makeProblem("forest", 2, 0.0);
+    const double horizon = 9.0;
+    AdaptiveRRTstar planner(p.si);
+    planner.setHorizon(horizon);
+    planner.setProblemDefinition(p.pdef);
+    ASSERT_EQ(planner.solve(iterationLimit(planner, 1500)), ob::PlannerStatus::APPROXIMATE_SOLUTION);
+    ASSERT_TRUE(p.pdef->hasApproximateSolution());
+    expectValidPath(p, false);
+    auto* path = p.pdef->getSolutionPath()->as<og::PathGeometric>();
+    for (std::size_t i = 0; i < path->getStateCount(); ++i)
+        EXPECT_LE((pos(path->getState(i)) - p.world.start).norm(), horizon + 1e-9);
+    const double eq3 =
+        path->length() + (pos(path->getState(path->getStateCount() - 1)) - p.world.goal).norm();
+
+    // Brute force over the tree: cost-to-come by breadth-first search over PlannerData, then eq. (3).
+    ob::PlannerData data(p.si);
+    planner.getPlannerData(data);
+    std::vector<double> cost(data.numVertices(), kInf);
+    std::queue<unsigned> open;
+    for (unsigned v = 0; v < data.numVertices(); ++v)
+        if (data.isStartVertex(v))
+        {
+            cost[v] = 0.0;
+            open.push(v);
+        }
+    double best = kInf;
+    while (!open.empty())
+    {
+        const unsigned v = open.front();
+        open.pop();
+        std::vector<unsigned> out;
+        data.getEdges(v, out);
+        for (unsigned w : out)
+        {
+            cost[w] = cost[v] + p.si->distance(data.getVertex(v).getState(), data.getVertex(w).getState());
+            best = std::min(best, cost[w] + (pos(data.getVertex(w).getState()) - p.world.goal).norm());
+            open.push(w);
+        }
+    }
+    EXPECT_NEAR(eq3, best, 1e-6);
+    EXPECT_LT(eq3, (p.world.goal - p.world.start).norm() + 3.0); // it really moved towards the goal
+
+    // Within the horizon it plans to the goal itself.
+    auto q = makeProblem("paper-boxes", 0);
+    AdaptiveRRTstar full(q.si);
+    full.setHorizon(100.0);
+    full.setProblemDefinition(q.pdef);
+    ASSERT_EQ(full.solve(ob::timedPlannerTerminationCondition(20.0)), ob::PlannerStatus::EXACT_SOLUTION);
+    expectValidPath(q);
+}
+
+TEST(AdaptiveRRTstar, LatticeFollowsTheGoal)
+{
+    auto p = makeProblem("paper-boxes", 0);
+    AdaptiveRRTstar planner(p.si);
+    planner.setProblemDefinition(p.pdef);
+    ASSERT_EQ(planner.solve(ob::timedPlannerTerminationCondition(20.0)), ob::PlannerStatus::EXACT_SOLUTION);
+    ASSERT_NE(planner.lattice(), nullptr);
+    EXPECT_TRUE(planner.lattice()->centre().isApprox(0.5 * (p.world.start + p.world.goal)));
+    const Eigen::Vector3d goal2(19, 1, 19);
+    ASSERT_TRUE(p.si->isValid(stateAt(p.si, goal2).get()));
+    p.pdef->setGoalState(stateAt(p.si, goal2));
+    p.pdef->clearSolutionPaths();
+    ASSERT_EQ(planner.solve(ob::timedPlannerTerminationCondition(20.0)), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_TRUE(planner.lattice()->centre().isApprox(0.5 * (p.world.start + goal2)));
+    const Eigen::Vector3d d = (goal2 - p.world.start).normalized();
+    EXPECT_LT((planner.lattice()->rotation() * Eigen::Vector3d::UnitZ() - d).norm(), 1e-9);
+    auto* path = p.pdef->getSolutionPath()->as<og::PathGeometric>();
+    EXPECT_LT((pos(path->getState(path->getStateCount() - 1)) - goal2).norm(), 1e-9);
+    for (std::size_t i = 0; i + 1 < path->getStateCount(); ++i)
+        EXPECT_TRUE(p.si->checkMotion(path->getState(i), path->getState(i + 1)));
+    planner.setUseLattice(false); // the ablation: plain uniform sampling
+    planner.clear();
+    p.pdef->clearSolutionPaths();
+    ASSERT_EQ(planner.solve(ob::timedPlannerTerminationCondition(20.0)), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_EQ(planner.lattice(), nullptr);
+}
+
+TEST(AdaptiveRRTstar, FindsPathsThatLeaveTheEllipsoid)
+{
+    // A wall between start and goal whose only opening lies 7.5 m to the side, outside the lattice (4 m).
+    auto space = std::make_shared<ob::RealVectorStateSpace>(3);
+    space->setBounds(0, 10);
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    si->setStateValidityChecker([](const ob::State* s)
+                                { return !(pos(s).x() > 4.5 && pos(s).x() < 5.5 && pos(s).y() < 8.5); });
+    si->setStateValidityCheckingResolution(0.005);
+    si->setup();
+    auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+    pdef->setStartAndGoalStates(stateAt(si, Eigen::Vector3d(1, 1, 5)), stateAt(si, Eigen::Vector3d(9, 1, 5)));
+    pdef->setOptimizationObjective(firstSolution(si));
+    AdaptiveRRTstar planner(si);
+    planner.setProblemDefinition(pdef);
+    ASSERT_EQ(planner.solve(ob::timedPlannerTerminationCondition(30.0)), ob::PlannerStatus::EXACT_SOLUTION);
+    ASSERT_NE(planner.lattice(), nullptr);
+    auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
+    EXPECT_TRUE(path->check());
+    double maxY = 0.0;
+    for (auto* s : path->getStates())
+        maxY = std::max(maxY, pos(s).y());
+    EXPECT_GE(maxY, 8.5);
+    EXPECT_FALSE(planner.lattice()->insideEllipsoid(Eigen::Vector3d(5, maxY, 5)));
+}
+
+TEST(AdaptiveRRTstar, SE3AndOtherSpaces)
+{
+    // SE(3), a wall with an opening inside the ellipsoid: the position comes from the lattice.
+    auto se3 = std::make_shared<ob::SE3StateSpace>();
+    ob::RealVectorBounds b(3);
+    b.setLow(0);
+    b.setHigh(10);
+    se3->setBounds(b);
+    auto si = std::make_shared<ob::SpaceInformation>(se3);
+    si->setStateValidityChecker(
+        [](const ob::State* s)
+        {
+            const auto* x = s->as<ob::SE3StateSpace::StateType>();
+            return !(x->getX() > 4.5 && x->getX() < 5.5 && x->getY() < 3.0);
+        });
+    si->setStateValidityCheckingResolution(0.005);
+    si->setup();
+    auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+    ob::ScopedState<ob::SE3StateSpace> s(si), g(si);
+    s->setXYZ(1, 1, 5);
+    s->rotation().setIdentity();
+    g->setXYZ(9, 1, 5);
+    g->rotation().setIdentity();
+    pdef->setStartAndGoalStates(s, g);
+    pdef->setOptimizationObjective(firstSolution(si));
+    AdaptiveRRTstar planner(si);
+    planner.setProblemDefinition(pdef);
+    ASSERT_EQ(planner.solve(ob::timedPlannerTerminationCondition(20.0)), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_NE(planner.lattice(), nullptr);
+    auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
+    EXPECT_TRUE(path->check());
+    double maxY = 0.0;
+    for (auto* st : path->getStates())
+        maxY = std::max(maxY, st->as<ob::SE3StateSpace::StateType>()->getY());
+    EXPECT_GE(maxY, 3.0); // around the wall
+    EXPECT_TRUE(si->equalStates(path->getState(path->getStateCount() - 1), g.get()));
+
+    // R^2: the default sampler, and one warning however often it is set up.
+    struct Counter : ompl::msg::OutputHandler
+    {
+        void log(const std::string& text, ompl::msg::LogLevel level, const char*, int) override
+        {
+            if (level == ompl::msg::LOG_WARN && text.find("default sampler") != std::string::npos)
+                ++warnings;
+        }
+        int warnings{0};
+    } counter;
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+    ompl::msg::useOutputHandler(&counter);
+    auto r2 = std::make_shared<ob::RealVectorStateSpace>(2);
+    r2->setBounds(0, 1);
+    auto si2 = std::make_shared<ob::SpaceInformation>(r2);
+    si2->setStateValidityChecker([](const ob::State*) { return true; });
+    si2->setup();
+    auto pdef2 = std::make_shared<ob::ProblemDefinition>(si2);
+    ob::ScopedState<> s2(si2), g2(si2);
+    s2[0] = s2[1] = 0.1;
+    g2[0] = g2[1] = 0.9;
+    pdef2->setStartAndGoalStates(s2, g2);
+    pdef2->setOptimizationObjective(firstSolution(si2));
+    AdaptiveRRTstar planner2(si2);
+    planner2.setProblemDefinition(pdef2);
+    EXPECT_EQ(planner2.solve(ob::timedPlannerTerminationCondition(5.0)), ob::PlannerStatus::EXACT_SOLUTION);
+    planner2.setup();
+    EXPECT_EQ(planner2.solve(ob::timedPlannerTerminationCondition(0.05)), ob::PlannerStatus::EXACT_SOLUTION);
+    ompl::msg::restorePreviousOutputHandler();
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    EXPECT_EQ(counter.warnings, 1);
+    EXPECT_EQ(planner2.lattice(), nullptr);
+}
+
+// Same seed, same path: ompl::RNG::setSeed works once per process, so the test runs itself twice.
+TEST(AdaptiveRRTstar, SameSeedSamePathChild)
+{
+    const char* out = std::getenv("OMPL_MAV_SEED_CHILD_OUT");
+    if (!out)
+        GTEST_SKIP() << "helper of SameSeedSamePath";
+    ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(std::atoi(std::getenv("OMPL_MAV_SEED_CHILD_SEED"))));
+    auto p = makeProblem("paper-boxes", 4, 0.0);
+    AdaptiveRRTstar planner(p.si);
+    planner.setProblemDefinition(p.pdef);
+    ASSERT_EQ(planner.solve(iterationLimit(planner, 1500)), ob::PlannerStatus::EXACT_SOLUTION);
+    std::ofstream f(out);
+    f.precision(17);
+    for (auto* s : p.pdef->getSolutionPath()->as<og::PathGeometric>()->getStates())
+        f << pos(s).transpose() << "\n";
+}
+
+TEST(AdaptiveRRTstar, SameSeedSamePath)
+{
+    char exe[4096] = {0};
+    ASSERT_GT(::readlink("/proc/self/exe", exe, sizeof(exe) - 1), 0);
+    auto run = [&exe](int seed, const std::string& file)
+    {
+        const std::string cmd = "OMPL_MAV_SEED_CHILD_OUT=" + file +
+                                " OMPL_MAV_SEED_CHILD_SEED=" + std::to_string(seed) + " " + std::string(exe) +
+                                " --gtest_filter=AdaptiveRRTstar.SameSeedSamePathChild > /dev/null";
+        EXPECT_EQ(std::system(cmd.c_str()), 0);
+        std::ifstream f(file);
+        std::stringstream ss;
+        ss << f.rdbuf();
+        std::remove(file.c_str());
+        return ss.str();
+    };
+    const std::string base = ::testing::TempDir() + "ompl_mav_seed_" + std::to_string(::getpid());
+    const std::string a = run(7, base + "a"), b = run(7, base + "b"), c = run(8, base + "c");
+    ASSERT_FALSE(a.empty());
+    EXPECT_EQ(a, b);
+    EXPECT_NE(a, c);
+}
