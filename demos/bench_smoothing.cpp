@@ -358,9 +358,8 @@ int main(int argc, char** argv)
         results.push_back(res);
     }
 
-    std::printf(
-        "\nPaths: OMPL RRTstar, %.2f s per world, raw (unsimplified); vehicle radius %.1f m; OcTree 0.1 m.\n",
-        planTime, radius);
+    std::printf("\nPaths: %s, %.2f s per world, raw (unsimplified); vehicle radius %.1f m; OcTree 0.1 m.\n",
+                plannerName == "rrtstar" ? "OMPL RRTstar" : "AdaptiveRRTstar", planTime, radius);
     std::printf(
         "\n| world | worlds | solved | method | time median (ms) | time p95 (ms) | CPU median (ms) | CPU p95 "
         "(ms) | valid | min clearance (m) | "
