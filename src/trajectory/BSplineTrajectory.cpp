@@ -352,10 +352,13 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
     {
         spliceOf(dt_, qs, us);
         startSpeed = us.norm();
-        if (startSpeed > opt.vMax)
-            throw std::invalid_argument(
-                "BSplineTrajectory: start velocity " + str(v0) + " and acceleration " + str(a0) + " reach " +
-                std::to_string(startSpeed) + " m/s within the first knot interval, above the limit");
+        // Still accelerating near vMax: the profile starts at the speed limit instead, which keeps the
+        // acceleration control point between the start's and the profile's velocity points small.
+        if (startSpeed > kMargin * opt.vMax)
+        {
+            us *= kMargin * opt.vMax / startSpeed;
+            startSpeed = kMargin * opt.vMax;
+        }
         std::vector<Vec3> g = input;
         g[0] = qs;
         if ((input[1] - qs).norm() < 1e-6)
