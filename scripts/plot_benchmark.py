@@ -125,6 +125,9 @@ def plot_costs(conn, runs, names, path):
         if ts:
             line, = ax.plot(ts, med, label=n)
             ax.fill_between(ts, lo, hi, color=line.get_color(), alpha=0.2)
+    if not ax.lines:
+        plt.close(fig)
+        return False
     ax.set_xlabel("time (s)")
     ax.set_ylabel("best path length (m)")
     ax.set_title("median and quartiles over runs (shown once half the runs have a solution)")

@@ -252,3 +252,41 @@ TEST(BenchmarkConfig, UnreadableFile)
 }
 
 } // namespace
+
+#include <ompl_mav/benchmark/BenchmarkRunner.h>
+
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+
+#include <boost/filesystem.hpp>
+
+namespace
+{
+
+TEST(BenchmarkConfig, ShippedProblemFilesParseAndConfigurePlanners)
+{
+    // Every problem file under demos/problems names known planners with parameters they declare.
+    const boost::filesystem::path dir =
+        boost::filesystem::path(OMPL_MAV_TEST_DATA_DIR).parent_path().parent_path() / "demos" / "problems";
+    auto space = std::make_shared<ompl::base::RealVectorStateSpace>(3);
+    space->setBounds(0.0, 1.0);
+    auto si = std::make_shared<ompl::base::SpaceInformation>(space);
+    si->setStateValidityChecker([](const ompl::base::State*) { return true; });
+    si->setup();
+    int files = 0;
+    for (const auto& entry : boost::filesystem::directory_iterator(dir))
+    {
+        if (entry.path().extension() != ".cfg")
+            continue;
+        ++files;
+        SCOPED_TRACE(entry.path().string());
+        const ompl_mav::BenchmarkConfig config = ompl_mav::parseBenchmarkConfig(entry.path().string());
+        const auto planners = ompl_mav::makeConfigPlanners(config, si, ompl_mav::World{});
+        EXPECT_EQ(planners.size(), config.planners.size());
+        for (std::size_t i = 0; i < planners.size(); ++i)
+            for (std::size_t j = 0; j < i; ++j)
+                EXPECT_NE(planners[i]->getName(), planners[j]->getName());
+    }
+    EXPECT_GE(files, 5);
+}
+
+} // namespace
