@@ -572,3 +572,30 @@ TEST(AdaptiveRRTstar, SameSeedSamePath)
     EXPECT_EQ(a, b);
     EXPECT_NE(a, c);
 }
+
+TEST(AdaptiveRRTstar, ReportsIntermediateSolutionsWithFallingCosts)
+{
+    auto p = makeProblem("paper-boxes", 5, 0.0);
+    std::vector<double> costs;
+    std::size_t badPaths = 0;
+    p.pdef->setIntermediateSolutionCallback(
+        [&](const ob::Planner*, const std::vector<const ob::State*>& states, const ob::Cost cost)
+        {
+            double length = 0.0;
+            for (std::size_t i = 0; i + 1 < states.size(); ++i)
+                length += p.si->distance(states[i], states[i + 1]);
+            if (states.size() < 2 || std::abs(length - cost.value()) > 1e-6 ||
+                (pos(states.front()) - p.world.start).norm() > 1e-9 ||
+                (pos(states.back()) - p.world.goal).norm() > 1e-9)
+                ++badPaths;
+            costs.push_back(cost.value());
+        });
+    AdaptiveRRTstar planner(p.si);
+    planner.setProblemDefinition(p.pdef);
+    ASSERT_EQ(planner.solve(iterationLimit(planner, 3000)), ob::PlannerStatus::EXACT_SOLUTION);
+    ASSERT_FALSE(costs.empty());
+    EXPECT_EQ(badPaths, 0u);
+    for (std::size_t i = 1; i < costs.size(); ++i)
+        EXPECT_LT(costs[i], costs[i - 1]);
+    EXPECT_NEAR(costs.back(), planner.bestCostValue(), 1e-9);
+}

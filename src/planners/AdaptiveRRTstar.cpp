@@ -196,6 +196,7 @@ void AdaptiveRRTstar::clear()
     latticeDirty_ = true;
     iterations_ = 0;
     bestCost_ = std::numeric_limits<double>::infinity();
+    reportedCost_ = std::numeric_limits<double>::infinity();
     motionChecks_ = 0;
 }
 
@@ -298,8 +299,22 @@ void AdaptiveRRTstar::updateBestGoal()
     for (Motion* g : goalMotions_)
         if (!bestGoal_ || opt_->isCostBetterThan(g->cost, bestGoal_->cost))
             bestGoal_ = g;
-    if (bestGoal_)
-        bestCost_.store(bestGoal_->cost.value(), std::memory_order_relaxed);
+    if (!bestGoal_)
+        return;
+    const double cost = bestGoal_->cost.value();
+    bestCost_.store(cost, std::memory_order_relaxed);
+    if (cost < reportedCost_)
+    {
+        reportedCost_ = cost;
+        if (const auto& callback = pdef_->getIntermediateSolutionCallback())
+        {
+            reportStates_.clear();
+            for (const Motion* m = bestGoal_; m; m = m->parent)
+                reportStates_.push_back(m->state);
+            std::reverse(reportStates_.begin(), reportStates_.end());
+            callback(this, reportStates_, bestGoal_->cost);
+        }
+    }
 }
 
 void AdaptiveRRTstar::sample(ob::State* s)
@@ -447,6 +462,7 @@ bool AdaptiveRRTstar::prepareProblem(ob::PlannerStatus& status)
         approxValue_ = std::numeric_limits<double>::infinity();
         goalNode_ = nullptr;
         bestCost_ = std::numeric_limits<double>::infinity();
+        reportedCost_ = std::numeric_limits<double>::infinity();
     }
     if (!sameGoal || !sameRoots)
     {
@@ -481,6 +497,7 @@ bool AdaptiveRRTstar::prepareProblem(ob::PlannerStatus& status)
         approxValue_ = std::numeric_limits<double>::infinity();
         goalNode_ = nullptr;
         bestCost_ = std::numeric_limits<double>::infinity();
+        reportedCost_ = std::numeric_limits<double>::infinity();
         for (auto& m : motions_)
         {
             m.inGoal = false;

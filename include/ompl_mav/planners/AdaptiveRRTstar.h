@@ -179,6 +179,8 @@ private:
     std::vector<std::size_t> orderIdx_;
     std::vector<signed char> nbhValid_;
     std::vector<Motion*> stack_;
+    std::vector<const ompl::base::State*> reportStates_; // for the intermediate-solution callback
+    double reportedCost_{std::numeric_limits<double>::infinity()};
 
     // Progress.
     std::atomic<std::uint64_t> iterations_{0};
