@@ -11,6 +11,7 @@
 #include <ompl_mav/environment/OctoMapIO.h>
 #include <ompl_mav/environment/WorldGenerators.h>
 #include <ompl_mav/planners/MultiRRTstar.h>
+#include <ompl_mav/replanning/SvgWriter.h>
 #include <ompl_mav/smoothing/ILQRSmoother.h>
 #include <ompl_mav/trajectory/BSplineTrajectory.h>
 
@@ -142,6 +143,14 @@ double seconds(std::chrono::steady_clock::time_point since)
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
+std::vector<Eigen::Vector3d> pointsOf(const og::PathGeometric& path, const ompl_mav::OctoMapValidityChecker& checker)
+{
+    std::vector<Eigen::Vector3d> points;
+    for (std::size_t i = 0; i < path.getStateCount(); ++i)
+        points.push_back(checker.position(path.getState(i)));
+    return points;
+}
+
 double minClearance(const og::PathGeometric& path, const ompl_mav::OctoMapValidityChecker& checker)
 {
     og::PathGeometric dense(path);
@@ -222,6 +231,16 @@ int main(int argc, char** argv)
             return 1;
         }
         og::PathGeometric path(*candidates[planner->selectedIndex()].path);
+        ompl_mav::SvgWriter svg(world);
+        svg.setTitle("mav_plan: " + world.name + ", " + std::to_string(candidates.size()) + " candidates");
+        if (world.boxes.empty() && world.cylinders.empty())
+            svg.addVoxels(*world.tree);
+        const char* blues[] = {"#4c72b0", "#1f3a93", "#2ca02c", "#17becf"};
+        for (std::size_t i = 0; i < candidates.size(); ++i)
+            if (static_cast<int>(i) != planner->selectedIndex() && candidates[i].path)
+                svg.addPolyline(pointsOf(*candidates[i].path, checker), blues[i % 4], 1.0,
+                                "candidate " + std::to_string(i), 0.7);
+        svg.addPolyline(pointsOf(path, checker), "#ff7f0e", 2.0, "selected");
         std::printf("selected: %zu waypoints, length %.3f m (straight line %.3f m), min clearance %.3f m\n",
                     path.getStateCount(), path.length(), (world.goal - world.start).norm(), minClearance(path, checker));
 
@@ -240,6 +259,18 @@ int main(int argc, char** argv)
         const auto bounds = trajectory.derivativeBounds();
         std::printf("trajectory: B-spline, %.3f s to fit, duration %.2f s, |v| <= %.2f m/s, |a| <= %.2f m/s^2\n",
                     trajectoryTime, trajectory.duration(), bounds.velocity, bounds.acceleration);
+        std::vector<Eigen::Vector3d> flown;
+        for (const auto& sample : trajectory.sample(20.0))
+            flown.push_back(sample.position);
+        svg.addPolyline(pointsOf(path, checker), "#2ca02c", 2.0, "iLQR smoothed");
+        svg.addPolyline(flown, "#d62728", 1.2, "B-spline trajectory", 1.0, true);
+        svg.addPoint(world.start, "#000000", 4.0, "start");
+        svg.addPoint(world.goal, "#d62728", 5.0, "goal");
+        if (!o.svg.empty())
+        {
+            svg.write(o.svg);
+            std::printf("picture: %s\n", o.svg.c_str());
+        }
         std::printf("stage times: set-up %.3f s, plan %.3f s, smooth %.3f s, trajectory %.3f s\n", setupTime, planTime,
                     smoothTime, trajectoryTime);
         return status == ob::PlannerStatus::EXACT_SOLUTION ? 0 : 1;
