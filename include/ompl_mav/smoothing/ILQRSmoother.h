@@ -33,10 +33,11 @@ class InstanceMap;
  * as far after it, when that is shorter; the parts of the path outside every window stay as they were).
  * The vehicle enters and leaves each window in steady flight at the cruise speed along the segment, so
  * position, velocity, attitude and body rates are continuous from one window to the next. Each window is
- * a finite-horizon iLQR problem over N = round(length / (cruise speed * dt)) RK4 steps of the
- * QuadrotorModel, whose cost (SmoothingCost) tracks the input polyline sampled in time at the cruise
- * speed, regulates the rotor forces to hover thrust, pins the window's end state and repels obstacles
- * with q * sum_i exp(-d_i) over the nearest obstacles.
+ * a finite-horizon iLQR problem over N = round(l / (cruise speed * dt)) RK4 steps of the QuadrotorModel,
+ * l being the length of the cut corner (the quadratic Bezier from the window's start through the waypoint
+ * to its end), whose cost (SmoothingCost) tracks the input polyline sampled in time over that horizon,
+ * keeps the cruise speed, regulates the rotor forces to hover thrust, pins the window's end state and repels
+ * obstacles with q * sum_i exp(-d_i) over the nearest obstacles.
  *
  * Obstacle distances come from any ObstacleDistance set with setObstacleDistance(); by default the
  * smoother builds an InstanceMap over the path's region from the OcTree of the space's
