@@ -415,6 +415,13 @@ bool Replanner::generate(double time, std::string& why)
         const ParallelPlan::Candidate& c = planner_->candidates()[planner_->selectedIndex()];
         if (c.rejected || c.clearance <= 0.0)
             break;
+        // An approximate path (the target was not reached) must at least bring the vehicle closer to it.
+        if (!c.exact && (planStart - target).norm() - c.goalDistance < s.minProgress)
+        {
+            why = "best path gets only " + fmt((planStart - target).norm() - c.goalDistance) +
+                  " m closer to the target";
+            break;
+        }
         og::PathGeometric raw(*c.path);
         if (planStart != start)
         {
@@ -642,6 +649,9 @@ double Replanner::step(double time)
             return secondsSince(stepStart);
         }
         const Flown* f = flownAt(time);
+        if (!f && hasPending_)
+            return secondsSince(
+                stepStart); // the new trajectory takes effect once its planning latency passed
         if (!f)
         {
             attempts_ = 0;

@@ -55,6 +55,8 @@ struct ReplannerSettings
     double planningTime{0.03};
     /** Wall-clock budget of the iLQR smoothing of one path; 0 turns smoothing off. */
     double smoothingTime{0.03};
+    /** An approximate path (not reaching the target) is used only if it ends this much closer to it. */
+    double minProgress{0.5};
     /** Gen -> Gen retries before Gen -> Wait. */
     unsigned retryBudget{4};
     /** Exec -> Gen when the trajectory ends short of the goal and less than this path length is left. */

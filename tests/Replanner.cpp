@@ -1,0 +1,331 @@
+#include <ompl_mav/environment/InstanceMap.h>
+#include <ompl_mav/replanning/Replanner.h>
+
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <octomap/OcTree.h>
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+
+using namespace ompl_mav;
+
+namespace
+{
+constexpr double kRes = 0.1;
+
+ReplannerSettings smallWorld()
+{
+    ReplannerSettings s;
+    s.lower = Eigen::Vector3d(0.0, -3.0, 0.0);
+    s.upper = Eigen::Vector3d(10.0, 3.0, 3.0);
+    s.horizon = 12.0;
+    s.trajectory.vMax = 1.0;
+    s.trajectory.aMax = 1.5;
+    return s;
+}
+
+/** Marks every voxel overlapping the box [lo, hi] occupied (iterating over voxel centres, so no voxel is
+ *  skipped by rounding). */
+void addBox(octomap::OcTree& tree, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi)
+{
+    const octomap::OcTreeKey a = tree.coordToKey(lo.x(), lo.y(), lo.z());
+    const octomap::OcTreeKey b = tree.coordToKey(hi.x(), hi.y(), hi.z());
+    octomap::OcTreeKey k;
+    for (k[0] = a[0]; k[0] <= b[0]; ++k[0])
+        for (k[1] = a[1]; k[1] <= b[1]; ++k[1])
+            for (k[2] = a[2]; k[2] <= b[2]; ++k[2])
+                tree.updateNode(k, true);
+}
+
+/** Brute force: distance (m) from p to the nearest occupied voxel box of the tree. */
+double bruteDistance(const octomap::OcTree& tree, const Eigen::Vector3d& p)
+{
+    double best = 1e9;
+    for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it)
+    {
+        if (!tree.isNodeOccupied(*it))
+            continue;
+        const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
+        const Eigen::Vector3d d = ((p - c).cwiseAbs().array() - 0.5 * it.getSize()).cwiseMax(0.0);
+        best = std::min(best, d.norm());
+    }
+    return best;
+}
+
+RegulatorOdometry at(const Eigen::Vector3d& p)
+{
+    RegulatorOdometry o;
+    o.position = p;
+    return o;
+}
+
+bool has(const ReplannerTransition& t, ReplannerState from, ReplannerState to, const std::string& text)
+{
+    return t.from == from && t.to == to && t.reason.find(text) != std::string::npos;
+}
+
+/** Feeds perfect tracking (odometry = desired) and a map every 1/6 s until `until` or Wait; returns the
+ *  time reached. */
+double fly(Replanner& r, const octomap::OcTree& tree, double t, double until)
+{
+    double nextMap = t;
+    while (t < until && r.state() != ReplannerState::Wait)
+    {
+        t += 0.05;
+        r.onOdometry(t, r.desired(t).odometry);
+        if (t >= nextMap)
+        {
+            r.onMap(t, tree);
+            nextMap += 1.0 / 6.0;
+        }
+        r.step(t);
+    }
+    return t;
+}
+
+class ReplannerTest : public ::testing::Test
+{
+protected:
+    void SetUp() override
+    {
+        ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+        ompl::RNG::setSeed(7);
+    }
+    octomap::OcTree tree{kRes};
+};
+} // namespace
+
+TEST_F(ReplannerTest, WaitsWithoutGoalAndRefusesGoalsOutsideOrInsideObstacles)
+{
+    addBox(tree, {7.5, -0.5, 0.5}, {8.5, 0.5, 1.5});
+    Replanner r(smallWorld());
+    r.onOdometry(0.0, at({1.0, 0.0, 1.0}));
+    r.onMap(0.0, tree);
+    r.step(0.0);
+    EXPECT_EQ(r.state(), ReplannerState::Wait);
+    EXPECT_TRUE(r.transitions().empty()) << "no goal: Wait stays without a logged transition";
+
+    EXPECT_FALSE(r.setGoal(0.1, {20.0, 0.0, 1.0}));
+    ASSERT_EQ(r.transitions().size(), 1u);
+    EXPECT_TRUE(has(r.transitions().back(), ReplannerState::Wait, ReplannerState::Wait, "outside the map"))
+        << r.transitions().back().reason;
+
+    EXPECT_FALSE(r.setGoal(0.2, {8.0, 0.0, 1.0}));
+    EXPECT_TRUE(has(r.transitions().back(), ReplannerState::Wait, ReplannerState::Wait, "occupied"))
+        << r.transitions().back().reason;
+    EXPECT_FALSE(r.hasGoal());
+    r.step(0.3);
+    EXPECT_EQ(r.state(), ReplannerState::Wait);
+}
+
+TEST_F(ReplannerTest, GoalInFreeSpaceGoesWaitGenExecAndEndsAtTheGoal)
+{
+    Replanner r(smallWorld());
+    const Eigen::Vector3d goal(6.0, 0.5, 1.2);
+    r.onOdometry(0.0, at({1.0, 0.0, 1.0}));
+    r.onMap(0.0, tree);
+    ASSERT_TRUE(r.setGoal(0.0, goal));
+    r.step(0.0);
+    ASSERT_GE(r.transitions().size(), 2u);
+    EXPECT_TRUE(has(r.transitions()[0], ReplannerState::Wait, ReplannerState::Gen, "have goal"));
+    EXPECT_TRUE(has(r.transitions()[1], ReplannerState::Gen, ReplannerState::Exec, "success"))
+        << r.transitions()[1].reason;
+    ASSERT_EQ(r.genCycles().size(), 1u);
+    const GenCycleTiming& c = r.genCycles()[0];
+    EXPECT_TRUE(c.success);
+    EXPECT_LE(c.mapUpdate + c.plan + c.smooth + c.trajectory, c.total + 1e-9);
+    ASSERT_TRUE(r.trajectory() || r.desired(1.0).hold == false);
+    // The trajectory flown ends at rest at the goal.
+    const DesiredState end = r.desired(1e3);
+    EXPECT_FALSE(end.hold);
+    EXPECT_NEAR((end.odometry.position - goal).norm(), 0.0, 1e-6);
+    EXPECT_NEAR(end.odometry.velocity.norm(), 0.0, 1e-9);
+}
+
+TEST_F(ReplannerTest, ReachingTheGoalGoesExecWait)
+{
+    Replanner r(smallWorld());
+    const Eigen::Vector3d goal(5.0, -0.5, 1.0);
+    r.onOdometry(0.0, at({1.0, 0.0, 1.0}));
+    r.onMap(0.0, tree);
+    ASSERT_TRUE(r.setGoal(0.0, goal));
+    r.step(0.0);
+    ASSERT_EQ(r.state(), ReplannerState::Exec);
+    fly(r, tree, 0.0, 60.0);
+    EXPECT_EQ(r.state(), ReplannerState::Wait);
+    EXPECT_TRUE(r.goalReached());
+    EXPECT_TRUE(has(r.transitions().back(), ReplannerState::Exec, ReplannerState::Wait, "goal reached"))
+        << r.transitions().back().reason;
+    EXPECT_TRUE(r.desired(1e3).hold);
+    EXPECT_NEAR((r.desired(1e3).odometry.position - goal).norm(), 0.0, 1e-9);
+}
+
+TEST_F(ReplannerTest, SensorDropOutGoesExecWaitAndResumesThroughGen)
+{
+    ReplannerSettings s = smallWorld();
+    Replanner r(s);
+    r.onOdometry(0.0, at({1.0, 0.0, 1.0}));
+    r.onMap(0.0, tree);
+    ASSERT_TRUE(r.setGoal(0.0, {9.0, 0.0, 1.0}));
+    r.step(0.0);
+    ASSERT_EQ(r.state(), ReplannerState::Exec);
+    double t = fly(r, tree, 0.0, 1.0);
+    while (r.state() == ReplannerState::Gen)
+    {
+        t += 0.05;
+        r.onOdometry(t, r.desired(t).odometry);
+        r.onMap(t, tree);
+        r.step(t);
+    }
+    ASSERT_EQ(r.state(), ReplannerState::Exec) << r.transitions().back().reason;
+    // Odometry keeps coming, depth stops: after sensorTimeout the replanner waits.
+    const Eigen::Vector3d p = r.desired(t).odometry.position;
+    for (int k = 0; k < 20 && r.state() == ReplannerState::Exec; ++k)
+    {
+        t += 0.05;
+        r.onOdometry(t, at(p));
+        r.step(t);
+    }
+    ASSERT_EQ(r.state(), ReplannerState::Wait);
+    EXPECT_TRUE(
+        has(r.transitions().back(), ReplannerState::Exec, ReplannerState::Wait, "sensor stream interrupted"))
+        << r.transitions().back().reason;
+    EXPECT_NE(r.transitions().back().reason.find("depth"), std::string::npos);
+    EXPECT_TRUE(r.desired(t).hold);
+    // Sensors back: Wait -> Gen after waitRetryPeriod, then Exec again.
+    const double resumed = t + s.waitRetryPeriod + 0.1;
+    for (; t < resumed + 0.5 && r.state() != ReplannerState::Exec; t += 0.05)
+    {
+        r.onOdometry(t, at(p));
+        r.onMap(t, tree);
+        r.step(t);
+    }
+    EXPECT_EQ(r.state(), ReplannerState::Exec);
+    const auto& tr = r.transitions();
+    ASSERT_GE(tr.size(), 2u);
+    EXPECT_TRUE(has(tr[tr.size() - 2], ReplannerState::Wait, ReplannerState::Gen, "retry after waiting"));
+    EXPECT_TRUE(has(tr.back(), ReplannerState::Gen, ReplannerState::Exec, "success"));
+}
+
+TEST_F(ReplannerTest, BlockedPathAppearingAheadGoesExecGenAndTheNewTrajectoryAvoidsIt)
+{
+    Replanner r(smallWorld());
+    r.onOdometry(0.0, at({1.0, 0.0, 1.0}));
+    r.onMap(0.0, tree);
+    ASSERT_TRUE(r.setGoal(0.0, {9.0, 0.0, 1.0}));
+    r.step(0.0);
+    ASSERT_EQ(r.state(), ReplannerState::Exec);
+    double t = fly(r, tree, 0.0, 0.5);
+    ASSERT_EQ(r.state(), ReplannerState::Exec) << r.transitions().back().reason;
+    // An obstacle across the straight line, seen now.
+    const Eigen::Vector3d lo(5.0, -0.6, 0.0), hi(5.4, 0.6, 3.0);
+    addBox(tree, lo, hi);
+    t += 0.05;
+    r.onOdometry(t, r.desired(t).odometry);
+    r.onMap(t, tree);
+    r.step(t);
+    ASSERT_EQ(r.state(), ReplannerState::Gen);
+    EXPECT_TRUE(has(r.transitions().back(), ReplannerState::Exec, ReplannerState::Gen,
+                    "collides with the updated map"))
+        << r.transitions().back().reason;
+    for (int k = 0; k < 10 && r.state() == ReplannerState::Gen; ++k)
+    {
+        t += 0.05;
+        r.onOdometry(t, r.desired(t).odometry);
+        r.step(t);
+    }
+    ASSERT_EQ(r.state(), ReplannerState::Exec) << r.transitions().back().reason;
+    // Brute force: every point of the new trajectory keeps the radius from every voxel of the box.
+    auto traj = r.trajectory();
+    t += 1.0;
+    r.step(t);
+    traj = r.trajectory();
+    ASSERT_TRUE(traj);
+    double minDistance = 1e9;
+    for (double tau = 0.0; tau <= traj->duration(); tau += 0.02)
+        minDistance = std::min(minDistance, bruteDistance(tree, traj->position(tau)));
+    EXPECT_GT(minDistance, 0.3);
+}
+
+TEST_F(ReplannerTest, NoPathGoesGenGenThenGenWait)
+{
+    ReplannerSettings s = smallWorld();
+    s.retryBudget = 2;
+    // A wall across the whole map between start and goal.
+    addBox(tree, {5.0, -3.0, 0.0}, {5.2, 3.0, 3.0});
+    Replanner r(s);
+    // Close to the wall: no path, and no approximate one that gets 0.5 m closer.
+    const Eigen::Vector3d start(4.4, 0.0, 1.0);
+    r.onOdometry(0.0, at(start));
+    r.onMap(0.0, tree);
+    ASSERT_TRUE(r.setGoal(0.0, {9.0, 0.0, 1.0}));
+    double t = 0.0;
+    for (int k = 0; k < 5 && (r.state() != ReplannerState::Wait || r.transitions().size() < 2);
+         ++k, t += 0.05)
+    {
+        r.onOdometry(t, at(start));
+        r.onMap(t, tree);
+        r.step(t);
+    }
+    const auto& tr = r.transitions();
+    ASSERT_EQ(tr.size(), 4u);
+    EXPECT_TRUE(has(tr[0], ReplannerState::Wait, ReplannerState::Gen, "have goal"));
+    EXPECT_TRUE(has(tr[1], ReplannerState::Gen, ReplannerState::Gen, "not successful (attempt 1 of 3)"))
+        << tr[1].reason;
+    EXPECT_TRUE(has(tr[2], ReplannerState::Gen, ReplannerState::Gen, "not successful (attempt 2 of 3)"))
+        << tr[2].reason;
+    EXPECT_TRUE(has(tr[3], ReplannerState::Gen, ReplannerState::Wait, "no path found")) << tr[3].reason;
+    EXPECT_EQ(r.state(), ReplannerState::Wait);
+    EXPECT_EQ(r.plans(), 0u);
+    EXPECT_TRUE(r.desired(t).hold);
+}
+
+TEST_F(ReplannerTest, HorizonEndNearGoesExecGen)
+{
+    ReplannerSettings s = smallWorld();
+    s.horizon = 3.0;
+    s.replanDistance = 1.5;
+    Replanner r(s);
+    r.onOdometry(0.0, at({1.0, 0.0, 1.0}));
+    r.onMap(0.0, tree);
+    ASSERT_TRUE(r.setGoal(0.0, {9.0, 0.0, 1.0}));
+    r.step(0.0);
+    ASSERT_EQ(r.state(), ReplannerState::Exec);
+    // The first trajectory ends on the horizon, short of the goal.
+    const Eigen::Vector3d end = r.desired(1e3).odometry.position;
+    EXPECT_LE((end - Eigen::Vector3d(1.0, 0.0, 1.0)).norm(), s.horizon + 1e-6);
+    EXPECT_GT((end - Eigen::Vector3d(9.0, 0.0, 1.0)).norm(), 4.0);
+    fly(r, tree, 0.0, 30.0);
+    bool sawHorizon = false;
+    for (const auto& tr : r.transitions())
+        sawHorizon = sawHorizon || has(tr, ReplannerState::Exec, ReplannerState::Gen, "horizon end near");
+    for (const auto& tr : r.transitions())
+        if (!sawHorizon)
+            ADD_FAILURE() << tr.time << " " << toString(tr.from) << " -> " << toString(tr.to) << ": "
+                          << tr.reason;
+    EXPECT_TRUE(sawHorizon);
+    EXPECT_TRUE(r.goalReached());
+    EXPECT_GE(r.plans(), 3u);
+}
+
+TEST(ReplannerSettings, BadSettingsAreRefusedByName)
+{
+    ReplannerSettings s = smallWorld();
+    s.horizon = -1.0;
+    try
+    {
+        Replanner r(s);
+        FAIL();
+    }
+    catch (const std::invalid_argument& e)
+    {
+        EXPECT_NE(std::string(e.what()).find("horizon"), std::string::npos) << e.what();
+    }
+    s = smallWorld();
+    s.upper.x() = s.lower.x();
+    EXPECT_THROW(Replanner{s}, std::invalid_argument);
+}
