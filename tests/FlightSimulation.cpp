@@ -1,0 +1,225 @@
+#include <ompl_mav/environment/WorldGenerators.h>
+#include <ompl_mav/replanning/FlightSimulation.h>
+#include <ompl_mav/replanning/SvgWriter.h>
+
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <octomap/OcTree.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+
+using namespace ompl_mav;
+
+namespace
+{
+/** A 12 x 6 x 3 m world with three pillars between start (1, 0, 1) and goal (11, 0, 1). */
+World smallForest()
+{
+    World w;
+    w.name = "small";
+    w.lower = Eigen::Vector3d(0.0, -3.0, 0.0);
+    w.upper = Eigen::Vector3d(12.0, 3.0, 3.0);
+    w.start = Eigen::Vector3d(1.0, 0.0, 1.0);
+    w.goal = Eigen::Vector3d(11.0, 0.0, 1.0);
+    w.cylinders.push_back({Eigen::Vector2d(4.0, 0.0), 0.3, 0.0, 3.0});
+    w.cylinders.push_back({Eigen::Vector2d(6.5, 1.0), 0.3, 0.0, 3.0});
+    w.cylinders.push_back({Eigen::Vector2d(8.5, -0.8), 0.3, 0.0, 3.0});
+    w.tree = voxelise(w, 0.1);
+    return w;
+}
+
+FlightSettings settingsFor(const World& w)
+{
+    FlightSettings s;
+    s.start = w.start;
+    s.goal = w.goal;
+    s.maxFlightTime = 60.0;
+    s.camera.width = 106;
+    s.camera.height = 60;
+    s.mapper.resolution = 0.2;
+    s.mapper.maxRange = s.camera.maxRange;
+    s.mapper.discretize = true;
+    s.replanner.trajectory.vMax = 1.5;
+    s.replanner.trajectory.aMax = 2.0;
+    return s;
+}
+
+std::size_t count(const std::string& text, const std::string& what)
+{
+    std::size_t n = 0;
+    for (auto pos = text.find(what); pos != std::string::npos; pos = text.find(what, pos + 1))
+        ++n;
+    return n;
+}
+
+class FlightSimulationTest : public ::testing::Test
+{
+protected:
+    void SetUp() override
+    {
+        ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+        ompl::RNG::setSeed(3);
+    }
+};
+} // namespace
+
+TEST_F(FlightSimulationTest, ShortFlightReachesTheGoalWithoutCollision)
+{
+    const World w = smallForest();
+    FlightSimulation sim(w, settingsFor(w));
+    const FlightResult r = sim.run();
+    ASSERT_TRUE(r.reached) << r.failure;
+    EXPECT_EQ(r.collisions, 0u);
+    EXPECT_GT(r.minClearance, 0.0);
+    // Brute force over the recorded samples against the true shapes.
+    double minClearance = 1e9;
+    for (const FlightSample& s : r.samples)
+    {
+        double d = 1e9;
+        for (const Cylinder& c : w.cylinders)
+            d = std::min(d, c.distance(s.position));
+        EXPECT_NEAR(s.clearance, d - 0.3, 1e-9);
+        minClearance = std::min(minClearance, d - 0.3);
+    }
+    EXPECT_GE(minClearance, r.minClearance - 1e-12);
+    EXPECT_LT((r.samples.back().position - w.goal).norm(), 0.3 + 0.05);
+    // Physics: the path is at least the straight line, and the PD regulator caps the horizontal speed at
+    // 2 m/s, so the 10 m take at least 5 s.
+    EXPECT_GE(r.pathLength, (w.goal - w.start).norm() - 0.3);
+    EXPECT_GE(r.flightTime, 5.0);
+    EXPECT_GE(r.plans, 1u);
+    EXPECT_EQ(r.replans, r.plans - 1);
+    EXPECT_FALSE(r.cycles.empty());
+    EXPECT_EQ(r.transitions.front().from, ReplannerState::Wait);
+    EXPECT_EQ(r.transitions.back().to, ReplannerState::Wait);
+    EXPECT_NE(r.transitions.back().reason.find("goal reached"), std::string::npos);
+    // Sensors at their rates: depth 6 Hz over the flight.
+    EXPECT_NEAR(static_cast<double>(r.scans), 6.0 * r.flightTime, 2.0);
+}
+
+TEST_F(FlightSimulationTest, SensorDropOutsStopTheVehicleAndTheFlightResumes)
+{
+    const World w = smallForest();
+    FlightSettings s = settingsFor(w);
+    s.faults.dropoutLength = 0.8;
+    s.faults.dropoutPeriod = 3.0;
+    FlightSimulation sim(w, s);
+    const FlightResult r = sim.run();
+    EXPECT_GE(r.dropouts, 1u);
+    bool sawStop = false;
+    for (const auto& t : r.transitions)
+        sawStop = sawStop || (t.from == ReplannerState::Exec && t.to == ReplannerState::Wait &&
+                              t.reason.find("sensor stream interrupted") != std::string::npos);
+    EXPECT_TRUE(sawStop);
+    EXPECT_TRUE(r.reached) << r.failure;
+    EXPECT_EQ(r.collisions, 0u);
+}
+
+TEST_F(FlightSimulationTest, BadInputIsRefusedSayingWhat)
+{
+    const World w = smallForest();
+    FlightSettings s = settingsFor(w);
+    s.goal = Eigen::Vector3d(4.0, 0.0, 1.0); // inside the first pillar
+    try
+    {
+        FlightSimulation sim(w, s);
+        FAIL() << "accepted a goal inside an obstacle";
+    }
+    catch (const std::invalid_argument& e)
+    {
+        EXPECT_NE(std::string(e.what()).find("goal"), std::string::npos);
+        EXPECT_NE(std::string(e.what()).find("inside an obstacle"), std::string::npos) << e.what();
+    }
+    s.goal = Eigen::Vector3d(20.0, 0.0, 1.0);
+    try
+    {
+        FlightSimulation sim(w, s);
+        FAIL() << "accepted a goal outside the map";
+    }
+    catch (const std::invalid_argument& e)
+    {
+        EXPECT_NE(std::string(e.what()).find("outside the map bounds"), std::string::npos) << e.what();
+    }
+    s = settingsFor(w);
+    s.timeConstant = 0.0;
+    EXPECT_THROW(FlightSimulation(w, s), std::invalid_argument);
+    s = settingsFor(w);
+    s.faults.dropoutLength = 5.0;
+    s.faults.dropoutPeriod = 2.0;
+    EXPECT_THROW(FlightSimulation(w, s), std::invalid_argument);
+}
+
+TEST(FlightSummary, JsonHasEveryFieldWithItsValue)
+{
+    FlightResult r;
+    r.reached = true;
+    r.collisions = 2;
+    r.minClearance = 0.25;
+    r.flightTime = 41.5;
+    r.pathLength = 43.25;
+    r.plans = 8;
+    r.replans = 7;
+    for (int k = 1; k <= 20; ++k)
+    {
+        GenCycleTiming c;
+        c.total = 0.001 * k; // 1 .. 20 ms: nearest-rank p50 = 10 ms, p95 = 19 ms
+        c.plan = 0.0005 * k;
+        c.success = k != 3;
+        r.cycles.push_back(c);
+    }
+    r.transitions.push_back({0.0, ReplannerState::Wait, ReplannerState::Gen, "have \"goal\""});
+    r.transitions.push_back({0.1, ReplannerState::Gen, ReplannerState::Exec, "success"});
+    const std::string json = flightSummaryJson(r, "\"seed\": 4, ");
+    for (const char* field :
+         {"\"seed\": 4", "\"reached\": true", "\"collisions\": 2", "\"min_clearance\": 0.25",
+          "\"flight_time\": 41.5", "\"path_length\": 43.25", "\"replans\": 7", "\"plans\": 8",
+          "\"gen_cycles\": 20", "\"failed_gen_cycles\": 1", "\"stage_times\"", "\"map_update\"",
+          "\"plan\": {\"count\": 20, \"p50_ms\": 5, \"p95_ms\": 9.5",
+          "\"cycle\": {\"count\": 20, \"p50_ms\": 10, \"p95_ms\": 19", "\"transitions\": [",
+          "{\"time\": 0, \"from\": \"Wait\", \"to\": \"Gen\", \"reason\": \"have \\\"goal\\\"\"}"})
+        EXPECT_NE(json.find(field), std::string::npos) << field << "\n" << json;
+    EXPECT_EQ(json.front(), '{');
+    EXPECT_EQ(json.back(), '}');
+    EXPECT_EQ(count(json, "{"), count(json, "}"));
+    EXPECT_EQ(count(json, "["), count(json, "]"));
+
+    const DurationStatistics st = DurationStatistics::of({5.0, 1.0, 3.0, 2.0, 4.0});
+    EXPECT_DOUBLE_EQ(st.p50, 3.0);
+    EXPECT_DOUBLE_EQ(st.p95, 5.0);
+    EXPECT_DOUBLE_EQ(st.max, 5.0);
+    EXPECT_DOUBLE_EQ(st.mean, 3.0);
+}
+
+TEST(FlightSummary, CsvHasAHeaderAndOneRowPerSample)
+{
+    FlightResult r;
+    for (int k = 0; k < 3; ++k)
+        r.samples.push_back({0.05 * k, Eigen::Vector3d(k, 0, 1), Eigen::Vector3d::Zero(), 0.0,
+                             Eigen::Vector3d(k, 0, 1), ReplannerState::Exec, 1.0});
+    std::ostringstream out;
+    writeFlightCsv(r, out);
+    const std::string csv = out.str();
+    EXPECT_EQ(csv.rfind("t,x,y,z,vx,vy,vz,yaw,xd,yd,zd,state,clearance\n", 0), 0u);
+    EXPECT_EQ(count(csv, "\n"), 4u);
+    EXPECT_NE(csv.find("0.100,2.0000,0.0000,1.0000"), std::string::npos) << csv;
+}
+
+TEST(SvgWriter, DrawsObstaclesAndPolylinesInBothViews)
+{
+    const World w = smallForest();
+    SvgWriter svg(w, 800.0);
+    svg.addPolyline({w.start, w.goal}, "#ff0000", 2.0, "line");
+    svg.addPoint(w.goal, "#00ff00", 4.0, "goal");
+    const std::string text = svg.str();
+    EXPECT_EQ(text.rfind("<svg", 0), 0u);
+    EXPECT_EQ(count(text, "<polyline"), 2u);                   // top and side view
+    EXPECT_EQ(count(text, "<circle"), w.cylinders.size() + 2); // pillars in the top view, the point twice
+    EXPECT_NE(text.find(">line<"), std::string::npos);
+    EXPECT_THROW(svg.write("/nonexistent-dir/x.svg"), std::runtime_error);
+}
