@@ -20,6 +20,18 @@ namespace
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
 
+/** OMPL 1.5.2's BIT* reads its state unsafely when ompl::tools::Benchmark samples its progress properties
+ *  from another thread, and crashes the benchmark now and then; without them the benchmark samples
+ *  nothing, and its solutions still reach the intermediate-solution callback. */
+class BITstarWithoutProgress : public og::BITstar
+{
+public:
+    explicit BITstarWithoutProgress(const ob::SpaceInformationPtr& si) : og::BITstar(si, "kBITstar")
+    {
+        plannerProgressProperties_.clear();
+    }
+};
+
 PlannerRegistry makeDefaults()
 {
     PlannerRegistry registry;
@@ -35,9 +47,9 @@ PlannerRegistry makeDefaults()
                   { return std::make_shared<og::InformedRRTstar>(si); }});
 
     // ---- bitstar: OMPL's BIT* (its default, k-nearest version, which OMPL names kBITstar) ----
-    registry.add({"bitstar", "OMPL's BITstar (k-nearest)",
+    registry.add({"bitstar", "OMPL's BITstar (k-nearest), without progress properties",
                   [](const ob::SpaceInformationPtr& si) -> ob::PlannerPtr
-                  { return std::make_shared<og::BITstar>(si, "kBITstar"); }});
+                  { return std::make_shared<BITstarWithoutProgress>(si); }});
 
     // ---- cforest: OMPL's CForest (parallel RRT* sharing solutions) ----
     registry.add({"cforest", "OMPL's CForest", [](const ob::SpaceInformationPtr& si) -> ob::PlannerPtr {
@@ -49,12 +61,15 @@ PlannerRegistry makeDefaults()
                   [](const ob::SpaceInformationPtr& si) -> ob::PlannerPtr
                   { return std::make_shared<GridAStar>(si); }});
 
-    // ---- adaptiverrtstar: the paper's improved RRT* with the adaptive ellipsoidal search space (issue 3) ----
-    registry.add({"adaptiverrtstar", "AdaptiveRRTstar: the paper's improved RRT* (adaptive ellipsoid lattice)",
+    // ---- adaptiverrtstar: the paper's improved RRT* with the adaptive ellipsoidal search space (issue 3)
+    // ----
+    registry.add({"adaptiverrtstar",
+                  "AdaptiveRRTstar: the paper's improved RRT* (adaptive ellipsoid lattice)",
                   [](const ob::SpaceInformationPtr& si) -> ob::PlannerPtr
                   { return std::make_shared<AdaptiveRRTstar>(si); }});
 
-    // ---- multirrtstar: the paper's multiple RRT*, ParallelPlan over AdaptiveRRTstar (issue 4; parameter n) ----
+    // ---- multirrtstar: the paper's multiple RRT*, ParallelPlan over AdaptiveRRTstar (issue 4; parameter n)
+    // ----
     registry.add({"multirrtstar", "MultiRRTstar: n AdaptiveRRTstar on a thread pool, cheapest safe path",
                   [](const ob::SpaceInformationPtr& si) -> ob::PlannerPtr
                   { return std::make_shared<MultiRRTstar>(si); }});
@@ -64,7 +79,8 @@ PlannerRegistry makeDefaults()
                   [](const ob::SpaceInformationPtr& si) -> ob::PlannerPtr
                   {
                       return std::make_shared<ParallelPlan>(
-                          si, [](const ob::SpaceInformationPtr& s) -> ob::PlannerPtr
+                          si,
+                          [](const ob::SpaceInformationPtr& s) -> ob::PlannerPtr
                           { return std::make_shared<og::RRTstar>(s); });
                   }});
 
