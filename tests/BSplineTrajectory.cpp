@@ -7,7 +7,6 @@
 #include <ompl/base/spaces/SE3StateSpace.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/geometric/planners/rrt/RRTstar.h>
-#include <ompl/util/RandomNumbers.h>
 
 #include <gtest/gtest.h>
 #include <unsupported/Eigen/Splines>
@@ -347,7 +346,6 @@ TEST(BSplineTrajectory, ThrowsWhenThePathItselfCollides)
 
 TEST(BSplineTrajectory, CollisionFreeOnPlannerPathsInBothWorlds)
 {
-    ompl::RNG::setSeed(42);
     for (const std::string name : {"paper-boxes", "forest"})
         for (std::uint64_t seed : {0u})
         {
