@@ -237,7 +237,7 @@ bool Replanner::goalOccupied() const
 
 void Replanner::updateMap(double /*time*/)
 {
-    if (!tree_)
+    if (!tree_ || !odometry_.position.allFinite())
         return;
     map_->update(*tree_, odometry_.position, settings_.mapRange);
     mapDirty_ = false;
@@ -600,7 +600,18 @@ double Replanner::step(double time)
             return secondsSince(stepStart);
         }
         std::string why;
-        if (generate(time, why))
+        bool generated = false;
+        try
+        {
+            generated = generate(time, why);
+        }
+        catch (const std::exception& e)
+        {
+            // A stage refusing its input (e.g. a non-finite state) is a failed attempt, not a crash.
+            why = std::string("exception: ") + e.what();
+            checker_->setRadius(s.robotRadius + s.planningMargin);
+        }
+        if (generated)
         {
             ++plans_;
             attempts_ = 0;
