@@ -3,7 +3,8 @@
 # (only those missing), configures and builds, then runs the main demo or the test suite.
 #   scripts/mav.sh demo [demo options]   build and run mav_plan
 #   scripts/mav.sh test [ctest options]  build and run every test through ctest
-# Environment: BUILD_DIR (default build), CMAKE_ARGS (extra configure arguments), JOBS.
+# Environment: BUILD_DIR (default build), CMAKE_ARGS (extra configure arguments), JOBS, BUILD_TARGETS
+# (build only these targets instead of everything).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -34,7 +35,8 @@ build=${BUILD_DIR:-build}
 jobs=${JOBS:-$(nproc)}
 # shellcheck disable=SC2086
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release ${CMAKE_ARGS:-}
-cmake --build "$build" -j "$jobs"
+# shellcheck disable=SC2086
+cmake --build "$build" -j "$jobs" ${BUILD_TARGETS:+--target $BUILD_TARGETS}
 
 case "$mode" in
   demo) "$build/demos/mav_plan" "$@" ;;
