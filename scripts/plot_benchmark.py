@@ -7,7 +7,8 @@ Writes DIR/NAME-time-to-first-solution.png (box plots per planner, log scale) an
 progress table with best costs, DIR/NAME-cost-over-time.png (median and quartiles of the best cost over
 time per planner). With --table prints markdown tables: success, mean/median time to first solution and
 ratios of medians (over solved runs) to each baseline; cost after 0.1 s and 1 s and its coefficient of variation when
-recorded; and the share of planning time per stage when the runs were timed by stage.
+recorded, with the coefficient of variation of the final length over the runs of each world (mean over
+worlds); and the share of planning time per stage when the runs were timed by stage.
 """
 import argparse
 import math
@@ -169,16 +170,19 @@ def print_tables(runs, names, baselines, experiments):
     if cost_keys:
         print()
         print("| planner |" + "".join(" median %s (m) | runs with a path by then |" % k.replace("_", " ")
-                                      for k in cost_keys) + " CV of final length over runs |")
+                                      for k in cost_keys) + " CV of final length over the runs of a world (mean over worlds) |")
         print("|" + " --- |" * (1 + 2 * len(cost_keys) + 1))
         for n in names:
             row = "| %s |" % n
             for k in cost_keys:
                 v = values(runs[n], k, False)
                 row += " %s | %d/%d |" % (fmt(statistics.median(v)) if v else "-", len(v), len(runs[n]))
-            lengths = values(runs[n], "solution_length")
-            cv = statistics.pstdev(lengths) / statistics.mean(lengths) if len(lengths) > 1 else None
-            row += " %s |" % fmt(cv, 3)
+            per_world = {}
+            for r in runs[n]:
+                if r.get("solved") and r.get("solution_length") is not None:
+                    per_world.setdefault(r["experiment"], []).append(float(r["solution_length"]))
+            cvs = [statistics.pstdev(v) / statistics.mean(v) for v in per_world.values() if len(v) > 1]
+            row += " %s |" % (fmt(statistics.mean(cvs), 3) if cvs else "-")
             print(row)
     stage_keys = [k for k in ("collision_checking_share", "sampling_share", "nearest_neighbours_share")
                   if any(values(runs[n], k) for n in names)]
