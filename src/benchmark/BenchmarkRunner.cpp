@@ -224,6 +224,7 @@ World makeConfigWorld(const BenchmarkConfig& config, unsigned index)
 
 ob::SpaceInformationPtr makeConfigSpace(const BenchmarkConfig& config, const World& world)
 {
+    // The `checker` key chooses the validity checking here (checkerNames() lists the accepted values).
     ob::SpaceInformationPtr si = makeSpaceInformation(world, config.robotRadius, config.motionStep);
     if (config.stageTiming)
         installStageTiming(si);
@@ -282,10 +283,11 @@ std::vector<std::string> runBenchmark(const BenchmarkConfig& config, bool progre
     for (unsigned w = 0; w < config.worlds; ++w)
     {
         const World world = makeConfigWorld(config, w);
-        ob::SpaceInformationPtr si = makeSpaceInformation(world, config.robotRadius, config.motionStep);
-        const auto checker = std::dynamic_pointer_cast<OctoMapValidityChecker>(si->getStateValidityChecker());
-        if (config.stageTiming)
-            installStageTiming(si);
+        ob::SpaceInformationPtr si = makeConfigSpace(config, world);
+        ob::StateValidityCheckerPtr innermost = si->getStateValidityChecker();
+        if (const auto timed = std::dynamic_pointer_cast<TimedValidityChecker>(innermost))
+            innermost = timed->inner();
+        const auto checker = std::dynamic_pointer_cast<OctoMapValidityChecker>(innermost);
 
         og::SimpleSetup setup(si);
         ob::ScopedState<> start(si), goal(si);
