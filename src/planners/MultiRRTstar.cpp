@@ -60,6 +60,8 @@ MultiRRTstar::MultiRRTstar(const ob::SpaceInformationPtr& si, unsigned n)
           n)
 {
     setName("MultiRRTstar");
+    // AdaptiveRRTstar allocates its samplers (and draws its seeds) in setup(), which runs in order.
+    setSerialWarmUp(false);
     // AdaptiveRRTstar's defaults, reported until instances exist (a test checks they match).
     forward<double>(*this, "range", 0.0, "0.:0.1:10000.");
     forward<double>(*this, "goal_bias", 0.1, "0.:.05:1.");

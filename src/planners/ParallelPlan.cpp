@@ -308,7 +308,7 @@ ob::PlannerStatus ParallelPlan::solve(const ob::PlannerTerminationCondition& ptc
         return ob::PlannerStatus::TIMEOUT;
 
     syncInstances();
-    if (fresh_)
+    if (fresh_ && serialWarmUp_)
     {
         // Instances allocate their samplers (and so draw their RNG seeds) in their first solve: doing that
         // here, one after another, keeps the seeds independent of thread scheduling.
@@ -317,8 +317,8 @@ ob::PlannerStatus ParallelPlan::solve(const ob::PlannerTerminationCondition& ptc
             instances_[i]->solve(ob::plannerAlwaysTerminatingCondition());
             instancePdefs_[i]->clearSolutionPaths();
         }
-        fresh_ = false;
     }
+    fresh_ = false;
 
     candidates_.clear();
     selected_ = -1;

@@ -102,6 +102,13 @@ public:
     void setFirstSolutions(unsigned k) { firstK_ = k; }
     unsigned getFirstSolutions() const { return firstK_; }
 
+    /** Whether the first solve() after setup() or clear() first runs every instance once, one after another
+     * on the calling thread, with an already-true condition (default true): planners that allocate their
+     *  samplers in solve() (OMPL's RRTstar) then draw their RNG seeds in a fixed order. Planners that
+     *  allocate them in setup() (AdaptiveRRTstar) need no warm-up. */
+    void setSerialWarmUp(bool warmUp) { serialWarmUp_ = warmUp; }
+    bool getSerialWarmUp() const { return serialWarmUp_; }
+
     /** Sets declared parameter `name` of every instance, now and whenever instances are made; throws
      *  ompl::Exception naming the parameter and value when an instance rejects it. */
     void setInstanceParameter(const std::string& name, const std::string& value);
@@ -160,6 +167,7 @@ private:
     const ompl::base::Goal* clonedGoal_{nullptr};
     unsigned clonedStarts_{0};
     bool fresh_{true};
+    bool serialWarmUp_{true};
 
     std::unique_ptr<boost::asio::thread_pool> pool_;
     std::vector<std::thread::id> workerIds_;
