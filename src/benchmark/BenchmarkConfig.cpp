@@ -190,7 +190,7 @@ const std::vector<std::string>& generatedWorldNames()
 
 const std::vector<std::string>& checkerNames()
 {
-    static const std::vector<std::string> names{"fcl"};
+    static const std::vector<std::string> names{"fcl", "distance-field"};
     return names;
 }
 

@@ -225,7 +225,8 @@ World makeConfigWorld(const BenchmarkConfig& config, unsigned index)
 ob::SpaceInformationPtr makeConfigSpace(const BenchmarkConfig& config, const World& world)
 {
     // The `checker` key chooses the validity checking here (checkerNames() lists the accepted values).
-    ob::SpaceInformationPtr si = makeSpaceInformation(world, config.robotRadius, config.motionStep);
+    ob::SpaceInformationPtr si = makeSpaceInformation(world, config.robotRadius, config.motionStep,
+                                                      parseCollisionBackend(config.checker));
     if (config.stageTiming)
         installStageTiming(si);
     return si;

@@ -45,7 +45,7 @@ struct PlannerConfig
  *
  * [problem]   name, world (paper-boxes | forest | path to a .bt/.ot map, relative to the file),
  *             seed (first world seed, default 0), worlds (how many seeds, default 1), robot_radius (0.3),
- *             resolution (voxel size of generated worlds, 0.1), motion_step (0.05), checker (fcl),
+ *             resolution (voxel size of generated worlds, 0.1), motion_step (0.05), checker (fcl | distance-field),
  *             start.x/y/z and goal.x/y/z (default: the generated world's; required for a map),
  *             volume.min.x/y/z and volume.max.x/y/z (required for a map; not allowed otherwise).
  * [benchmark] time_limit (required), mem_limit (4096), run_count (required), output (directory of the
