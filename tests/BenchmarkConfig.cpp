@@ -290,3 +290,26 @@ TEST(BenchmarkConfig, ShippedProblemFilesParseAndConfigurePlanners)
 }
 
 } // namespace
+
+#include <ompl_mav/collision/ClearanceMotionValidator.h>
+#include <ompl_mav/collision/FastSphereValidityChecker.h>
+
+// The `checker` key switches the whole space: checker and motion validator of the chosen backend.
+TEST(BenchmarkConfig, CheckerKeyChoosesTheCollisionBackend)
+{
+    for (const std::string checker : {"fcl", "distance-field"})
+    {
+        std::string text = kMinimal;
+        text.replace(text.find("[benchmark]"), 0, "resolution = 0.4\nchecker = " + checker + "\n");
+        const BenchmarkConfig c = parse(text);
+        EXPECT_EQ(c.checker, checker);
+        const ompl_mav::World world = makeConfigWorld(c, 0);
+        const auto si = makeConfigSpace(c, world);
+        const bool fast = std::dynamic_pointer_cast<const ompl_mav::FastSphereValidityChecker>(
+                              si->getStateValidityChecker()) != nullptr;
+        const bool tracing = std::dynamic_pointer_cast<const ompl_mav::ClearanceMotionValidator>(
+                                 si->getMotionValidator()) != nullptr;
+        EXPECT_EQ(fast, checker == "distance-field");
+        EXPECT_EQ(tracing, checker == "distance-field");
+    }
+}

@@ -63,9 +63,8 @@ double ClearanceMotionValidator::freeFraction(const ompl::base::State* s1, const
 bool ClearanceMotionValidator::checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const
 {
     // s2 must satisfy the bounds as well: the walk only measures distances
-    const bool valid = si_->satisfiesBounds(s2) && freeFraction(s1, s2) >= 1.0;
-    valid ? ++valid_ : ++invalid_;
-    return valid;
+    // OMPL's valid_/invalid_ counters are plain integers that concurrent planners would race on: not kept.
+    return si_->satisfiesBounds(s2) && freeFraction(s1, s2) >= 1.0;
 }
 
 bool ClearanceMotionValidator::checkMotion(const ompl::base::State* s1, const ompl::base::State* s2,
@@ -73,11 +72,8 @@ bool ClearanceMotionValidator::checkMotion(const ompl::base::State* s1, const om
 {
     double t = freeFraction(s1, s2);
     const bool valid = t >= 1.0 && si_->satisfiesBounds(s2);
-    if (valid)
-        ++valid_;
-    else
+    if (!valid)
     {
-        ++invalid_;
         t = std::min(t, 1.0 - 1e-9);
         if (lastValid.first)
             si_->getStateSpace()->interpolate(s1, s2, t, lastValid.first);

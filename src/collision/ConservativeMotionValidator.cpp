@@ -55,11 +55,10 @@ bool ConservativeMotionValidator::checkMotion(const ompl::base::State* s1, const
             break;
         }
     }
-    if (valid)
-        ++valid_;
-    else
+    // OMPL's valid_/invalid_ counters are plain integers that many planner threads would race on; this
+    // validator is shared, so it leaves them alone.
+    if (!valid)
     {
-        ++invalid_;
         const double t = i == 0 ? 0.0 : static_cast<double>(i - 1) / segments;
         if (lastValid.first)
             si_->getStateSpace()->interpolate(s1, s2, t, lastValid.first);
