@@ -12,6 +12,7 @@
 #include <unsupported/Eigen/Splines>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 namespace ob = ompl::base;
@@ -367,12 +368,14 @@ TEST(BSplineTrajectory, CollisionFreeOnPlannerPathsInBothWorlds)
                         g[a] = world.goal[a];
                     return g;
                 }());
-            ss.setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
+            // Stop at the first solution (OMPL's convention: a cost threshold of +inf; RRTstar only adds
+            // its solution to the problem definition when solve() ends, so a condition on the problem
+            // definition would never fire).
+            auto objective = std::make_shared<ob::PathLengthOptimizationObjective>(si);
+            objective->setCostThreshold(ob::Cost(std::numeric_limits<double>::infinity()));
+            ss.setOptimizationObjective(objective);
             ss.setPlanner(std::make_shared<og::RRTstar>(si));
-            // Stop at the first solution: rewiring with a 5 cm motion check is what costs.
-            const auto status = ss.solve(ob::plannerOrTerminationCondition(
-                ob::timedPlannerTerminationCondition(60.0),
-                ob::exactSolnPlannerTerminationCondition(ss.getProblemDefinition())));
+            const auto status = ss.solve(30.0);
             ASSERT_TRUE(status == ob::PlannerStatus::EXACT_SOLUTION) << name << " " << seed;
             const og::PathGeometric& path = ss.getSolutionPath();
             for (const auto& opt : optionVariants())
