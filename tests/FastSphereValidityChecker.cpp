@@ -1,3 +1,4 @@
+#include "support/States.h"
 #include "support/BruteForce.h"
 
 #include <ompl_mav/collision/ClearanceMotionValidator.h>
@@ -14,25 +15,13 @@
 
 using namespace ompl_mav;
 namespace ob = ompl::base;
+using ompl_mav::test::positionOf;
+using ompl_mav::test::setPosition;
 
 namespace
 {
 constexpr double kRadius = 0.3;
 constexpr double kStep = 0.05;
-
-void setPosition(ob::State* s, const Eigen::Vector3d& p)
-{
-    double* v = s->as<ob::RealVectorStateSpace::StateType>()->values;
-    v[0] = p.x();
-    v[1] = p.y();
-    v[2] = p.z();
-}
-
-Eigen::Vector3d positionOf(const ob::State* s)
-{
-    const double* v = s->as<ob::RealVectorStateSpace::StateType>()->values;
-    return {v[0], v[1], v[2]};
-}
 
 Eigen::Vector3d uniformIn(const World& w, std::mt19937_64& rng)
 {

@@ -1,3 +1,4 @@
+#include "support/States.h"
 #include "support/BruteForce.h"
 
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
@@ -20,6 +21,8 @@
 
 using namespace ompl_mav;
 namespace ob = ompl::base;
+using ompl_mav::test::positionOf;
+using ompl_mav::test::setPosition;
 
 namespace
 {
@@ -60,14 +63,6 @@ std::vector<Eigen::Vector3d> sampleStates(const World& w, std::size_t n, std::ui
 std::shared_ptr<OctoMapValidityChecker> checkerOf(const ob::SpaceInformationPtr& si)
 {
     return std::static_pointer_cast<OctoMapValidityChecker>(si->getStateValidityChecker());
-}
-
-void setPosition(ob::State* s, const Eigen::Vector3d& p)
-{
-    double* v = s->as<ob::RealVectorStateSpace::StateType>()->values;
-    v[0] = p.x();
-    v[1] = p.y();
-    v[2] = p.z();
 }
 
 class ValidityWorlds : public ::testing::TestWithParam<const char*>

@@ -1,3 +1,4 @@
+#include "support/States.h"
 #include "support/BruteForce.h"
 
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
@@ -29,25 +30,13 @@
 
 using namespace ompl_mav;
 namespace ob = ompl::base;
+using ompl_mav::test::positionOf;
+using ompl_mav::test::setPosition;
 namespace og = ompl::geometric;
 
 namespace
 {
 constexpr double kRadius = 0.3;
-
-void setPosition(ob::State* s, const Eigen::Vector3d& p)
-{
-    double* v = s->as<ob::RealVectorStateSpace::StateType>()->values;
-    v[0] = p.x();
-    v[1] = p.y();
-    v[2] = p.z();
-}
-
-Eigen::Vector3d positionOf(const ob::State* s)
-{
-    const double* v = s->as<ob::RealVectorStateSpace::StateType>()->values;
-    return {v[0], v[1], v[2]};
-}
 
 ob::ProblemDefinitionPtr makeProblem(const ob::SpaceInformationPtr& si, const Eigen::Vector3d& start,
                                      const Eigen::Vector3d& goal)

@@ -44,12 +44,8 @@ double MapMotionValidator::freeFraction(const ompl::base::State* s1, const ompl:
 
 bool MapMotionValidator::checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const
 {
-    const bool ok = freeFraction(s1, s2) >= 1.0;
-    if (ok)
-        ++valid_;
-    else
-        ++invalid_;
-    return ok;
+    // OMPL's valid_/invalid_ counters are plain integers that MultiRRTstar's threads would race on.
+    return freeFraction(s1, s2) >= 1.0;
 }
 
 bool MapMotionValidator::checkMotion(const ompl::base::State* s1, const ompl::base::State* s2,
@@ -57,14 +53,10 @@ bool MapMotionValidator::checkMotion(const ompl::base::State* s1, const ompl::ba
 {
     const double f = freeFraction(s1, s2);
     if (f >= 1.0)
-    {
-        ++valid_;
         return true;
-    }
     if (lastValid.first)
         si_->getStateSpace()->interpolate(s1, s2, f, lastValid.first);
     lastValid.second = f;
-    ++invalid_;
     return false;
 }
 
