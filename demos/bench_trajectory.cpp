@@ -4,11 +4,14 @@
 // same run: the same control points spacing with ONE global knot interval scaled until the derivative
 // control points meet the limits (control points every 0.3 m along the path, EGO-Planner's initial fit).
 //
-//   bench_trajectory [--worlds N] [--plan-time S] [--resolution M] [--repeats R]
-// Paths: OMPL's RRTstar (path length objective), run for --plan-time s on world seeds 0..N-1 of each kind.
+//   bench_trajectory [--worlds N] [--plan-time S] [--resolution M] [--repeats R] [--smoothed 1]
+// Paths: OMPL's RRTstar (path length objective), run for --plan-time s on world seeds 0..N-1 of each kind;
+// with --smoothed 1 the pipeline's paths instead: AdaptiveRRTstar, then ILQRSmoother (the input).
 
 #include <ompl_mav/collision/SpaceSetup.h>
 #include <ompl_mav/environment/WorldGenerators.h>
+#include <ompl_mav/planners/AdaptiveRRTstar.h>
+#include <ompl_mav/smoothing/ILQRSmoother.h>
 #include <ompl_mav/trajectory/BSplineTrajectory.h>
 
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
@@ -95,6 +98,7 @@ int main(int argc, char** argv)
     double planTime = 1.0;
     double resolution = 0.1;
     unsigned repeats = 3;
+    bool smoothed = false;
     for (int i = 1; i + 1 < argc; i += 2)
     {
         const std::string flag = argv[i];
@@ -106,6 +110,8 @@ int main(int argc, char** argv)
             resolution = std::atof(argv[i + 1]);
         else if (flag == "--repeats")
             repeats = static_cast<unsigned>(std::max(1, std::atoi(argv[i + 1])));
+        else if (flag == "--smoothed")
+            smoothed = std::atoi(argv[i + 1]) != 0;
         else
         {
             std::fprintf(stderr, "unknown flag %s\n", flag.c_str());
@@ -115,9 +121,9 @@ int main(int argc, char** argv)
     ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
     ompl::RNG::setSeed(1);
     std::printf(
-        "# bench_trajectory: %u worlds per kind, RRTstar %.2f s per path, OctoMap %.2f m, vehicle 0.3 m, "
+        "# bench_trajectory: %u worlds per kind, %s %.2f s per path, OctoMap %.2f m, vehicle 0.3 m, "
         "%u builds per path (median)\n",
-        worlds, planTime, resolution, repeats);
+        worlds, smoothed ? "AdaptiveRRTstar + ILQRSmoother" : "RRTstar", planTime, resolution, repeats);
     for (const std::string kind : {"paper-boxes", "forest"})
     {
         std::vector<Variant> variants(3);
@@ -141,13 +147,18 @@ int main(int argc, char** argv)
             }
             ss.setStartAndGoalStates(start, goal);
             ss.setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
-            ss.setPlanner(std::make_shared<og::RRTstar>(si));
+            if (smoothed)
+                ss.setPlanner(std::make_shared<ompl_mav::AdaptiveRRTstar>(si));
+            else
+                ss.setPlanner(std::make_shared<og::RRTstar>(si));
             if (ss.solve(planTime) != ob::PlannerStatus::EXACT_SOLUTION)
             {
                 ++noPath;
                 continue;
             }
-            const og::PathGeometric& path = ss.getSolutionPath();
+            og::PathGeometric path = ss.getSolutionPath();
+            if (smoothed)
+                ompl_mav::ILQRSmoother(si).smooth(path, ob::timedPlannerTerminationCondition(2.0));
             const double length = path.length();
             lengths.push_back(length);
             const double lb = BSplineTrajectory::restToRestLowerBound(length, 2.0, 3.0);
