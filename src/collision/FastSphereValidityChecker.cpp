@@ -27,32 +27,16 @@ FastSphereValidityChecker::FastSphereValidityChecker(const ompl::base::SpaceInfo
     field_ = std::make_shared<const DistanceField>(*tree, lower, upper, robotRadius + 1.0);
 }
 
-bool FastSphereValidityChecker::freeAt(const Eigen::Vector3d& p, double radius) const
+bool FastSphereValidityChecker::sphereFree(const Eigen::Vector3d& p, double radius) const
 {
+    if (unknownIsOccupied())
+        return OctoMapValidityChecker::sphereFree(p, radius);
     countCheck();
     if (field_->lowerBound(p) > radius)
         return true;
     if (field_->upperBound(p) <= radius)
         return false;
     return centreDistance(p) > radius;  // the band about one voxel thick around the surface
-}
-
-bool FastSphereValidityChecker::isValid(const ompl::base::State* state) const
-{
-    if (!inBoundsAndFinite(state))
-        return false;
-    if (unknownIsOccupied())  // unknown space is not in the field: the FCL path answers
-        return OctoMapValidityChecker::isValid(state);
-    return freeAt(position(state), robotRadius());
-}
-
-bool FastSphereValidityChecker::isValidInflated(const ompl::base::State* state, double inflation) const
-{
-    if (!inBoundsAndFinite(state))
-        return false;
-    if (unknownIsOccupied())
-        return OctoMapValidityChecker::isValidInflated(state, inflation);
-    return freeAt(position(state), robotRadius() + std::max(0.0, inflation));
 }
 
 }  // namespace ompl_mav

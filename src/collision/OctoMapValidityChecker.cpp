@@ -186,6 +186,8 @@ bool OctoMapValidityChecker::isValid(const ompl::base::State* state) const
 {
     if (!inBoundsAndFinite(state))
         return false;
+    if (isSphere_)
+        return sphereFree(position(state), radius_);
     const Eigen::Isometry3d tf = pose(state);
     if (collides(*geometry_, tf))
         return false;
@@ -196,13 +198,17 @@ bool OctoMapValidityChecker::isValidInflated(const ompl::base::State* state, dou
 {
     if (!isSphere_)
         throw ompl::Exception("OctoMapValidityChecker::isValidInflated: the vehicle is not a sphere");
-    if (!inBoundsAndFinite(state))
+    return inBoundsAndFinite(state) && sphereFree(position(state), radius_ + std::max(0.0, inflation));
+}
+
+bool OctoMapValidityChecker::sphereFree(const Eigen::Vector3d& centre, double radius) const
+{
+    const fcl::Sphered sphere(radius);
+    Eigen::Isometry3d tf = Eigen::Isometry3d::Identity();
+    tf.translation() = centre;
+    if (collides(sphere, tf))
         return false;
-    const fcl::Sphered inflated(radius_ + std::max(0.0, inflation));
-    const Eigen::Isometry3d tf = pose(state);
-    if (collides(inflated, tf))
-        return false;
-    return !(unknownIsOccupied_ && touchesUnknown(tf.translation(), inflated.radius));
+    return !(unknownIsOccupied_ && touchesUnknown(centre, radius));
 }
 
 double OctoMapValidityChecker::centreDistance(const Eigen::Vector3d& p) const

@@ -17,7 +17,7 @@ class OctoMapValidityChecker;
  *
  * For non-spherical geometries the samples are checked with the plain geometry (orientation
  * interpolated by the space), so the guarantee then holds only up to the step.
- * Thread-safe: only reads shared data and allocates per call nothing but an interpolated state.
+ * Thread-safe: only reads shared data. For spheres a check allocates nothing.
  */
 class ConservativeMotionValidator : public ompl::base::MotionValidator
 {
@@ -33,8 +33,6 @@ public:
     double step() const { return step_; }
 
 private:
-    bool sampleValid(const ompl::base::State* s) const;
-
     std::shared_ptr<const OctoMapValidityChecker> checker_;
     double step_;
 };

@@ -26,8 +26,9 @@ public:
     FastSphereValidityChecker(const ompl::base::SpaceInformationPtr& si, std::shared_ptr<const octomap::OcTree> tree,
                               double robotRadius);
 
-    bool isValid(const ompl::base::State* state) const override;
-    bool isValidInflated(const ompl::base::State* state, double inflation) const override;
+    /** From the field's bounds, exact in the band where they straddle `radius`; with unknown space
+     *  counted as occupied (not in the field) the FCL query answers. */
+    bool sphereFree(const Eigen::Vector3d& centre, double radius) const override;
 
     /** Clearance (m) of the sphere at p from the field alone: never above the exact clearance. */
     double clearanceLowerBound(const Eigen::Vector3d& p) const { return field_->lowerBound(p) - robotRadius(); }
@@ -35,8 +36,6 @@ public:
     const DistanceField& field() const { return *field_; }
 
 private:
-    bool freeAt(const Eigen::Vector3d& p, double radius) const;
-
     std::shared_ptr<const DistanceField> field_;
 };
 

@@ -50,7 +50,12 @@ public:
 
     /** isValid with the sphere grown by `inflation` (m); for sphere vehicles only (throws otherwise).
      *  Motion checking and safety checks use it to stay conservative between samples. */
-    virtual bool isValidInflated(const ompl::base::State* state, double inflation) const;
+    bool isValidInflated(const ompl::base::State* state, double inflation) const;
+
+    /** Whether a sphere of `radius` (m) at `centre` touches no occupied voxel (nor unknown space, when that
+     *  counts as occupied); bounds are not checked. The one query every sphere check goes through, so a
+     *  subclass answers it from other data (FastSphereValidityChecker). Counts as a collision check. */
+    virtual bool sphereFree(const Eigen::Vector3d& centre, double radius) const;
 
     /** The vehicle's position (m) in a state of this space. */
     Eigen::Vector3d position(const ompl::base::State* state) const;
