@@ -47,9 +47,9 @@ ob::SpaceInformationPtr boxSpace(double side, std::vector<AlignedBox> boxes)
     space->setBounds(0.0, side);
     auto si = std::make_shared<ob::SpaceInformation>(space);
     si->setStateValidityChecker(
-        [si, boxes](const ob::State* s)
+        [space, boxes](const ob::State* s)  // not si: the checker it holds would keep it alive
         {
-            if (!si->satisfiesBounds(s))
+            if (!space->satisfiesBounds(s))
                 return false;
             const Eigen::Vector3d p = pos(s);
             for (const AlignedBox& b : boxes)
