@@ -2,6 +2,7 @@
 
 #include <octomap/OcTree.h>
 
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -51,6 +52,20 @@ std::shared_ptr<octomap::OcTree> loadOctoMap(const std::string& path)
     if (bytes.compare(0, header.size(), header) != 0)
         fail(path, "wrong format: does not start with '" + header + "'");
 
+    if (ext == ".ot")
+    {
+        // OctoMap reads a cut .ot file's nodes from a failed stream and recurses without end: check that
+        // the header's node count fits the data (a value and a child byte per node) before reading.
+        const auto sizeAt = bytes.find("\nsize ");
+        const auto dataAt = bytes.find("\ndata\n");
+        if (sizeAt == std::string::npos || dataAt == std::string::npos || dataAt < sizeAt)
+            fail(path, "truncated or corrupt header");
+        const unsigned long long nodes = std::strtoull(bytes.c_str() + sizeAt + 6, nullptr, 10);
+        const std::size_t data = bytes.size() - (dataAt + 6);
+        if (nodes > data / (sizeof(float) + 1))
+            fail(path, "truncated data: " + std::to_string(nodes) + " nodes need more than " +
+                           std::to_string(data) + " bytes");
+    }
     std::istringstream in(bytes);
     std::shared_ptr<octomap::OcTree> tree;
     if (ext == ".bt")
