@@ -52,7 +52,11 @@ public:
     bool isValid(const ob::State* s) const override
     {
         ++calls;
-        return !l_.insideEllipsoid(AdaptiveEllipsoidSampler::position(si_->getStateSpace().get(), s), 0.5);
+        // A lattice point lies in the ellipsoid and its jitter is at most h/2 per axis (sqrt(3) h/2 < h in
+        // all), so every lattice pick lies in the ellipsoid grown by h: call that whole region invalid.
+        const double grow = (l_.semiAxes().minCoeff() + l_.spacing()) / l_.semiAxes().minCoeff();
+        return !l_.insideEllipsoid(AdaptiveEllipsoidSampler::position(si_->getStateSpace().get(), s),
+                                   grow * grow - 1.0);
     }
     mutable int calls{0};
 
