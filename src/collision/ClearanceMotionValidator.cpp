@@ -1,5 +1,6 @@
 #include <ompl_mav/collision/ClearanceMotionValidator.h>
 #include <ompl_mav/collision/FastSphereValidityChecker.h>
+#include <ompl_mav/collision/SphereTracing.h>
 
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/util/Exception.h>
@@ -45,41 +46,21 @@ double ClearanceMotionValidator::freeFraction(const ompl::base::State* s1, const
         si_->freeState(probe);
         return free;
     }
-    double travelled = 0.0;
-    while (true)
-    {
-        const Eigen::Vector3d p = length > 0.0 ? Eigen::Vector3d(a + (travelled / length) * (b - a)) : a;
-        double c = checker_->clearanceLowerBound(p);
-        if (c < minStep_)
-            c = checker_->centreDistance(p) - radius;
-        if (c < minStep_)
-            return length > 0.0 ? std::max(0.0, travelled - minStep_) / length : 0.0;
-        if (travelled + c >= length)
-            return 1.0;
-        travelled += c;
-    }
+    return sphereTraceFreeFraction(
+        a, b, minStep_, [this](const Eigen::Vector3d& p) { return checker_->clearanceLowerBound(p); },
+        [this, radius](const Eigen::Vector3d& p) { return checker_->centreDistance(p) - radius; });
 }
 
 bool ClearanceMotionValidator::checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const
 {
-    // s2 must satisfy the bounds as well: the walk only measures distances
     // OMPL's valid_/invalid_ counters are plain integers that concurrent planners would race on: not kept.
-    return si_->satisfiesBounds(s2) && freeFraction(s1, s2) >= 1.0;
+    return motionFromFreeFraction(*si_, s1, s2, freeFraction(s1, s2), nullptr);
 }
 
 bool ClearanceMotionValidator::checkMotion(const ompl::base::State* s1, const ompl::base::State* s2,
                                            std::pair<ompl::base::State*, double>& lastValid) const
 {
-    double t = freeFraction(s1, s2);
-    const bool valid = t >= 1.0 && si_->satisfiesBounds(s2);
-    if (!valid)
-    {
-        t = std::min(t, 1.0 - 1e-9);
-        if (lastValid.first)
-            si_->getStateSpace()->interpolate(s1, s2, t, lastValid.first);
-        lastValid.second = t;
-    }
-    return valid;
+    return motionFromFreeFraction(*si_, s1, s2, freeFraction(s1, s2), &lastValid);
 }
 
 }  // namespace ompl_mav
