@@ -114,7 +114,8 @@ TEST_F(FlightSimulationTest, SensorDropOutsStopTheVehicleAndTheFlightResumes)
     EXPECT_GE(r.dropouts, 1u);
     bool sawStop = false;
     for (const auto& t : r.transitions)
-        sawStop = sawStop || (t.from == ReplannerState::Exec && t.to == ReplannerState::Wait &&
+        // from Exec, or from Gen when a drop-out begins while it plans (how often depends on the load)
+        sawStop = sawStop || (t.from != ReplannerState::Wait && t.to == ReplannerState::Wait &&
                               t.reason.find("sensor stream interrupted") != std::string::npos);
     EXPECT_TRUE(sawStop);
     EXPECT_TRUE(r.reached) << r.failure;
