@@ -498,17 +498,21 @@ TEST(ParallelPlanConcurrency, PoolThreadsAreReusedAcrossSolves)
 {
     FixedRoutes f;
     auto plan = f.planner(0.3);
+    // n = 3: instance 0 on the calling thread, instances 1 and 2 on a pool of two workers made in setup()
     const auto workers = plan->workerThreadIds();
-    ASSERT_EQ(workers.size(), 3u);
+    ASSERT_EQ(workers.size(), 2u);
     const std::set<std::thread::id> pool(workers.begin(), workers.end());
-    EXPECT_EQ(pool.size(), 3u);
+    EXPECT_EQ(pool.size(), 2u);
     EXPECT_EQ(pool.count(std::this_thread::get_id()), 0u);
     for (int k = 0; k < 20; ++k)
     {
         plan->solve(ob::timedPlannerTerminationCondition(5.0));
         EXPECT_EQ(plan->workerThreadIds(), workers);
-        for (const auto& id : plan->lastSolveThreadIds())
-            EXPECT_EQ(pool.count(id), 1u) << "solve " << k << " ran an instance outside the pool";
+        const auto& ids = plan->lastSolveThreadIds();
+        ASSERT_EQ(ids.size(), 3u);
+        EXPECT_EQ(ids[0], std::this_thread::get_id()) << "solve " << k;
+        EXPECT_EQ(pool.count(ids[1]), 1u) << "solve " << k << " ran instance 1 outside the pool";
+        EXPECT_EQ(pool.count(ids[2]), 1u) << "solve " << k << " ran instance 2 outside the pool";
     }
     EXPECT_EQ(f.solves->load(), 60);
 }

@@ -192,9 +192,10 @@ void ParallelPlan::setup()
     if (pdef_)
         syncInstances();
 
-    if (!pool_)
+    if (!pool_ && n_ > 1)
     {
-        pool_ = std::make_unique<boost::asio::thread_pool>(n_);
+        // n - 1 workers: instance 0 runs on the thread that calls solve()
+        pool_ = std::make_unique<boost::asio::thread_pool>(n_ - 1);
         // Every worker records its id and waits for the others, so that the n ids are n distinct threads.
         struct Barrier
         {
@@ -204,8 +205,8 @@ void ParallelPlan::setup()
             std::vector<std::thread::id> ids;
         };
         auto barrier = std::make_shared<Barrier>();
-        barrier->ids.resize(n_);
-        const unsigned n = n_;
+        const unsigned n = n_ - 1;
+        barrier->ids.resize(n);
         for (unsigned i = 0; i < n; ++i)
             boost::asio::post(*pool_,
                               [barrier, i, n]
@@ -338,8 +339,12 @@ ob::PlannerStatus ParallelPlan::solve(const ob::PlannerTerminationCondition& ptc
     }
     callerPtc_ = &ptc;
     objective_ = pdef_->hasOptimizationObjective() ? pdef_->getOptimizationObjective().get() : nullptr;
-    for (unsigned i = 0; i < n_; ++i)
+    // Instances 1..n-1 go to the pool; instance 0 runs here, on the calling thread, which is running
+    // already: waking a pool thread for it too cost 3-4 ms to a first solution on a loaded two-core
+    // machine (the woken workers were queued behind the caller's core; docs/parallel-plan.md).
+    for (unsigned i = 1; i < n_; ++i)
         boost::asio::post(*pool_, [this, i] { runInstance(i); });
+    runInstance(0);
 
     {
         std::unique_lock<std::mutex> lock(doneMutex_);

@@ -28,7 +28,8 @@ class OctoMapValidityChecker;
 
 /**
  * The paper's multiple RRT* (Section III.C) for any planner: n instances made by a PlannerAllocator run at
- * once on a thread pool created in setup() and reused by every solve(); each gives one candidate path,
+ * once, instance 0 on the thread that calls solve() and instances 1..n-1 on a pool of n - 1 threads
+ * created in setup() and reused by every solve() (no thread is made per solve); each gives one candidate path,
  * and the selected path is the lowest-cost candidate that keeps `safety_clearance` (m) from obstacles.
  *
  * Unlike ompl::tools::ParallelPlan this is an ompl::base::Planner (it runs in ompl::tools::Benchmark), it
@@ -86,7 +87,7 @@ public:
     void getPlannerData(ompl::base::PlannerData& data) const override;
     void setProblemDefinition(const ompl::base::ProblemDefinitionPtr& pdef) override;
 
-    /** Number of instances (and pool threads); changing it undoes setup(). Parameter `n`. */
+    /** Number of instances (the pool has n - 1 threads); changing it undoes setup(). Parameter `n`. */
     void setInstanceCount(unsigned n);
     unsigned getInstanceCount() const { return n_; }
     /** Minimum clearance (m) a selected path keeps from obstacles. Parameter `safety_clearance`, default 0.
@@ -126,7 +127,8 @@ public:
 
     /** The planner instances (valid after setup()). */
     const std::vector<ompl::base::PlannerPtr>& instances() const { return instances_; }
-    /** The pool's worker threads, recorded when the pool was made in setup(). */
+    /** The pool's n - 1 worker threads (instance 0 runs on the caller's), recorded when setup() made the
+     *  pool. */
     const std::vector<std::thread::id>& workerThreadIds() const { return workerIds_; }
     /** The thread each instance ran on in the last solve(). */
     const std::vector<std::thread::id>& lastSolveThreadIds() const { return lastThreadIds_; }
