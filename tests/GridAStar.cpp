@@ -8,6 +8,7 @@
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/util/Console.h>
+#include <ompl/util/Exception.h>
 
 #include <Eigen/Core>
 #include <gtest/gtest.h>
@@ -17,6 +18,7 @@
 #include <limits>
 #include <memory>
 #include <queue>
+#include <string>
 #include <vector>
 
 namespace ob = ompl::base;
@@ -130,7 +132,8 @@ struct Outcome
 };
 
 Outcome planAStar(const ob::SpaceInformationPtr& si, const Eigen::Vector3d& start,
-                  const Eigen::Vector3d& goal, double resolution, double seconds = 30.0)
+                  const Eigen::Vector3d& goal, double resolution, double seconds = 30.0,
+                  const std::string& heuristic = "euclidean")
 {
     og::SimpleSetup setup(si);
     ob::ScopedState<> s(si), g(si);
@@ -142,6 +145,7 @@ Outcome planAStar(const ob::SpaceInformationPtr& si, const Eigen::Vector3d& star
     setup.setStartAndGoalStates(s, g);
     auto planner = std::make_shared<ompl_mav::GridAStar>(si);
     planner->setResolution(resolution);
+    planner->setHeuristic(heuristic);
     setup.setPlanner(planner);
     Outcome out{setup.solve(seconds), std::numeric_limits<double>::infinity(), false, planner->repairs()};
     if (setup.haveExactSolutionPath())
@@ -171,11 +175,14 @@ TEST_F(GridAStarTest, EqualsDijkstraAroundThickBoxes)
     const Eigen::Vector3i from(1, 2, 3), to(14, 13, 12);
     const double reference = bruteForceDijkstra(si, side, cell, from, to);
     ASSERT_TRUE(std::isfinite(reference));
-    const Outcome a = planAStar(si, (from.cast<double>().array() + 0.5) * cell,
-                                (to.cast<double>().array() + 0.5) * cell, cell);
-    ASSERT_EQ(a.status, ob::PlannerStatus::EXACT_SOLUTION);
-    EXPECT_NEAR(a.length, reference, 1e-6);
-    EXPECT_TRUE(a.allMotionsValid);
+    for (const std::string heuristic : {"euclidean", "octile"})
+    {
+        const Outcome a = planAStar(si, (from.cast<double>().array() + 0.5) * cell,
+                                    (to.cast<double>().array() + 0.5) * cell, cell, 30.0, heuristic);
+        ASSERT_EQ(a.status, ob::PlannerStatus::EXACT_SOLUTION) << heuristic;
+        EXPECT_NEAR(a.length, reference, 1e-6) << heuristic;
+        EXPECT_TRUE(a.allMotionsValid) << heuristic;
+    }
 }
 
 TEST_F(GridAStarTest, EqualsDijkstraThroughThinWallHole)
@@ -187,12 +194,15 @@ TEST_F(GridAStarTest, EqualsDijkstraThroughThinWallHole)
     const Eigen::Vector3i from(1, 1, 1), to(10, 2, 3);
     const double reference = bruteForceDijkstra(si, side, cell, from, to);
     ASSERT_TRUE(std::isfinite(reference));
-    const Outcome a = planAStar(si, (from.cast<double>().array() + 0.5) * cell,
-                                (to.cast<double>().array() + 0.5) * cell, cell);
-    ASSERT_EQ(a.status, ob::PlannerStatus::EXACT_SOLUTION);
-    EXPECT_NEAR(a.length, reference, 1e-6);
-    EXPECT_TRUE(a.allMotionsValid);
-    EXPECT_GT(a.repairs, 0u);
+    for (const std::string heuristic : {"euclidean", "octile"})
+    {
+        const Outcome a = planAStar(si, (from.cast<double>().array() + 0.5) * cell,
+                                    (to.cast<double>().array() + 0.5) * cell, cell, 30.0, heuristic);
+        ASSERT_EQ(a.status, ob::PlannerStatus::EXACT_SOLUTION) << heuristic;
+        EXPECT_NEAR(a.length, reference, 1e-6) << heuristic;
+        EXPECT_TRUE(a.allMotionsValid) << heuristic;
+        EXPECT_GT(a.repairs, 0u) << heuristic;
+    }
 }
 
 TEST_F(GridAStarTest, ReportsEnclosedGoal)
@@ -230,6 +240,23 @@ TEST_F(GridAStarTest, PaperBoxesPathValidByProjectChecker)
     ASSERT_EQ(a.status, ob::PlannerStatus::EXACT_SOLUTION);
     EXPECT_TRUE(a.allMotionsValid);
     EXPECT_GE(a.length, (world.goal - world.start).norm() - 1e-9);
+    // The octile heuristic (with the slack for the off-grid start and goal) is admissible: the same
+    // shortest grid path length as the Euclidean search, whose optimality the Dijkstra cases check.
+    const Outcome o = planAStar(si, world.start, world.goal, 0.0, 60.0, "octile");
+    ASSERT_EQ(o.status, ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_TRUE(o.allMotionsValid);
+    EXPECT_NEAR(o.length, a.length, 1e-6);
+}
+
+TEST_F(GridAStarTest, RejectsUnknownHeuristic)
+{
+    auto si = boxSpace(1.2, {});
+    ompl_mav::GridAStar planner(si);
+    EXPECT_THROW(planner.setHeuristic("manhattan"), ompl::Exception);
+    EXPECT_THROW(planner.params().setParam("heuristic", "manhattan"), ompl::Exception);
+    EXPECT_EQ(planner.getHeuristic(), "euclidean");
+    EXPECT_TRUE(planner.params().setParam("heuristic", "octile"));
+    EXPECT_EQ(planner.getHeuristic(), "octile");
 }
 
 } // namespace

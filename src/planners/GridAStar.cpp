@@ -19,6 +19,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <string>
 #include <unordered_map>
 #include <unordered_set>
 #include <utility>
@@ -56,6 +57,15 @@ Eigen::Vector3d getPosition(const ob::State* state)
 {
     const double* values = state->as<ob::RealVectorStateSpace::StateType>()->values;
     return {values[0], values[1], values[2]};
+}
+
+/** Length of the shortest 26-connected grid path along offset d in free space (m), the grid's own
+ *  norm: with |d| sorted a <= b <= c, sqrt(3) a + sqrt(2) (b - a) + (c - b). Never below |d|. */
+double octileNorm(const Eigen::Vector3d& offset)
+{
+    Eigen::Vector3d d = offset.cwiseAbs();
+    std::sort(d.data(), d.data() + 3);
+    return std::sqrt(3.0) * d[0] + std::sqrt(2.0) * (d[1] - d[0]) + (d[2] - d[1]);
 }
 
 /**
@@ -185,6 +195,18 @@ public:
     }
 
     std::size_t checkedNodes() const { return valid_.size(); }
+
+    /** max over the goal's grid neighbours u of octile(u - goal) - |u - goal| (m), after connectEnds(). */
+    double goalSlack() const
+    {
+        double slack = 0.0;
+        for (Vertex u : goalNeighbours_)
+        {
+            const Eigen::Vector3d d = position(u) - goal_;
+            slack = std::max(slack, octileNorm(d) - d.norm());
+        }
+        return slack;
+    }
 
 private:
     Vertex encode(int i, int j, int k) const
@@ -343,17 +365,35 @@ double get(const WeightMap& m, const Edge& e)
     return (m.graph->position(e.first) - m.graph->position(e.second)).norm();
 }
 
-class EuclideanHeuristic : public boost::astar_heuristic<VoxelGraph, double>
+/**
+ * h(v) = max(|v - goal|, N(v - goal) - slack), N the octile norm when `octile`, else the Euclidean
+ * distance alone. Both are consistent: grid edges cost exactly N of their offset, so N(. - goal) changes
+ * by at most an edge's cost along it; the goal is off the grid and joined by straight edges (cost
+ * |u - goal| <= N(u - goal)), and slack = max over those goal neighbours u of N(u - goal) - |u - goal|
+ * keeps h(u) <= cost(u, goal). Scaled by 1 + 1e-9 so that among vertices of equal f the one nearer the
+ * goal is expanded first (a tie-break: the path stays within 1e-9 * h(start) of the shortest).
+ */
+class GridHeuristic : public boost::astar_heuristic<VoxelGraph, double>
 {
 public:
-    EuclideanHeuristic(const VoxelGraph& graph, const Eigen::Vector3d& goal) : graph_(&graph), goal_(goal) {}
-    // Scaled by 1 + 1e-9 so that among vertices of equal f the one nearer the goal is expanded first (a
-    // tie-break: the path stays within 1e-9 * h(start) of the shortest).
-    double operator()(Vertex v) const { return (1.0 + 1e-9) * (graph_->position(v) - goal_).norm(); }
+    GridHeuristic(const VoxelGraph& graph, const Eigen::Vector3d& goal, bool octile, double slack)
+        : graph_(&graph), goal_(goal), octile_(octile), slack_(slack)
+    {
+    }
+    double operator()(Vertex v) const
+    {
+        const Eigen::Vector3d d = graph_->position(v) - goal_;
+        double h = d.norm();
+        if (octile_)
+            h = std::max(h, octileNorm(d) - slack_);
+        return (1.0 + 1e-9) * h;
+    }
 
 private:
     const VoxelGraph* graph_;
     Eigen::Vector3d goal_;
+    bool octile_;
+    double slack_;
 };
 
 struct GoalReached
@@ -392,13 +432,13 @@ enum class SearchResult
     Terminated
 };
 
-SearchResult search(const VoxelGraph& graph, const Eigen::Vector3d& goal,
+SearchResult search(const VoxelGraph& graph, const Eigen::Vector3d& goal, bool octile,
                     const ob::PlannerTerminationCondition& ptc, std::size_t& expanded, SearchTable& table)
 {
     table.nodes.clear();
     table.nodes.reserve(1 << 16);
     const Vertex s = graph.startVertex();
-    EuclideanHeuristic h(graph, goal);
+    GridHeuristic h(graph, goal, octile, graph.goalSlack());
     FieldMap<double, &SearchNode::g> distance{&table, kInf};
     FieldMap<double, &SearchNode::f> cost{&table, kInf};
     FieldMap<Vertex, &SearchNode::pred> predecessor{&table, VoxelGraph::null_vertex()};
@@ -432,6 +472,15 @@ GridAStar::GridAStar(const ob::SpaceInformationPtr& si) : ob::Planner(si, "GridA
     specs_.directed = true;
     declareParam<double>("resolution", this, &GridAStar::setResolution, &GridAStar::getResolution,
                          "0.:0.01:10.");
+    declareParam<std::string>("heuristic", this, &GridAStar::setHeuristic, &GridAStar::getHeuristic,
+                              "euclidean,octile");
+}
+
+void GridAStar::setHeuristic(const std::string& name)
+{
+    if (name != "euclidean" && name != "octile")
+        throw ompl::Exception("GridAStar: heuristic must be 'euclidean' or 'octile', got '" + name + "'");
+    octile_ = name == "octile";
 }
 
 GridAStar::~GridAStar() = default;
@@ -520,7 +569,7 @@ ob::PlannerStatus GridAStar::solve(const ob::PlannerTerminationCondition& ptc)
     std::vector<Vertex> vertices;
     while (true)
     {
-        const SearchResult result = search(graph, goal, ptc, expanded_, table);
+        const SearchResult result = search(graph, goal, octile_, ptc, expanded_, table);
         checkedNodes_ = graph.checkedNodes();
         if (result == SearchResult::Terminated)
             return ob::PlannerStatus::TIMEOUT;

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
 namespace ompl_mav
@@ -18,7 +19,12 @@ namespace ompl_mav
  * voxels when the resolution is the map's; the start and goal states are extra vertices joined to the
  * 27 nodes around them. Edge cost is the Euclidean length; the heuristic is the Euclidean distance to the
  * goal (admissible), scaled by 1 + 1e-9 to break ties towards the goal, so the path is a shortest path
- * of the grid graph to within 1e-9 of its length. The search runs
+ * of the grid graph to within 1e-9 of its length. Parameter `heuristic` = `octile` takes instead the
+ * larger of that and the grid's own free-space distance (the octile norm, less a slack for the off-grid
+ * goal's straight final edge): also consistent, so the path is as short, and on paper-boxes worlds 0-5
+ * 2-76x fewer vertices are expanded (the Euclidean distance underestimates every 26-connected path off
+ * the lattice directions, so the Euclidean search expands a wide band around the shortest path).
+ * The search runs
  * Boost.Graph's astar_search_no_init on an implicit graph: nodes are generated when first reached and
  * every per-node value lives in hash maps, so memory grows with the explored region only.
  *
@@ -44,6 +50,10 @@ public:
 
     void setResolution(double resolution);
     double getResolution() const { return resolution_; }
+    /** `euclidean` (default, the Euclidean distance to the goal) or `octile` (see above); throws
+     *  ompl::Exception for another name. */
+    void setHeuristic(const std::string& name);
+    std::string getHeuristic() const { return octile_ ? "octile" : "euclidean"; }
     /** The grid spacing (m) the planner uses after setup(). */
     double effectiveResolution() const { return cell_; }
 
@@ -55,6 +65,7 @@ public:
 
 private:
     double resolution_{0.0};
+    bool octile_{false};
     double cell_{0.0};
     Eigen::Vector3d origin_{Eigen::Vector3d::Zero()};
     Eigen::Vector3i dims_{Eigen::Vector3i::Zero()};
