@@ -247,6 +247,32 @@ TEST(ParallelPlan, CandidatesSortedByEq3CostWithBruteForceClearance)
     EXPECT_TRUE(cands[2].safe);
 }
 
+TEST(ParallelPlan, ZeroSafetyClearanceSelectsByCostAndComputesClearancesOnRequest)
+{
+    FixedRoutes f;
+    auto eager = f.planner(0.3);
+    ASSERT_EQ(eager->solve(ob::timedPlannerTerminationCondition(5.0)), ob::PlannerStatus::EXACT_SOLUTION);
+    const auto reference = eager->candidates();
+    FixedRoutes g;
+    auto lazy = g.planner(0.0);
+    ASSERT_EQ(lazy->solve(ob::timedPlannerTerminationCondition(5.0)), ob::PlannerStatus::EXACT_SOLUTION);
+    // without a margin the cheapest path is selected, even the one 0.19 m from the pillar
+    EXPECT_EQ(lazy->selectedIndex(), 0);
+    EXPECT_TRUE(lazy->selectionSafe());
+    const auto& cands = lazy->candidates();
+    ASSERT_EQ(cands.size(), reference.size());
+    const auto boxes = test::occupiedBoxes(*g.world.tree);
+    const std::vector<double> sortedYs{6.0, 7.0, 8.5};
+    for (std::size_t k = 0; k < cands.size(); ++k)
+    {
+        EXPECT_TRUE(cands[k].safe);
+        // the same walk as with a margin, so the same minimum, and the brute-force one within 1 cm
+        EXPECT_DOUBLE_EQ(cands[k].clearance, reference[k].clearance);
+        EXPECT_NEAR(cands[k].clearance, bruteClearance(boxes, route(g.world, sortedYs[k])), 0.01);
+        EXPECT_GT(cands[k].evaluationTime, 0.0);
+    }
+}
+
 TEST(ParallelPlan, SelectionSkipsPathSqueezingPastObstacle)
 {
     FixedRoutes f;

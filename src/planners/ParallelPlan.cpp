@@ -259,6 +259,7 @@ void ParallelPlan::clear()
         if (pd)
             pd->clearSolutionPaths();
     candidates_.clear();
+    clearancePending_ = false;
     selected_ = -1;
     selectedSafe_ = false;
     bestCost_.store(std::numeric_limits<double>::infinity());
@@ -322,6 +323,7 @@ ob::PlannerStatus ParallelPlan::solve(const ob::PlannerTerminationCondition& ptc
     fresh_ = false;
 
     candidates_.clear();
+    clearancePending_ = false;
     selected_ = -1;
     selectedSafe_ = false;
     stop_.store(false);
@@ -390,6 +392,7 @@ ob::PlannerStatus ParallelPlan::solve(const ob::PlannerTerminationCondition& ptc
                              return a.exact;
                          return a.cost < b.cost;
                      });
+    clearancePending_ = safetyClearance_ <= 0.0 && !candidates_.empty();
     select(0);
     publishSelection();
 
@@ -481,11 +484,40 @@ void ParallelPlan::evaluate(unsigned i, Candidate& candidate) const
         pd->getGoal()->isSatisfied(last, &goalDistance);
     candidate.goalDistance = std::max(0.0, goalDistance);
     candidate.cost = candidate.length + candidate.goalDistance;
-    ob::State* scratch = si_->allocState();
-    pathClearance(*path, scratch, candidate.clearance, candidate.safe);
-    si_->freeState(scratch);
+    if (safetyClearance_ > 0.0)
+    {
+        ob::State* scratch = si_->allocState();
+        pathClearance(*path, scratch, candidate.clearance, candidate.safe);
+        si_->freeState(scratch);
+    }
+    else
+    {
+        // No margin beyond the vehicle: every candidate is safe (its path passed the space's motion
+        // validator), the selection needs costs only, and candidates() computes the clearances when first
+        // asked, off the solve's critical path (0.5-1 ms a path; docs/parallel-plan.md).
+        candidate.clearance = std::numeric_limits<double>::quiet_NaN();
+        candidate.safe = true;
+    }
     candidate.evaluationTime = ompl::time::seconds(ompl::time::now() - started);
     candidate.path = std::move(path);
+}
+
+const std::vector<ParallelPlan::Candidate>& ParallelPlan::candidates() const
+{
+    if (clearancePending_)
+    {
+        clearancePending_ = false;
+        ob::State* scratch = si_->allocState();
+        for (Candidate& c : candidates_)
+        {
+            const ompl::time::point started = ompl::time::now();
+            bool safe = true;
+            pathClearance(*c.path, scratch, c.clearance, safe);
+            c.evaluationTime += ompl::time::seconds(ompl::time::now() - started);
+        }
+        si_->freeState(scratch);
+    }
+    return candidates_;
 }
 
 void ParallelPlan::pathClearance(const og::PathGeometric& path, ob::State* scratch, double& clearance,

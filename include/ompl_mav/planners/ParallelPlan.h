@@ -71,7 +71,7 @@ public:
         double cost{0.0};         ///< eq. (3): length + goalDistance (m)
         bool exact{false};        ///< the instance reported an exact solution
         double clearance{0.0};    ///< minimum clearance (m) along the path, <= 0 when it touches an obstacle
-        bool safe{false};         ///< clearance >= safety_clearance at every sample
+        bool safe{false};         ///< clearance >= safety_clearance at every sample (always, when it is 0)
         bool rejected{false};     ///< set by rejectSelected()
         double evaluationTime{0.0}; ///< seconds spent computing cost and clearance (on the instance's thread)
     };
@@ -114,8 +114,11 @@ public:
      *  ompl::Exception naming the parameter and value when an instance rejects it. */
     void setInstanceParameter(const std::string& name, const std::string& value);
 
-    /** The candidates of the last solve(), sorted: exact before approximate, then by eq. (3) cost. */
-    const std::vector<Candidate>& candidates() const { return candidates_; }
+    /** The candidates of the last solve(), sorted: exact before approximate, then by eq. (3) cost. With
+     *  safety_clearance 0 their clearances are computed by the first call after the solve (the selection
+     *  needs none: every valid path is safe), so a solve does not spend 0.5-1 ms a path on them. Not
+     *  thread-safe against a concurrent solve(). */
+    const std::vector<Candidate>& candidates() const;
     /** Index into candidates() of the selected path, -1 when there is none. */
     int selectedIndex() const { return selected_; }
     /** Whether the selected path keeps the safety clearance (false when the safest unsafe one was taken). */
@@ -190,7 +193,8 @@ private:
     ompl::base::ReportIntermediateSolutionFn callerCallback_;
 
     const OctoMapValidityChecker* octoChecker_{nullptr};
-    std::vector<Candidate> candidates_;
+    mutable std::vector<Candidate> candidates_;
+    mutable bool clearancePending_{false};
     int selected_{-1};
     bool selectedSafe_{false};
 };
