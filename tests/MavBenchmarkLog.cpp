@@ -54,7 +54,7 @@ TEST(MavBenchmarkLog, LoadsIntoPlannerArenaDatabase)
     std::istringstream problem(
         "[problem]\nname = smoke\nworld = paper-boxes\nseed = 4\nresolution = 0.2\n"
         "[benchmark]\ntime_limit = 5\nrun_count = 2\nfirst_solution = true\noutput = " +
-        dir.string() + "\n[planner]\nrrtstar =\nrrtstar =\nrrtstar.range = 2\nastar =\n");
+        dir.string() + "\n[planner]\nrrtstar =\nrrtstar =\nrrtstar.range = 2\nastar =\nastar.heuristic = octile\n");
     const ompl_mav::BenchmarkConfig config =
         ompl_mav::parseBenchmarkConfig(problem, (dir / "smoke.cfg").string());
     const auto logs = ompl_mav::runBenchmark(config, false);
