@@ -193,7 +193,9 @@ void AdaptiveRRTstar::clear()
     approx_ = nullptr;
     approxValue_ = std::numeric_limits<double>::infinity();
     goalNode_ = nullptr;
-    latticeDirty_ = true;
+    // The lattice stays: it depends only on start, target, bounds and the lattice parameters, and each of
+    // those marks it dirty when it changes (setup() for the bounds). Rebuilding it cost ~10 % of a
+    // first-solution run with the fast checker.
     iterations_ = 0;
     bestCost_ = std::numeric_limits<double>::infinity();
     reportedCost_ = std::numeric_limits<double>::infinity();
