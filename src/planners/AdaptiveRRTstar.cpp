@@ -4,6 +4,7 @@
 #include <ompl/base/goals/GoalSampleableRegion.h>
 #include <ompl/base/goals/GoalState.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/tools/config/SelfConfig.h>
 #include <ompl/util/String.h>
@@ -13,6 +14,7 @@
 #include <numeric>
 #include <stdexcept>
 #include <string>
+#include <typeinfo>
 
 namespace ompl_mav
 {
@@ -136,8 +138,23 @@ void AdaptiveRRTstar::setup()
     }
     if (!nn_)
         nn_.reset(ompl::tools::SelfConfig::getDefaultNearestNeighbors<Motion*>(this));
-    nn_->setDistanceFunction([this](const Motion* a, const Motion* b)
-                             { return si_->distance(a->state, b->state); });
+    const ob::StateSpace* distanceSpace = si_->getStateSpace().get();
+    if (typeid(*distanceSpace) == typeid(ob::RealVectorStateSpace) && distanceSpace->getDimension() == 3)
+    {
+        // Plain R^3: the Euclidean distance of RealVectorStateSpace::distance, same operations in the same
+        // order, without its virtual call and loop (the nearest-neighbour structure calls this most).
+        nn_->setDistanceFunction(
+            [](const Motion* a, const Motion* b)
+            {
+                const double* p = a->state->as<ob::RealVectorStateSpace::StateType>()->values;
+                const double* q = b->state->as<ob::RealVectorStateSpace::StateType>()->values;
+                const double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+                return std::sqrt(dx * dx + dy * dy + dz * dz);
+            });
+    }
+    else
+        nn_->setDistanceFunction([this](const Motion* a, const Motion* b)
+                                 { return si_->distance(a->state, b->state); });
 
     if (pdef_ && pdef_->hasOptimizationObjective())
         opt_ = pdef_->getOptimizationObjective();
@@ -567,11 +584,19 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
         query_.state = dstate;
         const std::size_t k =
             static_cast<std::size_t>(std::ceil(kRRT * std::log(static_cast<double>(nn_->size() + 1))));
-        nn_->nearestK(&query_, k, nbh_);
-        if (!bestGoal_)
+        if (!bestGoal_ && nn_->reportsSortedResults())
         {
             // Before the first solution, only near neighbours (see the class comment: a long edge costs
-            // many collision checks and is rarely free, and cost does not matter yet).
+            // many collision checks and is rarely free, and cost does not matter yet): the k nearest within
+            // range/2 are the first k of the (sorted) neighbours within range/2, a much cheaper query.
+            nn_->nearestR(&query_, kPreSolutionRadiusFactor * range_, nbh_);
+            if (nbh_.size() > k)
+                nbh_.resize(k);
+        }
+        else
+            nn_->nearestK(&query_, k, nbh_);
+        if (!bestGoal_ && !nn_->reportsSortedResults())
+        {
             const double maxDistance = kPreSolutionRadiusFactor * range_;
             nbh_.erase(std::remove_if(nbh_.begin(), nbh_.end(),
                                       [&](const Motion* m) {
