@@ -36,7 +36,8 @@ def load_runs(conn):
     wanted = [c for c in ("time", "solved", "time_to_first_solution", "solution_length", "cost_at_100_ms",
                           "cost_at_1_s", "collision_checks", "collision_checking_share", "sampling_share",
                           "nearest_neighbours_share", "collision_checking_time", "sampling_time",
-                          "nearest_neighbours_time") if c in cols]
+                          "nearest_neighbours_time", "rewiring_share", "other_share",
+                          "outside_solve_share") if c in cols]
     query = "SELECT p.name, e.id, r.id, %s FROM runs r JOIN plannerConfigs p ON r.plannerid = p.id " \
             "JOIN experiments e ON r.experimentid = e.id" % ", ".join("r." + c for c in wanted)
     runs = {}
@@ -184,13 +185,15 @@ def print_tables(runs, names, baselines, experiments):
             cvs = [statistics.pstdev(v) / statistics.mean(v) for v in per_world.values() if len(v) > 1]
             row += " %s |" % (fmt(statistics.mean(cvs), 3) if cvs else "-")
             print(row)
-    stage_keys = [k for k in ("collision_checking_share", "sampling_share", "nearest_neighbours_share")
-                  if any(values(runs[n], k) for n in names)]
+    stage_keys = [k for k in ("collision_checking_share", "sampling_share", "nearest_neighbours_share",
+                              "rewiring_share") if any(values(runs[n], k) for n in names)]
     if stage_keys:
+        # "rest" is everything the measured stages did not take: for a planner that times its own stages
+        # it splits into its own rest ("other") and the harness's time outside solve()
         print()
         print("| planner |" + "".join(" %s |" % k.replace("_share", "").replace("_", " ") for k in stage_keys) +
-              " rest (rewiring, bookkeeping) |")
-        print("|" + " --- |" * (2 + len(stage_keys)))
+              " rest | of which other | of which outside solve |")
+        print("|" + " --- |" * (4 + len(stage_keys)))
         for n in names:
             shares = []
             row = "| %s |" % n
@@ -200,6 +203,9 @@ def print_tables(runs, names, baselines, experiments):
                 row += " %s |" % (("%.1f %%" % (100 * shares[-1])) if v else "-")
             known = [s for s in shares if s is not None]
             row += " %s |" % (("%.1f %%" % (100 * (1 - sum(known)))) if known else "-")
+            for k in ("other_share", "outside_solve_share"):
+                v = values(runs[n], k) if values(runs[n], "outside_solve_share") else []
+                row += " %s |" % (("%.1f %%" % (100 * statistics.mean(v))) if v else "-")
             print(row)
 
 

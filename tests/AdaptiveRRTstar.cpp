@@ -1,3 +1,4 @@
+#include <ompl_mav/benchmark/StageTiming.h>
 #include <ompl_mav/collision/SpaceSetup.h>
 #include <ompl_mav/environment/WorldGenerators.h>
 #include <ompl_mav/planners/AdaptiveRRTstar.h>
@@ -203,6 +204,53 @@ TEST(AdaptiveRRTstar, TerminationConditionAlreadyTrueDoesNoWork)
     EXPECT_EQ(planner.iterations(), 0u);
     EXPECT_EQ(planner.motionChecks(), 0u);
     EXPECT_EQ(planner.numVertices(), 1u); // the start only
+}
+
+// Stage timing (Fig. 8): off by default (all zero); on, the stages add up to solve()'s wall time, each
+// stage is seen, and the collision-checking stage encloses the checker's own time measured by the
+// benchmark's timing wrappers around the validity checker and motion validator.
+TEST(AdaptiveRRTstar, StageTimingAddsUpToSolveTime)
+{
+    using Stage = AdaptiveRRTstar::Stage;
+    const Stage stages[] = {Stage::Sampling, Stage::NearestNeighbours, Stage::CollisionChecking, Stage::Rewiring,
+                            Stage::Other};
+    auto p = makeProblem("forest", 1);
+    ompl_mav::installStageTiming(p.si);
+    AdaptiveRRTstar planner(p.si);
+    planner.setProblemDefinition(p.pdef);
+    planner.setup();
+    EXPECT_FALSE(planner.getStageTiming());
+    ASSERT_TRUE(planner.solve(iterationLimit(planner, 1500)));
+    for (Stage s : stages)
+        EXPECT_EQ(planner.stageSeconds(s), 0.0);
+
+    planner.clear();
+    p.pdef->clearSolutionPaths();
+    planner.setStageTiming(true);
+    ompl_mav::StageTimers::global().reset();
+    const auto t0 = std::chrono::steady_clock::now();
+    ASSERT_TRUE(planner.solve(iterationLimit(planner, 1500)));
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    double sum = 0.0;
+    for (Stage s : stages)
+    {
+        EXPECT_GT(planner.stageSeconds(s), 0.0) << static_cast<int>(s);
+        sum += planner.stageSeconds(s);
+    }
+    EXPECT_LE(sum, wall + 1e-6);
+    EXPECT_GE(sum, 0.95 * wall - 2e-4);
+    const double wrapped = ompl_mav::StageTimers::global().seconds(ompl_mav::Stage::CollisionChecking);
+    const double own = planner.stageSeconds(Stage::CollisionChecking);
+    EXPECT_GE(own, wrapped);
+    EXPECT_GE(wrapped, 0.5 * own);
+
+    ompl_mav::PlannerStageTimes times;
+    ASSERT_TRUE(ompl_mav::plannerStageTimes(planner, times));
+    EXPECT_EQ(times.rewiring, planner.stageSeconds(Stage::Rewiring));
+    EXPECT_EQ(times.collisionChecking, own);
+    planner.clear(); // resets the totals
+    for (Stage s : stages)
+        EXPECT_EQ(planner.stageSeconds(s), 0.0);
 }
 
 TEST(AdaptiveRRTstar, EnclosedGoalHasNoExactSolution)

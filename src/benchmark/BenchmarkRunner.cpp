@@ -259,7 +259,10 @@ std::vector<ob::PlannerPtr> makeConfigPlanners(const BenchmarkConfig& config,
         if (count > 1)
             planner->setName(planner->getName() + "_" + std::to_string(count));
         if (config.stageTiming)
+        {
             installTimedNearestNeighbors(*planner);
+            enablePlannerStageTiming(*planner);
+        }
         planners.push_back(planner);
     }
     return planners;
@@ -326,7 +329,7 @@ std::vector<std::string> runBenchmark(const BenchmarkConfig& config, bool progre
                 recorder->start();
             });
         benchmark.setPostRunEvent(
-            [&](const ob::PlannerPtr& /*planner*/, ot::Benchmark::RunProperties& run)
+            [&](const ob::PlannerPtr& planner, ot::Benchmark::RunProperties& run)
             {
                 const std::uint64_t checksAtEnd = checker ? checker->collisionChecks() : 0;
                 double stageSeconds[static_cast<int>(Stage::Count)];
@@ -371,15 +374,38 @@ std::vector<std::string> runBenchmark(const BenchmarkConfig& config, bool progre
                     stageSeconds[static_cast<int>(Stage::CollisionChecking)] = std::max(
                         0.0, stageSeconds[static_cast<int>(Stage::CollisionChecking)] - verificationSeconds);
                     const double planning = std::stod(run["time REAL"]);
-                    const std::pair<Stage, std::string> stages[] = {
-                        {Stage::CollisionChecking, "collision checking"},
-                        {Stage::Sampling, "sampling"},
-                        {Stage::NearestNeighbours, "nearest neighbours"}};
-                    for (const auto& [stage, name] : stages)
+                    // A planner that times its own stages (AdaptiveRRTstar) replaces the wrappers' figures
+                    // and adds rewiring; "other" is the planning time none of the stages took.
+                    PlannerStageTimes own;
+                    const bool measuredInside = plannerStageTimes(*planner, own);
+                    std::vector<std::pair<std::string, double>> stages;
+                    if (measuredInside)
+                        stages = {{"collision checking", own.collisionChecking},
+                                  {"sampling", own.sampling},
+                                  {"nearest neighbours", own.nearestNeighbours},
+                                  {"rewiring", own.rewiring}};
+                    else
                     {
-                        if (stage == Stage::NearestNeighbours && !timedNearest)
-                            continue;
-                        const double seconds = stageSeconds[static_cast<int>(stage)];
+                        stages = {{"collision checking", stageSeconds[static_cast<int>(Stage::CollisionChecking)]},
+                                  {"sampling", stageSeconds[static_cast<int>(Stage::Sampling)]}};
+                        if (timedNearest)
+                            stages.emplace_back("nearest neighbours",
+                                                stageSeconds[static_cast<int>(Stage::NearestNeighbours)]);
+                    }
+                    double measured = 0.0;
+                    for (const auto& stage : stages)
+                        measured += stage.second;
+                    if (measuredInside)
+                    {
+                        // The planner's own rest, and what OMPL's harness adds around solve() (mostly
+                        // joining its termination-condition thread, which sleeps in 1 ms steps).
+                        stages.emplace_back("other", own.other);
+                        stages.emplace_back("outside solve", std::max(0.0, planning - measured - own.other));
+                    }
+                    else
+                        stages.emplace_back("other", std::max(0.0, planning - measured));
+                    for (const auto& [name, seconds] : stages)
+                    {
                         run[name + " time REAL"] = realString(seconds);
                         run[name + " share REAL"] = realString(planning > 0.0 ? seconds / planning : 0.0);
                     }

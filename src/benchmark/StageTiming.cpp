@@ -1,5 +1,7 @@
 #include <ompl_mav/benchmark/StageTiming.h>
 
+#include <ompl_mav/planners/AdaptiveRRTstar.h>
+
 #include <ompl/geometric/planners/rrt/RRTstar.h>
 
 namespace ompl_mav
@@ -123,6 +125,30 @@ bool installTimedNearestNeighbors(ompl::base::Planner& planner)
         return true;
     }
     return false;
+}
+
+bool enablePlannerStageTiming(ompl::base::Planner& planner)
+{
+    if (auto* adaptive = dynamic_cast<AdaptiveRRTstar*>(&planner))
+    {
+        adaptive->setStageTiming(true);
+        return true;
+    }
+    return false;
+}
+
+bool plannerStageTimes(const ompl::base::Planner& planner, PlannerStageTimes& times)
+{
+    const auto* adaptive = dynamic_cast<const AdaptiveRRTstar*>(&planner);
+    if (!adaptive || !adaptive->getStageTiming())
+        return false;
+    using S = AdaptiveRRTstar::Stage;
+    times.sampling = adaptive->stageSeconds(S::Sampling);
+    times.nearestNeighbours = adaptive->stageSeconds(S::NearestNeighbours);
+    times.collisionChecking = adaptive->stageSeconds(S::CollisionChecking);
+    times.rewiring = adaptive->stageSeconds(S::Rewiring);
+    times.other = adaptive->stageSeconds(S::Other);
+    return true;
 }
 
 } // namespace ompl_mav

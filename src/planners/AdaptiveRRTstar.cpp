@@ -217,6 +217,7 @@ void AdaptiveRRTstar::clear()
     bestCost_ = std::numeric_limits<double>::infinity();
     reportedCost_ = std::numeric_limits<double>::infinity();
     motionChecks_ = 0;
+    stageNs_.fill(0);
 }
 
 Eigen::Vector3d AdaptiveRRTstar::position(const ob::State* s) const
@@ -227,7 +228,18 @@ Eigen::Vector3d AdaptiveRRTstar::position(const ob::State* s) const
 bool AdaptiveRRTstar::checkMotion(const ob::State* a, const ob::State* b)
 {
     ++motionChecks_;
-    return si_->checkMotion(a, b);
+    const Stage left = enterStage(Stage::CollisionChecking);
+    const bool valid = si_->checkMotion(a, b);
+    enterStage(left);
+    return valid;
+}
+
+bool AdaptiveRRTstar::checkState(const ob::State* s)
+{
+    const Stage left = enterStage(Stage::CollisionChecking);
+    const bool valid = si_->isValid(s);
+    enterStage(left);
+    return valid;
 }
 
 AdaptiveRRTstar::Motion* AdaptiveRRTstar::addMotion(const ob::State* state, Motion* parent, ob::Cost incCost)
@@ -239,7 +251,9 @@ AdaptiveRRTstar::Motion* AdaptiveRRTstar::addMotion(const ob::State* state, Moti
         setParent(m, parent, incCost);
     else
         m->cost = opt_->identityCost();
+    const Stage left = enterStage(Stage::NearestNeighbours);
     nn_->add(m);
+    enterStage(left);
     noteGoal(m);
     noteCostChanged(m);
     return m;
@@ -373,6 +387,7 @@ void AdaptiveRRTstar::prepareSampler()
     }
     Eigen::Vector3d lower, upper;
     AdaptiveEllipsoidSampler::positionBounds(si_->getStateSpace().get(), lower, upper);
+    const Stage left = enterStage(Stage::Sampling);
     try
     {
         adaptive_->setLattice(EllipsoidLattice::between(startPos_, target, lower, upper, minRadius_, order_));
@@ -382,6 +397,7 @@ void AdaptiveRRTstar::prepareSampler()
         OMPL_WARN("%s: no lattice (%s); sampling uniformly", getName().c_str(), e.what());
         adaptive_->setLattice(EllipsoidLattice());
     }
+    enterStage(left);
 }
 
 bool AdaptiveRRTstar::prepareProblem(ob::PlannerStatus& status)
@@ -402,7 +418,7 @@ bool AdaptiveRRTstar::prepareProblem(ob::PlannerStatus& status)
     for (unsigned i = 0; i < pdef_->getStartStateCount(); ++i)
     {
         const ob::State* s = pdef_->getStartState(i);
-        if (si_->satisfiesBounds(s) && si_->isValid(s))
+        if (si_->satisfiesBounds(s) && checkState(s))
             starts.push_back(s);
         else
             OMPL_WARN("%s: start state %u is invalid", getName().c_str(), i);
@@ -434,7 +450,7 @@ bool AdaptiveRRTstar::prepareProblem(ob::PlannerStatus& status)
     if (goal->hasType(ob::GOAL_STATE))
     {
         const ob::State* g = goal->as<ob::GoalState>()->getState();
-        if (!g || !si_->satisfiesBounds(g) || !si_->isValid(g))
+        if (!g || !si_->satisfiesBounds(g) || !checkState(g))
             return invalidGoal();
         goals.push_back(si_->cloneState(g));
     }
@@ -448,7 +464,7 @@ bool AdaptiveRRTstar::prepareProblem(ob::PlannerStatus& status)
             for (unsigned i = 0; i < tries; ++i)
             {
                 gsr->sampleGoal(g);
-                if (si_->satisfiesBounds(g) && si_->isValid(g))
+                if (si_->satisfiesBounds(g) && checkState(g))
                 {
                     goals.push_back(si_->cloneState(g));
                     break;
@@ -537,9 +553,17 @@ bool AdaptiveRRTstar::prepareProblem(ob::PlannerStatus& status)
 
 ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& ptc)
 {
+    if (stageTiming_)
+    {
+        stage_ = Stage::Other;
+        lap_ = std::chrono::steady_clock::now();
+    }
     ob::PlannerStatus status;
     if (!prepareProblem(status))
+    {
+        enterStage(Stage::Other);
         return status;
+    }
 
     const ob::GoalPtr goal = pdef_->getGoal();
     const unsigned dim = si_->getStateDimension();
@@ -554,12 +578,15 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
         iterations_.fetch_add(1, std::memory_order_relaxed);
 
         // Sample (goal bias towards the goal or the horizon point), steer at most `range`.
+        enterStage(Stage::Sampling);
         if (biasTarget && rng_.uniform01() < goalBias_)
             si_->copyState(rstate_, biasTarget);
         else
             sample(rstate_);
         query_.state = rstate_;
+        enterStage(Stage::NearestNeighbours);
         Motion* nmotion = nn_->nearest(&query_);
+        enterStage(Stage::Other);
         const double d = si_->distance(nmotion->state, rstate_);
         ob::State* dstate = rstate_;
         if (d > range_)
@@ -582,6 +609,7 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
 
         // Choose the parent among the k nearest (and the vertex we steered from).
         query_.state = dstate;
+        enterStage(Stage::NearestNeighbours);
         const std::size_t k =
             static_cast<std::size_t>(std::ceil(kRRT * std::log(static_cast<double>(nn_->size() + 1))));
         if (!bestGoal_ && nn_->reportsSortedResults())
@@ -605,6 +633,7 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
                                       }),
                        nbh_.end());
         }
+        enterStage(Stage::Rewiring);
         if (std::find(nbh_.begin(), nbh_.end(), nmotion) == nbh_.end())
             nbh_.push_back(nmotion);
         const std::size_t n = nbh_.size();
@@ -638,7 +667,9 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
         }
         if (best == n)
             continue; // cannot happen (nmotion is valid); kept for safety against asymmetric validators
+        enterStage(Stage::Other);
         Motion* motion = addMotion(dstate, nbh_[best], nbhInc_[best]);
+        enterStage(Stage::Rewiring);
 
         // Rewire the neighbours through the new vertex where that lowers their cost.
         for (std::size_t i = 0; i < n; ++i)
@@ -660,6 +691,7 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
         }
 
         // Try the straight connection to the goal when it is in range and would improve the best cost.
+        enterStage(Stage::Other);
         if (!horizonMode_ && !goalStates_.empty() && !motion->inGoal && motion != goalNode_)
         {
             const ob::State* g = goalStates_.front();
@@ -692,7 +724,9 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
             (position(approx_->state) - startPos_).norm() >= 0.9 * horizon_)
             break;
     }
-    return finish();
+    const ob::PlannerStatus result = finish();
+    enterStage(Stage::Other);
+    return result;
 }
 
 ob::PlannerStatus AdaptiveRRTstar::finish()

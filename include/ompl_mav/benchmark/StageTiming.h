@@ -169,4 +169,23 @@ void installStageTiming(const ompl::base::SpaceInformationPtr& si);
 /** Gives OMPL's RRTstar (and InformedRRTstar) timed nearest neighbours; false for other planners. */
 bool installTimedNearestNeighbors(ompl::base::Planner& planner);
 
+/** Stage times (s) that a planner measured inside its own solve() (the wrappers above cannot reach a
+ *  planner's own sampler and nearest-neighbour structure, nor tell rewiring from the rest). */
+struct PlannerStageTimes
+{
+    double sampling{0.0};
+    double nearestNeighbours{0.0};
+    double collisionChecking{0.0};
+    double rewiring{0.0};
+    double other{0.0};
+};
+
+/** Turns on the planner's own stage timing where it has one (AdaptiveRRTstar::setStageTiming); false for
+ *  planners without. */
+bool enablePlannerStageTiming(ompl::base::Planner& planner);
+
+/** The stage times the planner measured since its last clear(); false when it measures none (or its
+ *  stage timing is off). */
+bool plannerStageTimes(const ompl::base::Planner& planner, PlannerStageTimes& times);
+
 } // namespace ompl_mav

@@ -8,7 +8,9 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <deque>
 #include <limits>
@@ -102,6 +104,32 @@ public:
     /** The current lattice, or nullptr when sampling is uniform. */
     const EllipsoidLattice* lattice() const;
 
+    /** The stages of solve() that stage timing measures (the paper's Fig. 8). Sampling: drawing the sample
+     *  (goal bias, lattice, uniform) and building the lattice; NearestNeighbours: every query and insertion
+     *  of the nearest-neighbour structure; CollisionChecking: the planner's state and motion checks;
+     *  Rewiring: choose-parent and rewiring without their collision checks (costs, ordering, re-parenting,
+     *  cost propagation); Other: the rest (steering, goal bookkeeping, solution reports, the path). */
+    enum class Stage
+    {
+        Sampling,
+        NearestNeighbours,
+        CollisionChecking,
+        Rewiring,
+        Other,
+        Count
+    };
+    /** Turns stage timing on or off (off by default). When on, solve() reads std::chrono::steady_clock at
+     *  every change of stage (about ten reads per iteration, ~25 ns each; nothing is allocated) and charges
+     *  the time since the previous read to the stage it leaves, so the stages add up to solve()'s time. */
+    void setStageTiming(bool on) { stageTiming_ = on; }
+    bool getStageTiming() const { return stageTiming_; }
+    /** Seconds spent in `stage` by solve() since clear() (all zero while stage timing is off). Read it
+     *  between solves, not while solve() runs. */
+    double stageSeconds(Stage stage) const
+    {
+        return 1e-9 * static_cast<double>(stageNs_[static_cast<std::size_t>(stage)]);
+    }
+
 private:
     struct Motion
     {
@@ -123,6 +151,21 @@ private:
     void noteGoal(Motion* m);
     void updateBestGoal();
     bool checkMotion(const ompl::base::State* a, const ompl::base::State* b);
+    bool checkState(const ompl::base::State* s);
+    /** Charges the time since the last change to the current stage and makes `stage` current; returns the
+     *  stage it left. Does nothing (returns Other) while stage timing is off. */
+    Stage enterStage(Stage stage)
+    {
+        if (!stageTiming_)
+            return Stage::Other;
+        const auto now = std::chrono::steady_clock::now();
+        stageNs_[static_cast<std::size_t>(stage_)] += static_cast<std::uint64_t>(
+            std::chrono::duration_cast<std::chrono::nanoseconds>(now - lap_).count());
+        lap_ = now;
+        const Stage left = stage_;
+        stage_ = stage;
+        return left;
+    }
     void sample(ompl::base::State* s);
     void reportSampleOutcome(bool valid);
     Eigen::Vector3d position(const ompl::base::State* s) const;
@@ -186,6 +229,12 @@ private:
     std::atomic<std::uint64_t> iterations_{0};
     std::atomic<double> bestCost_{std::numeric_limits<double>::infinity()};
     std::uint64_t motionChecks_{0};
+
+    // Stage timing (see setStageTiming).
+    bool stageTiming_{false};
+    Stage stage_{Stage::Other};
+    std::chrono::steady_clock::time_point lap_{};
+    std::array<std::uint64_t, static_cast<std::size_t>(Stage::Count)> stageNs_{};
 };
 
 } // namespace ompl_mav
