@@ -444,6 +444,12 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
             // acceleration at t = 0 exactly p0, v0, a0 (all equal p0 for a start at rest: zero velocity and
             // acceleration); the offset fades out over the next points. The rest sample the profile, which
             // starts at ts = g_{p-1} where the quadratic ends.
+            // A profile that is not finite, or that would need millions of control points, is a bug
+            // upstream; refuse it rather than fill memory (seen once in flight: a Gen cycle of 86 s).
+            if (!std::isfinite(profile.duration) || !(dt_ > 0.0) || profile.duration > 1e5 * dt_)
+                throw std::runtime_error("BSplineTrajectory: time allocation failed (profile of " +
+                                         std::to_string(profile.duration) + " s at knot interval " +
+                                         std::to_string(dt_) + " s)");
             ProfileCursor cursor(rounded, profile);
             const double ts = 0.5 * (p - 1) * dt_;
             const Vec3 offset = -a0 * (p + 1) * dt_ * dt_ / 24.0;
