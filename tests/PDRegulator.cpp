@@ -145,3 +145,37 @@ TEST(PDRegulator, BadGainsAreRefusedByName)
     g.verticalMaxSpeed = 0.0;
     EXPECT_THROW(PDRegulator{g}, std::invalid_argument);
 }
+
+TEST(PDRegulator, AccelerationLeadEqualToTheLagTracksAnAcceleratingSetPointExactly)
+{
+    // A vehicle with a first-order velocity lag tau, starting on the set point p_d(t) = a t^2 / 2 at rest:
+    // with u = v_d + tau a_d + PD terms, v_d - v obeys e' = -e / tau from e(0) = 0, so it stays on it; without
+    // the lead the velocity lags by up to a tau (2 m/s^2 * 0.2 s = 0.4 m/s) and the position falls behind.
+    // (short enough that v_d + tau a_d stays below the 2 m/s speed limit)
+    const double tau = 0.2, a = 2.0, dt = 1e-4, tEnd = 0.75;
+    for (double lead : {0.0, tau})
+    {
+        PDRegulatorGains g;
+        g.accelerationLead = lead;
+        const PDRegulator regulator(g);
+        RegulatorOdometry desired, actual;
+        double worst = 0.0;
+        for (double t = 0.0; t < tEnd; t += dt)
+        {
+            desired.position = Eigen::Vector3d(0.5 * a * t * t, 0.0, 0.25 * a * t * t);
+            desired.velocity = Eigen::Vector3d(a * t, 0.0, 0.5 * a * t);
+            desired.acceleration = Eigen::Vector3d(a, 0.0, 0.5 * a);
+            const VelocityCommand cmd = regulator.compute(desired, actual);
+            actual.velocity += dt / tau * (cmd.velocity - actual.velocity);
+            actual.position += dt * actual.velocity;
+            worst = std::max(worst, (desired.position - actual.position).norm());
+        }
+        if (lead > 0.0)
+            EXPECT_LT(worst, 2e-3);
+        else
+            EXPECT_GT(worst, 0.05);
+    }
+    PDRegulatorGains bad;
+    bad.accelerationLead = -0.1;
+    EXPECT_THROW(PDRegulator{bad}, std::invalid_argument);
+}

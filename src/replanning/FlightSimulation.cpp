@@ -162,8 +162,14 @@ FlightResult FlightSimulation::run(const std::function<void(const FlightStatus&)
     FlightResult result;
     result.minClearance = std::numeric_limits<double>::infinity();
 
-    Replanner replanner(s.replanner);
-    PDRegulator regulator(s.gains);
+    ReplannerSettings replannerSettings = s.replanner;
+    if (s.compensateLag)
+        replannerSettings.stopTime = s.timeConstant;
+    Replanner replanner(replannerSettings);
+    PDRegulatorGains gains = s.gains;
+    if (s.compensateLag)
+        gains.accelerationLead = s.timeConstant;
+    PDRegulator regulator(gains);
     DepthCamera camera(s.camera, s.seed);
     OctoMapMapper mapper(s.mapper);
     ompl::RNG noise(s.seed + 7919u);

@@ -32,6 +32,7 @@ PDRegulator::PDRegulator(const PDRegulatorGains& gains) : gains_(gains)
     requireNonNegative(gains.verticalKd, "verticalKd");
     requireNonNegative(gains.yawKp, "yawKp");
     requireNonNegative(gains.yawKd, "yawKd");
+    requireNonNegative(gains.accelerationLead, "accelerationLead");
     requirePositive(gains.horizontalMaxSpeed, "horizontalMaxSpeed");
     requirePositive(gains.verticalMaxSpeed, "verticalMaxSpeed");
     requirePositive(gains.maxYawRate, "maxYawRate");
@@ -54,15 +55,16 @@ VelocityCommand PDRegulator::compute(const RegulatorOdometry& desired, const Reg
     const double ff = g.feedForward ? 1.0 : 0.0;
     const Eigen::Vector3d e = desired.position - actual.position;
     const Eigen::Vector3d de = desired.velocity - actual.velocity;
+    const Eigen::Vector3d forward = desired.velocity + g.accelerationLead * desired.acceleration;
 
     VelocityCommand cmd;
     Eigen::Vector2d h =
-        ff * desired.velocity.head<2>() + g.horizontalKp * e.head<2>() + g.horizontalKd * de.head<2>();
+        ff * forward.head<2>() + g.horizontalKp * e.head<2>() + g.horizontalKd * de.head<2>();
     const double hn = h.norm();
     if (hn > g.horizontalMaxSpeed)
         h *= g.horizontalMaxSpeed / hn;
     cmd.velocity.head<2>() = h;
-    const double z = ff * desired.velocity.z() + g.verticalKp * e.z() + g.verticalKd * de.z();
+    const double z = ff * forward.z() + g.verticalKp * e.z() + g.verticalKd * de.z();
     cmd.velocity.z() = std::clamp(z, -g.verticalMaxSpeed, g.verticalMaxSpeed);
 
     const double yaw = ff * desired.yawRate + g.yawKp * angleDifference(desired.yaw, actual.yaw) +

@@ -53,6 +53,10 @@ struct FlightSettings
     /** Bounds and robot radius are taken from the world and robotRadius. */
     ReplannerSettings replanner{};
     PDRegulatorGains gains{};
+    /** The autopilot's velocity loop is known (identified as a first-order lag of timeConstant): the
+     *  regulator's acceleration lead and the replanner's stopTime are set to it, overriding
+     *  gains.accelerationLead and replanner.stopTime; false flies the settings as given. */
+    bool compensateLag{true};
     FlightFaults faults{};
 };
 

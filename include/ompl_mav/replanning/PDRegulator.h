@@ -21,6 +21,12 @@ struct PDRegulatorGains
      *  odometry; without the feed-forward a velocity-commanded vehicle lags a moving set point by v/kp
      *  (2 m at 2 m/s), so we add it by default. */
     bool feedForward{true};
+    /** Acceleration lead (s): with feed-forward on, `accelerationLead * a_d` is added to the velocity
+     *  command. A vehicle whose velocity follows the command with a first-order lag tau tracks the desired
+     *  velocity exactly when the lead equals tau (v' = (u - v) / tau with u = v_d + tau a_d gives
+     *  (v_d - v)' = -(v_d - v) / tau). 0 (the default) is the authors' plain PD; FlightSimulation sets it to
+     *  its vehicle's time constant. */
+    double accelerationLead{0.0};
 };
 
 /** The odometry the regulator compares: position (m), velocity (m/s), yaw (rad), yaw rate (rad/s). */
@@ -30,6 +36,8 @@ struct RegulatorOdometry
     Eigen::Vector3d velocity{Eigen::Vector3d::Zero()};
     double yaw{0.0};
     double yawRate{0.0};
+    /** m/s^2; read only from the desired odometry (the acceleration lead), ignored in the actual one. */
+    Eigen::Vector3d acceleration{Eigen::Vector3d::Zero()};
 };
 
 /** What the regulator sends to the vehicle: a world-frame velocity (m/s) and a yaw rate (rad/s). */
@@ -43,7 +51,7 @@ struct VelocityCommand
  * The paper's PD regulator (Fig. 2): it takes the desired odometry (a sample of the trajectory being
  * flown) and the actual odometry and computes the velocity and yaw-rate commands of a velocity-controlled
  * multirotor. Horizontal (x, y), vertical (z) and yaw channels are separate PD laws,
- *   u = [v_d] + kp (p_d - p) + kd (v_d - v),
+ *   u = [v_d + lead a_d] + kp (p_d - p) + kd (v_d - v),
  * the horizontal command saturated in norm (direction kept), the vertical and yaw-rate commands clipped.
  * The yaw error is wrapped to (-pi, pi]. Stateless, so it is safe to share between threads.
  */
