@@ -329,3 +329,76 @@ TEST(ReplannerSettings, BadSettingsAreRefusedByName)
     s.upper.x() = s.lower.x();
     EXPECT_THROW(Replanner{s}, std::invalid_argument);
 }
+
+TEST_F(ReplannerTest, FromRestTheVehicleFirstTurnsToFaceItsWayOut)
+{
+    // No obstacle; the vehicle faces -x and the goal lies along +x. The trajectory from rest must wait at
+    // its start, asking for the heading it leaves along, until the yaw is within alignTolerance.
+    ReplannerSettings s = smallWorld();
+    Replanner r(s);
+    const Eigen::Vector3d start(1.0, 0.0, 1.0);
+    RegulatorOdometry o = at(start);
+    o.yaw = 3.14159265358979323846;
+    double t = 0.0;
+    r.onOdometry(t, o);
+    r.onMap(t, tree);
+    ASSERT_TRUE(r.setGoal(t, {9.0, 0.0, 1.0}));
+    while (r.state() != ReplannerState::Exec && t < 2.0)
+    {
+        t += 0.05;
+        r.onOdometry(t, o);
+        r.onMap(t, tree);
+        r.step(t);
+    }
+    ASSERT_EQ(r.state(), ReplannerState::Exec);
+    // facing away: for a second the set point stays at the start and asks for yaw 0 (towards +x)
+    int turning = 0;
+    for (double until = t + 1.0; t < until;)
+    {
+        t += 0.05;
+        r.onOdometry(t, o);
+        r.onMap(t, tree);
+        r.step(t);
+        const DesiredState d = r.desired(t);
+        EXPECT_LT((d.odometry.position - start).norm(), 1e-9) << "t " << t;
+        if (!d.hold) // (until the trajectory takes effect, after its planning latency, it holds)
+        {
+            ++turning;
+            EXPECT_NEAR(d.odometry.yaw, 0.0, 0.05) << "t " << t;
+        }
+    }
+    EXPECT_GT(turning, 10);
+    // turned: the trajectory starts, and the set point moves towards the goal
+    o.yaw = 0.1;
+    r.onOdometry(t, o);
+    r.onMap(t, tree);
+    r.step(t);
+    const double departed = t;
+    while (t < departed + 1.0)
+    {
+        t += 0.05;
+        r.onOdometry(t, o);
+        r.onMap(t, tree);
+        r.step(t);
+    }
+    EXPECT_GT(r.desired(t).odometry.position.x(), start.x() + 0.05);
+    EXPECT_GT(r.desired(t).odometry.velocity.x(), 0.05);
+
+    // without turning, it leaves anyway after alignTimeout
+    ReplannerSettings quick = smallWorld();
+    quick.alignTimeout = 0.5;
+    Replanner q(quick);
+    o = at(start);
+    o.yaw = 3.14159265358979323846;
+    t = 0.0;
+    q.onOdometry(t, o);
+    q.onMap(t, tree);
+    ASSERT_TRUE(q.setGoal(t, {9.0, 0.0, 1.0}));
+    for (; t < 3.0; t += 0.05)
+    {
+        q.onOdometry(t, o);
+        q.onMap(t, tree);
+        q.step(t);
+    }
+    EXPECT_GT(q.desired(t).odometry.position.x(), start.x() + 0.05);
+}

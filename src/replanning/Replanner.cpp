@@ -106,6 +106,10 @@ Replanner::Replanner(const ReplannerSettings& settings) : settings_(settings)
     requireNonNegative(s.joinLatency, "joinLatency");
     requireNonNegative(s.waitRetryPeriod, "waitRetryPeriod");
     requireNonNegative(s.brakeDistance, "brakeDistance");
+    requireNonNegative(s.stopTime, "stopTime");
+    requireNonNegative(s.alignTolerance, "alignTolerance");
+    requireNonNegative(s.alignLookAhead, "alignLookAhead");
+    requireNonNegative(s.alignTimeout, "alignTimeout");
     if (!(s.mapRange <= 0.0 || std::isfinite(s.mapRange)))
         throw std::invalid_argument("Replanner: setting mapRange must be finite");
     if (s.mapRange <= 0.0)
@@ -256,8 +260,24 @@ void Replanner::hold(double /*time*/)
 {
     holding_ = true;
     hasPending_ = false;
+    holdSet_ = true;
     holdPosition_ = odometry_.position;
     holdYaw_ = odometry_.yaw;
+    const Eigen::Vector3d stop = odometry_.position + settings_.stopTime * odometry_.velocity;
+    if (!stop.allFinite() || !map_)
+        return;
+    // Stop at the stopping point, or as far towards it as the map leaves the planning clearance (5 cm
+    // steps), so that the next plan starts where it has room.
+    const double free = settings_.robotRadius + settings_.planningMargin;
+    const double length = (stop - odometry_.position).norm();
+    const int n = std::max(1, static_cast<int>(std::ceil(length / 0.05)));
+    for (int i = 1; i <= n; ++i)
+    {
+        const Eigen::Vector3d q = odometry_.position + (static_cast<double>(i) / n) * (stop - odometry_.position);
+        if (map_->distance(q) <= free)
+            break;
+        holdPosition_ = q;
+    }
 }
 
 DesiredState Replanner::desired(double time) const
@@ -266,15 +286,26 @@ DesiredState Replanner::desired(double time) const
     const Flown* f = flownAt(time);
     if (!f)
     {
-        d.odometry.position = holdPosition_;
-        d.odometry.yaw = holdYaw_;
+        d.odometry.position = holdSet_ ? holdPosition_ : odometry_.position;
+        d.odometry.yaw = holdSet_ ? holdYaw_ : odometry_.yaw;
         d.hold = true;
         return d;
     }
     const BSplineTrajectory& traj = *f->trajectory;
+    if (!f->aligned &&
+        std::abs(PDRegulator::angleDifference(heading(*f), odometry_.yaw)) > settings_.alignTolerance &&
+        time - f->effective < settings_.alignTimeout)
+    {
+        // waiting at the start, turning to the heading it leaves along
+        d.odometry.position = traj.position(0.0);
+        d.odometry.yaw = heading(*f);
+        d.hold = false;
+        return d;
+    }
     const double tau = std::clamp(time - f->start, 0.0, traj.duration());
     d.odometry.position = traj.position(tau);
     d.odometry.velocity = traj.velocity(tau);
+    d.odometry.acceleration = traj.acceleration(tau);
     d.odometry.yaw = traj.yaw(tau);
     constexpr double h = 0.05;
     d.odometry.yawRate = tau + h <= traj.duration()
@@ -282,6 +313,11 @@ DesiredState Replanner::desired(double time) const
                              : 0.0;
     d.hold = false;
     return d;
+}
+
+double Replanner::heading(const Flown& f) const
+{
+    return f.trajectory->yaw(std::min(f.trajectory->duration(), settings_.alignLookAhead));
 }
 
 double Replanner::collisionAhead(double time) const
@@ -330,7 +366,8 @@ bool Replanner::generate(double time, std::string& why)
     timing.mapUpdate = secondsSince(t0);
 
     // 2. Where the new trajectory starts: on the one being flown, joinLatency ahead, or at rest here.
-    Eigen::Vector3d start = odometry_.position;
+    // (holding: where the vehicle comes to rest, which it is flying to)
+    Eigen::Vector3d start = holding_ && holdSet_ ? holdPosition_ : odometry_.position;
     Eigen::Vector3d v0 = Eigen::Vector3d::Zero(), a0 = Eigen::Vector3d::Zero();
     bool joined = false;
     double startTime = time;
@@ -496,6 +533,7 @@ bool Replanner::generate(double time, std::string& why)
     pending_.start = joined ? startTime : pending_.effective;
     pending_.endsAtGoal = endsAtGoal;
     pending_.radius = checker_->radius();
+    pending_.aligned = joined;
     hasPending_ = true;
     std::vector<Eigen::Vector3d> samples;
     for (double t = 0.0; t < trajectory->duration(); t += 0.1)
@@ -566,6 +604,15 @@ double Replanner::step(double time)
         active_ = pending_;
         hasPending_ = false;
         holding_ = false;
+    }
+    // A trajectory from rest is held at its t = 0 while the vehicle turns to face its way out.
+    if (!holding_ && active_.trajectory && !active_.aligned)
+    {
+        if (std::abs(PDRegulator::angleDifference(heading(active_), odometry_.yaw)) > s.alignTolerance &&
+            time - active_.effective < s.alignTimeout)
+            active_.start = time;
+        else
+            active_.aligned = true;
     }
 
     if (state_ == ReplannerState::Wait)

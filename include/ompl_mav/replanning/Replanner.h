@@ -75,6 +75,17 @@ struct ReplannerSettings
     /** When the remaining trajectory collides closer than this (along the trajectory), the vehicle holds
      *  position while it replans instead of flying on. */
     double brakeDistance{2.0};
+    /** Holding position means stopping where the vehicle comes to rest: p + v * stopTime (s), the
+     *  stopping distance of a velocity loop with that first-order lag, or as far towards it as the map
+     *  leaves radius + planningMargin. Holding the current position instead overshoots and flies back. */
+    double stopTime{0.2};
+    /** A trajectory that starts from rest waits, the vehicle turning on the spot, until the yaw is within
+     *  alignTolerance (rad) of the heading the trajectory leaves along (its yaw after alignLookAhead s), so
+     *  that the depth camera sees where the vehicle goes before it goes there (unknown space counts as
+     *  free); it starts anyway after alignTimeout s. */
+    double alignTolerance{0.35};
+    double alignLookAhead{0.5};
+    double alignTimeout{3.0};
     /** Dynamic limits of the trajectories flown. */
     BSplineTrajectoryOptions trajectory{};
 };
@@ -181,9 +192,12 @@ private:
         double effective{0.0}; ///< caller's time from which it is flown
         bool endsAtGoal{false};
         double radius{0.0}; ///< the checker radius (m) it was planned with
+        bool aligned{true}; ///< false: starts from rest and waits until the camera faces its way out
     };
 
     void transition(double time, ReplannerState to, const std::string& reason);
+    /** The yaw (rad) a trajectory leaves its start along. */
+    double heading(const Flown& f) const;
     void updateMap(double time);
     /** One Gen cycle; returns whether a trajectory was produced; `why` says why not. */
     bool generate(double time, std::string& why);
@@ -229,6 +243,7 @@ private:
     bool holding_{true};
     Eigen::Vector3d holdPosition_{Eigen::Vector3d::Zero()};
     double holdYaw_{0.0};
+    bool holdSet_{false}; ///< before the first hold(), holding means staying where the odometry is
 };
 
 } // namespace ompl_mav
