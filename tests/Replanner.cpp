@@ -402,3 +402,33 @@ TEST_F(ReplannerTest, FromRestTheVehicleFirstTurnsToFaceItsWayOut)
     }
     EXPECT_GT(q.desired(t).odometry.position.x(), start.x() + 0.05);
 }
+
+TEST_F(ReplannerTest, RetriesWithoutANewScanContinueTheSearchWithinOneBudget)
+{
+    ReplannerSettings s = smallWorld();
+    s.retryBudget = 3;
+    addBox(tree, {5.0, -3.0, 0.0}, {5.2, 3.0, 3.0}); // no way through
+    Replanner r(s);
+    const Eigen::Vector3d start(4.4, 0.0, 1.0);
+    r.onOdometry(0.0, at(start));
+    r.onMap(0.0, tree);
+    ASSERT_TRUE(r.setGoal(0.0, {9.0, 0.0, 1.0}));
+    // one scan, then odometry only (the sensors stay live for sensorTimeout = 0.4 s)
+    double t = 0.0;
+    for (int k = 0; k < 6 && (r.state() != ReplannerState::Wait || r.transitions().size() < 2); ++k, t += 0.05)
+    {
+        r.onOdometry(t, at(start));
+        r.step(t);
+    }
+    const auto& cycles = r.genCycles();
+    ASSERT_EQ(cycles.size(), 4u);
+    EXPECT_TRUE(has(r.transitions().back(), ReplannerState::Gen, ReplannerState::Wait, "no path found"));
+    // the first cycle is a new problem (and consumes the scan); from then on, with no new scan, the same
+    // start and target, the search continues
+    EXPECT_FALSE(cycles[0].resumed);
+    for (std::size_t k = 1; k < cycles.size(); ++k)
+        EXPECT_TRUE(cycles[k].resumed) << "cycle " << k;
+    // no cycle plans longer than twice the budget (plus scheduling slack)
+    for (const GenCycleTiming& c : r.genCycles())
+        EXPECT_LT(c.plan, 2.0 * s.planningTime + 0.1) << "cycle at " << c.time;
+}

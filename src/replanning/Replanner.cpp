@@ -362,6 +362,7 @@ bool Replanner::generate(double time, std::string& why)
 
     // 1. InstanceMap around the vehicle.
     Clock::time_point t0 = Clock::now();
+    const bool newScan = mapDirty_;
     updateMap(time);
     timing.mapUpdate = secondsSince(t0);
 
@@ -424,20 +425,35 @@ bool Replanner::generate(double time, std::string& why)
     t0 = Clock::now();
     bool towardsGoal = true;
     const Eigen::Vector3d target = planningTarget(planStart, towardsGoal);
-    auto pdef = std::make_shared<ob::ProblemDefinition>(si_);
-    ob::State* st = si_->allocState();
-    setPosition(st, planStart);
-    pdef->addStartState(st);
-    setPosition(st, target);
-    pdef->setGoalState(st, 1e-3);
-    si_->freeState(st);
-    pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si_));
-    planner_->setProblemDefinition(pdef);
-    const ob::PlannerStatus status =
-        planner_->solve(ob::timedPlannerTerminationCondition(s.planningTime * (1.0 + attempts_)));
+    // A retry after the planner found nothing, from the same start to the same target on the same map and
+    // radius, continues the instances' trees (OMPL's repeated solve()) with one more budget, so every
+    // cycle stays within the budget while the search goes on; otherwise a fresh problem, whose first
+    // retry gets twice the budget.
+    const bool resume = attempts_ > 0 && plannerFailed_ && !newScan && planStart == lastPlanStart_ &&
+                        target == lastTarget_ && checker_->radius() == lastRadius_;
+    if (!resume)
+    {
+        auto pdef = std::make_shared<ob::ProblemDefinition>(si_);
+        ob::State* st = si_->allocState();
+        setPosition(st, planStart);
+        pdef->addStartState(st);
+        setPosition(st, target);
+        pdef->setGoalState(st, 1e-3);
+        si_->freeState(st);
+        pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si_));
+        planner_->setProblemDefinition(pdef);
+        lastPlanStart_ = planStart;
+        lastTarget_ = target;
+        lastRadius_ = checker_->radius();
+    }
+    timing.resumed = resume;
+    const double budget = s.planningTime * (resume || attempts_ == 0 ? 1.0 : 2.0);
+    const ob::PlannerStatus status = planner_->solve(ob::timedPlannerTerminationCondition(budget));
     timing.plan = secondsSince(t0);
-    if (!(status == ob::PlannerStatus::EXACT_SOLUTION || status == ob::PlannerStatus::APPROXIMATE_SOLUTION) ||
-        planner_->selectedIndex() < 0)
+    plannerFailed_ = !(status == ob::PlannerStatus::EXACT_SOLUTION ||
+                       status == ob::PlannerStatus::APPROXIMATE_SOLUTION) ||
+                     planner_->selectedIndex() < 0;
+    if (plannerFailed_)
     {
         why = std::string("MultiRRTstar: ") + status.asString();
         return finish(false);
@@ -455,6 +471,7 @@ bool Replanner::generate(double time, std::string& why)
         // An approximate path (the target was not reached) must at least bring the vehicle closer to it.
         if (!c.exact && (planStart - target).norm() - c.goalDistance < s.minProgress)
         {
+            plannerFailed_ = true; // the search found no way on: a retry may continue it
             why = "best path gets only " + fmt((planStart - target).norm() - c.goalDistance) +
                   " m closer to the target";
             break;

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -49,8 +50,9 @@ struct ReplannerSettings
     double horizon{6.0};
     /** InstanceMap range around the vehicle; <= 0 means horizon + 2 m. */
     double mapRange{0.0};
-    /** MultiRRTstar instances (0 = one per hardware thread) and wall-clock budget of one solve; the k-th
-     *  retry of a Gen cycle gets (k + 1) times the budget. */
+    /** MultiRRTstar instances (0 = one per hardware thread) and wall-clock budget (s) of one solve. A
+     *  retry continues the search (same start, target and map) with one more budget, or starts afresh
+     *  with twice the budget; no Gen cycle plans longer than that. */
     unsigned instances{2};
     double planningTime{0.03};
     /** Wall-clock budget of the iLQR smoothing of one path; 0 turns smoothing off. */
@@ -109,6 +111,7 @@ struct GenCycleTiming
     double trajectory{0.0}; ///< BSplineTrajectory fit (and re-selection after a failed fit)
     double total{0.0};      ///< the whole cycle
     bool success{false};
+    bool resumed{false}; ///< the planner continued the previous cycle's search (same problem and map)
 };
 
 /** The set point for the regulator: position (m), velocity (m/s), yaw (rad), yaw rate (rad/s). */
@@ -243,6 +246,11 @@ private:
     bool holding_{true};
     Eigen::Vector3d holdPosition_{Eigen::Vector3d::Zero()};
     double holdYaw_{0.0};
+    /** The last Gen cycle's planning problem, and whether the planner found nothing for it. */
+    Eigen::Vector3d lastPlanStart_{Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN())};
+    Eigen::Vector3d lastTarget_{Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN())};
+    double lastRadius_{0.0};
+    bool plannerFailed_{false};
     bool holdSet_{false}; ///< before the first hold(), holding means staying where the odometry is
 };
 
