@@ -111,15 +111,10 @@ int main(int argc, char** argv)
         const World world = makeForest(seed, 0.1, 0.3);
         for (Condition& c : conditions)
         {
-            FlightSettings settings;
+            FlightSettings settings = demoFlightSettings();
             settings.start = world.start;
             settings.goal = world.goal;
             settings.seed = seed;
-            settings.replanner.trajectory.vMax = 1.5;
-            settings.replanner.trajectory.aMax = 2.0;
-            settings.mapper.resolution = 0.2;
-            settings.mapper.maxRange = settings.camera.maxRange;
-            settings.mapper.discretize = true;
             settings.faults = c.faults;
             ompl::RNG::setSeed(seed + 1);
             FlightSimulation sim(world, settings);

@@ -113,15 +113,11 @@ double positive(Args& a, const std::string& option, bool allowZero = false)
 int main(int argc, char** argv)
 {
     World world;
-    FlightSettings settings;
+    FlightSettings settings = demoFlightSettings();
     std::string jsonFile, csvFile, svgFile, mapFile, worldName = "forest";
     std::uint64_t seed = 0;
     bool haveStart = false, haveGoal = false, quiet = false, verbose = false;
-    double mapResolution = 0.2;
-    settings.replanner.trajectory.vMax = 1.5;
-    settings.replanner.trajectory.aMax = 2.0;
-    settings.mapper.maxRange = settings.camera.maxRange;
-    settings.mapper.discretize = true;
+    double mapResolution = settings.mapper.resolution;
     try
     {
         Args a{std::vector<std::string>(argv, argv + argc)};

@@ -147,6 +147,17 @@ FlightSimulation::FlightSimulation(const World& world, const FlightSettings& set
     settings_.replanner.robotRadius = s.robotRadius;
 }
 
+FlightSettings demoFlightSettings()
+{
+    FlightSettings s;
+    s.replanner.trajectory.vMax = 1.5;
+    s.replanner.trajectory.aMax = 2.0;
+    s.mapper.resolution = 0.2;
+    s.mapper.maxRange = s.camera.maxRange;
+    s.mapper.discretize = true;
+    return s;
+}
+
 bool FlightSimulation::inDropout(double t) const
 {
     const FlightFaults& f = settings_.faults;

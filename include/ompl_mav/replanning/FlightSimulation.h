@@ -60,6 +60,13 @@ struct FlightSettings
     FlightFaults faults{};
 };
 
+/**
+ * The settings mav_fly and bench_flight fly with (start, goal and seed still to set): trajectories within
+ * 1.5 m/s and 2 m/s^2, an OctoMap at 0.2 m (the authors' instance-map resolution) with discretized
+ * insertion and rays cut at the camera's range.
+ */
+FlightSettings demoFlightSettings();
+
 /** One recorded instant of a flight. */
 struct FlightSample
 {
