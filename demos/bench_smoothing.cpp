@@ -31,6 +31,7 @@
 #include <cstring>
 #include <ctime>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -102,8 +103,8 @@ struct KindResult
     int worlds{0}, solved{0};
     std::vector<double> mapMs, mapBoxes;
     std::vector<Sample> input, ilqr, ilqrShortcut, bspline;
-    std::vector<double> iterationsPerWindow;
-    std::size_t windows{0}, accepted{0};
+    std::vector<double> iterationsPerWindow, iterationsPerWindowShortcut;
+    std::size_t windows{0}, accepted{0}, windowsShortcut{0}, acceptedShortcut{0};
     double maxForce{0.0};
     bool forcesWithinBounds{true};
 };
@@ -170,6 +171,9 @@ int main(int argc, char** argv)
     SmoothingCost::Weights weights;
     double speed = 1.0, dt = 0.05;
     std::string plannerName = "adaptive";
+    std::string pathsFile, dumpFile;
+    bool curvedJoins = true, trackingGuess = true;
+    unsigned subdivisions = 1;
     double tolerance = ILQRSolver::Options{}.relativeTolerance;
     int maxIterations = static_cast<int>(ILQRSolver::Options{}.maxIterations);
     for (int i = 1; i < argc; ++i)
@@ -191,6 +195,10 @@ int main(int argc, char** argv)
             weights.control = std::atof(argv[++i]);
         else if (a == "--obstacle-weight" && i + 1 < argc)
             weights.obstacle = std::atof(argv[++i]);
+        else if (a == "--obstacle-sharpness" && i + 1 < argc)
+            weights.obstacleSharpness = std::atof(argv[++i]);
+        else if (a == "--obstacle-cutoff" && i + 1 < argc)
+            weights.obstacleCutoff = std::atof(argv[++i]);
         else if (a == "--planner" && i + 1 < argc)
             plannerName = argv[++i];
         else if (a == "--tolerance" && i + 1 < argc)
@@ -201,6 +209,16 @@ int main(int argc, char** argv)
             speed = std::atof(argv[++i]);
         else if (a == "--dt" && i + 1 < argc)
             dt = std::atof(argv[++i]);
+        else if (a == "--curved-joins" && i + 1 < argc)
+            curvedJoins = std::atoi(argv[++i]) != 0;
+        else if (a == "--tracking-guess" && i + 1 < argc)
+            trackingGuess = std::atoi(argv[++i]) != 0;
+        else if (a == "--subdivisions" && i + 1 < argc)
+            subdivisions = static_cast<unsigned>(std::atoi(argv[++i]));
+        else if (a == "--paths" && i + 1 < argc)
+            pathsFile = argv[++i];
+        else if (a == "--dump" && i + 1 < argc)
+            dumpFile = argv[++i];
         else if (a == "--kinds" && i + 1 < argc)
         {
             kinds.clear();
@@ -225,6 +243,30 @@ int main(int argc, char** argv)
     ompl::RNG::setSeed(42);
     const double radius = 0.3;
 
+    // --paths FILE: planner paths are read from FILE when it has them ("kind seed x y z x y z ..." per
+    // line) and appended to it otherwise, so runs that compare smoother settings use the same paths.
+    std::map<std::string, std::vector<double>> cachedPaths;
+    if (!pathsFile.empty())
+        if (std::FILE* f = std::fopen(pathsFile.c_str(), "r"))
+        {
+            char kindName[64];
+            int seed;
+            while (std::fscanf(f, "%63s %d", kindName, &seed) == 2)
+            {
+                auto& c = cachedPaths[std::string(kindName) + " " + std::to_string(seed)];
+                double x;
+                int ch;
+                while ((ch = std::fgetc(f)) != EOF && ch != '\n')
+                {
+                    std::ungetc(ch, f);
+                    if (std::fscanf(f, "%lf", &x) != 1)
+                        break;
+                    c.push_back(x);
+                }
+            }
+            std::fclose(f);
+        }
+
     std::vector<KindResult> results;
     for (const std::string& kind : kinds)
     {
@@ -244,18 +286,49 @@ int main(int argc, char** argv)
             }
             pdef->setStartAndGoalStates(start, goal);
             pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
-            ob::PlannerPtr planner;
-            if (plannerName == "rrtstar")
-                planner = std::make_shared<og::RRTstar>(si);
+            og::PathGeometric input(si);
+            const std::string key = kind + " " + std::to_string(seed);
+            if (cachedPaths.count(key))
+            {
+                ob::ScopedState<> s(si->getStateSpace());
+                const auto& c = cachedPaths[key];
+                for (std::size_t j = 0; j + 2 < c.size(); j += 3)
+                {
+                    s[0] = c[j];
+                    s[1] = c[j + 1];
+                    s[2] = c[j + 2];
+                    input.append(s.get());
+                }
+            }
             else
-                planner = std::make_shared<AdaptiveRRTstar>(si);
-            planner->setProblemDefinition(pdef);
-            planner->setup();
-            const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(planTime));
-            if (status != ob::PlannerStatus::EXACT_SOLUTION)
+            {
+                ob::PlannerPtr planner;
+                if (plannerName == "rrtstar")
+                    planner = std::make_shared<og::RRTstar>(si);
+                else
+                    planner = std::make_shared<AdaptiveRRTstar>(si);
+                planner->setProblemDefinition(pdef);
+                planner->setup();
+                const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(planTime));
+                if (status != ob::PlannerStatus::EXACT_SOLUTION)
+                    continue;
+                input = *pdef->getSolutionPath()->as<og::PathGeometric>();
+                if (!pathsFile.empty())
+                {
+                    std::FILE* f = std::fopen(pathsFile.c_str(), "a");
+                    if (f)
+                    {
+                        std::fprintf(f, "%s", key.c_str());
+                        for (const auto& q : positions(input))
+                            std::fprintf(f, " %.17g %.17g %.17g", q.x(), q.y(), q.z());
+                        std::fprintf(f, "\n");
+                        std::fclose(f);
+                    }
+                }
+            }
+            if (input.getStateCount() < 2)
                 continue;
             ++res.solved;
-            const og::PathGeometric input = *pdef->getSolutionPath()->as<og::PathGeometric>();
 
             // The InstanceMap over the path's region, built once, as the pipeline's mapping stage does.
             auto map = std::make_shared<InstanceMap>();
@@ -289,10 +362,13 @@ int main(int argc, char** argv)
 
             og::PathGeometric smoothed(input);
             ILQRSmoother smoother(si);
+            smoother.setShortcutFirst(false);
             smoother.setObstacleDistance(map);
             smoother.setWeights(weights);
             smoother.setCruiseSpeed(speed);
             smoother.setTimeStep(dt);
+            smoother.setCurvedJoins(curvedJoins);
+            smoother.setTrackingGuess(trackingGuess);
             ILQRSolver::Options options = smoother.getSolverOptions();
             options.relativeTolerance = tolerance;
             options.maxIterations = static_cast<unsigned>(maxIterations);
@@ -303,6 +379,40 @@ int main(int argc, char** argv)
             const double ilqrCpu = 1e3 * double(std::clock() - c0) / CLOCKS_PER_SEC;
             const double ilqrMs = 1e3 * seconds(t0, std::chrono::steady_clock::now());
             res.ilqr.push_back(measure(smoothed, ilqrMs, ilqrCpu));
+            if (!dumpFile.empty())
+            {
+                // Per state of the smoothed path (after interpolation to 5 cm): position and the term
+                // smoothness() adds at it, to see where the measure comes from.
+                og::PathGeometric dense(smoothed);
+                dense.interpolate(static_cast<unsigned>(std::ceil(dense.length() / 0.05)) + 1);
+                og::PathGeometric denseB(input);
+                og::PathSimplifier(si).smoothBSpline(denseB);
+                denseB.interpolate(static_cast<unsigned>(std::ceil(denseB.length() / 0.05)) + 1);
+                std::FILE* f = std::fopen(dumpFile.c_str(), "a");
+                for (int which = 0; f && which < 2; ++which)
+                {
+                    const auto p = positions(which == 0 ? dense : denseB);
+                    for (std::size_t j = 0; j < p.size(); ++j)
+                    {
+                        double term = 0.0;
+                        if (j >= 1 && j + 1 < p.size())
+                        {
+                            const double a = (p[j] - p[j - 1]).norm(), b = (p[j + 1] - p[j]).norm();
+                            const double c = (p[j + 1] - p[j - 1]).norm();
+                            const double cosv = (a * a + b * b - c * c) / (2 * a * b);
+                            if (cosv > -1.0 && cosv < 1.0)
+                            {
+                                const double k = 2.0 * (M_PI - std::acos(cosv)) / (a + b);
+                                term = k * k;
+                            }
+                        }
+                        std::fprintf(f, "%s %d %d %zu %.6f %.6f %.6f %.6g\n", kind.c_str(), seed, which, j,
+                                     p[j].x(), p[j].y(), p[j].z(), term);
+                    }
+                }
+                if (f)
+                    std::fclose(f);
+            }
             for (const auto& w : smoother.windows())
             {
                 ++res.windows;
@@ -325,14 +435,24 @@ int main(int argc, char** argv)
                 second.setWeights(weights);
                 second.setCruiseSpeed(speed);
                 second.setTimeStep(dt);
+                second.setCurvedJoins(curvedJoins);
+                second.setTrackingGuess(trackingGuess);
                 second.setSolverOptions(smoother.getSolverOptions());
                 second.setShortcutFirst(true);
+                second.setShortcutSubdivisions(subdivisions);
                 const auto s0 = std::chrono::steady_clock::now();
                 const std::clock_t sc0 = std::clock();
                 second.smooth(shortcut, ob::plannerNonTerminatingCondition());
                 const double cpu = 1e3 * double(std::clock() - sc0) / CLOCKS_PER_SEC;
                 res.ilqrShortcut.push_back(
                     measure(shortcut, 1e3 * seconds(s0, std::chrono::steady_clock::now()), cpu));
+                for (const auto& w : second.windows())
+                {
+                    ++res.windowsShortcut;
+                    res.acceptedShortcut += w.statistics.accepted ? 1 : 0;
+                    if (w.statistics.attempts > 0)
+                        res.iterationsPerWindowShortcut.push_back(w.statistics.iterations);
+                }
                 for (const auto& w : second.windows())
                     if (w.statistics.accepted)
                         for (const auto& u : w.controls)
@@ -390,19 +510,25 @@ int main(int argc, char** argv)
                         l.empty() ? std::nan("") : *std::max_element(l.begin(), l.end()));
         };
         row("input (planner)", r.input);
-        row("ILQRSmoother", r.ilqr);
-        row("ILQRSmoother + shortcut", r.ilqrShortcut);
+        row("ILQRSmoother, every waypoint (no shortcut)", r.ilqr);
+        row("ILQRSmoother, default (shortcut first)", r.ilqrShortcut);
         row("smoothBSpline", r.bspline);
     }
     std::printf(
-        "\n| world | windows | accepted | iterations/window median (p95) | max rotor force (N) | forces "
-        "within "
-        "[0, 2.5] N | InstanceMap build median (ms) | boxes median |\n|---|---|---|---|---|---|---|---|\n");
+        "\n| world | configuration | windows | accepted | iterations/window median (p95) | max rotor force (N) | "
+        "forces within [0, 2.5] N | InstanceMap build median (ms) | boxes median |\n"
+        "|---|---|---|---|---|---|---|---|---|\n");
     for (const auto& r : results)
-        std::printf("| %s | %zu | %.1f %% | %.0f (%.0f) | %.3f | %s | %.1f | %.0f |\n", r.kind.c_str(),
+    {
+        std::printf("| %s | no shortcut | %zu | %.1f %% | %.0f (%.0f) | %.3f | %s | %.1f | %.0f |\n", r.kind.c_str(),
                     r.windows, r.windows ? 100.0 * r.accepted / r.windows : 0.0,
                     quantile(r.iterationsPerWindow, 0.5), quantile(r.iterationsPerWindow, 0.95), r.maxForce,
                     r.forcesWithinBounds ? "yes" : "NO", quantile(r.mapMs, 0.5), quantile(r.mapBoxes, 0.5));
+        std::printf("| %s | default (shortcut first) | %zu | %.1f %% | %.0f (%.0f) | (both) | (both) | | |\n",
+                    r.kind.c_str(), r.windowsShortcut,
+                    r.windowsShortcut ? 100.0 * r.acceptedShortcut / r.windowsShortcut : 0.0,
+                    quantile(r.iterationsPerWindowShortcut, 0.5), quantile(r.iterationsPerWindowShortcut, 0.95));
+    }
 
     std::printf("\niLQR iteration time (paper-boxes world 0, corner window, obstacle term on, default "
                 "options, 30 trials)\n\n| steps | ms/iteration median (wall) | p95 (wall) | ms/iteration "

@@ -293,6 +293,7 @@ TEST(ILQRSmoother, StraightPathStaysStraight)
     auto si = freeSpace();
     og::PathGeometric path = makePath(si, {{0, 0, 1}, {2, 0, 1}, {3.5, 0, 1}, {7, 0, 1}});
     ILQRSmoother smoother(si);
+    smoother.setShortcutFirst(false); // the paper's windows on every waypoint
     smoother.smooth(path);
     ASSERT_EQ(smoother.windows().size(), 2u);
     for (const auto& w : smoother.windows())
@@ -313,6 +314,7 @@ TEST(ILQRSmoother, RightAngleCornerIsRoundedCollisionFreeAndWithinBounds)
     og::PathGeometric path = makePath(si, input);
     ASSERT_TRUE(path.check());
     ILQRSmoother smoother(si);
+    smoother.setShortcutFirst(false); // the paper's windows on every waypoint
     EXPECT_TRUE(smoother.smooth(path));
     ASSERT_EQ(smoother.windows().size(), 1u);
     EXPECT_TRUE(smoother.windows()[0].statistics.accepted) << smoother.windows()[0].statistics.rejection;
@@ -341,6 +343,7 @@ TEST(ILQRSmoother, ObstacleTermIncreasesClearance)
     {
         og::PathGeometric path = makePath(si, input);
         ILQRSmoother smoother(si);
+        smoother.setShortcutFirst(false); // the paper's windows on every waypoint
         SmoothingCost::Weights w = smoother.getWeights();
         w.obstacle = q;
         w.obstacleSharpness = 5.0;
@@ -373,6 +376,7 @@ TEST(ILQRSmoother, RejectedWindowKeepsItsInput)
     si->setup();
     og::PathGeometric path = makePath(si, {{0, 0, 1}, {3, 0, 1}, {3, 3, 1}});
     ILQRSmoother smoother(si);
+    smoother.setShortcutFirst(false); // the paper's windows on every waypoint
     EXPECT_FALSE(smoother.smooth(path));
     ASSERT_EQ(smoother.windows().size(), 1u);
     const auto& stats = smoother.windows()[0].statistics;
@@ -395,6 +399,7 @@ TEST(ILQRSmoother, WorksOnSE3Paths)
     si->setup();
     og::PathGeometric path = makePath(si, {{0, 0, 1}, {3, 0, 1}, {3, 3, 1}, {6, 3, 2}});
     ILQRSmoother smoother(si);
+    smoother.setShortcutFirst(false); // the paper's windows on every waypoint
     EXPECT_TRUE(smoother.smooth(path));
     EXPECT_EQ(smoother.acceptedWindows(), 2u);
     const auto out = positions(path, true);
@@ -411,6 +416,7 @@ TEST(ILQRSmoother, ResultsAreReadable)
     auto si = freeSpace();
     og::PathGeometric path = makePath(si, {{0, 0, 1}, {2, 0, 1}, {2, 2, 2}});
     ILQRSmoother smoother(si);
+    smoother.setShortcutFirst(false); // the paper's windows on every waypoint
     smoother.setCruiseSpeed(1.5);
     smoother.setTimeStep(0.04);
     ASSERT_TRUE(smoother.smooth(path));
@@ -471,6 +477,7 @@ TEST(ILQRSmoother, TerminationConditionIsHonoured)
     {
         og::PathGeometric path = makePath(si, input);
         ILQRSmoother smoother(si);
+        smoother.setShortcutFirst(false); // the paper's windows on every waypoint
         EXPECT_FALSE(smoother.smooth(path, ob::PlannerTerminationCondition([] { return true; })));
         EXPECT_EQ(path.getStateCount(), input.size());
         for (const auto& w : smoother.windows())
@@ -484,10 +491,12 @@ TEST(ILQRSmoother, TerminationConditionIsHonoured)
         std::atomic<int> calls{0};
         og::PathGeometric path = makePath(si, input);
         ILQRSmoother smoother(si);
+        smoother.setShortcutFirst(false); // the paper's windows on every waypoint
         smoother.smooth(path, ob::PlannerTerminationCondition([&] { return ++calls > 5; }));
         EXPECT_LE(smoother.totalIterations(), 5u);
         og::PathGeometric full = makePath(si, input);
         ILQRSmoother unlimited(si);
+        unlimited.setShortcutFirst(false);
         unlimited.smooth(full);
         EXPECT_GT(unlimited.totalIterations(), smoother.totalIterations());
         EXPECT_TRUE(path.check());
@@ -518,4 +527,31 @@ TEST(ILQRSmoother, ShortcutFirstDropsSkippableWaypoints)
     EXPECT_LE((out.back() - input.back()).norm(), 1e-12);
     EXPECT_GT(minClearance(world, out, 0.2), 0.0);
     expectWindowsWithinBounds(smoother);
+}
+
+TEST(ILQRSmoother, TrackingGuessReachesTheSameOptimumWithFewerIterations)
+{
+    // The closed-loop tracking guess only changes where the solver starts: the same local optimum (cost
+    // within 1 %) from a far better initial cost, in fewer iterations, than the trim-force guess.
+    auto si = freeSpace();
+    const std::vector<Eigen::Vector3d> input{{0, 0, 1}, {3, 0, 1}, {3, 3, 1}, {6, 3, 1.5}};
+    auto run = [&](bool tracking)
+    {
+        og::PathGeometric path = makePath(si, input);
+        ILQRSmoother smoother(si);
+        smoother.setShortcutFirst(false);
+        smoother.setTrackingGuess(tracking);
+        EXPECT_TRUE(smoother.smooth(path));
+        EXPECT_EQ(smoother.acceptedWindows(), 2u);
+        return std::vector<ILQRSmoother::WindowStatistics>{smoother.windows()[0].statistics,
+                                                           smoother.windows()[1].statistics};
+    };
+    const auto tracked = run(true);
+    const auto trim = run(false);
+    for (std::size_t i = 0; i < 2; ++i)
+    {
+        EXPECT_NEAR(tracked[i].finalCost, trim[i].finalCost, 0.01 * trim[i].finalCost) << "window " << i;
+        EXPECT_LT(tracked[i].initialCost, 0.1 * trim[i].initialCost) << "window " << i;
+        EXPECT_LT(tracked[i].iterations, trim[i].iterations) << "window " << i;
+    }
 }

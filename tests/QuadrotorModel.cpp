@@ -234,6 +234,48 @@ TEST(QuadrotorModel, TrimIsSteadyFlight)
     }
 }
 
+TEST(QuadrotorModel, FlatStateHasTheRequestedAcceleration)
+{
+    // The differential-flatness state flies with the requested velocity and acceleration and no body rates.
+    QuadrotorModel model;
+    for (const auto& va : {std::make_pair(Eigen::Vector3d(1.0, 0.0, 0.0), Eigen::Vector3d(0.0, 2.0, 0.0)),
+                           std::make_pair(Eigen::Vector3d(-0.5, 2.0, 0.3), Eigen::Vector3d(1.0, -1.0, 0.5)),
+                           std::make_pair(Eigen::Vector3d(0.0, 0.0, 0.0), Eigen::Vector3d(0.0, 0.0, -3.0))})
+    {
+        double force = 0.0;
+        const State x = model.flatState(va.first, va.second, force);
+        const State f = model.derivative(x, Control::Constant(force));
+        EXPECT_LE((f.segment<3>(0) - va.first).norm(), 1e-15);
+        EXPECT_LE((f.segment<3>(3) - va.second).norm(), 1e-13) << va.second.transpose();
+        EXPECT_LE(x.tail<3>().norm(), 0.0);
+        // No yaw: the rotation axis is horizontal (the minimal rotation of e3 onto the thrust axis).
+        EXPECT_LE(std::abs(x(8)), 1e-15);
+    }
+}
+
+TEST(QuadrotorModel, RK4JacobianIsBlockUpperTriangular)
+{
+    // The backward pass skips these blocks: position drives nothing, velocity only position, attitude only
+    // position and velocity; the position block is the identity. They must be exactly zero / identity.
+    QuadrotorModel model;
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> norm(0.0, 2.5);
+    for (int trial = 0; trial < 50; ++trial)
+    {
+        QuadrotorModel::StateJacobian a;
+        QuadrotorModel::ControlJacobian b;
+        model.step(randomState(rng, norm(rng)), randomControl(rng), 0.05, a, b);
+        const Eigen::Matrix3d pp = a.block<3, 3>(0, 0);
+        EXPECT_EQ((pp - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 0.0);
+        const Eigen::Matrix<double, 9, 3> belowP = a.block<9, 3>(3, 0);
+        const Eigen::Matrix<double, 6, 3> belowV = a.block<6, 3>(6, 3);
+        const Eigen::Matrix3d belowR = a.block<3, 3>(9, 6);
+        EXPECT_EQ(belowP.cwiseAbs().maxCoeff(), 0.0);
+        EXPECT_EQ(belowV.cwiseAbs().maxCoeff(), 0.0);
+        EXPECT_EQ(belowR.cwiseAbs().maxCoeff(), 0.0);
+    }
+}
+
 TEST(QuadrotorModel, RK4StepMatchesFineIntegration)
 {
     QuadrotorModel model;

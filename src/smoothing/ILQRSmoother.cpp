@@ -22,6 +22,71 @@ using Control = QuadrotorModel::Control;
 constexpr double degenerateLength = 1e-9;
 /** Extra range (m) of the default InstanceMap beyond the path's bounding sphere. */
 constexpr double mapMargin = 1.0;
+/** Largest acceleration at a join between windows, as a share of g. */
+constexpr double maxJoinAcceleration = 0.5;
+/** Clearance (m, beyond the vehicle radius) the obstacle distances must show along a shortcut before the
+ *  motion validator is asked; motion validators check a slightly inflated vehicle (half their step). */
+constexpr double shortcutClearance = 0.05;
+
+/**
+ * The initial guess of a window's controls: a closed-loop rollout of the model that tracks the cut corner
+ * (the quadratic Bezier a -> corner -> b at constant speed along it) with a cascaded controller, position
+ * PD to a commanded acceleration, its thrust direction by differential flatness, attitude PD to body
+ * torques, mixed into rotor forces and clamped to their bounds. The open-loop replay of these controls is
+ * the same rollout, so the solver starts from a trajectory that already turns the corner and ends near
+ * the window's end state, instead of from straight flight that misses it by metres.
+ */
+void trackingGuess(const QuadrotorModel& model, const State& x0, const Eigen::Vector3d& a,
+                   const Eigen::Vector3d& corner, const Eigen::Vector3d& b, const double* arcLength,
+                   int arcSamples, unsigned steps, double dt, ILQRSolver::Controls& guess)
+{
+    const auto& prm = model.parameters();
+    constexpr double kp = 4.0, kd = 2.8;     // position loop, ~2 rad/s
+    constexpr double kr = 100.0, kw = 16.0;  // attitude loop, ~10 rad/s
+    const double total = arcLength[arcSamples];
+    const double speed = total / (steps * dt);
+    const Eigen::Vector3d second = 2.0 * (a - 2.0 * corner + b);
+    State x = x0;
+    guess.resize(steps);
+    for (unsigned k = 0; k < steps; ++k)
+    {
+        // Bezier parameter at arc length speed * t, by linear interpolation of the arc-length table.
+        const double sigma = std::min(total, speed * k * dt);
+        int j = 0;
+        while (j + 1 < arcSamples && arcLength[j + 1] < sigma)
+            ++j;
+        const double span = arcLength[j + 1] - arcLength[j];
+        const double tau = (j + (span > 0.0 ? (sigma - arcLength[j]) / span : 0.0)) / arcSamples;
+        const Eigen::Vector3d pd = (1 - tau) * (1 - tau) * a + 2 * tau * (1 - tau) * corner + tau * tau * b;
+        const Eigen::Vector3d d1 = 2.0 * (1 - tau) * (corner - a) + 2.0 * tau * (b - corner);
+        const double d1n = std::max(d1.norm(), degenerateLength);
+        const Eigen::Vector3d tangent = d1 / d1n;
+        const Eigen::Vector3d vd = speed * tangent;
+        const Eigen::Vector3d ad = speed * speed * (second - second.dot(tangent) * tangent) / (d1n * d1n);
+
+        const Eigen::Vector3d p = x.head<3>(), v = x.segment<3>(3), w = x.segment<3>(9);
+        const Eigen::Vector3d command = ad + kp * (pd - p) + kd * (vd - v);
+        double unused = 0.0;
+        const State desired = model.flatState(v, command, unused);
+        const Eigen::Matrix3d r = QuadrotorModel::rotation(x.segment<3>(6));
+        const Eigen::Matrix3d rd = QuadrotorModel::rotation(desired.segment<3>(6));
+        const Eigen::Matrix3d e = r.transpose() * rd - rd.transpose() * r;
+        const Eigen::Vector3d attitudeError(0.5 * e(2, 1), 0.5 * e(0, 2), 0.5 * e(1, 0));
+        Eigen::Vector3d force = prm.mass * command + prm.dragCoefficient * v;
+        force.z() += prm.mass * prm.gravity;
+        const double thrust = std::max(0.0, force.dot(r.col(2)));
+        const Eigen::Vector3d torque =
+            prm.inertia * (kr * attitudeError - kw * w) + w.cross(prm.inertia * w);
+        const double rho = prm.armLength, km = prm.momentConstant;
+        const double s13 = 0.5 * (thrust + torque.z() / km), s24 = 0.5 * (thrust - torque.z() / km);
+        Control u;
+        u << 0.5 * (s13 - torque.y() / rho), 0.5 * (s24 + torque.x() / rho), 0.5 * (s13 + torque.y() / rho),
+            0.5 * (s24 - torque.x() / rho);
+        u = u.cwiseMax(prm.minRotorForce).cwiseMin(prm.maxRotorForce);
+        guess[k] = u;
+        x = model.step(x, u, dt);
+    }
+}
 } // namespace
 
 ILQRSmoother::ILQRSmoother(const ompl::base::SpaceInformationPtr& si, const QuadrotorModel& model)
@@ -135,6 +200,17 @@ const ObstacleDistance* ILQRSmoother::prepareDistance(const std::vector<Eigen::V
     return defaultMap_.get();
 }
 
+Eigen::Vector3d ILQRSmoother::position(const ompl::base::State* state) const
+{
+    if (isSE3_)
+    {
+        const auto* se3 = state->as<ompl::base::SE3StateSpace::StateType>();
+        return Eigen::Vector3d(se3->getX(), se3->getY(), se3->getZ());
+    }
+    const double* v = state->as<ompl::base::RealVectorStateSpace::StateType>()->values;
+    return Eigen::Vector3d(v[0], v[1], v[2]);
+}
+
 void ILQRSmoother::writeState(const Eigen::Vector3d& p, const Eigen::Vector3d& attitude,
                               ompl::base::State* state) const
 {
@@ -199,19 +275,68 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
                                         " of the path is not finite");
     }
 
-    // The waypoints the windows use: all of them, or those left by the greedy shortcut.
+    // The waypoints the windows use: all of them, or those left by the greedy shortcut. The shortcut
+    // chooses among the waypoints and the midpoints of the segments between them (OMPL's subdivide()),
+    // so a shortcut may also leave a segment half-way.
+    ompl::geometric::PathGeometric candidates(si_);
+    const ompl::geometric::PathGeometric* source = &path;
+    if (shortcutFirst_)
+    {
+        candidates = path;
+        for (unsigned d = 0; d < shortcutSubdivisions_; ++d)
+            candidates.subdivide();
+        source = &candidates;
+        points.resize(candidates.getStateCount());
+        for (std::size_t i = 0; i < points.size(); ++i)
+            points[i] = position(candidates.getState(i));
+    }
+    const ompl::geometric::PathGeometric& input = *source;
     std::vector<std::size_t> kept(points.size());
     for (std::size_t i = 0; i < kept.size(); ++i)
         kept[i] = i;
+    activeDistance_ = weights_.obstacle > 0.0 ? prepareDistance(points) : nullptr;
     if (shortcutFirst_)
     {
+        // A straight motion is tried only when the obstacle distances show it clear (sphere tracing: every
+        // point of the segment within the traced distances is clear of the obstacles by the vehicle radius
+        // plus shortcutClearance). The motion validator has the final word on every motion the shortcut
+        // keeps.
+        const double radius = getRobotRadius();
+        auto blocked = [&](const Eigen::Vector3d& from, const Eigen::Vector3d& to)
+        {
+            if (!activeDistance_)
+                return false;
+            const double length = (to - from).norm();
+            double s = 0.0;
+            for (int guard = 0; guard < 10000 && s <= length; ++guard)
+            {
+                const double d = activeDistance_->distance(from + (s / std::max(length, degenerateLength)) *
+                                                                      (to - from)) -
+                                 radius;
+                if (d < shortcutClearance)
+                    return true;
+                s += std::max(d, 0.01);
+            }
+            return false;
+        };
         kept.assign(1, 0);
         while (kept.back() + 1 < points.size())
         {
-            std::size_t far = kept.back() + 1;
-            while (far + 1 < points.size() &&
-                   si_->checkMotion(path.getState(kept.back()), path.getState(far + 1)))
-                ++far;
+            const std::size_t from = kept.back();
+            std::size_t far = from + 1;
+            if (activeDistance_)
+            {
+                // The farthest waypoint before the first one the distances show blocked, confirmed by the
+                // motion validator (stepping back while it disagrees): one validator call per shortcut in
+                // the usual case, instead of one per waypoint tried.
+                while (far + 1 < points.size() && !blocked(points[from], points[far + 1]))
+                    ++far;
+                while (far > from + 1 && !si_->checkMotion(input.getState(from), input.getState(far)))
+                    --far;
+            }
+            else
+                while (far + 1 < points.size() && si_->checkMotion(input.getState(from), input.getState(far + 1)))
+                    ++far;
             kept.push_back(far);
         }
     }
@@ -228,18 +353,17 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
             return false;
         ompl::geometric::PathGeometric shortcut(si_);
         for (std::size_t i : kept)
-            shortcut.append(path.getState(i));
+            shortcut.append(input.getState(i));
         path = shortcut;
         return true;
     }
 
-    activeDistance_ = weights_.obstacle > 0.0 ? prepareDistance(points) : nullptr;
     cost_.setObstacles(activeDistance_, getRobotRadius());
     const QuadrotorModel& model = solver_.model();
     const double v = cruiseSpeed_;
 
     ompl::geometric::PathGeometric out(si_);
-    out.append(path.getState(0));
+    out.append(input.getState(0));
     ompl::base::State* scratch = si_->allocState();
     std::vector<ompl::base::State*> trial;
     auto appendPoint = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& attitude)
@@ -250,10 +374,59 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
     };
     auto appendInput = [&](std::size_t i)
     {
-        const ompl::base::State* input = path.getState(kept[i]);
-        if (si_->distance(out.getState(out.getStateCount() - 1), input) > degenerateLength)
-            out.append(input);
+        const ompl::base::State* state = input.getState(kept[i]);
+        if (si_->distance(out.getState(out.getStateCount() - 1), state) > degenerateLength)
+            out.append(state);
     };
+
+    // Window geometry: ends a (on the incoming segment) and b (on the outgoing one), and the curvature
+    // vectors (1/m) of the cut corner, the quadratic Bezier a -> P_i -> b, at both ends.
+    struct Geometry
+    {
+        bool degenerate{true};
+        Eigen::Vector3d u1, u2, a, b, curvatureIn, curvatureOut;
+        double h1{0.0}, h2{0.0};
+    };
+    std::vector<Geometry> geometry(n);
+    for (std::size_t i = 1; i + 1 < n; ++i)
+    {
+        Geometry& g = geometry[i];
+        const Eigen::Vector3d d1 = points[i] - points[i - 1];
+        const Eigen::Vector3d d2 = points[i + 1] - points[i];
+        const double l1 = d1.norm(), l2 = d2.norm();
+        if (l1 < degenerateLength || l2 < degenerateLength)
+            continue;
+        g.degenerate = false;
+        g.u1 = d1 / l1;
+        g.u2 = d2 / l2;
+        g.h1 = std::min(0.5 * l1, maxHalfLength_);
+        g.h2 = std::min(0.5 * l2, maxHalfLength_);
+        g.a = points[i] - g.h1 * g.u1;
+        g.b = points[i] + g.h2 * g.u2;
+        const Eigen::Vector3d second = 2.0 * (g.a - 2.0 * points[i] + g.b);
+        g.curvatureIn = (second - second.dot(g.u1) * g.u1) / (4.0 * g.h1 * g.h1);
+        g.curvatureOut = (second - second.dot(g.u2) * g.u2) / (4.0 * g.h2 * g.h2);
+    }
+    // The acceleration (m/s^2) the vehicle has where window i starts (in) and ends (out). Where two windows
+    // meet at a segment's midpoint, both use the mean of their corners' curvatures there (times v^2), so
+    // a run of turns the same way keeps turning through the join instead of straightening out between
+    // corners, and an S-bend passes through zero; elsewhere (next to a straight part) it is zero.
+    std::vector<Eigen::Vector3d> accelerationIn(n, Eigen::Vector3d::Zero()),
+        accelerationOut(n, Eigen::Vector3d::Zero());
+    if (curvedJoins_)
+        for (std::size_t i = 1; i + 2 < n; ++i)
+        {
+            const Geometry& g = geometry[i];
+            const Geometry& h = geometry[i + 1];
+            if (g.degenerate || h.degenerate || (g.b - h.a).norm() > degenerateLength)
+                continue;
+            Eigen::Vector3d acc = 0.5 * v * v * (g.curvatureOut + h.curvatureIn);
+            const double limit = maxJoinAcceleration * model.parameters().gravity;
+            if (acc.norm() > limit)
+                acc *= limit / acc.norm();
+            accelerationOut[i] = acc;
+            accelerationIn[i + 1] = acc;
+        }
 
     bool changed = false;
     ILQRSolver::States reference;
@@ -263,23 +436,27 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
         Window& window = windows_[i - 1];
         WindowStatistics& stats = window.statistics;
         stats.waypoint = kept[i];
-        const Eigen::Vector3d d1 = points[i] - points[i - 1];
-        const Eigen::Vector3d d2 = points[i + 1] - points[i];
-        const double l1 = d1.norm(), l2 = d2.norm();
-        if (l1 < degenerateLength || l2 < degenerateLength)
+        const Geometry& g = geometry[i];
+        if (g.degenerate)
         {
             stats.rejection = "zero-length segment";
             appendInput(i);
             continue;
         }
-        const Eigen::Vector3d u1 = d1 / l1, u2 = d2 / l2;
-        const double h1 = std::min(0.5 * l1, maxHalfLength_), h2 = std::min(0.5 * l2, maxHalfLength_);
-        const Eigen::Vector3d a = points[i] - h1 * u1, b = points[i] + h2 * u2;
+        const Eigen::Vector3d u1 = g.u1, u2 = g.u2;
+        const double h1 = g.h1, h2 = g.h2;
+        const Eigen::Vector3d a = g.a, b = g.b;
 
-        double forceIn = 0.0, forceOut = 0.0;
-        State x0 = model.trimState(v * u1, forceIn);
+        // The reference's attitude is that of straight flight along each segment (the attitude term then
+        // costs the lateral acceleration, i.e. the curvature); the window's end states carry the joins'.
+        double forceIn = 0.0, forceOut = 0.0, unused = 0.0;
+        State trimIn = model.trimState(v * u1, forceIn);
+        trimIn.head<3>() = a;
+        State trimOut = model.trimState(v * u2, forceOut);
+        trimOut.head<3>() = b;
+        State x0 = model.flatState(v * u1, accelerationIn[i], unused);
         x0.head<3>() = a;
-        State goal = model.trimState(v * u2, forceOut);
+        State goal = model.flatState(v * u2, accelerationOut[i], unused);
         goal.head<3>() = b;
 
         if (ptc())
@@ -295,15 +472,18 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
         // quadratic Bezier a -> P_i -> b (which has the window's end tangents), not of the polyline; the
         // reference runs along the polyline in that time.
         const double length = h1 + h2;
-        double cutLength = 0.0;
+        constexpr int arcSamples = 32;
+        double arcLength[arcSamples + 1];
+        arcLength[0] = 0.0;
         Eigen::Vector3d previous = a;
-        for (int j = 1; j <= 32; ++j)
+        for (int j = 1; j <= arcSamples; ++j)
         {
-            const double t = j / 32.0;
+            const double t = static_cast<double>(j) / arcSamples;
             const Eigen::Vector3d q = (1 - t) * (1 - t) * a + 2 * t * (1 - t) * points[i] + t * t * b;
-            cutLength += (q - previous).norm();
+            arcLength[j] = arcLength[j - 1] + (q - previous).norm();
             previous = q;
         }
+        const double cutLength = arcLength[arcSamples];
         const unsigned steps = std::max(4u, static_cast<unsigned>(std::lround(cutLength / (v * dt_))));
         stats.steps = steps;
         reference.resize(steps + 1);
@@ -315,17 +495,20 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
                 reference[k] = goal;
             else if (s < h1)
             {
-                reference[k] = x0;
+                reference[k] = trimIn;
                 reference[k].head<3>() = a + s * u1;
             }
             else
             {
-                reference[k] = goal;
+                reference[k] = trimOut;
                 reference[k].head<3>() = points[i] + (s - h1) * u2;
             }
-            if (k < steps)
-                guess[k] = Control::Constant(s < h1 ? forceIn : forceOut);
         }
+        if (trackingGuess_)
+            trackingGuess(model, x0, a, points[i], b, arcLength, arcSamples, steps, dt_, guess);
+        else
+            for (unsigned k = 0; k < steps; ++k)
+                guess[k] = Control::Constant(length * k / steps < h1 ? forceIn : forceOut);
 
         const Control hover = Control::Constant(model.hoverForce());
         SmoothingCost::Weights weights = weights_;
@@ -368,9 +551,11 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
             for (unsigned k = 0; k < steps; ++k)
                 writeState(window.states[k].head<3>(), window.states[k].segment<3>(6), trial[k]);
             writeState(b, goal.segment<3>(6), trial[steps]);
+            // The first state is checked here; checkMotion(s1, s2) checks s2 (OMPL's MotionValidator
+            // contract), so the chain of motions checks every other state too.
             for (unsigned k = 0; ok && k <= steps; ++k)
-                ok = window.states[k].allFinite() && si_->isValid(trial[k]);
-            if (!ok)
+                ok = window.states[k].allFinite();
+            if (!ok || !si_->isValid(trial[0]))
             {
                 stats.rejection = "invalid state";
                 continue;

@@ -127,11 +127,26 @@ bool ILQRSolver::backwardPass(const ILQRCost& cost, double regularization, doubl
         const auto& a = a_[k];
         const auto& b = b_[k];
         cost.runningDerivatives(k, nominalStates_[k], nominalControls_[k], lx, lu, lxx, luu);
-        const State qx = lx + a.transpose().lazyProduct(vx);
+        // A is block upper triangular in the blocks (p, v, r, w), with the identity as its p-p block: p
+        // drives nothing, v only p, r only p and v, w all (QuadrotorModel's dynamics; the model test
+        // checks that these blocks of the RK4 Jacobian are exactly zero). The products skip the zeros.
+        State qx = lx;
+        qx.head<3>() += vx.head<3>();
+        qx.segment<3>(3) += a.block<6, 3>(0, 3).transpose().lazyProduct(vx.head<6>());
+        qx.segment<3>(6) += a.block<9, 3>(0, 6).transpose().lazyProduct(vx.head<9>());
+        qx.segment<3>(9) += a.block<12, 3>(0, 9).transpose().lazyProduct(vx);
         const Vector4 qu = lu + b.transpose().lazyProduct(vx);
-        const Eigen::Matrix<double, 12, 12> va = vxx.lazyProduct(a);
+        Eigen::Matrix<double, 12, 12> va;
+        va.leftCols<3>() = vxx.leftCols<3>();
+        va.middleCols<3>(3) = vxx.leftCols<6>().lazyProduct(a.block<6, 3>(0, 3));
+        va.middleCols<3>(6) = vxx.leftCols<9>().lazyProduct(a.block<9, 3>(0, 6));
+        va.middleCols<3>(9) = vxx.lazyProduct(a.block<12, 3>(0, 9));
         const Eigen::Matrix<double, 12, 4> vb = vxx.lazyProduct(b);
-        Eigen::Matrix<double, 12, 12> qxx = lxx + a.transpose().lazyProduct(va);
+        Eigen::Matrix<double, 12, 12> qxx = lxx;
+        qxx.topRows<3>() += va.topRows<3>();
+        qxx.middleRows<3>(3) += a.block<6, 3>(0, 3).transpose().lazyProduct(va.topRows<6>());
+        qxx.middleRows<3>(6) += a.block<9, 3>(0, 6).transpose().lazyProduct(va.topRows<9>());
+        qxx.middleRows<3>(9) += a.block<12, 3>(0, 9).transpose().lazyProduct(va);
         Matrix4 quu = luu + b.transpose().lazyProduct(vb);
         const Eigen::Matrix<double, 4, 12> qux = b.transpose().lazyProduct(va);
         Matrix4 quuReg = quu;

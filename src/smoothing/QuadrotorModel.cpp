@@ -282,8 +282,14 @@ QuadrotorModel::State QuadrotorModel::step(const State& x, const Control& u, dou
 
 QuadrotorModel::State QuadrotorModel::trimState(const Eigen::Vector3d& velocity, double& rotorForce) const
 {
-    // Steady flight: thrust * axis = m g e3 + k_v v.
-    Eigen::Vector3d force = params_.dragCoefficient * velocity;
+    return flatState(velocity, Eigen::Vector3d::Zero(), rotorForce);
+}
+
+QuadrotorModel::State QuadrotorModel::flatState(const Eigen::Vector3d& velocity,
+                                                const Eigen::Vector3d& acceleration, double& rotorForce) const
+{
+    // thrust * axis = m (a + g e3) + k_v v.
+    Eigen::Vector3d force = params_.dragCoefficient * velocity + params_.mass * acceleration;
     force.z() += params_.mass * params_.gravity;
     const double thrust = force.norm();
     rotorForce = 0.25 * thrust;

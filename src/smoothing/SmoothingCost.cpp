@@ -46,13 +46,23 @@ void SmoothingCost::setNominal(const ILQRSolver::States& states)
     for (std::size_t k = 0; k < near_.size(); ++k)
     {
         NearObstacles& near = near_[k];
-        near.count = 0;
         if (!active || k >= states.size())
+        {
+            near.count = 0;
             continue;
+        }
         const Eigen::Vector3d p = states[k].head<3>();
+        const double moved = (p - near.queried).norm();
         // The nearest obstacle was beyond the cutoff by more than the state has moved since: it still is.
-        if ((p - near.queried).norm() < near.nearestDistance - radius_ - weights_.obstacleCutoff)
+        if (moved < near.nearestDistance - radius_ - weights_.obstacleCutoff)
+        {
+            near.count = 0;
             continue;
+        }
+        // Moved less than the refresh distance since the last query: keep its obstacle points.
+        if (near.nearestDistance >= 0.0 && moved < weights_.obstacleRefresh)
+            continue;
+        near.count = 0;
         const std::size_t n = distance_->nearest(p, weights_.obstacleCount, found.data());
         near.queried = p;
         near.nearestDistance = n > 0 ? found[0].distance : std::numeric_limits<double>::infinity();

@@ -50,7 +50,8 @@ class InstanceMap;
  * join exactly). Otherwise the window is retried with stiffer tracking (position weight times 10), up
  * to `maxAttempts` solves, and then keeps its input; windows() says which.
  *
- * Optionally (setShortcutFirst) waypoints that a valid straight motion can skip are dropped first.
+ * By default (setShortcutFirst) waypoints that a valid straight motion can skip are dropped first, and the
+ * windows are those of the remaining waypoints.
  *
  * Works on RealVectorStateSpace(3) and SE3StateSpace paths; in SE3 the new states take the vehicle's
  * attitude as orientation, the waypoints kept from the input keep theirs. Units: metres, seconds.
@@ -115,10 +116,28 @@ public:
 
     /** Before the windows, drop every waypoint the path can skip by a valid straight motion (greedy, from
      *  the start: each waypoint connects to the farthest of the following ones before the first invalid
-     *  straight line). Fewer, longer segments give the windows room to turn. Default false: the paper's
-     *  windows on the path as given. */
+     *  straight line). Fewer, longer segments give the windows room to turn: planner paths have many
+     *  short segments, and midpoint-to-midpoint windows on them must turn hard. Default true; false puts
+     *  the paper's windows on every waypoint of the path as given. */
     void setShortcutFirst(bool shortcut) { shortcutFirst_ = shortcut; }
     bool getShortcutFirst() const { return shortcutFirst_; }
+    /** How often the path is subdivided (OMPL's subdivide(): midpoints inserted) before the shortcut, so
+     *  shortcuts may start and end part-way along a segment. Default 1. */
+    void setShortcutSubdivisions(unsigned count) { shortcutSubdivisions_ = count; }
+    unsigned getShortcutSubdivisions() const { return shortcutSubdivisions_; }
+
+    /** Where two windows meet at a segment's midpoint, the vehicle passes it with the mean of the two cut
+     *  corners' curvatures (lateral acceleration v^2 kappa, at most g/2), so consecutive turns the same way
+     *  flow through the join. False: every window starts and ends in straight flight (zero curvature).
+     *  Default true. */
+    void setCurvedJoins(bool curved) { curvedJoins_ = curved; }
+    bool getCurvedJoins() const { return curvedJoins_; }
+
+    /** Initial guess of each window's controls: true (default) a closed-loop rollout that tracks the cut
+     *  corner (quadratic Bezier through the window at constant speed) with a cascaded position/attitude
+     *  controller; false the trim forces of straight flight along each segment. */
+    void setTrackingGuess(bool tracking) { trackingGuess_ = tracking; }
+    bool getTrackingGuess() const { return trackingGuess_; }
 
     void setWeights(const SmoothingCost::Weights& weights) { weights_ = weights; }
     const SmoothingCost::Weights& getWeights() const { return weights_; }
@@ -146,6 +165,7 @@ public:
 
 private:
     const ObstacleDistance* prepareDistance(const std::vector<Eigen::Vector3d>& points);
+    Eigen::Vector3d position(const ompl::base::State* state) const;
     void writeState(const Eigen::Vector3d& p, const Eigen::Vector3d& attitude,
                     ompl::base::State* state) const;
 
@@ -160,7 +180,10 @@ private:
     unsigned maxAttempts_{3};
     double robotRadius_{-1.0};
     bool isSE3_{false};
-    bool shortcutFirst_{false};
+    bool shortcutFirst_{true};
+    unsigned shortcutSubdivisions_{1};
+    bool curvedJoins_{true};
+    bool trackingGuess_{true};
 
     std::shared_ptr<const ObstacleDistance> distance_;
     std::unique_ptr<InstanceMap> defaultMap_;

@@ -93,6 +93,13 @@ public:
      *  velocity) and the equal rotor force (N) that holds it. */
     State trimState(const Eigen::Vector3d& velocity, double& rotorForce) const;
 
+    /** The state that flies through velocity `velocity` (m/s) with world acceleration `acceleration`
+     *  (m/s^2) without yaw and without body rates (the differential-flatness map of position derivatives
+     *  up to the second): the attitude whose thrust axis, with the equal rotor force (N) returned in
+     *  rotorForce, gives m a = thrust - m g e3 - k_v v. trimState(v) is flatState(v, 0). */
+    State flatState(const Eigen::Vector3d& velocity, const Eigen::Vector3d& acceleration,
+                    double& rotorForce) const;
+
     /** Whether every rotor force lies within [minRotorForce, maxRotorForce] (exactly, no tolerance). */
     bool withinBounds(const Control& u) const;
 

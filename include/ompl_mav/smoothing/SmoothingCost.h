@@ -21,8 +21,9 @@ namespace ompl_mav
  * tighter for the same effort), Q, Q_f diagonal (weights per block: position 1/m^2, velocity s^2/m^2,
  * attitude 1/rad^2, angular velocity s^2/rad^2), R in 1/N^2, d_i the distance (m) from the vehicle's surface
  * (a sphere of `robotRadius`) to the i-th nearest obstacle and `sharpness` in 1/m (1 gives the paper's
- * exp(-d)). The nearest obstacles of each state are looked up through an ObstacleDistance once per nominal
- * trajectory (setNominal) and held fixed while the line search evaluates trajectories near it; the
+ * exp(-d)). The nearest obstacles of each state are looked up through an ObstacleDistance on a nominal
+ * trajectory (setNominal) where the state has moved more than `obstacleRefresh` since its last look-up, and
+ * held fixed while the line search evaluates trajectories near it; the
  * obstacle term's Hessian is its Gauss-Newton part, so the cost's Hessians are positive semi-definite.
  */
 class SmoothingCost : public ILQRCost
@@ -43,10 +44,13 @@ public:
         double terminalVelocity{100.0};
         double terminalAttitude{100.0};
         double terminalAngularVelocity{10.0};
-        double obstacle{0.02};         ///< q
-        double obstacleSharpness{5.0}; ///< 1/m
+        double obstacle{0.002};         ///< q
+        double obstacleSharpness{10.0}; ///< 1/m
         std::size_t obstacleCount{4};  ///< nearest obstacles per state, at most maxObstacles
         double obstacleCutoff{1.0};    ///< obstacles farther than this (m, from the surface) are ignored
+        /** A state's nearest obstacles are looked up again only once it has moved this far (m) from where
+         *  they were last looked up (0: on every new nominal trajectory). */
+        double obstacleRefresh{0.05};
     };
 
     SmoothingCost() = default;
