@@ -4,7 +4,7 @@
 // same run: the same control points spacing with ONE global knot interval scaled until the derivative
 // control points meet the limits (control points every 0.3 m along the path, EGO-Planner's initial fit).
 //
-//   bench_trajectory [--worlds N] [--plan-time S] [--resolution M] [--repeats R] [--smoothed 1]
+//   bench_trajectory [--worlds N] [--plan-time S] [--resolution M] [--repeats R] [--smoothed 1] [--tolerance M]
 // Paths: OMPL's RRTstar (path length objective), run for --plan-time s on world seeds 0..N-1 of each kind;
 // with --smoothed 1 the pipeline's paths instead: AdaptiveRRTstar, then ILQRSmoother (the input).
 
@@ -99,6 +99,7 @@ int main(int argc, char** argv)
     double resolution = 0.1;
     unsigned repeats = 3;
     bool smoothed = false;
+    double tolerance = BSplineTrajectory::Options{}.simplifyTolerance;
     for (int i = 1; i + 1 < argc; i += 2)
     {
         const std::string flag = argv[i];
@@ -112,6 +113,8 @@ int main(int argc, char** argv)
             repeats = static_cast<unsigned>(std::max(1, std::atoi(argv[i + 1])));
         else if (flag == "--smoothed")
             smoothed = std::atoi(argv[i + 1]) != 0;
+        else if (flag == "--tolerance")
+            tolerance = std::atof(argv[i + 1]);
         else
         {
             std::fprintf(stderr, "unknown flag %s\n", flag.c_str());
@@ -122,8 +125,8 @@ int main(int argc, char** argv)
     ompl::RNG::setSeed(1);
     std::printf(
         "# bench_trajectory: %u worlds per kind, %s %.2f s per path, OctoMap %.2f m, vehicle 0.3 m, "
-        "%u builds per path (median)\n",
-        worlds, smoothed ? "AdaptiveRRTstar + ILQRSmoother" : "RRTstar", planTime, resolution, repeats);
+        "%u builds per path (median), waypoints simplified to %.3f m\n",
+        worlds, smoothed ? "AdaptiveRRTstar + ILQRSmoother" : "RRTstar", planTime, resolution, repeats, tolerance);
     for (const std::string kind : {"paper-boxes", "forest"})
     {
         std::vector<Variant> variants(3);
@@ -132,6 +135,8 @@ int main(int argc, char** argv)
         variants[1].options.degree = 5;
         variants[2].name = "cubic+jerk";
         variants[2].options.limitJerk = true;
+        for (auto& var : variants)
+            var.options.simplifyTolerance = tolerance;
         std::vector<double> baseline, lengths;
         unsigned noPath = 0;
         for (unsigned seed = 0; seed < worlds; ++seed)

@@ -477,3 +477,94 @@ TEST(BSplineTrajectory, RejectsBadInput)
     og::PathGeometric p2(si2);
     expectMessage([&] { BSplineTrajectory{p2}; }, "RealVectorStateSpace(3)");
 }
+
+namespace
+{
+/** A dense polyline like the iLQR smoother's output: 5 m along x, a quarter circle of radius 2 m, 5 m
+ *  along y, states 5 cm apart, with a 1 cm sideways step wherever two windows were snapped together
+ *  (every 1.25 m), and a 2 mm segment at one of them. */
+std::vector<Vec3> densePolyline()
+{
+    std::vector<Vec3> w;
+    auto add = [&](const Vec3& p, const Vec3& side, int i)
+    { w.push_back(i % 25 == 24 ? Vec3(p + 0.01 * side) : p); };
+    for (int i = 0; i <= 100; ++i)
+        add(Vec3(0.05 * i, 0.0, 5.0), Vec3::UnitY(), i);
+    w.emplace_back(5.002, 0.0005, 5.0);
+    for (int i = 1; i <= 63; ++i)
+    {
+        const double phi = 0.5 * M_PI * i / 63.0;
+        add(Vec3(5.0 + 2.0 * std::sin(phi), 2.0 - 2.0 * std::cos(phi), 5.0),
+            Vec3(-std::sin(phi), std::cos(phi), 0.0), i);
+    }
+    for (int i = 1; i <= 100; ++i)
+        add(Vec3(7.0, 2.0 + 0.05 * i, 5.0), Vec3::UnitX(), i);
+    return w;
+}
+
+double polylineLength(const std::vector<Vec3>& w)
+{
+    double l = 0.0;
+    for (std::size_t i = 1; i < w.size(); ++i)
+        l += (w[i] - w[i - 1]).norm();
+    return l;
+}
+} // namespace
+
+TEST(BSplineTrajectory, DensePolylineIsFittedAtSpeed)
+{
+    // Without the waypoint reduction, every 5 cm vertex (and the 2 mm step) slows the profile; with it,
+    // the duration is close to the lower bound, the limits are still proved, the ends exact, and the
+    // curve stays near the path and clear of an obstacle inside the turn.
+    const auto w = densePolyline();
+    const Vec3 obstacle(5.0, 2.0, 5.0);
+    const auto si = sphereWorld({{obstacle, 1.3}}, -2.0, 12.0);
+    const double lb = BSplineTrajectory::restToRestLowerBound(polylineLength(w), 2.0, 3.0);
+    for (auto opt : optionVariants())
+    {
+        const BSplineTrajectory fast(w, si, opt);
+        opt.simplifyTolerance = 0.0;
+        const BSplineTrajectory slow(w, si, opt);
+        // The lower bound ignores jerk: the jerk-limited fits get more room.
+        EXPECT_LE(fast.duration(), (opt.limitJerk ? 1.4 : 1.3) * lb)
+            << "degree " << opt.degree << " jerk " << opt.limitJerk;
+        EXPECT_GE(fast.duration(), lb);
+        EXPECT_LT(fast.duration(), 0.8 * slow.duration()) << "degree " << opt.degree;
+        EXPECT_LE(fast.derivativeBounds().velocity, opt.vMax);
+        EXPECT_LE(fast.derivativeBounds().acceleration, opt.aMax);
+        if (opt.limitJerk)
+        {
+            EXPECT_LE(fast.derivativeBounds().jerk, opt.jMax);
+        }
+        EXPECT_LE((fast.position(0.0) - w.front()).norm(), 1e-9);
+        EXPECT_LE((fast.position(fast.duration()) - w.back()).norm(), 1e-9);
+        for (const auto& s : fast.sample(200.0))
+        {
+            double nearest = std::numeric_limits<double>::infinity();
+            for (std::size_t i = 1; i < w.size(); ++i)
+            {
+                const Vec3 d = w[i] - w[i - 1];
+                const double t = std::clamp((s.position - w[i - 1]).dot(d) / d.squaredNorm(), 0.0, 1.0);
+                nearest = std::min(nearest, (s.position - (w[i - 1] + t * d)).norm());
+            }
+            EXPECT_LE(nearest, 0.25) << "t " << s.t;
+            EXPECT_GE((s.position - obstacle).norm(), 1.3 + kRadius) << "t " << s.t;
+        }
+    }
+}
+
+TEST(BSplineTrajectory, ReductionKeepsChordsValid)
+{
+    // A tolerance larger than the obstacle's clearance: the chords that would cut through it are invalid
+    // motions, so they are split, and the fit stays collision-free without throwing.
+    const auto w = densePolyline();
+    const Vec3 obstacle(5.0, 2.0, 5.0);
+    const auto si = sphereWorld({{obstacle, 1.3}}, -2.0, 12.0);
+    BSplineTrajectory::Options opt;
+    opt.simplifyTolerance = 1.0;
+    const BSplineTrajectory traj(w, si, opt);
+    for (const auto& s : traj.sample(500.0))
+        EXPECT_GE((s.position - obstacle).norm(), 1.3 + kRadius) << "t " << s.t;
+    opt.simplifyTolerance = -0.1;
+    EXPECT_THROW(BSplineTrajectory(w, si, opt), std::invalid_argument);
+}

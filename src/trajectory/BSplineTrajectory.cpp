@@ -270,6 +270,65 @@ void setState(const ompl::base::SpaceInformation& si, ompl::base::State* state, 
     x[2] = p.z();
 }
 
+/** Douglas-Peucker reduction of `w` to the waypoints needed to stay within `tolerance` (m) of it; with
+ *  `si`, a chord is also kept only when it is a valid motion (else it is split at its farthest waypoint,
+ *  down to the input's own segments). The first and last waypoints are always kept. */
+std::vector<Vec3> simplifyPolyline(const std::vector<Vec3>& w, double tolerance,
+                                   const ompl::base::SpaceInformationPtr& si)
+{
+    const std::size_t n = w.size();
+    if (n < 3 || !(tolerance > 0.0))
+        return w;
+    std::vector<bool> keep(n, false);
+    keep.front() = keep.back() = true;
+    ompl::base::State* sa = si ? si->allocState() : nullptr;
+    ompl::base::State* sb = si ? si->allocState() : nullptr;
+    std::vector<std::pair<std::size_t, std::size_t>> stack{{0, n - 1}};
+    while (!stack.empty())
+    {
+        const auto [i, j] = stack.back();
+        stack.pop_back();
+        if (j <= i + 1)
+            continue;
+        const Vec3 d = w[j] - w[i];
+        const double len2 = d.squaredNorm();
+        double worst = -1.0;
+        std::size_t split = i + 1;
+        for (std::size_t k = i + 1; k < j; ++k)
+        {
+            const double t = len2 > 0.0 ? std::clamp((w[k] - w[i]).dot(d) / len2, 0.0, 1.0) : 0.0;
+            const double dist = (w[k] - (w[i] + t * d)).norm();
+            if (dist > worst)
+            {
+                worst = dist;
+                split = k;
+            }
+        }
+        bool ok = worst <= tolerance;
+        if (ok && si)
+        {
+            setState(*si, sa, w[i], 0.0);
+            setState(*si, sb, w[j], 0.0);
+            ok = si->checkMotion(sa, sb);
+        }
+        if (ok)
+            continue;
+        keep[split] = true;
+        stack.emplace_back(i, split);
+        stack.emplace_back(split, j);
+    }
+    if (si)
+    {
+        si->freeState(sa);
+        si->freeState(sb);
+    }
+    std::vector<Vec3> out;
+    for (std::size_t k = 0; k < n; ++k)
+        if (keep[k])
+            out.push_back(w[k]);
+    return out;
+}
+
 } // namespace
 
 BSplineTrajectory::BSplineTrajectory(const ompl::geometric::PathGeometric& path, const Options& options,
@@ -325,6 +384,11 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
         throw std::invalid_argument("BSplineTrajectory: start velocity " + str(v0) + " exceeds vMax");
     if (a0.norm() > opt.aMax)
         throw std::invalid_argument("BSplineTrajectory: start acceleration " + str(a0) + " exceeds aMax");
+
+    if (!std::isfinite(opt.simplifyTolerance) || opt.simplifyTolerance < 0.0)
+        throw std::invalid_argument("BSplineTrajectory: simplifyTolerance must be >= 0 and finite, got " +
+                                    std::to_string(opt.simplifyTolerance));
+    w = simplifyPolyline(w, opt.simplifyTolerance, opt.checkCollision ? si : nullptr);
 
     degree_ = opt.degree;
     const int p = static_cast<int>(degree_);

@@ -22,6 +22,12 @@ struct BSplineTrajectoryOptions
     double checkStep{0.05};   ///< m between collision-checked samples of the curve
     bool checkCollision{true};
     unsigned maxRefinements{64}; ///< corner refinements before giving up
+    /** Before the fit, the waypoints are reduced (Douglas-Peucker) to those needed to stay within this
+     *  distance (m) of the path, each chord of the reduced polyline a valid motion when checkCollision is
+     *  set: a dense polyline (the iLQR-smoothed path: states 5 cm apart with small turns between them)
+     *  becomes a few corners that the fit rounds at speed, instead of hundreds that each slow the time
+     *  allocation. 0 keeps every waypoint. */
+    double simplifyTolerance{0.05};
 };
 
 /**
