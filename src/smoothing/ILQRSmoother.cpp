@@ -20,8 +20,8 @@ namespace
 using State = QuadrotorModel::State;
 using Control = QuadrotorModel::Control;
 constexpr double degenerateLength = 1e-9;
-/** Extra range (m) of the default InstanceMap beyond the path's bounding sphere. */
-constexpr double mapMargin = 1.0;
+/** Extra range (m) of the default InstanceMaps beyond the reach of the obstacle term. */
+constexpr double mapMargin = 0.5;
 /** Largest acceleration at a join between windows, as a share of g. */
 constexpr double maxJoinAcceleration = 0.5;
 /** Clearance (m, beyond the vehicle radius) the obstacle distances must show along a shortcut before the
@@ -170,6 +170,82 @@ unsigned ILQRSmoother::totalIterations() const
     return total;
 }
 
+/**
+ * The default obstacle distances: InstanceMaps over a corridor around the path, i.e. balls of radius
+ * spacing / 2 + reach centred every `spacing` metres of arc length along it, instead of one ball around the
+ * whole path's region (which holds most of the world: half a million voxels and 0.5 s of build time on a
+ * 30 m path in paper-boxes). A query goes to the ball with the nearest centre; every state of a window
+ * lies within spacing / 2 of some centre, so that ball holds every voxel within `reach` of it.
+ */
+class CorridorDistance : public ObstacleDistance
+{
+public:
+    static constexpr double spacing = 2.0;
+
+    void build(const octomap::OcTree& tree, const std::vector<Eigen::Vector3d>& points, double reach)
+    {
+        std::vector<Eigen::Vector3d> centres{points.front()};
+        double along = 0.0;
+        for (std::size_t i = 1; i < points.size(); ++i)
+        {
+            const Eigen::Vector3d d = points[i] - points[i - 1];
+            const double length = d.norm();
+            double s = spacing - along;
+            for (; s <= length; s += spacing)
+                centres.push_back(points[i - 1] + (s / length) * d);
+            along = length - (s - spacing);
+        }
+        if ((centres.back() - points.back()).norm() > 1e-9)
+            centres.push_back(points.back());
+        const double range = 0.5 * spacing + reach;
+        if (&tree == tree_ && range == range_ && centres.size() == centres_.size() &&
+            std::equal(centres.begin(), centres.end(), centres_.begin(),
+                       [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return (a - b).norm() < 1e-9; }))
+            return;
+        maps_.resize(centres.size());
+        boxes_ = 0;
+        for (std::size_t i = 0; i < centres.size(); ++i)
+        {
+            if (!maps_[i])
+                maps_[i] = std::make_unique<InstanceMap>();
+            boxes_ += maps_[i]->update(tree, centres[i], range);
+        }
+        centres_ = std::move(centres);
+        tree_ = &tree;
+        range_ = range;
+    }
+
+    double distance(const Eigen::Vector3d& p) const override { return map(p).distance(p); }
+    std::size_t nearest(const Eigen::Vector3d& p, std::size_t k, ObstacleProximity* out) const override
+    {
+        return map(p).nearest(p, k, out);
+    }
+    std::size_t boxes() const { return boxes_; }
+
+private:
+    const InstanceMap& map(const Eigen::Vector3d& p) const
+    {
+        std::size_t best = 0;
+        double bestDistance = std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i < centres_.size(); ++i)
+        {
+            const double d = (p - centres_[i]).squaredNorm();
+            if (d < bestDistance)
+            {
+                bestDistance = d;
+                best = i;
+            }
+        }
+        return *maps_[best];
+    }
+
+    std::vector<std::unique_ptr<InstanceMap>> maps_;
+    std::vector<Eigen::Vector3d> centres_;
+    const octomap::OcTree* tree_{nullptr};
+    double range_{0.0};
+    std::size_t boxes_{0};
+};
+
 const ObstacleDistance* ILQRSmoother::prepareDistance(const std::vector<Eigen::Vector3d>& points)
 {
     if (distance_)
@@ -177,26 +253,10 @@ const ObstacleDistance* ILQRSmoother::prepareDistance(const std::vector<Eigen::V
     auto checker = std::dynamic_pointer_cast<const OctoMapValidityChecker>(si_->getStateValidityChecker());
     if (!checker)
         return nullptr;
-    Eigen::Vector3d lo = points.front(), hi = points.front();
-    for (const Eigen::Vector3d& p : points)
-    {
-        lo = lo.cwiseMin(p);
-        hi = hi.cwiseMax(p);
-    }
-    const Eigen::Vector3d centre = 0.5 * (lo + hi);
-    const double range = 0.5 * (hi - lo).norm() + weights_.obstacleCutoff + getRobotRadius() + mapMargin;
-    auto tree = checker->treePtr();
-    const bool covered = defaultMap_ && defaultMapTree_ == tree &&
-                         (centre - defaultMapCentre_).norm() + range <= defaultMapRange_;
-    if (!covered)
-    {
-        if (!defaultMap_)
-            defaultMap_ = std::make_unique<InstanceMap>();
-        defaultMap_->update(*tree, centre, range);
-        defaultMapTree_ = tree;
-        defaultMapCentre_ = centre;
-        defaultMapRange_ = range;
-    }
+    defaultMapTree_ = checker->treePtr(); // held so the tree outlives the maps' use of it
+    if (!defaultMap_)
+        defaultMap_ = std::make_unique<CorridorDistance>();
+    defaultMap_->build(*defaultMapTree_, points, weights_.obstacleCutoff + getRobotRadius() + mapMargin);
     return defaultMap_.get();
 }
 

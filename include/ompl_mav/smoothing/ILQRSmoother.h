@@ -22,7 +22,7 @@ class OcTree;
 
 namespace ompl_mav
 {
-class InstanceMap;
+class CorridorDistance;
 
 /**
  * Kinodynamic smoothing of a geometric path by iLQR on the quadrotor (the paper's Section III.D), used
@@ -40,7 +40,8 @@ class InstanceMap;
  * obstacles with q * sum_i exp(-d_i) over the nearest obstacles.
  *
  * Obstacle distances come from any ObstacleDistance set with setObstacleDistance(); by default the
- * smoother builds an InstanceMap over the path's region from the OcTree of the space's
+ * smoother builds InstanceMaps over a corridor around the path (balls every 2 m along it that hold the
+ * voxels within the obstacle term's reach) from the OcTree of the space's
  * OctoMapValidityChecker (and reuses it while the tree and region stay covered). It never calls FCL
  * distance.
  *
@@ -144,7 +145,8 @@ public:
     void setSolverOptions(const ILQRSolver::Options& options) { solver_.setOptions(options); }
     const ILQRSolver::Options& getSolverOptions() const { return solver_.options(); }
 
-    /** Distances for the obstacle term; null (the default) means an InstanceMap of the checker's tree. */
+    /** Distances for the obstacle term; null (the default) means InstanceMaps of the checker's tree over a
+     *  corridor around the path. */
     void setObstacleDistance(std::shared_ptr<const ObstacleDistance> distance)
     {
         distance_ = std::move(distance);
@@ -186,10 +188,8 @@ private:
     bool trackingGuess_{true};
 
     std::shared_ptr<const ObstacleDistance> distance_;
-    std::unique_ptr<InstanceMap> defaultMap_;
+    std::unique_ptr<CorridorDistance> defaultMap_;
     std::shared_ptr<const octomap::OcTree> defaultMapTree_;
-    Eigen::Vector3d defaultMapCentre_{Eigen::Vector3d::Zero()};
-    double defaultMapRange_{0.0};
     const ObstacleDistance* activeDistance_{nullptr};
 
     std::vector<Window> windows_;
