@@ -1,7 +1,7 @@
 // The paper's Fig. 6: map-update time per depth scan. A simulated D435 flies along a fixed path through
 // a `forest` world (one scan per 1/6 s of flight); every scan is inserted into OcTrees at 0.1 m and 0.2 m
 // (insertPointCloud), then, for the same tree and the same 4 m region, we time
-//   - InstanceMap::update (the R-tree rebuild),
+//   - InstanceMap::update (the R-tree rebuild; BoxMode::Merged, and BoxMode::Voxels for reference),
 //   - dynamicEDT3D rebuilt over the region (DynamicEDTOctomap construction + update()), the like-for-like
 //     baseline for a map that follows the vehicle,
 //   - dynamicEDT3D kept incrementally over a fixed box around the whole path (update() of the changes),
@@ -84,10 +84,12 @@ struct Channel
 
     ompl_mav::OctoMapMapper mapper;
     ompl_mav::OctoMapMapper incrementalMapper;
-    ompl_mav::InstanceMap instanceMap;
+    ompl_mav::InstanceMap instanceMap{ompl_mav::InstanceMap::BoxMode::Merged}; // the timed map
+    ompl_mav::InstanceMap voxelMap{ompl_mav::InstanceMap::BoxMode::Voxels};   // one box per voxel
     std::unique_ptr<DynamicEDTOctomap> incrementalEdt;
-    std::vector<double> insertMs, rebuildMs, edtLocalMs, edtIncrementalMs, queryImUs, queryEdtUs, boxes;
+    std::vector<double> insertMs, rebuildMs, edtLocalMs, edtIncrementalMs, queryImUs, queryEdtUs, boxes, voxels;
     std::vector<double> batchImUs, batchSnapshotUs, batchEdtUs; // per scan: mean over a timed batch
+    std::vector<double> rebuildVoxelMs, batchVoxelUs;             // the same for BoxMode::Voxels
     std::vector<double> distanceGap; // |EDT - InstanceMap| where both are below the EDT's clamp
 };
 } // namespace
@@ -151,9 +153,9 @@ int main(int argc, char** argv)
     std::ofstream csv(out);
     csv << "scan,x,y,z,points,raycast_ms";
     for (const char* r : {"01", "02"})
-        for (const char* c : {"insert_ms", "boxes", "instancemap_ms", "edt_local_ms", "edt_incremental_ms",
+        for (const char* c : {"insert_ms", "boxes", "voxels", "instancemap_ms", "edt_local_ms", "edt_incremental_ms",
                               "query_instancemap_us", "query_edt_us", "batch_instancemap_us",
-                              "batch_snapshot_us", "batch_edt_us"})
+                              "batch_snapshot_us", "batch_edt_us", "instancemap_voxels_ms", "batch_voxels_us"})
             csv << "," << c << "_" << r;
     csv << "\n";
 
@@ -191,6 +193,10 @@ int main(int argc, char** argv)
             t0 = cpuMs();
             ch.boxes.push_back(double(ch.instanceMap.update(tree, centre, range)));
             ch.rebuildMs.push_back(msSince(t0));
+            ch.voxels.push_back(double(ch.instanceMap.voxelCount()));
+            t0 = cpuMs();
+            ch.voxelMap.update(tree, centre, range);
+            ch.rebuildVoxelMs.push_back(msSince(t0));
 
             // dynamicEDT3D over the same region, built from the same tree.
             t0 = cpuMs();
@@ -237,13 +243,20 @@ int main(int argc, char** argv)
             for (const auto& q : points)
                 acc += double(local.getDistance(toOcto(q)));
             ch.batchEdtUs.push_back(1e3 * msSince(t0) / double(points.size()));
+            const auto voxelSnap = ch.voxelMap.snapshot();
+            t0 = cpuMs();
+            for (const auto& q : points)
+                acc += ompl_mav::InstanceMap::distance(voxelSnap.get(), q);
+            ch.batchVoxelUs.push_back(1e3 * msSince(t0) / double(points.size()));
             sink += acc;
             ch.queryImUs.insert(ch.queryImUs.end(), scanQueryIm.begin(), scanQueryIm.end());
             ch.queryEdtUs.insert(ch.queryEdtUs.end(), scanQueryEdt.begin(), scanQueryEdt.end());
-            csv << "," << ch.insertMs.back() << "," << ch.boxes.back() << "," << ch.rebuildMs.back() << ","
+            csv << "," << ch.insertMs.back() << "," << ch.boxes.back() << "," << ch.voxels.back() << ","
+                << ch.rebuildMs.back() << ","
                 << ch.edtLocalMs.back() << "," << ch.edtIncrementalMs.back() << ","
                 << percentile(scanQueryIm, 0.5) << "," << percentile(scanQueryEdt, 0.5) << ","
-                << ch.batchImUs.back() << "," << ch.batchSnapshotUs.back() << "," << ch.batchEdtUs.back();
+                << ch.batchImUs.back() << "," << ch.batchSnapshotUs.back() << "," << ch.batchEdtUs.back() << ","
+                << ch.rebuildVoxelMs.back() << "," << ch.batchVoxelUs.back();
         }
         csv << "\n";
         if ((i + 1) % 25 == 0)
@@ -268,24 +281,33 @@ int main(int argc, char** argv)
     {
         const Channel& ch = *channels[c];
         std::vector<double> ratioLocal, ratioIncremental;
+        std::size_t metIncremental = 0;
         for (std::size_t i = 0; i < ch.rebuildMs.size(); ++i)
         {
             ratioLocal.push_back(ch.rebuildMs[i] / ch.edtLocalMs[i]);
             ratioIncremental.push_back(ch.rebuildMs[i] / ch.edtIncrementalMs[i]);
+            metIncremental += ratioIncremental.back() <= 0.25 ? 1 : 0;
         }
-        std::printf("\n[%s] boxes in range: median %.0f, max %.0f\n", names[c], percentile(ch.boxes, 0.5),
+        std::printf("\n[%s] voxels in range: median %.0f, max %.0f; merged into boxes: median %.0f, max %.0f\n",
+                    names[c], percentile(ch.voxels, 0.5), percentile(ch.voxels, 1.0), percentile(ch.boxes, 0.5),
                     percentile(ch.boxes, 1.0));
         std::printf("  insertPointCloud      ms: median %8.3f  p95 %8.3f\n", percentile(ch.insertMs, 0.5),
                     percentile(ch.insertMs, 0.95));
         std::printf("  InstanceMap rebuild   ms: median %8.3f  p95 %8.3f\n", percentile(ch.rebuildMs, 0.5),
                     percentile(ch.rebuildMs, 0.95));
+        std::printf("  rebuild, BoxMode::Voxels ms: median %8.3f  p95 %8.3f  (one box per voxel; batch query %.3f us)\n",
+                    percentile(ch.rebuildVoxelMs, 0.5), percentile(ch.rebuildVoxelMs, 0.95),
+                    percentile(ch.batchVoxelUs, 0.5));
         std::printf("  dynamicEDT3D region   ms: median %8.3f  p95 %8.3f\n", percentile(ch.edtLocalMs, 0.5),
                     percentile(ch.edtLocalMs, 0.95));
         std::printf("  dynamicEDT3D incr.    ms: median %8.3f  p95 %8.3f\n",
                     percentile(ch.edtIncrementalMs, 0.5), percentile(ch.edtIncrementalMs, 0.95));
         std::printf("  rebuild / EDT region  per scan: median %.4f   (target <= 0.25)\n",
                     percentile(ratioLocal, 0.5));
-        std::printf("  rebuild / EDT incr.   per scan: median %.4f\n", percentile(ratioIncremental, 0.5));
+        std::printf("  rebuild / EDT incr.   per scan: median %.4f   (target <= 0.25; <= 0.25 on %zu of %zu scans)\n",
+                    percentile(ratioIncremental, 0.5), metIncremental, ratioIncremental.size());
+        std::printf("  median rebuild / median EDT incr.: %.4f\n",
+                    percentile(ch.rebuildMs, 0.5) / percentile(ch.edtIncrementalMs, 0.5));
         std::printf("  query InstanceMap     us: median %.3f  p95 %.3f   (target median <= 1 us)\n",
                     percentile(ch.queryImUs, 0.5), percentile(ch.queryImUs, 0.95));
         std::printf("  query EDT getDistance us: median %.3f  p95 %.3f\n", percentile(ch.queryEdtUs, 0.5),

@@ -12,12 +12,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <limits>
 #include <random>
 #include <stdexcept>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 namespace
@@ -123,6 +125,52 @@ TEST(InstanceMap, SingleVoxelAnalytic)
     EXPECT_TRUE(near[0].closestPoint.isApprox(Eigen::Vector3d(0.1, 0.1, 0.05), 1e-9));
 }
 
+/** Integer voxel keys (lower corner / resolution) of every voxel inside the boxes, one entry per box
+ *  voxel: the boxes are disjoint and cover exactly `ref` iff the sorted lists are equal. */
+using VoxelKey = std::tuple<long, long, long>;
+std::vector<VoxelKey> voxelsOfBoxes(const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& boxes,
+                                    double res)
+{
+    std::vector<VoxelKey> keys;
+    for (const auto& b : boxes)
+    {
+        std::array<long, 3> lo{}, hi{};
+        for (int a = 0; a < 3; ++a)
+        {
+            lo[a] = std::lround(b.first[a] / res);
+            hi[a] = std::lround(b.second[a] / res);
+            // Corners lie on the voxel grid.
+            EXPECT_NEAR(b.first[a], double(lo[a]) * res, 1e-9);
+            EXPECT_NEAR(b.second[a], double(hi[a]) * res, 1e-9);
+            EXPECT_GT(hi[a], lo[a]);
+        }
+        for (long x = lo[0]; x < hi[0]; ++x)
+            for (long y = lo[1]; y < hi[1]; ++y)
+                for (long z = lo[2]; z < hi[2]; ++z)
+                    keys.emplace_back(x, y, z);
+    }
+    std::sort(keys.begin(), keys.end());
+    return keys;
+}
+
+std::vector<VoxelKey> voxelKeys(const std::vector<VoxelBox>& ref, double res)
+{
+    std::vector<VoxelKey> keys;
+    for (const auto& v : ref)
+        keys.emplace_back(std::lround(v.min.x() / res), std::lround(v.min.y() / res),
+                          std::lround(v.min.z() / res));
+    std::sort(keys.begin(), keys.end());
+    return keys;
+}
+
+const char* modeName(InstanceMap::BoxMode mode)
+{
+    return mode == InstanceMap::BoxMode::Merged ? "merged" : "voxels";
+}
+
+// distance() equals the brute-force minimum over every voxel in range; nearest(k) equals the brute force
+// over the map's boxes (the voxels themselves with BoxMode::Voxels), and its first entry is the voxel
+// minimum; the boxes cover exactly the voxels in range, each once.
 TEST(InstanceMap, MatchesBruteForceAtRandomPoints)
 {
     const auto tree = makeTree(7);
@@ -132,64 +180,132 @@ TEST(InstanceMap, MatchesBruteForceAtRandomPoints)
     const std::vector<VoxelBox> ref = bruteForceVoxels(*tree, centre, range);
     ASSERT_GT(ref.size(), 300u);
 
-    InstanceMap map;
-    ASSERT_EQ(map.update(*tree, centre, range), ref.size());
-    EXPECT_EQ(map.size(), ref.size());
-
-    std::mt19937 gen(11);
-    std::uniform_real_distribution<double> u(-6.0, 6.0);
-    const std::size_t k = 6;
-    std::vector<double> dists(ref.size());
-    ObstacleProximity out[k];
-    for (int trial = 0; trial < 10000; ++trial)
+    for (const auto mode : {InstanceMap::BoxMode::Merged, InstanceMap::BoxMode::Voxels})
     {
-        const Eigen::Vector3d p(u(gen), u(gen), u(gen));
-        for (std::size_t i = 0; i < ref.size(); ++i)
-            dists[i] = ref[i].distance(p);
-        std::partial_sort(dists.begin(), dists.begin() + k, dists.end());
-        ASSERT_NEAR(map.distance(p), dists[0], 1e-9) << "at (" << p.transpose() << ")";
-        ASSERT_EQ(map.nearest(p, k, out), k);
-        for (std::size_t i = 0; i < k; ++i)
+        SCOPED_TRACE(modeName(mode));
+        InstanceMap map(mode);
+        EXPECT_EQ(map.boxMode(), mode);
+        const std::size_t n = map.update(*tree, centre, range);
+        EXPECT_EQ(map.size(), n);
+        EXPECT_EQ(map.voxelCount(), ref.size());
+        if (mode == InstanceMap::BoxMode::Voxels)
         {
-            ASSERT_NEAR(out[i].distance, dists[i], 1e-9)
-                << "neighbour " << i << " at (" << p.transpose() << ")";
-            ASSERT_NEAR((out[i].closestPoint - p).norm(), out[i].distance, 1e-9);
+            ASSERT_EQ(n, ref.size());
+        }
+        else
+        {
+            ASSERT_LT(3 * n, ref.size()); // the solid blocks and touching voxels merge
+        }
+        const auto boxes = map.boxes();
+        ASSERT_EQ(voxelsOfBoxes(boxes, 0.2), voxelKeys(ref, 0.2));
+        std::vector<VoxelBox> stored;
+        for (const auto& b : boxes)
+            stored.push_back({b.first, b.second});
+
+        std::mt19937 gen(11);
+        std::uniform_real_distribution<double> u(-6.0, 6.0);
+        const std::size_t k = 6;
+        std::vector<double> dists(ref.size()), boxDists(stored.size());
+        ObstacleProximity out[k];
+        for (int trial = 0; trial < 10000; ++trial)
+        {
+            const Eigen::Vector3d p(u(gen), u(gen), u(gen));
+            for (std::size_t i = 0; i < ref.size(); ++i)
+                dists[i] = ref[i].distance(p);
+            for (std::size_t i = 0; i < stored.size(); ++i)
+                boxDists[i] = stored[i].distance(p);
+            std::partial_sort(dists.begin(), dists.begin() + k, dists.end());
+            std::partial_sort(boxDists.begin(), boxDists.begin() + k, boxDists.end());
+            ASSERT_NEAR(map.distance(p), dists[0], 1e-9) << "at (" << p.transpose() << ")";
+            ASSERT_EQ(map.nearest(p, k, out), k);
+            ASSERT_NEAR(out[0].distance, dists[0], 1e-9);
+            for (std::size_t i = 0; i < k; ++i)
+            {
+                ASSERT_NEAR(out[i].distance, boxDists[i], 1e-9)
+                    << "neighbour " << i << " at (" << p.transpose() << ")";
+                if (mode == InstanceMap::BoxMode::Voxels)
+                {
+                    ASSERT_NEAR(out[i].distance, dists[i], 1e-9);
+                }
+                ASSERT_NEAR((out[i].closestPoint - p).norm(), out[i].distance, 1e-9);
+            }
         }
     }
+}
+
+// A solid slab merges into one box per block of the greedy cover; a checkerboard cannot merge at all.
+TEST(InstanceMap, MergesSolidBlocksAndKeepsIsolatedVoxels)
+{
+    octomap::OcTree slab(0.1), checker(0.1);
+    for (int i = 0; i < 20; ++i)
+        for (int j = 0; j < 10; ++j)
+            for (int l = 0; l < 3; ++l)
+            {
+                const octomap::point3d p(0.05f + 0.1f * float(i), 0.05f + 0.1f * float(j), 0.05f + 0.1f * float(l));
+                slab.updateNode(p, true);
+                if ((i + j + l) % 2 == 0)
+                    checker.updateNode(p, true);
+            }
+    EXPECT_EQ(InstanceMap().boxMode(), InstanceMap::BoxMode::Voxels); // the default
+    InstanceMap map(InstanceMap::BoxMode::Merged);
+    ASSERT_EQ(map.update(slab, Eigen::Vector3d(1, 0.5, 0.15), 4.0), 1u);
+    EXPECT_EQ(map.voxelCount(), 600u);
+    const auto box = map.boxes().front();
+    EXPECT_LT(box.first.norm(), 1e-9);
+    EXPECT_TRUE(box.second.isApprox(Eigen::Vector3d(2.0, 1.0, 0.3), 1e-9));
+    EXPECT_NEAR(map.distance(Eigen::Vector3d(3.0, 2.0, 0.1)), std::sqrt(2.0), 1e-9);
+    EXPECT_EQ(map.update(checker, Eigen::Vector3d(1, 0.5, 0.15), 4.0), 300u);
+    EXPECT_EQ(map.voxelCount(), 300u);
+}
+
+// Readers may keep a snapshot after the map itself is gone (its arena must stay valid).
+TEST(InstanceMap, SnapshotOutlivesTheMap)
+{
+    const auto tree = makeTree(5);
+    std::shared_ptr<const InstanceMap::Snapshot> snap;
+    const Eigen::Vector3d p(0.3, 2.9, -0.4);
+    double d = 0.0;
+    {
+        InstanceMap map;
+        map.update(*tree, Eigen::Vector3d::Zero(), 3.0);
+        snap = map.snapshot();
+        d = map.distance(p);
+        map.update(*tree, Eigen::Vector3d(1, 1, 1), 2.0); // the old snapshot stays with us
+        EXPECT_NE(map.distance(p), std::numeric_limits<double>::infinity());
+    }
+    EXPECT_EQ(InstanceMap::distance(snap.get(), p), d);
 }
 
 TEST(InstanceMap, RangeFilterKeepsExactlyTheVoxelsInRange)
 {
     const auto tree = makeTree(3);
-    InstanceMap map;
-    for (const double range : {0.5, 1.3, 2.0, 4.0})
+    for (const auto mode : {InstanceMap::BoxMode::Merged, InstanceMap::BoxMode::Voxels})
     {
-        const Eigen::Vector3d centre(-1.13, 0.91, 0.27); // off the voxel grid: no centre exactly at range
-        const auto ref = bruteForceVoxels(*tree, centre, range);
-        ASSERT_EQ(map.update(*tree, centre, range), ref.size()) << "range " << range;
-        EXPECT_DOUBLE_EQ(map.range(), range);
-        EXPECT_TRUE(map.centre().isApprox(centre));
-        // Every stored box is one voxel of the reference, and their centres are within range.
-        auto boxes = map.boxes();
-        ASSERT_EQ(boxes.size(), ref.size());
-        for (const auto& b : boxes)
+        SCOPED_TRACE(modeName(mode));
+        InstanceMap map(mode);
+        for (const double range : {0.5, 1.3, 2.0, 4.0})
         {
-            EXPECT_NEAR((b.second - b.first).maxCoeff(), 0.2, 1e-9);
-            EXPECT_NEAR((b.second - b.first).minCoeff(), 0.2, 1e-9);
-            EXPECT_LE((0.5 * (b.first + b.second) - centre).norm(), range + 1e-9);
+            const Eigen::Vector3d centre(-1.13, 0.91, 0.27); // off the voxel grid: no centre exactly at range
+            const auto ref = bruteForceVoxels(*tree, centre, range);
+            const std::size_t n = map.update(*tree, centre, range);
+            if (mode == InstanceMap::BoxMode::Voxels)
+            {
+                ASSERT_EQ(n, ref.size()) << "range " << range;
+            }
+            EXPECT_EQ(map.voxelCount(), ref.size()) << "range " << range;
+            EXPECT_DOUBLE_EQ(map.range(), range);
+            EXPECT_TRUE(map.centre().isApprox(centre));
+            const auto boxes = map.boxes();
+            ASSERT_EQ(boxes.size(), n);
+            if (mode == InstanceMap::BoxMode::Voxels)
+                for (const auto& b : boxes)
+                {
+                    EXPECT_NEAR((b.second - b.first).maxCoeff(), 0.2, 1e-9);
+                    EXPECT_NEAR((b.second - b.first).minCoeff(), 0.2, 1e-9);
+                    EXPECT_LE((0.5 * (b.first + b.second) - centre).norm(), range + 1e-9);
+                }
+            EXPECT_EQ(voxelsOfBoxes(boxes, 0.2), voxelKeys(ref, 0.2)) << "range " << range;
         }
-        const auto key = [](const Eigen::Vector3d& v) {
-            return std::make_tuple(std::lround(v.x() * 100), std::lround(v.y() * 100),
-                                   std::lround(v.z() * 100));
-        };
-        std::vector<std::tuple<long, long, long>> got, want;
-        for (const auto& b : boxes)
-            got.push_back(key(b.first));
-        for (const auto& b : ref)
-            want.push_back(key(b.min));
-        std::sort(got.begin(), got.end());
-        std::sort(want.begin(), want.end());
-        EXPECT_EQ(got, want) << "range " << range;
     }
 }
 
@@ -205,53 +321,59 @@ TEST(InstanceMap, RejectsBadInput)
 }
 
 // Readers on several threads while one thread keeps republishing two different maps: every answer must
-// come from one whole map (its size and its distance both match the same map), never from a partial one.
+// come from one whole map (its size and its distance both match the same map), never from a partial one;
+// old snapshots are freed by whichever thread drops them last, and their arenas reused.
 TEST(InstanceMapConcurrency, ReadersSeeWholeMaps)
 {
+    // Voxels 0.4 m apart (one free voxel between): no two touch, so both box modes keep one box each.
     octomap::OcTree a(0.2), b(0.2);
     for (int i = 0; i < 40; ++i)
-        a.updateNode(octomap::point3d(0.2f * float(i % 8) - 0.7f, 1.1f, 0.2f * float(i / 8)), true);
+        a.updateNode(octomap::point3d(0.4f * float(i % 8) - 1.5f, 1.1f, 0.4f * float(i / 8)), true);
     for (int i = 0; i < 90; ++i)
-        b.updateNode(octomap::point3d(-1.1f, 0.2f * float(i % 9) - 0.7f, 0.2f * float(i / 9) - 0.9f), true);
+        b.updateNode(octomap::point3d(-1.1f, 0.4f * float(i % 9) - 1.7f, 0.4f * float(i / 9) - 1.9f), true);
     const Eigen::Vector3d probe(0.3, -0.2, 0.1);
 
-    InstanceMap map;
-    const std::size_t nA = map.update(a, Eigen::Vector3d::Zero(), 4.0);
-    const double dA = map.distance(probe);
-    const std::size_t nB = map.update(b, Eigen::Vector3d::Zero(), 4.0);
-    const double dB = map.distance(probe);
-    ASSERT_EQ(nA, 40u);
-    ASSERT_EQ(nB, 90u);
-    ASSERT_GT(std::abs(dA - dB), 0.05);
+    for (const auto mode : {InstanceMap::BoxMode::Merged, InstanceMap::BoxMode::Voxels})
+    {
+        SCOPED_TRACE(modeName(mode));
+        InstanceMap map(mode);
+        const std::size_t nA = map.update(a, Eigen::Vector3d::Zero(), 4.0);
+        const double dA = map.distance(probe);
+        const std::size_t nB = map.update(b, Eigen::Vector3d::Zero(), 4.0);
+        const double dB = map.distance(probe);
+        ASSERT_EQ(nA, 40u);
+        ASSERT_EQ(nB, 90u);
+        ASSERT_GT(std::abs(dA - dB), 0.05);
 
-    std::atomic<bool> done{false};
-    std::atomic<int> bad{0};
-    std::atomic<int> reads{0};
-    std::vector<std::thread> readers;
-    for (int t = 0; t < 3; ++t)
-        readers.emplace_back(
-            [&]
-            {
-                std::vector<ObstacleProximity> out(200);
-                while (!done.load())
+        std::atomic<bool> done{false};
+        std::atomic<int> bad{0};
+        std::atomic<int> reads{0};
+        std::vector<std::thread> readers;
+        for (int t = 0; t < 3; ++t)
+            readers.emplace_back(
+                [&]
                 {
-                    const std::size_t n = map.nearest(probe, out.size(), out.data());
-                    const bool wholeA = n == nA && std::abs(out[0].distance - dA) < 1e-12;
-                    const bool wholeB = n == nB && std::abs(out[0].distance - dB) < 1e-12;
-                    const double d = map.distance(probe);
-                    if ((!wholeA && !wholeB) || (d != dA && d != dB))
-                        bad.fetch_add(1);
-                    reads.fetch_add(1);
-                }
-            });
-    // Keep republishing until the readers have overlapped many updates.
-    for (int i = 0; i < 2000 || reads.load() < 3000; ++i)
-        map.update(i % 2 == 0 ? a : b, Eigen::Vector3d::Zero(), 4.0);
-    done.store(true);
-    for (auto& r : readers)
-        r.join();
-    EXPECT_EQ(bad.load(), 0);
-    EXPECT_GE(reads.load(), 3000);
+                    std::vector<ObstacleProximity> out(200);
+                    while (!done.load())
+                    {
+                        const std::size_t n = map.nearest(probe, out.size(), out.data());
+                        const bool wholeA = n == nA && std::abs(out[0].distance - dA) < 1e-12;
+                        const bool wholeB = n == nB && std::abs(out[0].distance - dB) < 1e-12;
+                        const double d = map.distance(probe);
+                        if ((!wholeA && !wholeB) || (d != dA && d != dB))
+                            bad.fetch_add(1);
+                        reads.fetch_add(1);
+                    }
+                });
+        // Keep republishing until the readers have overlapped many updates.
+        for (int i = 0; i < 2000 || reads.load() < 3000; ++i)
+            map.update(i % 2 == 0 ? a : b, Eigen::Vector3d::Zero(), 4.0);
+        done.store(true);
+        for (auto& r : readers)
+            r.join();
+        EXPECT_EQ(bad.load(), 0);
+        EXPECT_GE(reads.load(), 3000);
+    }
 }
 
 ompl_mav::World twoBoxWorld()

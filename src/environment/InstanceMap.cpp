@@ -10,6 +10,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <iterator>
 #include <limits>
 #include <stdexcept>
@@ -24,8 +25,79 @@ namespace
 {
 using BPoint = bg::model::point<double, 3, bg::cs::cartesian>;
 using BBox = bg::model::box<BPoint>;
-// Packing ignores the split algorithm; 16 entries per node keeps the tree shallow for a few 10^4 boxes.
-using RTree = bgi::rtree<BBox, bgi::quadratic<8, 4>>;
+
+/**
+ * Bump storage for one R-tree's nodes (or the packing's scratch): allocation is a pointer increment,
+ * deallocation is nothing, and reset() keeps the memory for the next tree. Once warm, a rebuild calls
+ * malloc only for the snapshot object itself: on a machine where other code churns the heap (the
+ * benchmark's distance fields), malloc's consolidation passes otherwise land in the rebuild.
+ */
+class Arena
+{
+public:
+    void* allocate(std::size_t bytes, std::size_t align)
+    {
+        std::size_t offset = (used_ + align - 1) & ~(align - 1);
+        if (offset + bytes > capacity_)
+        {
+            // Keep the filled block alive (the tree points into it) and start a bigger one.
+            if (block_)
+                retired_.push_back(std::move(block_));
+            capacity_ = std::max({2 * capacity_, bytes + align, std::size_t(16384)});
+            block_ = std::make_unique<std::max_align_t[]>(capacity_ / sizeof(std::max_align_t) + 1);
+            offset = 0;
+        }
+        used_ = offset + bytes;
+        return reinterpret_cast<char*>(block_.get()) + offset;
+    }
+
+    /** Forgets every allocation; the next tree reuses the largest block (all of it, after a growth). */
+    void reset()
+    {
+        retired_.clear();
+        used_ = 0;
+    }
+
+private:
+    std::unique_ptr<std::max_align_t[]> block_;
+    std::vector<std::unique_ptr<std::max_align_t[]>> retired_;
+    std::size_t capacity_{0};
+    std::size_t used_{0};
+};
+
+/** Standard allocator interface over an Arena (the R-tree's nodes and the packing's scratch). */
+template <typename T>
+struct ArenaAllocator
+{
+    using value_type = T;
+
+    explicit ArenaAllocator(Arena* a) noexcept : arena(a) {}
+    template <typename U>
+    ArenaAllocator(const ArenaAllocator<U>& other) noexcept : arena(other.arena)
+    {
+    }
+
+    T* allocate(std::size_t n) { return static_cast<T*>(arena->allocate(n * sizeof(T), alignof(T))); }
+    void deallocate(T*, std::size_t) noexcept {}
+
+    template <typename U>
+    bool operator==(const ArenaAllocator<U>& other) const noexcept
+    {
+        return arena == other.arena;
+    }
+    template <typename U>
+    bool operator!=(const ArenaAllocator<U>& other) const noexcept
+    {
+        return arena != other.arena;
+    }
+
+    Arena* arena;
+};
+
+// 8 entries per node: measured fastest for both building (packing) and queries on these maps, against
+// quadratic<16>, <32>, linear<4> and rstar<8> (the split algorithm itself is unused by packing).
+using RTree = bgi::rtree<BBox, bgi::quadratic<8, 4>, bgi::indexable<BBox>, bgi::equal_to<BBox>,
+                         ArenaAllocator<BBox>>;
 
 /** Closest point of box b to p, and the squared distance to it; exact, 0 inside. */
 double closestOnBox(const BBox& b, const Eigen::Vector3d& p, Eigen::Vector3d& closest)
@@ -35,36 +107,148 @@ double closestOnBox(const BBox& b, const Eigen::Vector3d& p, Eigen::Vector3d& cl
     closest.z() = std::clamp(p.z(), bg::get<bg::min_corner, 2>(b), bg::get<bg::max_corner, 2>(b));
     return (closest - p).squaredNorm();
 }
+
+/** The bits [x0, x1) that fall in word w of a bit row. */
+inline std::uint64_t wordMask(int w, int x0, int x1)
+{
+    const int lo = std::max(x0 - 64 * w, 0);
+    const int hi = std::min(x1 - 64 * w, 64);
+    const std::uint64_t below = hi >= 64 ? ~std::uint64_t(0) : ((std::uint64_t(1) << hi) - 1);
+    return below & ~((std::uint64_t(1) << lo) - 1);
+}
+
+inline bool allSet(const std::uint64_t* row, int x0, int x1)
+{
+    for (int w = x0 >> 6; w <= (x1 - 1) >> 6; ++w)
+    {
+        const std::uint64_t m = wordMask(w, x0, x1);
+        if ((row[w] & m) != m)
+            return false;
+    }
+    return true;
+}
+
+inline void setBits(std::uint64_t* row, int x0, int x1)
+{
+    for (int w = x0 >> 6; w <= (x1 - 1) >> 6; ++w)
+        row[w] |= wordMask(w, x0, x1);
+}
+
+inline void clearBits(std::uint64_t* row, int x0, int x1)
+{
+    for (int w = x0 >> 6; w <= (x1 - 1) >> 6; ++w)
+        row[w] &= ~wordMask(w, x0, x1);
+}
+
+/** The first clear bit after the set bit x0 of a row of `words` words (64 * words if none). */
+inline int runEnd(const std::uint64_t* row, int x0, int words)
+{
+    int w = x0 >> 6;
+    std::uint64_t clear = ~row[w] & ~((std::uint64_t(1) << (x0 & 63)) - 1);
+    while (clear == 0)
+    {
+        if (++w == words)
+            return 64 * words;
+        clear = ~row[w];
+    }
+    return 64 * w + __builtin_ctzll(clear);
+}
+
+/** OctoMap keeps a node's children array protected (only its tree class reads it), but the walk needs
+ *  the array's address to prefetch it; a pointer to the protected member, formed in a derived class, reads
+ *  it without touching the array. */
+struct ChildrenAccess : octomap::OcTreeNode
+{
+    static octomap::AbstractOcTreeNode* const* get(const octomap::OcTreeNode* node)
+    {
+        return node->*(&ChildrenAccess::children);
+    }
+};
+
+inline octomap::AbstractOcTreeNode* const* childrenOf(const octomap::OcTreeNode* node)
+{
+    return ChildrenAccess::get(node);
+}
+
+/** Arenas of snapshots that are gone, for the next ones. Shared with the snapshots, which may outlive
+ *  their InstanceMap; the last reader of a snapshot hands its arena back, under the mutex. */
+struct ArenaPool
+{
+    std::mutex mutex;
+    std::vector<std::unique_ptr<Arena>> spare;
+
+    std::unique_ptr<Arena> take()
+    {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (spare.empty())
+            return std::make_unique<Arena>();
+        std::unique_ptr<Arena> a = std::move(spare.back());
+        spare.pop_back();
+        return a;
+    }
+};
+
+/** A snapshot's hold on its arena: returns it to the pool when the snapshot (after its tree) is destroyed. */
+struct ArenaLease
+{
+    explicit ArenaLease(std::shared_ptr<ArenaPool> p) : pool(std::move(p)), arena(pool->take()) {}
+    ArenaLease(const ArenaLease&) = delete;
+    ArenaLease& operator=(const ArenaLease&) = delete;
+    ~ArenaLease()
+    {
+        arena->reset();
+        std::lock_guard<std::mutex> lock(pool->mutex);
+        pool->spare.push_back(std::move(arena));
+    }
+
+    std::shared_ptr<ArenaPool> pool;
+    std::unique_ptr<Arena> arena;
+};
 } // namespace
 
 class InstanceMap::Snapshot
 {
 public:
-    Snapshot(const std::vector<BBox>& boxes, const Eigen::Vector3d& centre, double range, double resolution)
-        : tree(boxes.begin(), boxes.end()), centre(centre), range(range), resolution(resolution)
+    Snapshot(const std::vector<BBox>& boxes, Arena& scratch, std::shared_ptr<ArenaPool> pool,
+             const Eigen::Vector3d& centre, double range, double resolution, std::size_t voxels)
+        : lease(std::move(pool)),
+          tree(boxes.begin(), boxes.end(), bgi::quadratic<8, 4>(), bgi::indexable<BBox>(),
+               bgi::equal_to<BBox>(), ArenaAllocator<BBox>(lease.arena.get()), ArenaAllocator<BBox>(&scratch)),
+          centre(centre), range(range), resolution(resolution), voxels(voxels)
     {
     }
 
+    ArenaLease lease; // declared before the tree: destroyed after it
     RTree tree;
     Eigen::Vector3d centre;
     double range;
     double resolution;
+    std::size_t voxels;
 };
 
 struct InstanceMap::Builder
 {
-    /** A node still to visit: the lowest voxel key it covers and its depth. */
+    /** An OcTree node and the lowest voxel key it covers. */
     struct Frame
     {
         const octomap::OcTreeNode* node;
         std::array<int, 3> minKey;
-        unsigned depth;
     };
+    /** An occupied cube of voxels in range: its lowest key and edge length in voxels. */
+    struct Cube
+    {
+        std::array<int, 3> minKey;
+        int size;
+    };
+    std::vector<Frame> level, candidates, nextLevel;
+    std::vector<Cube> cubes;
+    std::vector<std::uint64_t> grid;
     std::vector<BBox> boxes;
-    std::vector<Frame> stack;
+    Arena scratch;
+    std::shared_ptr<ArenaPool> pool = std::make_shared<ArenaPool>();
 };
 
-InstanceMap::InstanceMap() : builder_(std::make_unique<Builder>()) {}
+InstanceMap::InstanceMap(BoxMode mode) : mode_(mode), builder_(std::make_unique<Builder>()) {}
 
 InstanceMap::~InstanceMap() = default;
 
@@ -79,78 +263,204 @@ std::size_t InstanceMap::update(const octomap::OcTree& tree, const Eigen::Vector
                                     std::to_string(centre.z()) + ")");
 
     std::lock_guard<std::mutex> lock(updateMutex_);
-    std::vector<BBox>& boxes = builder_->boxes;
-    boxes.clear();
+    Builder& b = *builder_;
+    b.cubes.clear();
+    b.boxes.clear();
+    b.scratch.reset();
 
     const double res = tree.getResolution();
-    const double half = 0.5 * res;
     const double range2 = range * range;
     const unsigned maxDepth = tree.getTreeDepth();
-
-    const auto push = [&](const Eigen::Vector3d& c)
-    {
-        boxes.emplace_back(BPoint(c.x() - half, c.y() - half, c.z() - half),
-                           BPoint(c.x() + half, c.y() + half, c.z() + half));
-    };
-    // Lower corner (m) of the voxel with key index k on one axis.
     const double maxVal = double(tree.coordToKey(0.0)); // the key of the voxel [0, res)
+    // Lower corner (m) of the voxel with key index k on one axis; every box corner is one of these.
     const auto lowerCorner = [&](int k) { return (double(k) - maxVal) * res; };
 
-    // Depth-first walk that only enters nodes which overlap the range ball and are occupied: an inner
-    // node's occupancy is the maximum of its children's (OctoMap keeps it so on every non-lazy update), so
-    // a free or unknown subtree holds no occupied voxel and is skipped whole. This avoids visiting the
-    // many free leaves the sensor's rays carve.
-    std::vector<Builder::Frame>& stack = builder_->stack;
-    stack.clear();
-    if (tree.getRoot() != nullptr)
-        stack.push_back({tree.getRoot(), {0, 0, 0}, 0});
-    while (!stack.empty())
+    // 1. The occupied voxels in range, as cubes (pruned leaves wholly in range stay whole).
+    std::array<int, 3> kmin{std::numeric_limits<int>::max(), std::numeric_limits<int>::max(),
+                            std::numeric_limits<int>::max()};
+    std::array<int, 3> kmax{std::numeric_limits<int>::min(), std::numeric_limits<int>::min(),
+                            std::numeric_limits<int>::min()};
+    std::size_t voxels = 0;
+    const auto addCube = [&](const std::array<int, 3>& k, int size)
     {
-        const Builder::Frame f = stack.back();
-        stack.pop_back();
-        const int size = 1 << (maxDepth - f.depth); // edge length in voxels
-        Eigen::Vector3d lo, hi;
+        b.cubes.push_back({k, size});
+        voxels += std::size_t(size) * std::size_t(size) * std::size_t(size);
         for (int a = 0; a < 3; ++a)
         {
-            lo[a] = lowerCorner(f.minKey[a]);
-            hi[a] = lo[a] + size * res;
+            kmin[a] = std::min(kmin[a], k[a]);
+            kmax[a] = std::max(kmax[a], k[a] + size - 1);
         }
-        // No voxel centre of this node is within range if its whole box is farther away.
-        if ((centre.cwiseMax(lo).cwiseMin(hi) - centre).squaredNorm() > range2 ||
-            !tree.isNodeOccupied(f.node))
-            continue;
-        if (tree.nodeHasChildren(f.node))
+    };
+    const auto nodeCorner = [&](const std::array<int, 3>& key)
+    { return Eigen::Vector3d(lowerCorner(key[0]), lowerCorner(key[1]), lowerCorner(key[2])); };
+    // Whether the box of a node (lowest key, edge in voxels) reaches into the range ball.
+    const auto overlaps = [&](const std::array<int, 3>& key, int size)
+    {
+        const Eigen::Vector3d lo = nodeCorner(key);
+        const Eigen::Vector3d hi = lo.array() + size * res;
+        return (centre.cwiseMax(lo).cwiseMin(hi) - centre).squaredNorm() <= range2;
+    };
+    // An occupied leaf: whole if its farthest voxel centre is in range, else the voxels whose centre is.
+    const auto emitLeaf = [&](const std::array<int, 3>& key, int size)
+    {
+        const Eigen::Vector3d cLo = nodeCorner(key).array() + 0.5 * res;
+        const Eigen::Vector3d cHi = cLo.array() + (size - 1) * res;
+        if ((cLo - centre).cwiseAbs().cwiseMax((cHi - centre).cwiseAbs()).squaredNorm() <= range2)
         {
-            const int childSize = size / 2;
-            for (unsigned i = 0; i < 8; ++i)
-                if (tree.nodeChildExists(f.node, i))
-                    stack.push_back(
-                        {tree.getNodeChild(f.node, i),
-                         {f.minKey[0] + ((i & 1) ? childSize : 0), f.minKey[1] + ((i & 2) ? childSize : 0),
-                          f.minKey[2] + ((i & 4) ? childSize : 0)},
-                         f.depth + 1});
-            continue;
+            addCube(key, size);
+            return;
         }
-        // An occupied leaf, possibly pruned (a cube of size^3 voxels): emit the voxels whose centre is in
-        // range.
         Eigen::Vector3d c;
         for (int dx = 0; dx < size; ++dx)
         {
-            c.x() = lo.x() + (dx + 0.5) * res;
+            c.x() = cLo.x() + dx * res;
             for (int dy = 0; dy < size; ++dy)
             {
-                c.y() = lo.y() + (dy + 0.5) * res;
+                c.y() = cLo.y() + dy * res;
                 for (int dz = 0; dz < size; ++dz)
                 {
-                    c.z() = lo.z() + (dz + 0.5) * res;
+                    c.z() = cLo.z() + dz * res;
                     if ((c - centre).squaredNorm() <= range2)
-                        push(c);
+                        addCube({key[0] + dx, key[1] + dy, key[2] + dz}, 1);
                 }
             }
         }
+    };
+
+    // The walk only enters nodes that reach into the ball and are occupied: an inner node's occupancy
+    // is the maximum of its children's (OctoMap keeps it so on every non-lazy update), so a free or
+    // unknown subtree holds no occupied voxel and is skipped whole, and the free space the rays carve is
+    // never visited. It goes breadth-first, one tree level at a time, because it is bound by memory
+    // latency: the children arrays of a whole level are prefetched, then the children that reach into
+    // the ball, then those are tested, so that many loads are in flight at once.
+    b.level.clear();
+    const octomap::OcTreeNode* root = tree.getRoot();
+    if (root != nullptr && tree.isNodeOccupied(root) && overlaps({0, 0, 0}, 1 << maxDepth))
+    {
+        if (childrenOf(root) != nullptr)
+            b.level.push_back({root, {0, 0, 0}});
+        else
+            emitLeaf({0, 0, 0}, 1 << maxDepth);
+    }
+    for (unsigned depth = 0; !b.level.empty(); ++depth)
+    {
+        const int childSize = 1 << (maxDepth - depth - 1);
+        for (const Builder::Frame& f : b.level)
+        {
+            // Eight pointers, 16-byte aligned by new[]: usually on two cache lines.
+            const auto* children = reinterpret_cast<const char*>(childrenOf(f.node));
+            __builtin_prefetch(children);
+            __builtin_prefetch(children + 8 * sizeof(void*) - 1);
+        }
+        b.candidates.clear();
+        for (const Builder::Frame& f : b.level)
+        {
+            octomap::AbstractOcTreeNode* const* children = childrenOf(f.node);
+            bool anyChild = false;
+            for (unsigned i = 0; i < 8; ++i)
+            {
+                const auto* child = static_cast<const octomap::OcTreeNode*>(children[i]);
+                if (child == nullptr)
+                    continue;
+                anyChild = true;
+                const std::array<int, 3> key{f.minKey[0] + ((i & 1) ? childSize : 0),
+                                             f.minKey[1] + ((i & 2) ? childSize : 0),
+                                             f.minKey[2] + ((i & 4) ? childSize : 0)};
+                if (!overlaps(key, childSize))
+                    continue;
+                __builtin_prefetch(child);
+                b.candidates.push_back({child, key});
+            }
+            if (!anyChild) // an emptied children array: the node is a leaf
+                emitLeaf(f.minKey, 2 * childSize);
+        }
+        b.nextLevel.clear();
+        for (const Builder::Frame& c : b.candidates)
+        {
+            if (!tree.isNodeOccupied(c.node))
+                continue;
+            if (childrenOf(c.node) != nullptr)
+                b.nextLevel.push_back(c);
+            else
+                emitLeaf(c.minKey, childSize);
+        }
+        b.level.swap(b.nextLevel);
     }
 
-    auto next = std::make_shared<const Snapshot>(boxes, centre, range, res);
+    // 2. The boxes. Merged: the cubes are drawn into a bit grid over their bounding box (one bit per
+    // voxel, rows along x), which is then covered greedily by disjoint boxes: from the first set voxel, a
+    // run along x, grown along y while the next row holds the whole run, then along z while the next layer
+    // holds the whole rectangle. The boxes cover exactly the voxels in range, so distance() is exact.
+    const auto pushBox = [&](int x0, int y0, int z0, int x1, int y1, int z1)
+    {
+        b.boxes.emplace_back(BPoint(lowerCorner(x0), lowerCorner(y0), lowerCorner(z0)),
+                             BPoint(lowerCorner(x1), lowerCorner(y1), lowerCorner(z1)));
+    };
+    const int nx = b.cubes.empty() ? 0 : kmax[0] - kmin[0] + 1;
+    const int ny = b.cubes.empty() ? 0 : kmax[1] - kmin[1] + 1;
+    const int nz = b.cubes.empty() ? 0 : kmax[2] - kmin[2] + 1;
+    const int words = (nx + 63) / 64;
+    const std::size_t gridWords = std::size_t(words) * std::size_t(ny) * std::size_t(nz);
+    // Beyond 32 MB of grid (a range of hundreds of metres), the cubes are stored as they are.
+    const bool merge = mode_ == BoxMode::Merged && gridWords <= (std::size_t(1) << 22);
+    if (mode_ == BoxMode::Voxels)
+    {
+        for (const Builder::Cube& c : b.cubes)
+            for (int dx = 0; dx < c.size; ++dx)
+                for (int dy = 0; dy < c.size; ++dy)
+                    for (int dz = 0; dz < c.size; ++dz)
+                        pushBox(c.minKey[0] + dx, c.minKey[1] + dy, c.minKey[2] + dz, c.minKey[0] + dx + 1,
+                                c.minKey[1] + dy + 1, c.minKey[2] + dz + 1);
+    }
+    else if (!merge)
+    {
+        for (const Builder::Cube& c : b.cubes)
+            pushBox(c.minKey[0], c.minKey[1], c.minKey[2], c.minKey[0] + c.size, c.minKey[1] + c.size,
+                    c.minKey[2] + c.size);
+    }
+    else
+    {
+        b.grid.assign(gridWords, 0);
+        std::uint64_t* grid = b.grid.data();
+        const auto row = [&](int y, int z) { return grid + (std::size_t(z) * std::size_t(ny) + y) * words; };
+        for (const Builder::Cube& c : b.cubes)
+        {
+            const int x0 = c.minKey[0] - kmin[0], y0 = c.minKey[1] - kmin[1], z0 = c.minKey[2] - kmin[2];
+            for (int z = z0; z < z0 + c.size; ++z)
+                for (int y = y0; y < y0 + c.size; ++y)
+                    setBits(row(y, z), x0, x0 + c.size);
+        }
+        for (int z = 0; z < nz; ++z)
+            for (int y = 0; y < ny; ++y)
+            {
+                std::uint64_t* r = row(y, z);
+                for (int w = 0; w < words; ++w)
+                    while (r[w] != 0)
+                    {
+                        const int x0 = 64 * w + __builtin_ctzll(r[w]);
+                        const int x1 = runEnd(r, x0, words);
+                        int y1 = y + 1;
+                        while (y1 < ny && allSet(row(y1, z), x0, x1))
+                            ++y1;
+                        int z1 = z + 1;
+                        for (bool full = true; z1 < nz; ++z1)
+                        {
+                            for (int yy = y; yy < y1 && full; ++yy)
+                                full = allSet(row(yy, z1), x0, x1);
+                            if (!full)
+                                break;
+                        }
+                        for (int zz = z; zz < z1; ++zz)
+                            for (int yy = y; yy < y1; ++yy)
+                                clearBits(row(yy, zz), x0, x1);
+                        pushBox(kmin[0] + x0, kmin[1] + y, kmin[2] + z, kmin[0] + x1, kmin[1] + y1,
+                                kmin[2] + z1);
+                    }
+            }
+    }
+
+    // 3. Bulk-load (packing constructor) the new tree into a spare arena, then publish it.
+    auto next = std::make_shared<const Snapshot>(b.boxes, b.scratch, b.pool, centre, range, res, voxels);
     const std::size_t n = next->tree.size();
     std::atomic_store(&front_, std::shared_ptr<const Snapshot>(std::move(next)));
     return n;
@@ -215,6 +525,12 @@ std::size_t InstanceMap::size() const
 {
     const auto map = snapshot();
     return map ? map->tree.size() : 0;
+}
+
+std::size_t InstanceMap::voxelCount() const
+{
+    const auto map = snapshot();
+    return map ? map->voxels : 0;
 }
 
 Eigen::Vector3d InstanceMap::centre() const
