@@ -28,7 +28,7 @@ def main():
 
     series = [
         ("insert_ms", "OctoMap insertPointCloud"),
-        ("instancemap_ms", "InstanceMap rebuild (R-tree)"),
+        ("instancemap_ms", "InstanceMap rebuild (R-tree, merged boxes)"),
         ("edt_local_ms", "dynamicEDT3D, region rebuilt"),
         ("edt_incremental_ms", "dynamicEDT3D, incremental"),
     ]
