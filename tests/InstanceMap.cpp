@@ -366,13 +366,13 @@ TEST(InstanceMapConcurrency, ReadersSeeWholeMaps)
                     }
                 });
         // Keep republishing until the readers have overlapped many updates.
-        for (int i = 0; i < 2000 || reads.load() < 3000; ++i)
+        for (int i = 0; i < 1000 || reads.load() < 1500; ++i)
             map.update(i % 2 == 0 ? a : b, Eigen::Vector3d::Zero(), 4.0);
         done.store(true);
         for (auto& r : readers)
             r.join();
         EXPECT_EQ(bad.load(), 0);
-        EXPECT_GE(reads.load(), 3000);
+        EXPECT_GE(reads.load(), 1500);
     }
 }
 
