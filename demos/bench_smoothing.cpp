@@ -6,6 +6,8 @@
 // iLQR iterations for windows of 50 and 100 steps.
 //
 //   bench_smoothing [--worlds N] [--plan-time s] [--planner adaptive|rrtstar] [--kinds paper-boxes,forest]
+//                   [--paths FILE (cache of planner paths)] [--default-distance 1 (the default configuration
+//                   builds its own corridor InstanceMaps, timed in its smooth())] ... (see --help)
 
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 #include <ompl_mav/collision/SpaceSetup.h>
@@ -174,6 +176,7 @@ int main(int argc, char** argv)
     std::string pathsFile, dumpFile;
     bool curvedJoins = true, trackingGuess = true;
     unsigned subdivisions = 1;
+    bool defaultDistance = false; // the default configuration builds its own obstacle distances (timed)
     double tolerance = ILQRSolver::Options{}.relativeTolerance;
     int maxIterations = static_cast<int>(ILQRSolver::Options{}.maxIterations);
     for (int i = 1; i < argc; ++i)
@@ -215,6 +218,8 @@ int main(int argc, char** argv)
             trackingGuess = std::atoi(argv[++i]) != 0;
         else if (a == "--subdivisions" && i + 1 < argc)
             subdivisions = static_cast<unsigned>(std::atoi(argv[++i]));
+        else if (a == "--default-distance" && i + 1 < argc)
+            defaultDistance = std::atoi(argv[++i]) != 0;
         else if (a == "--paths" && i + 1 < argc)
             pathsFile = argv[++i];
         else if (a == "--dump" && i + 1 < argc)
@@ -234,7 +239,9 @@ int main(int argc, char** argv)
                 "paper-boxes,forest] "
                 "[--position-weight w] "
                 "[--velocity-weight w] [--attitude-weight w] [--rate-weight w] [--control-weight w] "
-                "[--obstacle-weight q] [--tolerance t] [--max-iterations n] [--speed m/s] [--dt s]\n",
+                "[--obstacle-weight q] [--obstacle-sharpness a] [--obstacle-cutoff m] [--tolerance t] "
+                "[--max-iterations n] [--speed m/s] [--dt s] [--curved-joins 0|1] [--tracking-guess 0|1] "
+                "[--subdivisions n] [--default-distance 0|1] [--paths FILE] [--dump FILE]\n",
                 argv[0]);
             return 2;
         }
@@ -431,7 +438,8 @@ int main(int argc, char** argv)
             {
                 og::PathGeometric shortcut(input);
                 ILQRSmoother second(si);
-                second.setObstacleDistance(map);
+                if (!defaultDistance)
+                    second.setObstacleDistance(map);
                 second.setWeights(weights);
                 second.setCruiseSpeed(speed);
                 second.setTimeStep(dt);
