@@ -19,6 +19,7 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -55,13 +56,26 @@ public:
     {
         std::lock_guard<std::mutex> lock(mutex_);
         start_ = std::chrono::steady_clock::now();
+        cpuStart_ = processCpuSeconds();
+        firstCpu_ = -1.0;
         solutions_.clear();
     }
     void record(double cost)
     {
         const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+        const double cpu = processCpuSeconds();
         std::lock_guard<std::mutex> lock(mutex_);
+        if (solutions_.empty())
+            firstCpu_ = cpu - cpuStart_;
         solutions_.emplace_back(t, cost);
+    }
+    /** CPU time (s) of the whole process from start() to the first reported solution (< 0 if none): the
+     *  planner's own work with the harness's sleeping threads, robust to the machine's load where the
+     *  wall-clock times are not. */
+    double cpuToFirstSolution() const
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        return firstCpu_;
     }
     std::vector<std::pair<double, double>> solutions() const
     {
@@ -70,8 +84,17 @@ public:
     }
 
 private:
+    static double processCpuSeconds()
+    {
+        timespec ts{};
+        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+        return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+    }
+
     mutable std::mutex mutex_;
     std::chrono::steady_clock::time_point start_{std::chrono::steady_clock::now()};
+    double cpuStart_{0.0};
+    double firstCpu_{-1.0};
     std::vector<std::pair<double, double>> solutions_;
 };
 
@@ -364,6 +387,8 @@ std::vector<std::string> runBenchmark(const BenchmarkConfig& config, bool progre
                 if (!solutions.empty())
                 {
                     run["time to first solution REAL"] = realString(solutions.front().first);
+                    if (recorder->cpuToFirstSolution() >= 0.0)
+                        run["cpu time to first solution REAL"] = realString(recorder->cpuToFirstSolution());
                     run["first solution cost REAL"] = realString(solutions.front().second);
                 }
                 for (std::size_t k = 0; k < costTimes.size(); ++k)
