@@ -127,8 +127,9 @@ def anytime(directory, short=None):
     def cv(rs):
         per = {}
         for r in rs:
-            if r["solved"] and num(r.get("best_cost")) is not None:
-                per.setdefault(r["world"], []).append(num(r["best_cost"]))
+            final = num(r.get("best_cost")) if num(r.get("best_cost")) is not None else num(r.get("solution_length"))
+            if r["solved"] and final is not None:
+                per.setdefault(r["world"], []).append(final)
         return med([statistics.pstdev(v) / statistics.mean(v) for v in per.values() if len(v) > 1])
 
     src01 = shortruns if shortruns else runs
