@@ -612,7 +612,8 @@ TEST(ParallelPlanConcurrency, RunsInOmplBenchmark)
     ompl::tools::Benchmark bench(ss, "parallel-plan-test");
     bench.addPlanner(std::make_shared<ParallelPlan>(
         si, [](const ob::SpaceInformationPtr& s) { return std::make_shared<og::RRTstar>(s); }, 2));
-    ompl::tools::Benchmark::Request req(0.1, 1024.0, 3, 0.001, false, false, false);
+    // 0.5 s: RRTstar must find a path in every run also under ThreadSanitizer (0.1 s failed once under load)
+    ompl::tools::Benchmark::Request req(0.5, 1024.0, 3, 0.001, false, false, false);
     bench.benchmark(req);
     const auto& exp = bench.getRecordedExperimentData();
     ASSERT_EQ(exp.planners.size(), 1u);

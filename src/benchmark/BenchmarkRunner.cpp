@@ -170,6 +170,22 @@ public:
                 }
                 else if (run["time to first solution REAL"].empty())
                     run.erase("time to first solution REAL");
+                // Our clock starts in the pre-run event, OMPL's `time` a moment later, around solve(): a first
+                // solution at the very end of a run can read later than the run's end by that gap (ms under
+                // load). It cannot really come later, so it is capped at the run's time.
+                if (run.count("time to first solution REAL") != 0 && !run["time REAL"].empty())
+                {
+                    try
+                    {
+                        const double first = std::stod(run["time to first solution REAL"]);
+                        const double total = std::stod(run["time REAL"]);
+                        if (first > total)
+                            run["time to first solution REAL"] = run["time REAL"];
+                    }
+                    catch (const std::exception&)
+                    {
+                    }
+                }
                 for (std::size_t k = 0; k < costKeys.size(); ++k)
                     if (run.count(costKeys[k]) != 0 && run[costKeys[k]] == "inf" && !samples.empty())
                         run[costKeys[k]] = realString(bestCostAt(samples, costTimes[k]));
