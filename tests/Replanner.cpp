@@ -428,7 +428,7 @@ TEST_F(ReplannerTest, RetriesWithoutANewScanContinueTheSearchWithinOneBudget)
     EXPECT_FALSE(cycles[0].resumed);
     for (std::size_t k = 1; k < cycles.size(); ++k)
         EXPECT_TRUE(cycles[k].resumed) << "cycle " << k;
-    // no cycle plans longer than twice the budget (plus scheduling slack)
-    for (const GenCycleTiming& c : r.genCycles())
-        EXPECT_LT(c.plan, 2.0 * s.planningTime + 0.1) << "cycle at " << c.time;
+    // a continued search gets one budget (plus scheduling slack), not the (k + 1) of a fresh retry
+    for (std::size_t k = 1; k < cycles.size(); ++k)
+        EXPECT_LT(cycles[k].plan, s.planningTime + 0.1) << "cycle " << k;
 }

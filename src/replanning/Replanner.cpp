@@ -426,9 +426,9 @@ bool Replanner::generate(double time, std::string& why)
     bool towardsGoal = true;
     const Eigen::Vector3d target = planningTarget(planStart, towardsGoal);
     // A retry after the planner found nothing, from the same start to the same target on the same map and
-    // radius, continues the instances' trees (OMPL's repeated solve()) with one more budget, so every
-    // cycle stays within the budget while the search goes on; otherwise a fresh problem, whose first
-    // retry gets twice the budget.
+    // radius, continues the instances' trees (OMPL's repeated solve()) with one more budget; otherwise the
+    // k-th retry is a fresh problem with (k + 1) budgets (capping that at 2 budgets kept every cycle short
+    // but dropped forest flight success from ~97 % to 86 %: dense forests need the longer searches).
     const bool resume = attempts_ > 0 && plannerFailed_ && !newScan && planStart == lastPlanStart_ &&
                         target == lastTarget_ && checker_->radius() == lastRadius_;
     if (!resume)
@@ -447,7 +447,7 @@ bool Replanner::generate(double time, std::string& why)
         lastRadius_ = checker_->radius();
     }
     timing.resumed = resume;
-    const double budget = s.planningTime * (resume || attempts_ == 0 ? 1.0 : 2.0);
+    const double budget = s.planningTime * (resume ? 1.0 : 1.0 + attempts_);
     const ob::PlannerStatus status = planner_->solve(ob::timedPlannerTerminationCondition(budget));
     timing.plan = secondsSince(t0);
     plannerFailed_ = !(status == ob::PlannerStatus::EXACT_SOLUTION ||

@@ -51,8 +51,8 @@ struct ReplannerSettings
     /** InstanceMap range around the vehicle; <= 0 means horizon + 2 m. */
     double mapRange{0.0};
     /** MultiRRTstar instances (0 = one per hardware thread) and wall-clock budget (s) of one solve. A
-     *  retry continues the search (same start, target and map) with one more budget, or starts afresh
-     *  with twice the budget; no Gen cycle plans longer than that. */
+     *  retry continues the search (same start, target and map) with one more budget, or else the k-th
+     *  retry starts afresh with (k + 1) budgets. */
     unsigned instances{2};
     double planningTime{0.03};
     /** Wall-clock budget of the iLQR smoothing of one path; 0 turns smoothing off. */
