@@ -16,26 +16,17 @@ second directory (0.1 s runs of the same protocol) the 0.1 s column comes from t
 Fig. 8 shares (mean over solved runs) of OMPL's `time`, and for planners that time themselves also of
 their own solve() time.
 """
-import glob
 import math
-import os
-import sqlite3
 import statistics
-import subprocess
 import sys
+
+from collision_ratios import statistics_db
 
 INF = float("inf")
 
 
 def load(directory):
-    db = directory.rstrip("/") + ".db"
-    if os.path.exists(db):
-        os.remove(db)
-    logs = sorted(glob.glob(os.path.join(directory, "*.log")))
-    if not logs:
-        sys.exit("no .log files in %s" % directory)
-    subprocess.run(["ompl_benchmark_statistics", *logs, "-d", db], check=True, stdout=subprocess.DEVNULL)
-    con = sqlite3.connect(db)
+    con, worlds = statistics_db(directory)
     cols = [r[1] for r in con.execute("PRAGMA table_info(runs)")]
     rows = con.execute("SELECT p.name, e.name, r.* FROM runs r JOIN plannerConfigs p ON r.plannerid = p.id "
                        "JOIN experiments e ON r.experimentid = e.id").fetchall()
@@ -45,7 +36,7 @@ def load(directory):
         rec["world"] = row[1].rsplit("-seed", 1)[-1]
         name = row[0][len("geometric_"):] if row[0].startswith("geometric_") else row[0]
         out.setdefault(name, []).append(rec)
-    return out, len(logs)
+    return out, worlds
 
 
 def num(v):

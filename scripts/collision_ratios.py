@@ -16,7 +16,9 @@ import subprocess
 import sys
 
 
-def load(directory):
+def statistics_db(directory):
+    """Converts directory/*.log into directory.db with ompl_benchmark_statistics (afresh); returns the open
+    database and the number of logs (one per world)."""
     db = directory.rstrip("/") + ".db"
     if os.path.exists(db):
         os.remove(db)
@@ -24,7 +26,11 @@ def load(directory):
     if not logs:
         sys.exit(f"no .log files in {directory}")
     subprocess.run(["ompl_benchmark_statistics", *logs, "-d", db], check=True, stdout=subprocess.DEVNULL)
-    con = sqlite3.connect(db)
+    return sqlite3.connect(db), len(logs)
+
+
+def load(directory):
+    con, _ = statistics_db(directory)
     rows = con.execute(
         "SELECT plannerConfigs.name, experiments.name, runs.time, runs.solved "
         "FROM runs JOIN plannerConfigs ON runs.plannerid = plannerConfigs.id "
