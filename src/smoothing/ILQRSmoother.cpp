@@ -1,4 +1,5 @@
 #include <ompl_mav/smoothing/ILQRSmoother.h>
+#include <ompl_mav/collision/SphereTracing.h>
 
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 #include <ompl_mav/environment/InstanceMap.h>
@@ -366,18 +367,9 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
         {
             if (!activeDistance_)
                 return false;
-            const double length = (to - from).norm();
-            double s = 0.0;
-            for (int guard = 0; guard < 10000 && s <= length; ++guard)
-            {
-                const double d = activeDistance_->distance(from + (s / std::max(length, degenerateLength)) *
-                                                                      (to - from)) -
-                                 radius;
-                if (d < shortcutClearance)
-                    return true;
-                s += std::max(d, 0.01);
-            }
-            return false;
+            const auto clearance = [&](const Eigen::Vector3d& p)
+            { return activeDistance_->distance(p) - radius; };
+            return sphereTraceFreeFraction(from, to, shortcutClearance, clearance, clearance) < 1.0;
         };
         kept.assign(1, 0);
         while (kept.back() + 1 < points.size())
