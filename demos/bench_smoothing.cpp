@@ -171,7 +171,9 @@ int main(int argc, char** argv)
     double planTime = 0.5;
     std::vector<std::string> kinds{"paper-boxes", "forest"};
     SmoothingCost::Weights weights;
-    double speed = 1.0, dt = 0.05;
+    double speed = 1.0, dt = 0.0; // 0: the smoother's default
+    unsigned substeps = 0;        // 0: the smoother's default
+    double maxHalfLength = 0.0; // 0: the smoother's default
     std::string plannerName = "adaptive";
     std::string pathsFile, dumpFile;
     bool curvedJoins = true, trackingGuess = true;
@@ -212,6 +214,10 @@ int main(int argc, char** argv)
             speed = std::atof(argv[++i]);
         else if (a == "--dt" && i + 1 < argc)
             dt = std::atof(argv[++i]);
+        else if (a == "--substeps" && i + 1 < argc)
+            substeps = static_cast<unsigned>(std::atoi(argv[++i]));
+        else if (a == "--max-half-length" && i + 1 < argc)
+            maxHalfLength = std::atof(argv[++i]);
         else if (a == "--curved-joins" && i + 1 < argc)
             curvedJoins = std::atoi(argv[++i]) != 0;
         else if (a == "--tracking-guess" && i + 1 < argc)
@@ -240,7 +246,7 @@ int main(int argc, char** argv)
                 "[--position-weight w] "
                 "[--velocity-weight w] [--attitude-weight w] [--rate-weight w] [--control-weight w] "
                 "[--obstacle-weight q] [--obstacle-sharpness a] [--obstacle-cutoff m] [--tolerance t] "
-                "[--max-iterations n] [--speed m/s] [--dt s] [--curved-joins 0|1] [--tracking-guess 0|1] "
+                "[--max-iterations n] [--speed m/s] [--dt s] [--substeps n] [--max-half-length m] [--curved-joins 0|1] [--tracking-guess 0|1] "
                 "[--subdivisions n] [--default-distance 0|1] [--paths FILE] [--dump FILE]\n",
                 argv[0]);
             return 2;
@@ -373,7 +379,10 @@ int main(int argc, char** argv)
             smoother.setObstacleDistance(map);
             smoother.setWeights(weights);
             smoother.setCruiseSpeed(speed);
-            smoother.setTimeStep(dt);
+            if (dt > 0.0)
+                smoother.setTimeStep(dt);
+            if (substeps > 0)
+                smoother.setOutputSubsteps(substeps);
             smoother.setCurvedJoins(curvedJoins);
             smoother.setTrackingGuess(trackingGuess);
             ILQRSolver::Options options = smoother.getSolverOptions();
@@ -442,7 +451,12 @@ int main(int argc, char** argv)
                     second.setObstacleDistance(map);
                 second.setWeights(weights);
                 second.setCruiseSpeed(speed);
-                second.setTimeStep(dt);
+                if (dt > 0.0)
+                    second.setTimeStep(dt);
+                if (substeps > 0)
+                    second.setOutputSubsteps(substeps);
+                if (maxHalfLength > 0.0)
+                    second.setMaxWindowHalfLength(maxHalfLength);
                 second.setCurvedJoins(curvedJoins);
                 second.setTrackingGuess(trackingGuess);
                 second.setSolverOptions(smoother.getSolverOptions());

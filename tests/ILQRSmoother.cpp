@@ -1,4 +1,5 @@
 #include <ompl_mav/collision/SpaceSetup.h>
+#include <ompl_mav/environment/InstanceMap.h>
 #include <ompl_mav/environment/World.h>
 #include <ompl_mav/environment/WorldGenerators.h>
 #include <ompl_mav/smoothing/ILQRSmoother.h>
@@ -9,6 +10,8 @@
 #include <ompl/base/spaces/SE3StateSpace.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/Exception.h>
+
+#include <octomap/OcTree.h>
 
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
@@ -339,11 +342,18 @@ TEST(ILQRSmoother, ObstacleTermIncreasesClearance)
     const World world = cornerWorld({{Eigen::Vector3d(1.9, 0.6, -1.0), Eigen::Vector3d(2.4, 1.2, 3.0)}});
     auto si = makeSpaceInformation(world, 0.2, 0.05);
     const std::vector<Eigen::Vector3d> input{{0, 0, 1}, {3, 0, 1}, {3, 3, 1}};
-    auto run = [&](double q)
+    // The paper's instance map (one box per voxel, the term sums over the 4 nearest voxels), and the
+    // smoother's default distances (merged boxes built per grid cell: the term sums over the nearest merged
+    // boxes, here the one box, so it is weaker at the same q).
+    auto voxels = std::make_shared<InstanceMap>(InstanceMap::BoxMode::Voxels);
+    voxels->update(*world.tree, Eigen::Vector3d(2, 1, 1), 6.0);
+    auto run = [&](double q, bool defaultDistance)
     {
         og::PathGeometric path = makePath(si, input);
         ILQRSmoother smoother(si);
         smoother.setShortcutFirst(false); // the paper's windows on every waypoint
+        if (!defaultDistance)
+            smoother.setObstacleDistance(voxels);
         SmoothingCost::Weights w = smoother.getWeights();
         w.obstacle = q;
         w.obstacleSharpness = 5.0;
@@ -351,12 +361,16 @@ TEST(ILQRSmoother, ObstacleTermIncreasesClearance)
         smoother.setMaxAttempts(1);
         smoother.smooth(path);
         EXPECT_TRUE(smoother.windows()[0].statistics.accepted) << "q = " << q;
+        EXPECT_EQ(smoother.obstacleDistance() != nullptr, q > 0.0);
         EXPECT_TRUE(path.check());
         return minClearance(world, positions(path), 0.2);
     };
-    const double without = run(0.0);
-    const double with = run(0.02);
-    EXPECT_GT(with, without + 0.05) << "without " << without << " with " << with;
+    const double without = run(0.0, false);
+    EXPECT_NEAR(run(0.0, true), without, 1e-12); // q = 0: the distances play no part
+    const double withVoxels = run(0.02, false);
+    EXPECT_GT(withVoxels, without + 0.05) << "without " << without << " with " << withVoxels;
+    const double withDefault = run(0.02, true);
+    EXPECT_GT(withDefault, without + 0.02) << "without " << without << " with " << withDefault;
 }
 
 TEST(ILQRSmoother, RejectedWindowKeepsItsInput)
@@ -434,6 +448,77 @@ TEST(ILQRSmoother, ResultsAreReadable)
     // The window starts at the first segment's midpoint, in steady flight at the cruise speed.
     EXPECT_LE((w.states[0].head<3>() - Eigen::Vector3d(1, 0, 1)).norm(), 1e-12);
     EXPECT_NEAR(w.states[0].segment<3>(3).norm(), 1.5, 1e-12);
+}
+
+TEST(ILQRSmoother, OutputHoldsTheModelsStatesBetweenSolverSteps)
+{
+    // dt 0.1 with 2 output substeps: between solver states k and k + 1 the path holds the model's state
+    // half a step after x_k under u_k, so the path has a state every 0.05 s of the flown trajectory.
+    auto si = freeSpace();
+    og::PathGeometric path = makePath(si, {{0, 0, 1}, {2, 0, 1}, {2, 2, 2}});
+    ILQRSmoother smoother(si);
+    smoother.setShortcutFirst(false);
+    EXPECT_DOUBLE_EQ(smoother.getTimeStep(), 0.1);
+    EXPECT_EQ(smoother.getOutputSubsteps(), 2u);
+    ASSERT_TRUE(smoother.smooth(path));
+    const auto& w = smoother.windows().at(0);
+    const auto out = positions(path);
+    std::size_t first = 0;
+    while (first < out.size() && (out[first] - w.states[0].head<3>()).norm() > 1e-12)
+        ++first;
+    ASSERT_LT(first, out.size());
+    const std::size_t steps = w.controls.size();
+    ASSERT_GE(out.size(), first + 2 * steps + 1);
+    for (std::size_t k = 0; k < steps; ++k)
+    {
+        EXPECT_LE((out[first + 2 * k] - w.states[k].head<3>()).norm(), 1e-12) << k;
+        const QuadrotorModel::State half = smoother.model().step(w.states[k], w.controls[k], 0.05);
+        EXPECT_LE((out[first + 2 * k + 1] - half.head<3>()).norm(), 1e-12) << k;
+    }
+    // One output state per step with substeps 1.
+    og::PathGeometric coarse = makePath(si, {{0, 0, 1}, {2, 0, 1}, {2, 2, 2}});
+    smoother.setOutputSubsteps(1);
+    ASSERT_TRUE(smoother.smooth(coarse));
+    EXPECT_EQ(coarse.getStateCount() + steps, path.getStateCount());
+    EXPECT_THROW(smoother.setOutputSubsteps(0), std::invalid_argument);
+}
+
+TEST(ILQRSmoother, DefaultDistancesAreExactWithinTheirReach)
+{
+    // The default distances (InstanceMaps built per grid cell on demand) against one map of the whole
+    // world: equal where the obstacle is within the term's reach, never above it elsewhere.
+    const World world = cornerWorld({{Eigen::Vector3d(1.9, 0.6, -1.0), Eigen::Vector3d(2.4, 1.2, 3.0)},
+                                     {Eigen::Vector3d(3.6, -1.0, -1.0), Eigen::Vector3d(4.5, 4.0, 3.0)}});
+    auto si = makeSpaceInformation(world, 0.2, 0.05);
+    og::PathGeometric path = makePath(si, {{0, 0, 1}, {3, 0, 1}, {3, 3, 1}});
+    ILQRSmoother smoother(si);
+    smoother.smooth(path);
+    const ObstacleDistance* cells = smoother.obstacleDistance();
+    ASSERT_NE(cells, nullptr);
+    InstanceMap all(InstanceMap::BoxMode::Voxels);
+    all.update(*world.tree, 0.5 * (world.lower + world.upper), (world.upper - world.lower).norm());
+    const double reach = smoother.getWeights().obstacleCutoff + 0.2 + world.tree->getResolution();
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> x(-0.5, 4.0), y(-0.5, 3.5), z(0.2, 1.8);
+    int near = 0;
+    for (int i = 0; i < 300; ++i)
+    {
+        const Eigen::Vector3d p(x(rng), y(rng), z(rng));
+        const double exact = all.distance(p), d = cells->distance(p);
+        if (exact < reach)
+        {
+            ++near;
+            EXPECT_NEAR(d, exact, 1e-12) << p.transpose();
+        }
+        else
+            EXPECT_LE(d, exact + 1e-12) << p.transpose();
+        EXPECT_LE(d, reach + 1e-12);
+        ObstacleProximity found[4];
+        const std::size_t n = cells->nearest(p, 4, found);
+        ASSERT_GE(n, 1u);
+        EXPECT_NEAR(found[0].distance, std::min(exact, reach), 1e-12) << p.transpose();
+    }
+    EXPECT_GT(near, 50);
 }
 
 TEST(ILQRSmoother, BadInput)

@@ -9,7 +9,12 @@
 #include <ompl/util/Console.h>
 #include <ompl/util/Exception.h>
 
+#include <octomap/OcTree.h>
+
 #include <algorithm>
+#include <array>
+#include <mutex>
+#include <unordered_map>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -21,8 +26,6 @@ namespace
 using State = QuadrotorModel::State;
 using Control = QuadrotorModel::Control;
 constexpr double degenerateLength = 1e-9;
-/** Extra range (m) of the default InstanceMaps beyond the reach of the obstacle term. */
-constexpr double mapMargin = 0.5;
 /** Largest acceleration at a join between windows, as a share of g. */
 constexpr double maxJoinAcceleration = 0.5;
 /** Clearance (m, beyond the vehicle radius) the obstacle distances must show along a shortcut before the
@@ -117,6 +120,13 @@ void ILQRSmoother::setTimeStep(double dt)
     dt_ = dt;
 }
 
+void ILQRSmoother::setOutputSubsteps(unsigned substeps)
+{
+    if (substeps == 0)
+        throw std::invalid_argument("ILQRSmoother::setOutputSubsteps: at least one state per step is needed");
+    outputSubsteps_ = substeps;
+}
+
 void ILQRSmoother::setMaxWindowHalfLength(double length)
 {
     if (!(length > 0.0))
@@ -172,92 +182,119 @@ unsigned ILQRSmoother::totalIterations() const
 }
 
 /**
- * The default obstacle distances: InstanceMaps over a corridor around the path, i.e. balls of radius
- * spacing / 2 + reach centred every `spacing` metres of arc length along it, instead of one ball around the
- * whole path's region (which holds most of the world: half a million voxels and 0.5 s of build time on a
- * 30 m path in paper-boxes). A query goes to the ball with the nearest centre; every state of a window
- * lies within spacing / 2 of some centre, so that ball holds every voxel within `reach` of it.
+ * The default obstacle distances: a lazily filled grid of small InstanceMaps (BoxMode::Merged) from the
+ * checker's OcTree. The first query in a cubic cell of `cellSize` m builds that cell's map, a ball around
+ * the cell's centre that holds every voxel within `reach` (m) of any point of the cell; later queries in the
+ * cell use it. So only the cells the smoother actually queries are built (the shortcut's chords and the
+ * windows), once per smooth() call, instead of one map over the path's whole region (half a million voxels
+ * and 0.5 s on a paper-boxes path) or a corridor of balls along the whole path (session 2: 12-30 ms).
+ *
+ * Within `reach` the answers are exact; farther obstacles may be missing from a cell's map, so distance()
+ * returns min(exact distance, reach), a lower bound of the true distance (which keeps sphere tracing on it
+ * conservative), and nearest() lists only the obstacles within reach, or, when there are none, a single
+ * entry at distance `reach` (a lower bound on the nearest obstacle's distance; its closest point is a
+ * point at that distance). Merged boxes give the same exact distance() as one box per voxel, but nearest()
+ * counts merged boxes rather than voxels (the obstacle term then sums over fewer, larger obstacles).
+ * Thread-safe: a mutex guards the cell table.
  */
-class CorridorDistance : public ObstacleDistance
+class CellDistance : public ObstacleDistance
 {
 public:
-    static constexpr double spacing = 2.0;
+    static constexpr double cellSize = 1.0;
 
-    void build(const octomap::OcTree& tree, const std::vector<Eigen::Vector3d>& points, double reach)
+    /** Forgets every cell (the tree may have changed) and sets the tree and the reach (m) for new ones. */
+    void reset(std::shared_ptr<const octomap::OcTree> tree, double reach)
     {
-        std::vector<Eigen::Vector3d> centres{points.front()};
-        double along = 0.0;
-        for (std::size_t i = 1; i < points.size(); ++i)
-        {
-            const Eigen::Vector3d d = points[i] - points[i - 1];
-            const double length = d.norm();
-            double s = spacing - along;
-            for (; s <= length; s += spacing)
-                centres.push_back(points[i - 1] + (s / length) * d);
-            along = length - (s - spacing);
-        }
-        if ((centres.back() - points.back()).norm() > 1e-9)
-            centres.push_back(points.back());
-        const double range = 0.5 * spacing + reach;
-        if (&tree == tree_ && range == range_ && centres.size() == centres_.size() &&
-            std::equal(centres.begin(), centres.end(), centres_.begin(),
-                       [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return (a - b).norm() < 1e-9; }))
-            return;
-        maps_.resize(centres.size());
+        std::lock_guard<std::mutex> lock(mutex_);
+        for (auto& cell : cells_)
+            pool_.push_back(std::move(cell.second));
+        cells_.clear();
+        tree_ = std::move(tree);
+        reach_ = reach;
         boxes_ = 0;
-        for (std::size_t i = 0; i < centres.size(); ++i)
-        {
-            if (!maps_[i])
-                maps_[i] = std::make_unique<InstanceMap>();
-            boxes_ += maps_[i]->update(tree, centres[i], range);
-        }
-        centres_ = std::move(centres);
-        tree_ = &tree;
-        range_ = range;
     }
 
-    double distance(const Eigen::Vector3d& p) const override { return map(p).distance(p); }
+    double distance(const Eigen::Vector3d& p) const override
+    {
+        return std::min(map(p).distance(p), reach_);
+    }
     std::size_t nearest(const Eigen::Vector3d& p, std::size_t k, ObstacleProximity* out) const override
     {
-        return map(p).nearest(p, k, out);
+        if (k == 0)
+            return 0;
+        std::size_t n = map(p).nearest(p, k, out);
+        while (n > 0 && out[n - 1].distance > reach_)
+            --n;
+        if (n == 0)
+        {
+            out[0].distance = reach_;
+            out[0].closestPoint = p + Eigen::Vector3d(reach_, 0.0, 0.0);
+            n = 1;
+        }
+        return n;
     }
+    /** Boxes in the cells built so far. */
     std::size_t boxes() const { return boxes_; }
+    std::size_t cells() const { return cells_.size(); }
 
 private:
     const InstanceMap& map(const Eigen::Vector3d& p) const
     {
-        std::size_t best = 0;
-        double bestDistance = std::numeric_limits<double>::infinity();
-        for (std::size_t i = 0; i < centres_.size(); ++i)
+        const Eigen::Vector3d c = (p / cellSize).array().floor();
+        const std::array<long, 3> key{static_cast<long>(c.x()), static_cast<long>(c.y()), static_cast<long>(c.z())};
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (last_ && key == lastKey_)
+            return *last_;
+        auto it = cells_.find(key);
+        if (it == cells_.end())
         {
-            const double d = (p - centres_[i]).squaredNorm();
-            if (d < bestDistance)
+            std::unique_ptr<InstanceMap> m;
+            if (!pool_.empty())
             {
-                bestDistance = d;
-                best = i;
+                m = std::move(pool_.back());
+                pool_.pop_back();
             }
+            else
+                m = std::make_unique<InstanceMap>(InstanceMap::BoxMode::Merged);
+            const double halfDiagonal = 0.5 * std::sqrt(3.0) * cellSize;
+            boxes_ += m->update(*tree_, (c.array() + 0.5).matrix() * cellSize, halfDiagonal + reach_);
+            it = cells_.emplace(key, std::move(m)).first;
         }
-        return *maps_[best];
+        last_ = it->second.get();
+        lastKey_ = key;
+        return *last_;
     }
 
-    std::vector<std::unique_ptr<InstanceMap>> maps_;
-    std::vector<Eigen::Vector3d> centres_;
-    const octomap::OcTree* tree_{nullptr};
-    double range_{0.0};
-    std::size_t boxes_{0};
+    struct KeyHash
+    {
+        std::size_t operator()(const std::array<long, 3>& k) const
+        {
+            return static_cast<std::size_t>(k[0] * 73856093L ^ k[1] * 19349663L ^ k[2] * 83492791L);
+        }
+    };
+    std::shared_ptr<const octomap::OcTree> tree_;
+    double reach_{0.0};
+    mutable std::mutex mutex_;
+    mutable std::unordered_map<std::array<long, 3>, std::unique_ptr<InstanceMap>, KeyHash> cells_;
+    mutable std::vector<std::unique_ptr<InstanceMap>> pool_;
+    mutable const InstanceMap* last_{nullptr};
+    mutable std::array<long, 3> lastKey_{};
+    mutable std::size_t boxes_{0};
 };
 
-const ObstacleDistance* ILQRSmoother::prepareDistance(const std::vector<Eigen::Vector3d>& points)
+const ObstacleDistance* ILQRSmoother::prepareDistance()
 {
     if (distance_)
         return distance_.get();
     auto checker = std::dynamic_pointer_cast<const OctoMapValidityChecker>(si_->getStateValidityChecker());
     if (!checker)
         return nullptr;
-    defaultMapTree_ = checker->treePtr(); // held so the tree outlives the maps' use of it
     if (!defaultMap_)
-        defaultMap_ = std::make_unique<CorridorDistance>();
-    defaultMap_->build(*defaultMapTree_, points, weights_.obstacleCutoff + getRobotRadius() + mapMargin);
+        defaultMap_ = std::make_unique<CellDistance>();
+    // The reach covers the obstacle term's cutoff from the vehicle's surface, and a voxel's half diagonal
+    // (voxels are taken by their centres).
+    defaultMap_->reset(checker->treePtr(),
+                       weights_.obstacleCutoff + getRobotRadius() + checker->tree().getResolution());
     return defaultMap_.get();
 }
 
@@ -355,7 +392,7 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
     std::vector<std::size_t> kept(points.size());
     for (std::size_t i = 0; i < kept.size(); ++i)
         kept[i] = i;
-    activeDistance_ = weights_.obstacle > 0.0 ? prepareDistance(points) : nullptr;
+    activeDistance_ = weights_.obstacle > 0.0 ? prepareDistance() : nullptr;
     if (shortcutFirst_)
     {
         // A straight motion is tried only when the obstacle distances show it clear (sphere tracing: every
@@ -363,12 +400,17 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
         // plus shortcutClearance). The motion validator has the final word on every motion the shortcut
         // keeps.
         const double radius = getRobotRadius();
+        // With the default distances, the pre-screen asks the checker's OcTree directly (an exact
+        // branch-and-bound search), so the chords it tries build no maps.
+        const auto checker =
+            distance_ ? nullptr
+                      : std::dynamic_pointer_cast<const OctoMapValidityChecker>(si_->getStateValidityChecker());
         auto blocked = [&](const Eigen::Vector3d& from, const Eigen::Vector3d& to)
         {
             if (!activeDistance_)
                 return false;
             const auto clearance = [&](const Eigen::Vector3d& p)
-            { return activeDistance_->distance(p) - radius; };
+            { return (checker ? checker->centreDistance(p) : activeDistance_->distance(p)) - radius; };
             return sphereTraceFreeFraction(from, to, shortcutClearance, clearance, clearance) < 1.0;
         };
         kept.assign(1, 0);
@@ -594,25 +636,38 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
                 stats.rejection = "end state not within the snap tolerance";
                 continue;
             }
-            if (trial.size() < steps + 1)
+            // The output states: every solver state and, between two of them, the model's own state at
+            // each output substep (the RK4 step of x_k under u_k over j dt / substeps), so the path has a
+            // state every dt / substeps seconds along the trajectory the controls fly.
+            const unsigned outputs = steps * outputSubsteps_ + 1;
+            if (trial.size() < outputs)
             {
                 si_->freeStates(trial);
-                trial.resize(steps + 1);
+                trial.resize(outputs);
                 si_->allocStates(trial);
             }
-            for (unsigned k = 0; k < steps; ++k)
-                writeState(window.states[k].head<3>(), window.states[k].segment<3>(6), trial[k]);
-            writeState(b, goal.segment<3>(6), trial[steps]);
-            // The first state is checked here; checkMotion(s1, s2) checks s2 (OMPL's MotionValidator
-            // contract), so the chain of motions checks every other state too.
             for (unsigned k = 0; ok && k <= steps; ++k)
                 ok = window.states[k].allFinite();
+            for (unsigned k = 0; ok && k < steps; ++k)
+            {
+                writeState(window.states[k].head<3>(), window.states[k].segment<3>(6),
+                           trial[k * outputSubsteps_]);
+                for (unsigned j = 1; ok && j < outputSubsteps_; ++j)
+                {
+                    const State xj = model.step(window.states[k], window.controls[k], dt_ * j / outputSubsteps_);
+                    ok = xj.allFinite();
+                    writeState(xj.head<3>(), xj.segment<3>(6), trial[k * outputSubsteps_ + j]);
+                }
+            }
+            writeState(b, goal.segment<3>(6), trial[outputs - 1]);
+            // The first state is checked here; checkMotion(s1, s2) checks s2 (OMPL's MotionValidator
+            // contract), so the chain of motions checks every other state too.
             if (!ok || !si_->isValid(trial[0]))
             {
                 stats.rejection = "invalid state";
                 continue;
             }
-            for (unsigned k = 0; ok && k < steps; ++k)
+            for (unsigned k = 0; ok && k + 1 < outputs; ++k)
                 ok = si_->checkMotion(trial[k], trial[k + 1]);
             if (!ok)
             {
@@ -627,7 +682,7 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
         if (stats.accepted)
         {
             changed = true;
-            for (unsigned k = 0; k <= steps; ++k)
+            for (unsigned k = 0; k <= steps * outputSubsteps_; ++k)
                 if (si_->distance(out.getState(out.getStateCount() - 1), trial[k]) > degenerateLength)
                     out.append(trial[k]);
         }

@@ -22,7 +22,7 @@ class OcTree;
 
 namespace ompl_mav
 {
-class CorridorDistance;
+class CellDistance;
 
 /**
  * Kinodynamic smoothing of a geometric path by iLQR on the quadrotor (the paper's Section III.D), used
@@ -40,10 +40,9 @@ class CorridorDistance;
  * obstacles with q * sum_i exp(-d_i) over the nearest obstacles.
  *
  * Obstacle distances come from any ObstacleDistance set with setObstacleDistance(); by default the
- * smoother builds InstanceMaps over a corridor around the path (balls every 2 m along it that hold the
- * voxels within the obstacle term's reach) from the OcTree of the space's
- * OctoMapValidityChecker (and reuses it while the tree and region stay covered). It never calls FCL
- * distance.
+ * smoother builds small InstanceMaps (merged boxes) lazily, per 1 m grid cell where the windows query
+ * them, from the OcTree of the space's OctoMapValidityChecker, afresh in every smooth() call, and its
+ * shortcut pre-screen asks the checker's exact OcTree distance. It never calls FCL distance.
  *
  * A window's trajectory replaces the polyline only if every state is valid, every motion between
  * consecutive states is valid (si->checkMotion), every control lies within the rotor bounds and its
@@ -101,11 +100,20 @@ public:
     /** Cruise speed (m/s, > 0) at the window ends and along the reference. Default 1. */
     void setCruiseSpeed(double speed);
     double getCruiseSpeed() const { return cruiseSpeed_; }
-    /** RK4 / control time step (s, > 0). Default 0.05 (the authors'). */
+    /** RK4 / control time step (s, > 0) of the iLQR problems. Default 0.1 (the authors' is 0.05; the
+     *  output keeps a state every 0.05 s through setOutputSubsteps). */
     void setTimeStep(double dt);
     double getTimeStep() const { return dt_; }
-    /** Longest part (m, > 0) of a segment a window covers on each side of its corner. Default +inf:
-     *  midpoint to midpoint, as the paper says. */
+    /** States written to the output path per control step (>= 1): the solver's state at the step's start
+     *  and the model's states (RK4 under the step's control) at j dt / substeps, j = 1 .. substeps - 1.
+     *  Every one of them is checked. windows() holds the solver's states only. Default 2: a state every
+     *  0.05 s (5 cm at 1 m/s) with the default dt, as dense as the authors' dt 0.05 at half the solve. */
+    void setOutputSubsteps(unsigned substeps);
+    unsigned getOutputSubsteps() const { return outputSubsteps_; }
+    /** Longest part (m, > 0) of a segment a window covers on each side of its corner. Default 1.5: after
+     *  the shortcut the segments are long, and a window midpoint to midpoint (the paper's, +inf here) spends
+     *  most of its horizon in straight flight that the polyline already is; capped, the straight parts
+     *  stay straight and the solve is 2-3x cheaper for nearly the same smoothness (docs/smoothing.md). */
     void setMaxWindowHalfLength(double length);
     double getMaxWindowHalfLength() const { return maxHalfLength_; }
     /** Largest distance (m) between a window's last state and its end point that is snapped. Default 0.02. */
@@ -145,8 +153,9 @@ public:
     void setSolverOptions(const ILQRSolver::Options& options) { solver_.setOptions(options); }
     const ILQRSolver::Options& getSolverOptions() const { return solver_.options(); }
 
-    /** Distances for the obstacle term; null (the default) means InstanceMaps of the checker's tree over a
-     *  corridor around the path. */
+    /** Distances for the obstacle term and the shortcut's pre-screen; null (the default) means InstanceMaps
+     *  of the checker's tree built lazily per grid cell the windows query (and the checker's exact OcTree
+     *  distance for the pre-screen). */
     void setObstacleDistance(std::shared_ptr<const ObstacleDistance> distance)
     {
         distance_ = std::move(distance);
@@ -166,7 +175,7 @@ public:
     const ObstacleDistance* obstacleDistance() const { return activeDistance_; }
 
 private:
-    const ObstacleDistance* prepareDistance(const std::vector<Eigen::Vector3d>& points);
+    const ObstacleDistance* prepareDistance();
     Eigen::Vector3d position(const ompl::base::State* state) const;
     void writeState(const Eigen::Vector3d& p, const Eigen::Vector3d& attitude,
                     ompl::base::State* state) const;
@@ -176,8 +185,9 @@ private:
     SmoothingCost cost_;
     SmoothingCost::Weights weights_;
     double cruiseSpeed_{1.0};
-    double dt_{0.05};
-    double maxHalfLength_{std::numeric_limits<double>::infinity()};
+    double dt_{0.1};
+    unsigned outputSubsteps_{2};
+    double maxHalfLength_{1.5};
     double snapTolerance_{0.02};
     unsigned maxAttempts_{3};
     double robotRadius_{-1.0};
@@ -188,8 +198,7 @@ private:
     bool trackingGuess_{true};
 
     std::shared_ptr<const ObstacleDistance> distance_;
-    std::unique_ptr<CorridorDistance> defaultMap_;
-    std::shared_ptr<const octomap::OcTree> defaultMapTree_;
+    std::unique_ptr<CellDistance> defaultMap_;
     const ObstacleDistance* activeDistance_{nullptr};
 
     std::vector<Window> windows_;
