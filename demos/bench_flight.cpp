@@ -2,7 +2,10 @@
 // and with sensor drop-outs, reporting success, collisions against the true shapes, minimum clearance,
 // replans and the planning-cycle time (map update + plan + smooth + trajectory) p50/p95 pooled over all Gen
 // cycles.
-//   bench_flight [--seeds N] [--first K] [--budget SECONDS] [--csv FILE]
+//   bench_flight [--seeds N] [--first K] [--budget SECONDS] [--csv FILE] [--clock thread_cpu|wall]
+//                [--conditions both|nominal|dropouts]
+// --clock: the clock of the planning budgets and of the planning latency the simulation charges
+// (default thread_cpu, the CPU-time latency model; see LatencyClock.h).
 // Seeds are flown in order, each nominal then with 0.5 s drop-outs every 5 s, until N seeds or the wall-clock
 // budget is used up; the report says how many were flown.
 #include <ompl_mav/environment/WorldGenerators.h>
@@ -30,7 +33,7 @@ struct Condition
     FlightFaults faults{};
     unsigned flights{0}, reached{0}, collisions{0}, collidingFlights{0};
     double minClearance{1e9};
-    std::vector<double> cycles, flightTimes, replans, wall;
+    std::vector<double> cycles, cyclesWall, flightTimes, replans, wall;
 };
 
 double parse(const std::string& option, const char* text)
@@ -56,7 +59,8 @@ int main(int argc, char** argv)
 {
     unsigned seeds = 100, first = 0;
     double budget = 1500.0;
-    std::string csvFile;
+    std::string csvFile, conditionsWanted = "both";
+    LatencyClock clock = LatencyClock::ThreadCpu;
     try
     {
         for (int i = 1; i < argc; ++i)
@@ -72,6 +76,25 @@ int main(int argc, char** argv)
                 budget = parse(o, argv[++i]);
             else if (o == "--csv")
                 csvFile = argv[++i];
+            else if (o == "--clock")
+            {
+                const std::string c = argv[++i];
+                try
+                {
+                    clock = latencyClockFromString(c);
+                }
+                catch (const std::exception& e)
+                {
+                    throw std::invalid_argument("option --clock: " + std::string(e.what()));
+                }
+            }
+            else if (o == "--conditions")
+            {
+                conditionsWanted = argv[++i];
+                if (conditionsWanted != "both" && conditionsWanted != "nominal" && conditionsWanted != "dropouts")
+                    throw std::invalid_argument("option --conditions expects both, nominal or dropouts, got '" +
+                                                conditionsWanted + "'");
+            }
             else
                 throw std::invalid_argument("unknown option '" + o + "'");
         }
@@ -111,7 +134,11 @@ int main(int argc, char** argv)
         const World world = makeForest(seed, 0.1, 0.3);
         for (Condition& c : conditions)
         {
+            if ((conditionsWanted == "nominal" && c.faults.dropoutLength > 0.0) ||
+                (conditionsWanted == "dropouts" && c.faults.dropoutLength == 0.0))
+                continue;
             FlightSettings settings = demoFlightSettings();
+            settings.replanner.clock = clock;
             settings.start = world.start;
             settings.goal = world.goal;
             settings.seed = seed;
@@ -128,6 +155,7 @@ int main(int argc, char** argv)
             for (const auto& g : r.cycles)
             {
                 c.cycles.push_back(g.total);
+                c.cyclesWall.push_back(g.wall);
                 mine.push_back(g.total);
             }
             c.flightTimes.push_back(r.flightTime);
@@ -151,21 +179,25 @@ int main(int argc, char** argv)
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-    std::printf("forest flights, seeds %u-%u (%u of %u requested, %.0f s wall)\n\n", first, first + flown - 1,
-                flown, seeds, wall);
+    std::printf("forest flights, seeds %u-%u (%u of %u requested, %.0f s wall), planning budgets and latency "
+                "on the %s clock\n\n",
+                first, first + flown - 1, flown, seeds, wall, toString(clock));
     std::printf(
         "| condition | flights | success | collisions (flights) | min clearance (m) | median flight time (s) "
-        "| median replans | planning cycle p50 (ms) | p95 (ms) | max (ms) |\n");
-    std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+        "| median replans | planning cycle p50 (ms) | p95 (ms) | max (ms) | wall p95 (ms) |\n");
+    std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
     for (const Condition& c : conditions)
     {
+        if (c.flights == 0)
+            continue;
         const DurationStatistics cyc = DurationStatistics::of(c.cycles);
+        const DurationStatistics cycWall = DurationStatistics::of(c.cyclesWall);
         const DurationStatistics ft = DurationStatistics::of(c.flightTimes);
         const DurationStatistics rp = DurationStatistics::of(c.replans);
-        std::printf("| %s | %u | %.1f %% | %u (%u) | %.3f | %.1f | %.0f | %.1f | %.1f | %.1f |\n", c.name,
+        std::printf("| %s | %u | %.1f %% | %u (%u) | %.3f | %.1f | %.0f | %.1f | %.1f | %.1f | %.1f |\n", c.name,
                     c.flights, c.flights ? 100.0 * c.reached / c.flights : 0.0, c.collisions,
                     c.collidingFlights, c.minClearance, ft.p50, rp.p50, 1e3 * cyc.p50, 1e3 * cyc.p95,
-                    1e3 * cyc.max);
+                    1e3 * cyc.max, 1e3 * cycWall.p95);
     }
     return 0;
 }

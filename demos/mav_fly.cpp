@@ -44,6 +44,8 @@ Flight:
   --time-constant S       vehicle velocity lag (s, default 0.2)
   --max-time S            simulated time limit (s, default 120)
   --map-resolution M      OctoMap resolution of the built map (m, default 0.2)
+  --clock C               clock of the planning budgets and latency: thread_cpu (default: each
+                          planning thread's CPU time, independent of other load) or wall
 Faults:
   --dropout-length S      sensor drop-out length (s)
   --dropout-period S      one drop-out every S seconds
@@ -171,6 +173,18 @@ int main(int argc, char** argv)
                 settings.timeConstant = positive(a, o);
             else if (o == "--max-time")
                 settings.maxFlightTime = positive(a, o);
+            else if (o == "--clock")
+            {
+                const std::string c = text(a, o);
+                try
+                {
+                    settings.replanner.clock = latencyClockFromString(c);
+                }
+                catch (const std::exception& e)
+                {
+                    throw std::invalid_argument("option --clock: " + std::string(e.what()));
+                }
+            }
             else if (o == "--map-resolution")
                 mapResolution = positive(a, o);
             else if (o == "--dropout-length")

@@ -8,8 +8,10 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdio>
 #include <string>
+#include <thread>
 
 using namespace ompl_mav;
 
@@ -431,4 +433,107 @@ TEST_F(ReplannerTest, RetriesWithoutANewScanContinueTheSearchWithinOneBudget)
     // a continued search gets one budget (plus scheduling slack), not the (k + 1) of a fresh retry
     for (std::size_t k = 1; k < cycles.size(); ++k)
         EXPECT_LT(cycles[k].plan, s.planningTime + 0.1) << "cycle " << k;
+}
+
+namespace
+{
+double wallSeconds(std::chrono::steady_clock::time_point start)
+{
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/** Spins until the condition is true; returns the thread CPU seconds it took. */
+double spinUntil(const ompl::base::PlannerTerminationCondition& ptc)
+{
+    const double c0 = threadCpuSeconds();
+    volatile double x = 0.0;
+    while (!ptc())
+        for (int k = 0; k < 200; ++k)
+            x = x + 1e-9 * k;
+    return threadCpuSeconds() - c0;
+}
+} // namespace
+
+TEST(LatencyClock, ThreadCpuStopwatchAndBudgetIgnoreTimeTheThreadDoesNotRun)
+{
+    // Sleeping costs no CPU: a thread-CPU budget of 20 ms is not used up by 60 ms of sleep, a wall budget
+    // is.
+    const auto cpu = latencyTerminationCondition(LatencyClock::ThreadCpu, 0.02, 5.0);
+    const auto wall = latencyTerminationCondition(LatencyClock::Wall, 0.02, 5.0);
+    const LatencyStopwatch cpuWatch(LatencyClock::ThreadCpu), wallWatch(LatencyClock::Wall);
+    EXPECT_FALSE(cpu());
+    EXPECT_FALSE(wall());
+    std::this_thread::sleep_for(std::chrono::milliseconds(60));
+    EXPECT_FALSE(cpu());
+    EXPECT_TRUE(wall());
+    EXPECT_LT(cpuWatch.seconds(), 0.015);
+    EXPECT_GE(wallWatch.seconds(), 0.06);
+    // Spinning uses it up: true after (about) 20 ms of this thread's CPU, whatever else runs.
+    const double used = spinUntil(cpu);
+    EXPECT_GT(used, 0.02 - 0.015 - 1e-3); // at most the ~15 ms of CPU the sleeping phase may have used
+    EXPECT_GE(cpuWatch.seconds(), 0.02);
+    EXPECT_LT(cpuWatch.seconds(), 0.02 + 0.01);
+    EXPECT_TRUE(cpu()); // stays true
+}
+
+TEST(LatencyClock, EveryThreadGetsItsOwnBudgetAndTheFirstWaitsForTheOthers)
+{
+    // Thread b starts 50 ms late (asleep): a does not stop b early, each uses its own 20 ms of CPU, and a's
+    // condition becomes true only once b has used its budget too.
+    const auto ptc = latencyTerminationCondition(LatencyClock::ThreadCpu, 0.02, 5.0, 2);
+    const auto start = std::chrono::steady_clock::now();
+    double usedA = 0.0, usedB = 0.0, doneA = 0.0, doneB = 0.0;
+    std::thread a([&] { usedA = spinUntil(ptc); doneA = wallSeconds(start); });
+    std::thread b(
+        [&]
+        {
+            std::this_thread::sleep_for(std::chrono::milliseconds(50));
+            usedB = spinUntil(ptc);
+            doneB = wallSeconds(start);
+        });
+    a.join();
+    b.join();
+    EXPECT_GE(usedA, 0.02);
+    EXPECT_GE(usedB, 0.02);
+    EXPECT_LT(usedA, 0.03); // a waited asleep
+    EXPECT_GE(doneA, 0.05 + 0.02 - 0.005);
+    EXPECT_GE(doneB, 0.05 + 0.02 - 0.005);
+    EXPECT_LT(doneA, 4.0);
+}
+
+TEST(LatencyClock, TheWallCapEndsABudgetThatIsNotUsed)
+{
+    const auto ptc = latencyTerminationCondition(LatencyClock::ThreadCpu, 10.0, 0.05, 2);
+    const auto start = std::chrono::steady_clock::now();
+    EXPECT_FALSE(ptc());
+    while (!ptc())
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    EXPECT_GE(wallSeconds(start), 0.05);
+    EXPECT_LT(wallSeconds(start), 2.0);
+    EXPECT_EQ(latencyClockFromString("cpu"), LatencyClock::ThreadCpu);
+    EXPECT_EQ(latencyClockFromString("wall"), LatencyClock::Wall);
+    EXPECT_STREQ(toString(LatencyClock::ThreadCpu), "thread_cpu");
+    EXPECT_THROW(latencyClockFromString("gpu"), std::invalid_argument);
+}
+
+TEST_F(ReplannerTest, WithTheCpuClockAPlanningCycleChargesItsCpuTimeAndUsesItsCpuBudget)
+{
+    // A wall of boxes with no way through: the planner uses its whole budget; with the thread-CPU clock
+    // that is planningTime of CPU, charged as the latency, and no more than the wall time it took.
+    ReplannerSettings s = smallWorld();
+    s.clock = LatencyClock::ThreadCpu;
+    s.retryBudget = 0;
+    addBox(tree, {5.0, -3.0, 0.0}, {5.2, 3.0, 3.0});
+    Replanner r(s);
+    r.onOdometry(0.0, at({4.4, 0.0, 1.0}));
+    r.onMap(0.0, tree);
+    ASSERT_TRUE(r.setGoal(0.0, {9.0, 0.0, 1.0}));
+    const double latency = r.step(0.0);
+    ASSERT_EQ(r.genCycles().size(), 1u);
+    const GenCycleTiming& c = r.genCycles()[0];
+    EXPECT_FALSE(c.success);
+    EXPECT_GE(c.plan, s.planningTime);
+    EXPECT_LT(c.plan, s.planningTime + 0.02);
+    EXPECT_GE(latency, c.total);
+    EXPECT_LE(c.total, c.wall + 1e-3);
 }

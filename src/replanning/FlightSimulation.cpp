@@ -171,6 +171,7 @@ FlightResult FlightSimulation::run(const std::function<void(const FlightStatus&)
     const Clock::time_point wallStart = Clock::now();
     const FlightSettings& s = settings_;
     FlightResult result;
+    result.clock = s.replanner.clock;
     result.minClearance = std::numeric_limits<double>::infinity();
 
     ReplannerSettings replannerSettings = s.replanner;
@@ -247,9 +248,9 @@ FlightResult FlightSimulation::run(const std::function<void(const FlightStatus&)
                 scan.origin += error;
                 for (auto& q : scan.points)
                     q += error;
-                const Clock::time_point m0 = Clock::now();
+                const LatencyStopwatch insertion(replannerSettings.clock);
                 mapper.insert(scan);
-                result.mapping.push_back(std::chrono::duration<double>(Clock::now() - m0).count());
+                result.mapping.push_back(insertion.seconds());
                 ++result.scans;
                 replanner.onMap(t, mapper.tree());
             }
@@ -326,7 +327,7 @@ std::string flightSummaryJson(const FlightResult& r, const std::string& extra)
     o << ", \"flight_time\": " << num(r.flightTime) << ", \"path_length\": " << num(r.pathLength);
     o << ", \"plans\": " << r.plans << ", \"replans\": " << r.replans << ", \"scans\": " << r.scans
       << ", \"dropouts\": " << r.dropouts << ", \"wall_time\": " << num(r.wallTime);
-    std::vector<double> map, plan, smooth, traj, total, fails;
+    std::vector<double> map, plan, smooth, traj, total, wall;
     for (const auto& c : r.cycles)
     {
         map.push_back(c.mapUpdate);
@@ -334,6 +335,7 @@ std::string flightSummaryJson(const FlightResult& r, const std::string& extra)
         smooth.push_back(c.smooth);
         traj.push_back(c.trajectory);
         total.push_back(c.total);
+        wall.push_back(c.wall);
     }
     unsigned failed = 0;
     for (const auto& c : r.cycles)
@@ -346,12 +348,14 @@ std::string flightSummaryJson(const FlightResult& r, const std::string& extra)
           << ", \"p95_ms\": " << num(1e3 * st.p95) << ", \"max_ms\": " << num(1e3 * st.max) << "}"
           << (comma ? ", " : "");
     };
-    o << ", \"stage_times\": {";
+    // stage_times are on the Replanner's clock (stage_clock); cycle_wall is the same cycles' wall time.
+    o << ", \"stage_clock\": \"" << toString(r.clock) << "\", \"stage_times\": {";
     stage("map_update", map, true);
     stage("plan", plan, true);
     stage("smooth", smooth, true);
     stage("trajectory", traj, true);
     stage("cycle", total, true);
+    stage("cycle_wall", wall, true);
     stage("exec_check", r.execChecks, true);
     stage("octomap_insert", r.mapping, false);
     o << "}, \"transitions\": [";

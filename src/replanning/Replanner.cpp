@@ -2,6 +2,7 @@
 #include <ompl_mav/planners/MultiRRTstar.h>
 #include <ompl_mav/replanning/MapMotionValidator.h>
 #include <ompl_mav/replanning/MapValidityChecker.h>
+#include <ompl_mav/replanning/LatencyClock.h>
 #include <ompl_mav/replanning/Replanner.h>
 #include <ompl_mav/smoothing/ILQRSmoother.h>
 
@@ -30,13 +31,6 @@ namespace ompl_mav
 
 namespace
 {
-using Clock = std::chrono::steady_clock;
-
-double secondsSince(Clock::time_point start)
-{
-    return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
 std::string fmt(const Eigen::Vector3d& p)
 {
     char buf[96];
@@ -99,6 +93,7 @@ Replanner::Replanner(const ReplannerSettings& settings) : settings_(settings)
     requireNonNegative(s.safetyClearance, "safetyClearance");
     requirePositive(s.horizon, "horizon");
     requirePositive(s.planningTime, "planningTime");
+    requirePositive(s.budgetWallFactor, "budgetWallFactor");
     requireNonNegative(s.smoothingTime, "smoothingTime");
     requireNonNegative(s.replanDistance, "replanDistance");
     requirePositive(s.goalTolerance, "goalTolerance");
@@ -148,6 +143,12 @@ Replanner::Replanner(const ReplannerSettings& settings) : settings_(settings)
 }
 
 Replanner::~Replanner() = default;
+
+ob::PlannerTerminationCondition Replanner::budgetCondition(double budget, unsigned threads) const
+{
+    return latencyTerminationCondition(settings_.clock, budget, settings_.budgetWallFactor * budget + 0.5,
+                                       threads);
+}
 
 void Replanner::transition(double time, ReplannerState to, const std::string& reason)
 {
@@ -348,12 +349,14 @@ double Replanner::collisionAhead(double time) const
 bool Replanner::generate(double time, std::string& why)
 {
     const ReplannerSettings& s = settings_;
-    const Clock::time_point cycleStart = Clock::now();
+    const LatencyStopwatch cycleWatch(s.clock);
+    const auto wallStart = std::chrono::steady_clock::now();
     GenCycleTiming timing;
     timing.time = time;
     auto finish = [&](bool ok)
     {
-        timing.total = secondsSince(cycleStart);
+        timing.total = cycleWatch.seconds();
+        timing.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
         timing.success = ok;
         cycles_.push_back(timing);
         checker_->setRadius(s.robotRadius + s.planningMargin);
@@ -361,10 +364,10 @@ bool Replanner::generate(double time, std::string& why)
     };
 
     // 1. InstanceMap around the vehicle.
-    Clock::time_point t0 = Clock::now();
+    LatencyStopwatch stage(s.clock);
     const bool newScan = mapDirty_;
     updateMap(time);
-    timing.mapUpdate = secondsSince(t0);
+    timing.mapUpdate = stage.seconds();
 
     // 2. Where the new trajectory starts: on the one being flown, joinLatency ahead, or at rest here.
     // (holding: where the vehicle comes to rest, which it is flying to)
@@ -422,7 +425,7 @@ bool Replanner::generate(double time, std::string& why)
     }
 
     // 3. MultiRRTstar towards the goal, or, beyond the horizon, towards the freest point on the horizon.
-    t0 = Clock::now();
+    stage.restart();
     bool towardsGoal = true;
     const Eigen::Vector3d target = planningTarget(planStart, towardsGoal);
     // A retry after the planner found nothing, from the same start to the same target on the same map and
@@ -448,8 +451,8 @@ bool Replanner::generate(double time, std::string& why)
     }
     timing.resumed = resume;
     const double budget = s.planningTime * (resume ? 1.0 : 1.0 + attempts_);
-    const ob::PlannerStatus status = planner_->solve(ob::timedPlannerTerminationCondition(budget));
-    timing.plan = secondsSince(t0);
+    const ob::PlannerStatus status = planner_->solve(budgetCondition(budget, planner_->getInstanceCount()));
+    timing.plan = stage.seconds();
     plannerFailed_ = !(status == ob::PlannerStatus::EXACT_SOLUTION ||
                        status == ob::PlannerStatus::APPROXIMATE_SOLUTION) ||
                      planner_->selectedIndex() < 0;
@@ -494,13 +497,13 @@ bool Replanner::generate(double time, std::string& why)
             continue;
         }
         og::PathGeometric smoothed(raw);
-        t0 = Clock::now();
+        stage.restart();
         bool changed = false;
         if (s.smoothingTime > 0.0 && smoothed.getStateCount() >= 3)
         {
             try
             {
-                changed = smoother_->smooth(smoothed, ob::timedPlannerTerminationCondition(s.smoothingTime));
+                changed = smoother_->smooth(smoothed, budgetCondition(s.smoothingTime, 1));
             }
             catch (const std::exception& e)
             {
@@ -508,8 +511,8 @@ bool Replanner::generate(double time, std::string& why)
                 changed = false;
             }
         }
-        timing.smooth += secondsSince(t0);
-        t0 = Clock::now();
+        timing.smooth += stage.seconds();
+        stage.restart();
         // Cruise a little below vMax so that later joins (whose first knot interval is fixed by the start
         // state) stay within the limits; then retry at the full limit.
         for (int variant = changed ? 0 : 2; variant < 4 && !trajectory; ++variant)
@@ -527,7 +530,7 @@ bool Replanner::generate(double time, std::string& why)
                 why = std::string("trajectory: ") + e.what();
             }
         }
-        timing.trajectory += secondsSince(t0);
+        timing.trajectory += stage.seconds();
         if (!trajectory)
         {
             const bool safe = planner_->rejectSelected();
@@ -544,7 +547,7 @@ bool Replanner::generate(double time, std::string& why)
         return finish(false);
     }
 
-    const double elapsed = secondsSince(cycleStart);
+    const double elapsed = cycleWatch.seconds();
     pending_.trajectory = trajectory;
     pending_.effective = time + elapsed;
     pending_.start = joined ? startTime : pending_.effective;
@@ -614,7 +617,7 @@ Eigen::Vector3d Replanner::planningTarget(const Eigen::Vector3d& start, bool& to
 
 double Replanner::step(double time)
 {
-    const Clock::time_point stepStart = Clock::now();
+    const LatencyStopwatch stepWatch(settings_.clock);
     const ReplannerSettings& s = settings_;
     if (hasPending_ && time >= pending_.effective)
     {
@@ -635,11 +638,11 @@ double Replanner::step(double time)
     if (state_ == ReplannerState::Wait)
     {
         if (!hasGoal_ || !sensorsLive(time) || (retryAfterWait_ && time - waitSince_ < s.waitRetryPeriod))
-            return secondsSince(stepStart);
+            return stepWatch.seconds();
         if (goalOccupied())
         {
             clearGoal(time, "goal " + fmt(goal_) + " refused: occupied in the map");
-            return secondsSince(stepStart);
+            return stepWatch.seconds();
         }
         attempts_ = 0;
         transition(time, ReplannerState::Gen,
@@ -656,12 +659,12 @@ double Replanner::step(double time)
             retryAfterWait_ = true;
             waitSince_ = time;
             transition(time, ReplannerState::Wait, "sensor stream interrupted while planning");
-            return secondsSince(stepStart);
+            return stepWatch.seconds();
         }
         if (goalOccupied())
         {
             clearGoal(time, "goal " + fmt(goal_) + " became occupied in the updated map");
-            return secondsSince(stepStart);
+            return stepWatch.seconds();
         }
         std::string why;
         bool generated = false;
@@ -706,7 +709,7 @@ double Replanner::step(double time)
             transition(time, ReplannerState::Gen,
                        "not successful (attempt " + std::to_string(attempts_) + " of " +
                            std::to_string(s.retryBudget + 1) + "): " + why);
-        return secondsSince(stepStart);
+        return stepWatch.seconds();
     }
 
     if (state_ == ReplannerState::Exec)
@@ -721,17 +724,16 @@ double Replanner::step(double time)
             transition(time, ReplannerState::Wait,
                        std::string("sensor stream interrupted (no ") + (depthLost ? "depth" : "odometry") +
                            " for " + fmt(depthLost ? depthGap : odometryGap) + " s)");
-            return secondsSince(stepStart);
+            return stepWatch.seconds();
         }
         const Flown* f = flownAt(time);
         if (!f && hasPending_)
-            return secondsSince(
-                stepStart); // the new trajectory takes effect once its planning latency passed
+            return stepWatch.seconds(); // the new trajectory takes effect once its planning latency passed
         if (!f)
         {
             attempts_ = 0;
             transition(time, ReplannerState::Gen, "no trajectory to execute");
-            return secondsSince(stepStart);
+            return stepWatch.seconds();
         }
         const BSplineTrajectory& traj = *f->trajectory;
         const double tau = time - f->start;
@@ -744,16 +746,16 @@ double Replanner::step(double time)
             holdPosition_ = goal_;
             transition(time, ReplannerState::Wait,
                        "goal reached (" + fmt((odometry_.position - goal_).norm()) + " m from it)");
-            return secondsSince(stepStart);
+            return stepWatch.seconds();
         }
         if (mapFresh_)
         {
-            const Clock::time_point c0 = Clock::now();
+            const LatencyStopwatch check(s.clock);
             mapFresh_ = false;
             if (mapDirty_)
                 updateMap(time);
             const double ahead = collisionAhead(time);
-            checks_.push_back(secondsSince(c0));
+            checks_.push_back(check.seconds());
             if (std::isfinite(ahead))
             {
                 if (ahead < s.brakeDistance)
@@ -762,7 +764,7 @@ double Replanner::step(double time)
                 transition(time, ReplannerState::Gen,
                            "remaining trajectory collides with the updated map " + fmt(ahead) + " m ahead" +
                                (ahead < s.brakeDistance ? " (holding position)" : ""));
-                return secondsSince(stepStart);
+                return stepWatch.seconds();
             }
         }
         if (!f->endsAtGoal && (end - odometry_.position).norm() < s.replanDistance)
@@ -770,7 +772,7 @@ double Replanner::step(double time)
             attempts_ = 0;
             transition(time, ReplannerState::Gen,
                        "horizon end near (" + fmt((end - odometry_.position).norm()) + " m left)");
-            return secondsSince(stepStart);
+            return stepWatch.seconds();
         }
         if (f->endsAtGoal && tau >= traj.duration() + 3.0)
         {
@@ -780,7 +782,7 @@ double Replanner::step(double time)
                            " m from the goal");
         }
     }
-    return secondsSince(stepStart);
+    return stepWatch.seconds();
 }
 
 } // namespace ompl_mav

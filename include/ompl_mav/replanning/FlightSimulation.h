@@ -115,10 +115,12 @@ struct FlightResult
     unsigned replans{0};
     unsigned scans{0};
     unsigned dropouts{0};
+    /** The clock of the durations below and of the planning latency (the Replanner's). */
+    LatencyClock clock{LatencyClock::ThreadCpu};
     std::vector<ReplannerTransition> transitions;
     std::vector<GenCycleTiming> cycles;
-    std::vector<double> execChecks; ///< s per Exec map check
-    std::vector<double> mapping;    ///< s per OctoMap insertion of a depth scan
+    std::vector<double> execChecks; ///< s (on `clock`) per Exec map check
+    std::vector<double> mapping;    ///< s (on `clock`) per OctoMap insertion of a depth scan
     std::vector<FlightSample> samples;
     std::vector<std::vector<Eigen::Vector3d>> planned; ///< every trajectory produced, 10 Hz samples
     double wallTime{0.0};                              ///< s the simulation took
@@ -134,10 +136,12 @@ struct FlightResult
  * A world without shapes (a loaded .bt map) is its own truth: the camera casts rays through its OcTree
  * and clearance is the exact distance to its occupied voxels.
  *
- * Planning is synchronous: the Replanner's step() runs inside the loop and measures its wall-clock
- * duration; simulated time then advances by that duration while the vehicle keeps flying the previous
- * trajectory (the replanner is busy until then, and a new trajectory takes effect only then). The
- * figures are therefore those of this machine, load included. Sensor drop-outs stop depth and
+ * Planning is synchronous: the Replanner's step() runs inside the loop and measures its duration on
+ * replanner.clock; the vehicle keeps flying the previous trajectory for that long of simulated time (the
+ * replanner is busy until then, and a new trajectory takes effect only then). With the default
+ * ThreadCpu clock (the CPU-time latency model) the latency is the planning thread's CPU time and the
+ * budgets are CPU time, so a flight does not depend on other load on the machine; with the Wall clock
+ * the figures are those of this machine, load included. Sensor drop-outs stop depth and
  * odometry; while odometry is missing for more than 0.2 s the regulator commands a hover (zero velocity).
  */
 class FlightSimulation
@@ -165,7 +169,8 @@ private:
 };
 
 /** The JSON summary of a flight (reached, collisions, min_clearance, flight_time, path_length, replans,
- *  transitions, stage times p50/p95 in ms, ...); `extra` is inserted verbatim as leading members
+ *  transitions, stage times p50/p95 in ms on the clock named by "stage_clock", the cycles' wall time as
+ *  "cycle_wall", ...); `extra` is inserted verbatim as leading members
  *  (e.g. "\"seed\": 3, "), it must end with a comma or be empty. */
 std::string flightSummaryJson(const FlightResult& result, const std::string& extra = "");
 

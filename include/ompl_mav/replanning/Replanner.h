@@ -1,5 +1,6 @@
 #pragma once
 
+#include <ompl_mav/replanning/LatencyClock.h>
 #include <ompl_mav/replanning/PDRegulator.h>
 #include <ompl_mav/trajectory/BSplineTrajectory.h>
 
@@ -50,12 +51,20 @@ struct ReplannerSettings
     double horizon{6.0};
     /** InstanceMap range around the vehicle; <= 0 means horizon + 2 m. */
     double mapRange{0.0};
-    /** MultiRRTstar instances (0 = one per hardware thread) and wall-clock budget (s) of one solve. A
+    /** The clock of the budgets below and of the planning latency step() returns (see LatencyClock):
+     *  ThreadCpu (default) makes a budget so many CPU seconds of each planning thread and the latency the
+     *  CPU time of the calling thread, independent of other load on the machine; Wall uses wall time. */
+    LatencyClock clock{LatencyClock::ThreadCpu};
+    /** Whatever the clock, a budgeted stage stops after budgetWallFactor * budget + 0.5 s of wall time
+     *  (a guard against a thread starved by other load; it makes a ThreadCpu flight load-dependent only
+     *  when the machine gives the planner less than about 1 / budgetWallFactor of a core). */
+    double budgetWallFactor{10.0};
+    /** MultiRRTstar instances (0 = one per hardware thread) and budget (s, on `clock`) of one solve. A
      *  retry continues the search (same start, target and map) with one more budget, or else the k-th
      *  retry starts afresh with (k + 1) budgets. */
     unsigned instances{2};
     double planningTime{0.03};
-    /** Wall-clock budget of the iLQR smoothing of one path; 0 turns smoothing off. */
+    /** Budget (s, on `clock`) of the iLQR smoothing of one path; 0 turns smoothing off. */
     double smoothingTime{0.03};
     /** An approximate path (not reaching the target) is used only if it ends this much closer to it. */
     double minProgress{0.5};
@@ -101,7 +110,8 @@ struct ReplannerTransition
     std::string reason;
 };
 
-/** Wall-clock durations (s) of one Gen cycle's stages. */
+/** Durations (s) of one Gen cycle's stages, on the Replanner's clock (ReplannerSettings::clock), and the
+ *  cycle's wall time. */
 struct GenCycleTiming
 {
     double time{0.0};       ///< caller's clock when the cycle ran (s)
@@ -110,6 +120,7 @@ struct GenCycleTiming
     double smooth{0.0};     ///< ILQRSmoother
     double trajectory{0.0}; ///< BSplineTrajectory fit (and re-selection after a failed fit)
     double total{0.0};      ///< the whole cycle
+    double wall{0.0};       ///< the whole cycle, wall clock (equals total with the Wall clock)
     bool success{false};
     bool resumed{false}; ///< the planner continued the previous cycle's search (same problem and map)
 };
@@ -141,9 +152,10 @@ struct DesiredState
  *   Exec -> Wait when the sensors stop or at the goal.
  *
  * The caller drives it with onOdometry(), onMap() and step() on one thread, and reads desired(t) for the
- * regulator; times are the caller's (simulated) clock in s, durations are measured wall-clock.
- * A new trajectory becomes effective at the caller's time plus the cycle's measured duration (the
- * planning latency), so a synchronous simulation stays honest.
+ * regulator; times are the caller's (simulated) clock in s, durations are measured on settings.clock
+ * (the calling thread's CPU time by default, or wall time). A new trajectory becomes effective at the
+ * caller's time plus the cycle's measured duration (the planning latency), so a synchronous simulation
+ * stays honest.
  */
 class Replanner
 {
@@ -163,7 +175,8 @@ public:
     /** A depth scan was inserted into `tree`; the tree must outlive the next step(). */
     void onMap(double time, const octomap::OcTree& tree);
 
-    /** Runs the state machine at `time`; returns the wall-clock seconds it spent (planning latency). */
+    /** Runs the state machine at `time`; returns the seconds it spent on settings().clock (the planning
+     *  latency). */
     double step(double time);
 
     /** The set point at `time`. */
@@ -172,7 +185,7 @@ public:
     ReplannerState state() const { return state_; }
     const std::vector<ReplannerTransition>& transitions() const { return transitions_; }
     const std::vector<GenCycleTiming>& genCycles() const { return cycles_; }
-    /** Wall-clock seconds of every Exec check of the remaining trajectory (map update + check). */
+    /** Seconds (on settings().clock) of every Exec check of the remaining trajectory (map update + check). */
     const std::vector<double>& execChecks() const { return checks_; }
     bool hasGoal() const { return hasGoal_; }
     bool goalReached() const { return reached_; }
@@ -199,6 +212,8 @@ private:
     };
 
     void transition(double time, ReplannerState to, const std::string& reason);
+    /** Stops after `budget` s on settings_.clock, each of `threads` planning threads counted on its own. */
+    ompl::base::PlannerTerminationCondition budgetCondition(double budget, unsigned threads) const;
     /** The yaw (rad) a trajectory leaves its start along. */
     double heading(const Flown& f) const;
     void updateMap(double time);
