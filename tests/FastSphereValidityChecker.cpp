@@ -52,6 +52,53 @@ TEST_P(FastWorlds, DistanceFieldBoundIsBelowTheExactDistanceAndTight)
     }
 }
 
+// The bit-grid search that decides the band near surfaces: exact (to 1e-9 m) against brute force over
+// every voxel wherever it answers, +inf exactly when no voxel is within the search distance; and the
+// checker's exact distance (bit grid or OcTree) equals brute force near obstacles as well as far.
+TEST_P(FastWorlds, ExactDistanceFromTheBitGridEqualsBruteForce)
+{
+    const World w = makeWorld(GetParam(), 35, 0.1, kRadius);
+    const auto si = makeSpaceInformation(w, kRadius, kStep, CollisionBackend::DistanceField);
+    const auto checker = std::dynamic_pointer_cast<const FastSphereValidityChecker>(si->getStateValidityChecker());
+    ASSERT_TRUE(checker);
+    const auto voxels = test::occupiedBoxes(*w.tree);
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> reach(0.0, 1.2);
+    std::normal_distribution<double> jitter(0.0, 0.4);
+    int answered = 0, withinReach = 0, insideVoxel = 0;
+    for (int i = 0; i < 5000; ++i)
+    {
+        Eigen::Vector3d p = uniformIn(w, rng);
+        if (i % 2)  // near a voxel: where the band lies
+        {
+            const auto& v = voxels[rng() % voxels.size()];
+            p = (0.5 * (v.min + v.max) + Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng))).cwiseMax(w.lower).cwiseMin(w.upper);
+        }
+        const double exact = test::bruteDistance(voxels, p);
+        insideVoxel += exact == 0.0;
+        const double r = reach(rng);
+        double d = -1.0;
+        if (checker->field().exactDistance(p, r, d))
+        {
+            ++answered;
+            if (exact <= r)
+            {
+                ++withinReach;
+                EXPECT_NEAR(d, exact, 1e-9) << p.transpose() << " within " << r;
+            }
+            else
+                EXPECT_TRUE(std::isinf(d)) << p.transpose() << " within " << r << " gave " << d << ", exact " << exact;
+        }
+        EXPECT_NEAR(checker->exactCentreDistance(p), exact, 1e-9) << p.transpose();
+    }
+    EXPECT_GT(answered, 4000);
+    EXPECT_GT(withinReach, 1000);
+    EXPECT_GT(insideVoxel, 50);
+    // outside the grid nothing is known
+    double d = 0.0;
+    EXPECT_FALSE(checker->field().exactDistance(checker->field().origin() - Eigen::Vector3d::Constant(0.05), 0.1, d));
+}
+
 // 100,000 random states: the fast checker gives FCL's answer. Only states whose exact voxel distance is
 // within 1e-6 m of the radius (FCL's contact tolerance) may differ.
 TEST_P(FastWorlds, AgreesWithTheFclCheckerOnStates)

@@ -48,7 +48,7 @@ double ClearanceMotionValidator::freeFraction(const ompl::base::State* s1, const
     }
     return sphereTraceFreeFraction(
         a, b, minStep_, [this](const Eigen::Vector3d& p) { return checker_->clearanceLowerBound(p); },
-        [this, radius](const Eigen::Vector3d& p) { return checker_->centreDistance(p) - radius; });
+        [this, radius](const Eigen::Vector3d& p) { return checker_->exactCentreDistance(p) - radius; });
 }
 
 bool ClearanceMotionValidator::checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const

@@ -4,6 +4,8 @@
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/SE3StateSpace.h>
 
+#include <cmath>
+
 namespace ompl_mav
 {
 namespace
@@ -36,7 +38,28 @@ bool FastSphereValidityChecker::sphereFree(const Eigen::Vector3d& p, double radi
         return true;
     if (field_->upperBound(p) <= radius)
         return false;
-    return centreDistance(p) > radius;  // the band about one voxel thick around the surface
+    // the band about one voxel thick around the surface: is any occupied voxel within the radius?
+    double d;
+    if (field_->exactDistance(p, radius, d))
+        return d > radius;
+    return centreDistance(p) > radius;
+}
+
+double FastSphereValidityChecker::exactCentreDistance(const Eigen::Vector3d& p) const
+{
+    // Near obstacles the bit grid within the field's upper bound holds the answer; far from them (a
+    // search cube of more than ~1 m) the OcTree's branch and bound is cheaper than scanning the rows.
+    constexpr double kGridSearchLimit = 1.0;  // m
+    const double upper = field_->upperBound(p);
+    double d;
+    if (upper <= kGridSearchLimit && field_->exactDistance(p, upper, d) && std::isfinite(d))
+        return d;  // (a voxel within the bound always exists; +inf would only mean rounding: ask the OcTree)
+    return centreDistance(p);
+}
+
+double FastSphereValidityChecker::clearance(const ompl::base::State* state) const
+{
+    return exactCentreDistance(position(state)) - robotRadius();
 }
 
 }  // namespace ompl_mav

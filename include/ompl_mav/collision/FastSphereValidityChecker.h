@@ -12,8 +12,9 @@ namespace ompl_mav
  * The fast path for sphere vehicles: validity from distances, not from FCL. A state is valid when the
  * distance from the sphere's centre to the nearest occupied voxel box exceeds the radius (m). The
  * DistanceField's O(1) lower bound decides almost every query; only states within about one voxel
- * diagonal of the radius fall back to the exact OcTree search, so answers equal FCL's up to FCL's contact
- * tolerance at the surface. clearance() stays exact (distance minus radius).
+ * diagonal of the radius ask the field's exact bit-grid search (the OcTree search where that would leave
+ * the grid), so answers equal FCL's up to FCL's contact tolerance at the surface. clearance() stays exact
+ * (distance minus radius).
  *
  * It is an OctoMapValidityChecker (same constructor data, same unknown-space setting, same counters), so
  * everything that works with the FCL checker works with this one; choose it for the whole pipeline with
@@ -29,6 +30,14 @@ public:
     /** From the field's bounds, exact in the band where they straddle `radius`; with unknown space
      *  counted as occupied (not in the field) the FCL query answers. */
     bool sphereFree(const Eigen::Vector3d& centre, double radius) const override;
+
+    /** Exact clearance: the distance from the centre to the nearest occupied voxel box minus the radius
+     *  (m), from the field's bit grid near surfaces and the OcTree search elsewhere. */
+    double clearance(const ompl::base::State* state) const override;
+
+    /** The exact distance (m) from p to the nearest occupied voxel box (0 inside, +inf with none): equal to
+     *  OctoMapValidityChecker::centreDistance, faster near obstacles. */
+    double exactCentreDistance(const Eigen::Vector3d& p) const;
 
     /** Clearance (m) of the sphere at p from the field alone: never above the exact clearance. */
     double clearanceLowerBound(const Eigen::Vector3d& p) const { return field_->lowerBound(p) - robotRadius(); }
