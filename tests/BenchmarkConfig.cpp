@@ -173,6 +173,9 @@ TEST(BenchmarkConfig, MalformedValues)
     expectError(head + "resolution = 0\n", 3, "problem.resolution", "must be positive");
     expectError(head + "motion_step = nan\n", 3, "problem.motion_step", "finite");
     expectError(head + "checker = magic\n", 3, "problem.checker", "unknown checker 'magic'");
+    expectError(head + "checker = fcl, magic\n", 3, "problem.checker", "unknown checker 'magic'");
+    expectError(head + "checker = fcl fcl\n", 3, "problem.checker", "checker 'fcl' listed twice");
+    expectError(head + "checker = ,\n", 3, "problem.checker", "empty value");
     expectError(head + "name =\n", 3, "problem.name", "empty value");
     expectError("[benchmark]\ntime_limit = 0\n", 2, "benchmark.time_limit", "must be positive");
     expectError("[benchmark]\nmem_limit = -1\n", 2, "benchmark.mem_limit", "must be positive");
@@ -294,6 +297,15 @@ TEST(BenchmarkConfig, ShippedProblemFilesParseAndConfigurePlanners)
 #include <ompl_mav/collision/ClearanceMotionValidator.h>
 #include <ompl_mav/collision/FastSphereValidityChecker.h>
 
+TEST(BenchmarkConfig, SeveralCheckersAreListedInFileOrder)
+{
+    std::string text = kMinimal;
+    text.replace(text.find("[benchmark]"), 0, "checker = distance-field,fcl\n");
+    const BenchmarkConfig c = parse(text);
+    EXPECT_EQ(c.checkers, (std::vector<std::string>{"distance-field", "fcl"}));
+    EXPECT_EQ(c.checker, "distance-field");
+}
+
 // The `checker` key switches the whole space: checker and motion validator of the chosen backend.
 TEST(BenchmarkConfig, CheckerKeyChoosesTheCollisionBackend)
 {
@@ -303,6 +315,7 @@ TEST(BenchmarkConfig, CheckerKeyChoosesTheCollisionBackend)
         text.replace(text.find("[benchmark]"), 0, "resolution = 0.4\nchecker = " + checker + "\n");
         const BenchmarkConfig c = parse(text);
         EXPECT_EQ(c.checker, checker);
+        EXPECT_EQ(c.checkers, std::vector<std::string>{checker});
         const ompl_mav::World world = makeConfigWorld(c, 0);
         const auto si = makeConfigSpace(c, world);
         const bool fast = std::dynamic_pointer_cast<const ompl_mav::FastSphereValidityChecker>(

@@ -89,4 +89,46 @@ TEST(MavBenchmarkLog, LoadsIntoPlannerArenaDatabase)
     boost::filesystem::remove_all(dir);
 }
 
+// `checker = fcl distance-field`: each world runs once per checker in one process, on the same world;
+// the logs are named by checker, the experiments carry it, and both checkers solve every run.
+TEST(MavBenchmarkLog, SeveralCheckersRunInOneBenchmark)
+{
+    const std::string script = findStatisticsScript();
+    if (script.empty())
+        GTEST_SKIP() << "ompl_benchmark_statistics is not installed (Debian package ompl-demos)";
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+
+    const boost::filesystem::path dir =
+        boost::filesystem::temp_directory_path() / boost::filesystem::unique_path("mav-benchmark-%%%%%%%%");
+    boost::filesystem::create_directories(dir);
+    std::istringstream problem(
+        "[problem]\nname = both\nworld = paper-boxes\nseed = 4\nworlds = 2\nresolution = 0.2\n"
+        "checker = fcl, distance-field\n"
+        "[benchmark]\ntime_limit = 5\nrun_count = 2\nfirst_solution = true\noutput = " +
+        dir.string() + "\n[planner]\nrrtstar =\n");
+    const ompl_mav::BenchmarkConfig config = ompl_mav::parseBenchmarkConfig(problem, (dir / "both.cfg").string());
+    const auto logs = ompl_mav::runBenchmark(config, false);
+    ASSERT_EQ(logs.size(), 4u);
+    EXPECT_EQ(logs[0], (dir / "both-fcl-seed4.log").string());
+    EXPECT_EQ(logs[1], (dir / "both-distance-field-seed4.log").string());
+    EXPECT_EQ(logs[3], (dir / "both-distance-field-seed5.log").string());
+
+    const std::string db = (dir / "both.db").string();
+    std::string all;
+    for (const auto& log : logs)
+        all += " " + log;
+    run(script + all + " -d " + db + " 2>&1");
+    const std::string query =
+        "import sqlite3, sys\n"
+        "c = sqlite3.connect(sys.argv[1])\n"
+        "for row in c.execute('select e.checker, count(distinct e.world_seed), count(*), sum(r.solved) "
+        "from runs r join experiments e on r.experimentid = e.id group by e.checker order by e.checker'):\n"
+        "    print(row)\n";
+    std::ofstream((dir / "query.py").string()) << query;
+    const std::string rows = run("python3 " + (dir / "query.py").string() + " " + db);
+    EXPECT_NE(rows.find("('distance-field', 2, 4, 4)"), std::string::npos) << rows;
+    EXPECT_NE(rows.find("('fcl', 2, 4, 4)"), std::string::npos) << rows;
+    boost::filesystem::remove_all(dir);
+}
+
 } // namespace

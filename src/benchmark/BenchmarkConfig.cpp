@@ -376,9 +376,24 @@ BenchmarkConfig parseBenchmarkConfig(std::istream& in, const std::string& file)
                 config.world = s;
             else if (key == "problem.checker")
             {
-                if (std::find(checkerNames().begin(), checkerNames().end(), s) == checkerNames().end())
-                    bad("unknown checker '" + s + "'");
-                config.checker = s;
+                std::vector<std::string> listed;
+                std::istringstream words(s);
+                for (std::string word; std::getline(words, word, ',');)
+                {
+                    std::istringstream names(word);
+                    for (std::string name; names >> name;)
+                    {
+                        if (std::find(checkerNames().begin(), checkerNames().end(), name) == checkerNames().end())
+                            bad("unknown checker '" + name + "'");
+                        if (std::find(listed.begin(), listed.end(), name) != listed.end())
+                            bad("checker '" + name + "' listed twice");
+                        listed.push_back(name);
+                    }
+                }
+                if (listed.empty())
+                    bad("empty value");
+                config.checkers = listed;
+                config.checker = listed.front();
             }
             else
                 config.output = s;

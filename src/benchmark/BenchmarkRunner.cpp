@@ -10,6 +10,7 @@
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/config.h>
 #include <ompl/geometric/SimpleSetup.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
 #include <ompl/tools/benchmark/Benchmark.h>
 
 #include <octomap/OcTree.h>
@@ -307,163 +308,185 @@ std::vector<ob::PlannerPtr> makeConfigPlanners(const BenchmarkConfig& config,
     return planners;
 }
 
-std::string benchmarkLogPath(const BenchmarkConfig& config, unsigned index)
+std::string experimentName(const BenchmarkConfig& config, unsigned index)
 {
-    return (boost::filesystem::path(config.output) /
-            (sanitise(config.name) + "-seed" + std::to_string(config.seed + index) + ".log"))
-        .string();
+    const std::string checker = config.checkers.size() > 1 ? "-" + config.checker : "";
+    return sanitise(config.name) + sanitise(checker) + "-seed" + std::to_string(config.seed + index);
 }
 
-std::vector<std::string> runBenchmark(const BenchmarkConfig& config, bool progress)
+std::string benchmarkLogPath(const BenchmarkConfig& config, unsigned index)
 {
-    boost::filesystem::create_directories(config.output);
+    return (boost::filesystem::path(config.output) / (experimentName(config, index) + ".log")).string();
+}
+
+std::vector<std::string> runBenchmark(const BenchmarkConfig& file, bool progress)
+{
+    boost::filesystem::create_directories(file.output);
     const std::vector<double> costTimes{0.1, 1.0};
     const std::vector<std::string> costKeys{"cost at 100 ms REAL", "cost at 1 s REAL"};
 
-    ProgressBar bar(progress,
-                    static_cast<std::size_t>(config.worlds) * config.planners.size() * config.runCount);
+    ProgressBar bar(progress, static_cast<std::size_t>(file.worlds) * file.checkers.size() * file.planners.size() *
+                                  file.runCount);
     std::vector<std::string> logs;
-    for (unsigned w = 0; w < config.worlds; ++w)
+    for (unsigned w = 0; w < file.worlds; ++w)
     {
-        const World world = makeConfigWorld(config, w);
-        ob::SpaceInformationPtr si = makeConfigSpace(config, world);
-        ob::StateValidityCheckerPtr innermost = si->getStateValidityChecker();
-        if (const auto timed = std::dynamic_pointer_cast<TimedValidityChecker>(innermost))
-            innermost = timed->inner();
-        const auto checker = std::dynamic_pointer_cast<OctoMapValidityChecker>(innermost);
+        const World world = makeConfigWorld(file, w);
+        // one experiment per checker on the same world, start and goal
+        for (const std::string& checkerName : file.checkers)
+        {
+            BenchmarkConfig config = file;
+            config.checker = checkerName;
+            ob::SpaceInformationPtr si = makeConfigSpace(config, world);
+            ob::StateValidityCheckerPtr innermost = si->getStateValidityChecker();
+            if (const auto timed = std::dynamic_pointer_cast<TimedValidityChecker>(innermost))
+                innermost = timed->inner();
+            const auto checker = std::dynamic_pointer_cast<OctoMapValidityChecker>(innermost);
 
-        og::SimpleSetup setup(si);
-        ob::ScopedState<> start(si), goal(si);
-        setPosition(start, world.start);
-        setPosition(goal, world.goal);
-        setup.setStartAndGoalStates(start, goal);
-        auto objective = std::make_shared<ob::PathLengthOptimizationObjective>(si);
-        if (config.firstSolution)
-            objective->setCostThreshold(ob::Cost(std::numeric_limits<double>::infinity()));
-        setup.setOptimizationObjective(objective);
+            og::SimpleSetup setup(si);
+            ob::ScopedState<> start(si), goal(si);
+            setPosition(start, world.start);
+            setPosition(goal, world.goal);
+            setup.setStartAndGoalStates(start, goal);
+            auto objective = std::make_shared<ob::PathLengthOptimizationObjective>(si);
+            if (config.firstSolution)
+                objective->setCostThreshold(ob::Cost(std::numeric_limits<double>::infinity()));
+            setup.setOptimizationObjective(objective);
 
-        auto recorder = std::make_shared<SolutionRecorder>();
-        setup.getProblemDefinition()->setIntermediateSolutionCallback(
-            [recorder](const ob::Planner*, const std::vector<const ob::State*>&, const ob::Cost& cost)
-            { recorder->record(cost.value()); });
+            auto recorder = std::make_shared<SolutionRecorder>();
+            setup.getProblemDefinition()->setIntermediateSolutionCallback(
+                [recorder](const ob::Planner*, const std::vector<const ob::State*>&, const ob::Cost& cost)
+                { recorder->record(cost.value()); });
 
-        const std::uint64_t seed = config.seed + w;
-        MavBenchmark benchmark(setup, sanitise(config.name) + "-seed" + std::to_string(seed));
-        benchmark.addExperimentParameter("world", "TEXT", config.world);
-        benchmark.addExperimentParameter("world_seed", "INTEGER", std::to_string(seed));
-        benchmark.addExperimentParameter("robot_radius", "REAL", realString(config.robotRadius));
-        benchmark.addExperimentParameter("map_resolution", "REAL", realString(world.tree->getResolution()));
-        benchmark.addExperimentParameter("first_solution", "BOOLEAN", config.firstSolution ? "1" : "0");
-        benchmark.addExperimentParameter("checker", "TEXT", config.checker);
-        for (const ob::PlannerPtr& planner : makeConfigPlanners(config, si, world))
-            benchmark.addPlanner(planner);
+            const std::uint64_t seed = config.seed + w;
+            MavBenchmark benchmark(setup, experimentName(config, w));
+            benchmark.addExperimentParameter("world", "TEXT", config.world);
+            benchmark.addExperimentParameter("world_seed", "INTEGER", std::to_string(seed));
+            benchmark.addExperimentParameter("robot_radius", "REAL", realString(config.robotRadius));
+            benchmark.addExperimentParameter("map_resolution", "REAL", realString(world.tree->getResolution()));
+            benchmark.addExperimentParameter("first_solution", "BOOLEAN", config.firstSolution ? "1" : "0");
+            benchmark.addExperimentParameter("checker", "TEXT", config.checker);
+            for (const ob::PlannerPtr& planner : makeConfigPlanners(config, si, world))
+                benchmark.addPlanner(planner);
 
-        benchmark.setPreRunEvent(
-            [&, w](const ob::PlannerPtr& planner)
-            {
-                bar.step(w, config.worlds, planner->getName());
-                if (checker)
-                    checker->resetCounters();
-                StageTimers::global().reset();
-                recorder->start();
-            });
-        benchmark.setPostRunEvent(
-            [&](const ob::PlannerPtr& planner, ot::Benchmark::RunProperties& run)
-            {
-                const std::uint64_t checksAtEnd = checker ? checker->collisionChecks() : 0;
-                double stageSeconds[static_cast<int>(Stage::Count)];
-                for (int s = 0; s < static_cast<int>(Stage::Count); ++s)
-                    stageSeconds[s] = StageTimers::global().seconds(static_cast<Stage>(s));
-                const bool timedNearest = StageTimers::global().calls(Stage::NearestNeighbours) > 0;
-
-                // Before this event the benchmark checked the solution path twice (at the space's segment
-                // factor and at four times it), on the planning thread: replay those checks and subtract
-                // their queries and time, so only the planner's own collision checking is reported.
-                std::uint64_t verificationChecks = 0;
-                double verificationSeconds = 0.0;
-                if (setup.haveSolutionPath())
+            benchmark.setPreRunEvent(
+                [&, w](const ob::PlannerPtr& planner)
                 {
+                    bar.step(w, config.worlds, planner->getName());
                     if (checker)
                         checker->resetCounters();
                     StageTimers::global().reset();
-                    og::PathGeometric path = setup.getSolutionPath();
-                    path.check();
-                    const unsigned factor = si->getStateSpace()->getValidSegmentCountFactor();
-                    si->getStateSpace()->setValidSegmentCountFactor(factor * 4);
-                    path.check();
-                    si->getStateSpace()->setValidSegmentCountFactor(factor);
-                    verificationChecks = checker ? checker->collisionChecks() : 0;
-                    verificationSeconds = StageTimers::global().seconds(Stage::CollisionChecking);
-                }
-                if (checker)
-                    run["collision checks INTEGER"] = std::to_string(
-                        checksAtEnd > verificationChecks ? checksAtEnd - verificationChecks : 0);
-
-                const auto solutions = recorder->solutions();
-                if (!solutions.empty())
+                    recorder->start();
+                });
+            benchmark.setPostRunEvent(
+                [&](const ob::PlannerPtr& planner, ot::Benchmark::RunProperties& run)
                 {
-                    run["time to first solution REAL"] = realString(solutions.front().first);
-                    if (recorder->cpuToFirstSolution() >= 0.0)
-                        run["cpu time to first solution REAL"] = realString(recorder->cpuToFirstSolution());
-                    run["first solution cost REAL"] = realString(solutions.front().second);
-                }
-                for (std::size_t k = 0; k < costTimes.size(); ++k)
-                    if (config.timeLimit >= costTimes[k])
-                        run[costKeys[k]] = realString(bestCostAt(solutions, costTimes[k]));
-                if (config.stageTiming)
-                {
-                    stageSeconds[static_cast<int>(Stage::CollisionChecking)] = std::max(
-                        0.0, stageSeconds[static_cast<int>(Stage::CollisionChecking)] - verificationSeconds);
-                    const double planning = std::stod(run["time REAL"]);
-                    // A planner that times its own stages (AdaptiveRRTstar) replaces the wrappers' figures
-                    // and adds rewiring; "other" is the planning time none of the stages took.
-                    PlannerStageTimes own;
-                    const bool measuredInside = plannerStageTimes(*planner, own);
-                    std::vector<std::pair<std::string, double>> stages;
-                    if (measuredInside)
-                        stages = {{"collision checking", own.collisionChecking},
-                                  {"sampling", own.sampling},
-                                  {"nearest neighbours", own.nearestNeighbours},
-                                  {"rewiring", own.rewiring}};
-                    else
-                    {
-                        stages = {{"collision checking", stageSeconds[static_cast<int>(Stage::CollisionChecking)]},
-                                  {"sampling", stageSeconds[static_cast<int>(Stage::Sampling)]}};
-                        if (timedNearest)
-                            stages.emplace_back("nearest neighbours",
-                                                stageSeconds[static_cast<int>(Stage::NearestNeighbours)]);
-                    }
-                    double measured = 0.0;
-                    for (const auto& stage : stages)
-                        measured += stage.second;
-                    if (measuredInside)
-                    {
-                        // The planner's own rest, and what OMPL's harness adds around solve() (mostly
-                        // joining its termination-condition thread, which sleeps in 1 ms steps).
-                        stages.emplace_back("other", own.other);
-                        stages.emplace_back("outside solve", std::max(0.0, planning - measured - own.other));
-                    }
-                    else
-                        stages.emplace_back("other", std::max(0.0, planning - measured));
-                    for (const auto& [name, seconds] : stages)
-                    {
-                        run[name + " time REAL"] = realString(seconds);
-                        run[name + " share REAL"] = realString(planning > 0.0 ? seconds / planning : 0.0);
-                    }
-                }
-            });
+                    const std::uint64_t checksAtEnd = checker ? checker->collisionChecks() : 0;
+                    double stageSeconds[static_cast<int>(Stage::Count)];
+                    for (int s = 0; s < static_cast<int>(Stage::Count); ++s)
+                        stageSeconds[s] = StageTimers::global().seconds(static_cast<Stage>(s));
+                    const bool timedNearest = StageTimers::global().calls(Stage::NearestNeighbours) > 0;
 
-        ot::Benchmark::Request request(config.timeLimit, config.memLimit, config.runCount);
-        request.displayProgress = false;
-        request.saveConsoleOutput = false;
-        request.simplify = false;
-        benchmark.benchmark(request);
-        benchmark.completeFromProgress(costTimes, costKeys, config.firstSolution);
+                    // Before this event the benchmark checked the solution path twice (at the space's segment
+                    // factor and at four times it), on the planning thread: replay those checks and subtract
+                    // their queries and time, so only the planner's own collision checking is reported.
+                    std::uint64_t verificationChecks = 0;
+                    double verificationSeconds = 0.0;
+                    if (setup.haveSolutionPath())
+                    {
+                        if (checker)
+                            checker->resetCounters();
+                        StageTimers::global().reset();
+                        og::PathGeometric path = setup.getSolutionPath();
+                        path.check();
+                        const unsigned factor = si->getStateSpace()->getValidSegmentCountFactor();
+                        si->getStateSpace()->setValidSegmentCountFactor(factor * 4);
+                        path.check();
+                        si->getStateSpace()->setValidSegmentCountFactor(factor);
+                        verificationChecks = checker ? checker->collisionChecks() : 0;
+                        verificationSeconds = StageTimers::global().seconds(Stage::CollisionChecking);
+                    }
+                    if (checker)
+                        run["collision checks INTEGER"] = std::to_string(
+                            checksAtEnd > verificationChecks ? checksAtEnd - verificationChecks : 0);
 
-        const std::string path = benchmarkLogPath(config, w);
-        if (!benchmark.saveResultsToFile(path.c_str()))
-            throw std::runtime_error("mav_benchmark: cannot write the log '" + path + "'");
-        logs.push_back(path);
+                    const auto solutions = recorder->solutions();
+                    if (!solutions.empty())
+                    {
+                        run["time to first solution REAL"] = realString(solutions.front().first);
+                        if (recorder->cpuToFirstSolution() >= 0.0)
+                            run["cpu time to first solution REAL"] = realString(recorder->cpuToFirstSolution());
+                        run["first solution cost REAL"] = realString(solutions.front().second);
+                    }
+                    for (std::size_t k = 0; k < costTimes.size(); ++k)
+                        if (config.timeLimit >= costTimes[k])
+                            run[costKeys[k]] = realString(bestCostAt(solutions, costTimes[k]));
+                    if (config.stageTiming)
+                    {
+                        stageSeconds[static_cast<int>(Stage::CollisionChecking)] = std::max(
+                            0.0, stageSeconds[static_cast<int>(Stage::CollisionChecking)] - verificationSeconds);
+                        const double planning = std::stod(run["time REAL"]);
+                        // A planner that times its own stages (AdaptiveRRTstar) replaces the wrappers' figures
+                        // and adds rewiring; "other" is the planning time none of the stages took.
+                        PlannerStageTimes own;
+                        const bool measuredInside = plannerStageTimes(*planner, own);
+                        std::vector<std::pair<std::string, double>> stages;
+                        if (measuredInside)
+                            stages = {{"collision checking", own.collisionChecking},
+                                      {"sampling", own.sampling},
+                                      {"nearest neighbours", own.nearestNeighbours},
+                                      {"rewiring", own.rewiring}};
+                        else
+                        {
+                            stages = {{"collision checking", stageSeconds[static_cast<int>(Stage::CollisionChecking)]},
+                                      {"sampling", stageSeconds[static_cast<int>(Stage::Sampling)]}};
+                            if (timedNearest)
+                                stages.emplace_back("nearest neighbours",
+                                                    stageSeconds[static_cast<int>(Stage::NearestNeighbours)]);
+                        }
+                        double measured = 0.0;
+                        for (const auto& stage : stages)
+                            measured += stage.second;
+                        if (measuredInside)
+                        {
+                            // The planner's own rest, and what OMPL's harness adds around solve() (mostly
+                            // joining its termination-condition thread, which sleeps in 1 ms steps).
+                            stages.emplace_back("other", own.other);
+                            stages.emplace_back("outside solve", std::max(0.0, planning - measured - own.other));
+                        }
+                        else
+                            stages.emplace_back("other", std::max(0.0, planning - measured));
+                        for (const auto& [name, seconds] : stages)
+                        {
+                            run[name + " time REAL"] = realString(seconds);
+                            run[name + " share REAL"] = realString(planning > 0.0 ? seconds / planning : 0.0);
+                        }
+                    }
+                });
+
+            // Warm-up: one untimed solve per experiment (OMPL's RRTstar on a copy of the problem, at most
+            // 50 ms). A fresh world's first solve paid 3-14 ms of wall time beyond its CPU time
+            // (time_to_first_solution >> cpu_time_to_first_solution, for whichever planner ran first,
+            // and never after), which with run_count = 1 fell on the same planner in every world.
+            {
+                og::RRTstar warmUp(si);
+                const ob::ProblemDefinitionPtr copy = setup.getProblemDefinition()->clone();
+                copy->setIntermediateSolutionCallback({});
+                warmUp.setProblemDefinition(copy);
+                warmUp.solve(ob::timedPlannerTerminationCondition(std::min(0.05, config.timeLimit)));
+            }
+
+            ot::Benchmark::Request request(config.timeLimit, config.memLimit, config.runCount);
+            request.displayProgress = false;
+            request.saveConsoleOutput = false;
+            request.simplify = false;
+            benchmark.benchmark(request);
+            benchmark.completeFromProgress(costTimes, costKeys, config.firstSolution);
+
+            const std::string path = benchmarkLogPath(config, w);
+            if (!benchmark.saveResultsToFile(path.c_str()))
+                throw std::runtime_error("mav_benchmark: cannot write the log '" + path + "'");
+            logs.push_back(path);
+        }
     }
     bar.finish();
     return logs;

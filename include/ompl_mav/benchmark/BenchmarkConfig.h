@@ -45,7 +45,9 @@ struct PlannerConfig
  *
  * [problem]   name, world (paper-boxes | forest | path to a .bt/.ot map, relative to the file),
  *             seed (first world seed, default 0), worlds (how many seeds, default 1), robot_radius (0.3),
- *             resolution (voxel size of generated worlds, 0.1), motion_step (0.05), checker (fcl | distance-field),
+ *             resolution (voxel size of generated worlds, 0.1), motion_step (0.05), checker (fcl | distance-field, or several
+ *             separated by spaces or commas: each world then runs once per checker, in one process, its
+ *             experiment and log named NAME-CHECKER-seedN),
  *             start.x/y/z and goal.x/y/z (default: the generated world's; required for a map),
  *             volume.min.x/y/z and volume.max.x/y/z (required for a map; not allowed otherwise).
  * [benchmark] time_limit (required), mem_limit (4096), run_count (required), output (directory of the
@@ -66,7 +68,8 @@ struct BenchmarkConfig
     double robotRadius{0.3};
     double resolution{0.1};
     double motionStep{0.05};
-    std::string checker{"fcl"};
+    std::string checker{"fcl"};                    ///< the checker of this experiment (the first listed)
+    std::vector<std::string> checkers{"fcl"};      ///< every checker listed, in file order
     std::optional<Eigen::Vector3d> start;
     std::optional<Eigen::Vector3d> goal;
     std::optional<Eigen::Vector3d> volumeMin;

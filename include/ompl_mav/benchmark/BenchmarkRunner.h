@@ -27,7 +27,11 @@ std::vector<ompl::base::PlannerPtr> makeConfigPlanners(const BenchmarkConfig& co
                                                        const ompl::base::SpaceInformationPtr& si,
                                                        const World& world);
 
-/** Where the log of world `index` goes: OUTPUT/NAME-seedK.log. */
+/** The experiment of world `index` with config.checker: NAME-seedK, or NAME-CHECKER-seedK when the file
+ *  lists several checkers. */
+std::string experimentName(const BenchmarkConfig& config, unsigned index);
+
+/** Where that experiment's log goes: OUTPUT/<experimentName>.log. */
 std::string benchmarkLogPath(const BenchmarkConfig& config, unsigned index);
 
 /**
