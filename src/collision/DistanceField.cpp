@@ -168,7 +168,7 @@ bool DistanceField::exactDistance(const Eigen::Vector3d& p, double maxDistance, 
 
 DistanceField::DistanceField(const octomap::OcTree& tree, const Eigen::Vector3d& lower, const Eigen::Vector3d& upper,
                              double margin)
-  : resolution_(tree.getResolution()), slack_(std::sqrt(3.0) * tree.getResolution() + 1e-5)
+  : resolution_(tree.getResolution()), halfDiagonal_(0.5 * std::sqrt(3.0) * tree.getResolution() + kRounding)
 {
     if (!(upper.array() > lower.array()).all() || !(margin >= 0.0))
         throw std::invalid_argument("DistanceField: empty box or negative margin");

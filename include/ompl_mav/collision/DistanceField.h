@@ -39,25 +39,27 @@ public:
     DistanceField(const octomap::OcTree& tree, const Eigen::Vector3d& lower, const Eigen::Vector3d& upper,
                   double margin = 1.0);
 
-    /** A lower bound (m) on the distance from p to the nearest occupied voxel box; 0 inside one. */
+    /** A lower bound (m) on the distance from p to the nearest occupied voxel box; 0 inside one. From the
+     *  stored centre-to-centre distance D of p's cell: the nearest box is at least D - |p - cell centre|
+     *  - (half a cell diagonal) away. */
     double lowerBound(const Eigen::Vector3d& p) const
     {
-        double toBoundary;
-        const float centre = cellAt(p, toBoundary);
+        double toBoundary, offset;
+        const float centre = cellAt(p, toBoundary, offset);
         if (toBoundary <= 0.0)
             return 0.0;
-        return std::max(0.0, std::min(static_cast<double>(centre) - slack_, toBoundary));
+        return std::max(0.0, std::min(static_cast<double>(centre) - offset - halfDiagonal_, toBoundary));
     }
 
     /** An upper bound (m) on that distance: the nearest site's box is no farther than its centre, which is
-     *  within half a cell diagonal of p's cell centre plus the stored distance. +inf outside the grid. */
+     *  within |p - cell centre| + D of p. +inf outside the grid. */
     double upperBound(const Eigen::Vector3d& p) const
     {
-        double toBoundary;
-        const float centre = cellAt(p, toBoundary);
+        double toBoundary, offset;
+        const float centre = cellAt(p, toBoundary, offset);
         if (toBoundary <= 0.0)
             return std::numeric_limits<double>::infinity();
-        return static_cast<double>(centre) + 0.5 * slack_;
+        return static_cast<double>(centre) + offset + kRounding;
     }
 
     /**
@@ -76,23 +78,28 @@ public:
     const Eigen::Vector3d& origin() const { return origin_; }
 
 private:
-    // The stored distance of p's cell (+inf when there is no site) and p's distance (m) to the grid's
-    // boundary (<= 0 outside the grid, where nothing is known).
-    float cellAt(const Eigen::Vector3d& p, double& toBoundary) const
+    // The stored distance of p's cell (+inf when there is no site), p's distance (m) to the grid's
+    // boundary (<= 0 outside the grid, where nothing is known) and to its cell's centre (m).
+    float cellAt(const Eigen::Vector3d& p, double& toBoundary, double& offset) const
     {
         const Eigen::Vector3d g = (p - origin_) / resolution_;
         toBoundary = resolution_ * std::min(g.minCoeff(), (dims_.cast<double>() - g).minCoeff());
+        offset = 0.0;
         if (toBoundary <= 0.0)
             return 0.0f;
-        const auto i = static_cast<std::size_t>(g.x()), j = static_cast<std::size_t>(g.y()),
-                   k = static_cast<std::size_t>(g.z());
+        const Eigen::Vector3d cell = g.array().floor();
+        offset = resolution_ * (g - cell - Eigen::Vector3d::Constant(0.5)).norm();
+        const auto i = static_cast<std::size_t>(cell.x()), j = static_cast<std::size_t>(cell.y()),
+                   k = static_cast<std::size_t>(cell.z());
         return cells_[(k * static_cast<std::size_t>(dims_.y()) + j) * static_cast<std::size_t>(dims_.x()) + i];
     }
+
+    static constexpr double kRounding = 1e-5;  // m: float storage of the distances, with room to spare
 
     Eigen::Vector3d origin_;
     Eigen::Matrix<long, 3, 1> dims_;
     double resolution_;
-    double slack_;  // sqrt(3) * resolution: centre-to-centre distance to box distance, anywhere in a cell
+    double halfDiagonal_;  // sqrt(3)/2 resolution + rounding: a voxel box's farthest point from its centre
     std::vector<float> cells_;
     long rowWords_{0};                   // 64-bit words per row of the occupancy bit grid
     std::vector<std::uint64_t> occupied_;  // bit i of row (j, k): cell (i, j, k) is in an occupied voxel
