@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <random>
 
 namespace ob = ompl::base;
@@ -236,41 +237,113 @@ TEST(BSplineTrajectory, SecondOrderContinuousAtEveryKnot)
 
 TEST(BSplineTrajectory, ReplanningJoinIsSecondOrderContinuous)
 {
+    // Every degree and option: fly `first` until tj (at a knot, where a replanner should join, and at two
+    // arbitrary times), then a new plan from the state there, going on roughly in the direction of travel.
     for (const auto& opt : optionVariants())
     {
-        // Known limitation (docs/trajectory.md): the jerk-limited quintic's five start points extrapolate
-        // the start's quadratic two 0.4 s knot intervals back, beyond the limits for these joins.
-        if (opt.degree == 5 && opt.limitJerk)
-            continue;
-        const auto w = zigzag(5, 6);
-        const BSplineTrajectory first(w, nullptr, opt);
-        // Join at a knot in the middle (where the replanner should join) and at an arbitrary time.
-        for (double tj : {first.knotTimes()[first.knotTimes().size() / 2], 0.37 * first.duration()})
+        int joins = 0, refused = 0;
+        for (unsigned seed = 5; seed < 15; ++seed)
         {
-            const Vec3 p0 = first.position(tj);
-            const Vec3 v0 = first.velocity(tj);
-            const Vec3 a0 = first.acceleration(tj);
-            // The new plan: from the join to a new goal, going on roughly in the direction of travel.
-            const std::vector<Vec3> path{p0, p0 + 3.0 * v0.normalized() + Vec3(0, 0.5, 0),
-                                         p0 + 6.0 * v0.normalized() + Vec3(1, 2, 0)};
-            const auto secondOpt = opt;
-            const BSplineTrajectory second(path, nullptr, secondOpt, v0, a0);
-            EXPECT_LT((second.position(0) - p0).norm(), 1e-9);
-            EXPECT_LT((second.velocity(0) - v0).norm(), 1e-9);
-            EXPECT_LT((second.acceleration(0) - a0).norm(), 1e-7);
-            EXPECT_LT((second.position(second.duration()) - path.back()).norm(), 1e-12);
-            EXPECT_LT(second.velocity(second.duration()).norm(), 1e-12);
-            const auto& b = second.derivativeBounds();
-            EXPECT_LE(b.velocity, opt.vMax);
-            EXPECT_LE(b.acceleration, opt.aMax);
-            if (opt.limitJerk)
+            const BSplineTrajectory first(zigzag(seed, 6), nullptr, opt);
+            const auto knots = first.knotTimes();
+            for (double tj : {knots[knots.size() / 2], 0.37 * first.duration(), 0.61 * first.duration()})
             {
-                EXPECT_LE(b.jerk, opt.jMax);
+                const Vec3 p0 = first.position(tj);
+                const Vec3 v0 = first.velocity(tj);
+                const Vec3 a0 = first.acceleration(tj);
+                const std::vector<Vec3> path{p0, p0 + 3.0 * v0.normalized() + Vec3(0, 0.5, 0),
+                                             p0 + 6.0 * v0.normalized() + Vec3(1, 2, 0)};
+                std::unique_ptr<BSplineTrajectory> made;
+                try
+                {
+                    made = std::make_unique<BSplineTrajectory>(path, nullptr, opt, v0, a0);
+                }
+                catch (const std::runtime_error& e)
+                {
+                    // The only refusal allowed: the new path turns too soon after the join for the start
+                    // speed (the quintic flies the start's quadratic for two knot intervals first).
+                    ++refused;
+                    EXPECT_NE(std::string(e.what()).find("cannot follow the path from start speed"),
+                              std::string::npos)
+                        << e.what();
+                    continue;
+                }
+                ++joins;
+                const BSplineTrajectory& second = *made;
+                EXPECT_LT((second.position(0) - p0).norm(), 1e-9);
+                EXPECT_LT((second.velocity(0) - v0).norm(), 1e-9);
+                EXPECT_LT((second.acceleration(0) - a0).norm(), 1e-7);
+                EXPECT_LT((second.position(second.duration()) - path.back()).norm(), 1e-12);
+                EXPECT_LT(second.velocity(second.duration()).norm(), 1e-12);
+                const auto& b = second.derivativeBounds();
+                EXPECT_LE(b.velocity, opt.vMax);
+                EXPECT_LE(b.acceleration, opt.aMax);
+                if (opt.limitJerk)
+                {
+                    EXPECT_LE(b.jerk, opt.jMax);
+                }
+                // Flying first until tj and then second: no jump in position, velocity or acceleration
+                // (each changes over 2e at most by the proved bound of its derivative).
+                const double e = 1e-6;
+                const double jerk = std::max(b.jerk, first.derivativeBounds().jerk);
+                EXPECT_LT((second.position(e) - first.position(tj - e)).norm(), 2 * e * opt.vMax + 1e-9);
+                EXPECT_LT((second.velocity(e) - first.velocity(tj - e)).norm(), 2 * e * opt.aMax + 1e-9);
+                EXPECT_LT((second.acceleration(e) - first.acceleration(tj - e)).norm(), 2 * e * jerk + 1e-7);
             }
-            // Flying first until tj and then second: no jump in position, velocity or acceleration.
-            const double e = 1e-6;
-            EXPECT_LT((second.position(e) - first.position(tj - e)).norm(), 2 * e * opt.vMax + 1e-9);
-            EXPECT_LT((second.velocity(e) - first.velocity(tj - e)).norm(), 2 * e * opt.aMax + 1e-9);
+        }
+        // Cubic, quintic and jerk-limited cubic join in every case; the jerk-limited quintic (0.4 s knots)
+        // in most (docs/trajectory.md).
+        if (opt.degree == 5 && opt.limitJerk)
+        {
+            EXPECT_GE(joins, 24) << "refused " << refused;
+        }
+        else
+        {
+            EXPECT_EQ(refused, 0) << "degree " << opt.degree << (opt.limitJerk ? " jerk-limited" : "");
+        }
+    }
+}
+
+TEST(BSplineTrajectory, JoinNearTheSpeedLimitShrinksTheKnotInterval)
+{
+    // Cruising at 1.95 m/s while braking: the cubic's start derivative points v0 -/+ a0 dt / 2 leave vMax at
+    // 0.1 s knots (session 2 refused this join); the knot interval is halved until they fit.
+    const Vec3 v0(1.95, 0.0, 0.0), a0(-1.5, 1.0, 0.0);
+    ASSERT_GT((v0 - 0.05 * a0).norm(), 2.0);
+    for (const auto& opt : optionVariants())
+    {
+        if (opt.limitJerk)
+            continue;
+        const std::vector<Vec3> path{{0, 0, 0}, {6, 0.5, 0}, {9, 3, 0}};
+        const BSplineTrajectory t(path, nullptr, opt, v0, a0);
+        EXPECT_LT(t.knotInterval(), 0.1);
+        EXPECT_LT((t.velocity(0) - v0).norm(), 1e-9);
+        EXPECT_LT((t.acceleration(0) - a0).norm(), 1e-7);
+        EXPECT_LE(t.derivativeBounds().velocity, opt.vMax);
+        EXPECT_LE(t.derivativeBounds().acceleration, opt.aMax);
+    }
+}
+
+TEST(BSplineTrajectory, StopsAMillimetreApartTakeFiniteTime)
+{
+    // Two reversals 8 mm apart: the speed profile stops at both. With one grid interval between two stops
+    // the profile never moved (session 2's 1.6e10 s time allocation, 2 * 8 mm / 1e-12); now the vehicle
+    // accelerates to the segment's middle and brakes, within the lower bound of each rest-to-rest piece.
+    const std::vector<Vec3> w{{0, 0, 0}, {1, 0, 0}, {0.992, 0, 0}, {2, 0, 0}};
+    for (auto opt : optionVariants())
+    {
+        opt.simplifyTolerance = 0.0; // keep the 8 mm segment
+        for (const Vec3& v0 : {Vec3(0, 0, 0), Vec3(0.5, 0, 0)})
+        {
+            const BSplineTrajectory t(w, nullptr, opt, v0);
+            double lower = 0.0;
+            for (std::size_t i = 1; i < w.size(); ++i)
+                lower += BSplineTrajectory::restToRestLowerBound((w[i] - w[i - 1]).norm(), opt.vMax, opt.aMax);
+            EXPECT_GE(t.duration(), 0.8 * lower);
+            EXPECT_LE(t.duration(), 2.5 * lower) << "degree " << opt.degree << " jerk " << opt.limitJerk;
+            EXPECT_LE(t.derivativeBounds().velocity, opt.vMax);
+            EXPECT_LE(t.derivativeBounds().acceleration, opt.aMax);
+            EXPECT_LT((t.position(t.duration()) - w.back()).norm(), 1e-12);
         }
     }
 }

@@ -144,7 +144,12 @@ struct SpeedProfile
         for (std::size_t k = 0; k < path.pieces.size(); ++k)
         {
             const Piece& p = path.pieces[k];
-            const auto steps = static_cast<std::size_t>(std::max(1.0, std::ceil(p.length / kGridStep)));
+            // At least two grid intervals per piece: a piece between two stops (sharp corners, or the start
+            // at rest and a sharp corner) that is a single interval would have zero speed at both of its
+            // grid points, and v^2 linear in s then never leaves them (infinite time: an 8 mm segment
+            // between two reversals gave a 1.6e10 s profile). With a midpoint the vehicle accelerates to it
+            // and brakes after it, the exact bang-bang time 2 sqrt(length / a).
+            const auto steps = static_cast<std::size_t>(std::max(2.0, std::ceil(p.length / kGridStep)));
             const double kappaLimit = p.arc ? std::sqrt(kLateralShare * aMax * p.radius) : vMax;
             const double vPiece = std::min(vMax, kappaLimit);
             vlim.back() = std::min(vlim.back(), vPiece);
@@ -329,13 +334,52 @@ std::vector<Vec3> simplifyPolyline(const std::vector<Vec3>& w, double tolerance,
     return out;
 }
 
+/** The start state's control points leave the limits at this knot interval (a smaller one may do). */
+struct StartOutOfLimits : std::invalid_argument
+{
+    using std::invalid_argument::invalid_argument;
+};
+
 } // namespace
+
+void BSplineTrajectory::buildJoining(const std::vector<Eigen::Vector3d>& w, const ompl::base::SpaceInformationPtr& si,
+                                     const Options& opt, const Eigen::Vector3d& v0, const Eigen::Vector3d& a0)
+{
+    // The first p control points are fixed by the start state, and their derivative points spread its
+    // velocity and acceleration over (p - 1) knot intervals around t = 0 (v0 -/+ a0 dt / 2 for the cubic,
+    // further for the quintic): near vMax, or while braking, some leave the limits. They tend to v0 and a0
+    // as the knot interval shrinks, so it is halved (up to 4 times) until the start fits.
+    if (!std::isfinite(opt.knotInterval) || opt.knotInterval < 0.0)
+    {
+        build(w, si, opt, v0, a0); // throws, naming the knot interval
+        return;
+    }
+    Options o = opt;
+    const double nominal = opt.knotInterval > 0.0 ? opt.knotInterval : (opt.limitJerk ? 0.4 : 0.1);
+    o.knotInterval = nominal;
+    for (int halvings = 0;; ++halvings)
+    {
+        try
+        {
+            build(w, si, o, v0, a0);
+            return;
+        }
+        catch (const StartOutOfLimits& e)
+        {
+            if (halvings >= 4)
+                throw std::invalid_argument(std::string(e.what()) + " (tried knot intervals " +
+                                            std::to_string(nominal) + " s down to " +
+                                            std::to_string(o.knotInterval) + " s)");
+            o.knotInterval *= 0.5;
+        }
+    }
+}
 
 BSplineTrajectory::BSplineTrajectory(const ompl::geometric::PathGeometric& path, const Options& options,
                                      const Eigen::Vector3d& startVelocity,
                                      const Eigen::Vector3d& startAcceleration)
 {
-    build(positionsOf(path), path.getSpaceInformation(), options, startVelocity, startAcceleration);
+    buildJoining(positionsOf(path), path.getSpaceInformation(), options, startVelocity, startAcceleration);
 }
 
 BSplineTrajectory::BSplineTrajectory(const std::vector<Eigen::Vector3d>& waypoints,
@@ -343,7 +387,7 @@ BSplineTrajectory::BSplineTrajectory(const std::vector<Eigen::Vector3d>& waypoin
                                      const Eigen::Vector3d& startVelocity,
                                      const Eigen::Vector3d& startAcceleration)
 {
-    build(waypoints, si, options, startVelocity, startAcceleration);
+    buildJoining(waypoints, si, options, startVelocity, startAcceleration);
 }
 
 double BSplineTrajectory::restToRestLowerBound(double length, double vMax, double aMax)
@@ -412,7 +456,7 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
         us.norm() > 1e-9 &&
         std::acos(std::clamp(us.normalized().dot((input[1] - qs).normalized()), -1.0, 1.0)) > 1e-3;
     const std::size_t n = input.size() + (lead ? 1 : 0);
-    const auto geometry = [&](double& startSpeed)
+    const auto geometry = [&](double& startSpeed, double acceleration)
     {
         spliceOf(dt_, qs, us);
         startSpeed = us.norm();
@@ -434,7 +478,7 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
             const Vec3 d = startSpeed > 1e-9 ? Vec3(us / startSpeed) : Vec3(v0.normalized());
             const Vec3 seg = input[1] - qs;
             const double theta = std::acos(std::clamp(d.dot(seg.normalized()), -1.0, 1.0));
-            const double radius = 1.5 * startSpeed * startSpeed / (kLateralShare * kMargin * opt.aMax);
+            const double radius = 1.5 * startSpeed * startSpeed / (kLateralShare * acceleration);
             const double length =
                 std::clamp(radius * std::tan(0.5 * std::min(theta, 2.5)), 0.02, 0.5 * seg.norm());
             g.insert(g.begin() + 1, qs + d * length);
@@ -469,13 +513,14 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
     for (;;)
     {
         double startSpeed = 0.0;
-        w = geometry(startSpeed);
-        for (std::size_t i = 0; i + 1 < n; ++i)
-            segment[i] = (w[i + 1] - w[i]).norm();
         // ---- fit within the limits for the current corners and knot interval
         bool withinLimits = false;
         for (int attempt = 0; attempt < 60 && !withinLimits; ++attempt)
         {
+            // The lead-in's corner is sized for the profile's current acceleration (lowered for the jerk).
+            w = geometry(startSpeed, fa * opt.aMax);
+            for (std::size_t i = 0; i + 1 < n; ++i)
+                segment[i] = (w[i + 1] - w[i]).norm();
             const double vP = std::max(fv * opt.vMax, startSpeed);
             const double aP = fa * opt.aMax;
             // Tangent length of each corner's arc: the radius that lets the corner be taken at vP,
@@ -552,10 +597,10 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
                 for (int i = 0; i + 2 < p; ++i)
                     a = std::max(a, derivative_[1][static_cast<std::size_t>(i)].norm());
                 if (v > opt.vMax || a > opt.aMax)
-                    throw std::invalid_argument(
+                    throw StartOutOfLimits(
                         "BSplineTrajectory: start velocity " + str(v0) + " and acceleration " + str(a0) +
                         " put the first derivative control points beyond the limits at knot interval " +
-                        std::to_string(dt_) + " s; use a smaller knotInterval or join at a knot");
+                        std::to_string(dt_) + " s");
             }
             if (bounds_.velocity > opt.vMax)
                 fv *= 0.99 * opt.vMax / bounds_.velocity;

@@ -135,6 +135,8 @@ public:
     static double restToRestLowerBound(double length, double vMax, double aMax);
 
 private:
+    void buildJoining(const std::vector<Eigen::Vector3d>& waypoints, const ompl::base::SpaceInformationPtr& si,
+                      const Options& options, const Eigen::Vector3d& v0, const Eigen::Vector3d& a0);
     void build(std::vector<Eigen::Vector3d> waypoints, const ompl::base::SpaceInformationPtr& si,
                const Options& options, const Eigen::Vector3d& v0, const Eigen::Vector3d& a0);
     Eigen::Vector3d evaluate(const std::vector<Eigen::Vector3d>& points, unsigned order, double t) const;
