@@ -5,6 +5,11 @@
 // control points meet the limits (control points every 0.3 m along the path, EGO-Planner's initial fit).
 //
 //   bench_trajectory [--worlds N] [--plan-time S] [--resolution M] [--repeats R] [--smoothed 1] [--tolerance M]
+//                    [--joins J]
+// --joins J (default 3): per path and fit, J replanning joins: the trajectory is flown to a time tj (the first
+// at a knot, the others mid-span), and a new one is built from the state there (p, v, a) along the rest of the
+// path; reported: joins built, refused (by reason), the largest jump in p, v, a at the join, the longest
+// duration (an absurd time allocation would show), how often the knot interval was halved.
 // Paths: OMPL's RRTstar (path length objective), run for --plan-time s on world seeds 0..N-1 of each kind;
 // with --smoothed 1 the pipeline's paths instead: AdaptiveRRTstar, then ILQRSmoother (the input).
 
@@ -23,7 +28,12 @@
 #include <ompl/util/Time.h>
 
 #include <algorithm>
+#include <cmath>
+#include <ctime>
 #include <cstdio>
+#include <limits>
+#include <map>
+#include <random>
 #include <cstdlib>
 #include <cstring>
 #include <string>
@@ -86,9 +96,71 @@ struct Variant
 {
     std::string name;
     BSplineTrajectory::Options options;
-    std::vector<double> ratio, buildMs, refinements, maxV, maxA, maxJ;
+    std::vector<double> ratio, buildMs, buildCpuMs, refinements, maxV, maxA, maxJ;
     unsigned failures{0};
+    unsigned joins{0}, joinsBuilt{0}, joinsHalved{0};
+    std::map<std::string, unsigned> refusals;
+    double jumpP{0.0}, jumpV{0.0}, jumpA{0.0}, longestJoin{0.0};
 };
+
+/** Replanning joins on `traj` (fitted to `path`): fly to tj, then build from p, v, a there along the rest of
+ *  the path (collision-checked against the path's SpaceInformation). */
+void joinTrials(const BSplineTrajectory& traj, const og::PathGeometric& path, Variant& var, unsigned count,
+                unsigned seed)
+{
+    const auto w = positions(path);
+    std::mt19937 rng(seed * 7919u + static_cast<unsigned>(var.options.degree) * 31u +
+                     (var.options.limitJerk ? 1u : 0u));
+    std::uniform_real_distribution<double> fraction(0.1, 0.8);
+    const auto knots = traj.knotTimes();
+    for (unsigned j = 0; j < count; ++j)
+    {
+        double tj = fraction(rng) * traj.duration();
+        if (j == 0) // at a knot
+            tj = knots[std::min(knots.size() - 1, static_cast<std::size_t>(std::lround(tj / traj.knotInterval())))];
+        const Vec3 p0 = traj.position(tj), v0 = traj.velocity(tj), a0 = traj.acceleration(tj);
+        // The rest of the path: from the waypoint after the segment nearest to p0.
+        std::size_t next = 1;
+        double best = std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i + 1 < w.size(); ++i)
+        {
+            const Vec3 d = w[i + 1] - w[i];
+            const double u = std::clamp((p0 - w[i]).dot(d) / std::max(d.squaredNorm(), 1e-12), 0.0, 1.0);
+            const double dist = (w[i] + u * d - p0).norm();
+            if (dist < best)
+            {
+                best = dist;
+                next = i + 1;
+            }
+        }
+        std::vector<Vec3> rest{p0};
+        for (std::size_t i = next; i < w.size(); ++i)
+            if ((w[i] - rest.back()).norm() > 0.01)
+                rest.push_back(w[i]);
+        if (rest.size() < 2)
+            continue;
+        ++var.joins;
+        try
+        {
+            const BSplineTrajectory second(rest, path.getSpaceInformation(), var.options, v0, a0);
+            ++var.joinsBuilt;
+            if (second.knotInterval() < traj.knotInterval() - 1e-12)
+                ++var.joinsHalved;
+            var.jumpP = std::max(var.jumpP, (second.position(0) - p0).norm());
+            var.jumpV = std::max(var.jumpV, (second.velocity(0) - v0).norm());
+            var.jumpA = std::max(var.jumpA, (second.acceleration(0) - a0).norm());
+            var.longestJoin = std::max(var.longestJoin, second.duration());
+        }
+        catch (const std::exception& e)
+        {
+            std::string reason = e.what();
+            const auto cut = reason.find_first_of("0123456789(");
+            ++var.refusals[reason.substr(0, std::min<std::size_t>(cut, 80))];
+            std::fprintf(stderr, "join refused (%s, tj %.2f s, |v0| %.2f, |a0| %.2f): %s\n", var.name.c_str(), tj,
+                         v0.norm(), a0.norm(), e.what());
+        }
+    }
+}
 
 } // namespace
 
@@ -100,10 +172,21 @@ int main(int argc, char** argv)
     unsigned repeats = 3;
     bool smoothed = false;
     double tolerance = BSplineTrajectory::Options{}.simplifyTolerance;
-    for (int i = 1; i + 1 < argc; i += 2)
+    unsigned joins = 3;
+    for (int i = 1; i < argc; i += 2)
     {
         const std::string flag = argv[i];
-        if (flag == "--worlds")
+        if (i + 1 >= argc || flag == "--help")
+        {
+            std::fprintf(stderr,
+                         "usage: %s [--worlds N] [--plan-time S] [--resolution M] [--repeats R] [--smoothed 0|1] "
+                         "[--tolerance M] [--joins J]\n",
+                         argv[0]);
+            return flag == "--help" ? 0 : 2;
+        }
+        if (flag == "--joins")
+            joins = static_cast<unsigned>(std::atoi(argv[i + 1]));
+        else if (flag == "--worlds")
             worlds = static_cast<unsigned>(std::atoi(argv[i + 1]));
         else if (flag == "--plan-time")
             planTime = std::atof(argv[i + 1]);
@@ -129,12 +212,15 @@ int main(int argc, char** argv)
         worlds, smoothed ? "AdaptiveRRTstar + ILQRSmoother" : "RRTstar", planTime, resolution, repeats, tolerance);
     for (const std::string kind : {"paper-boxes", "forest"})
     {
-        std::vector<Variant> variants(3);
+        std::vector<Variant> variants(4);
         variants[0].name = "cubic";
         variants[1].name = "quintic";
         variants[1].options.degree = 5;
         variants[2].name = "cubic+jerk";
         variants[2].options.limitJerk = true;
+        variants[3].name = "quintic+jerk";
+        variants[3].options.limitJerk = true;
+        variants[3].options.degree = 5;
         for (auto& var : variants)
             var.options.simplifyTolerance = tolerance;
         std::vector<double> baseline, lengths;
@@ -176,11 +262,16 @@ int main(int argc, char** argv)
                     double duration = 0.0;
                     unsigned refinements = 0;
                     BSplineTrajectory::Bounds sampled{0, 0, 0};
+                    std::vector<double> cpuTimes;
                     for (unsigned r = 0; r < repeats; ++r)
                     {
                         const ompl::time::point t0 = ompl::time::now();
+                        const std::clock_t c0 = std::clock();
                         const BSplineTrajectory traj(path, var.options);
+                        cpuTimes.push_back(1e3 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
                         times.push_back(1e3 * ompl::time::seconds(ompl::time::now() - t0));
+                        if (r == 0)
+                            joinTrials(traj, path, var, joins, seed);
                         duration = traj.duration();
                         refinements = traj.refinements();
                         if (r == 0)
@@ -192,6 +283,7 @@ int main(int argc, char** argv)
                             }
                     }
                     var.buildMs.push_back(quantile(times, 0.5));
+                    var.buildCpuMs.push_back(quantile(cpuTimes, 0.5));
                     var.ratio.push_back(duration / lb);
                     var.refinements.push_back(refinements);
                     var.maxV.push_back(sampled.velocity);
@@ -209,18 +301,18 @@ int main(int argc, char** argv)
         std::printf("\n## %s: %zu paths (no RRTstar path in %u worlds), path length median %.2f m\n\n",
                     kind.c_str(), lengths.size(), noPath, quantile(lengths, 0.5));
         std::printf(
-            "| fit | duration / lower bound: median | p90 | max | build ms: median | p90 | refinements: "
-            "median | max sampled abs v, a, jerk (1 kHz) | failures |\n");
-        std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+            "| fit | duration / lower bound: median | p90 | max | build ms: median | p90 | build CPU ms: median | "
+            "refinements: median | max sampled abs v, a, jerk (1 kHz) | failures |\n");
+        std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
         for (const auto& var : variants)
         {
             const double mv = var.maxV.empty() ? 0.0 : *std::max_element(var.maxV.begin(), var.maxV.end());
             const double ma = var.maxA.empty() ? 0.0 : *std::max_element(var.maxA.begin(), var.maxA.end());
             const double mj = var.maxJ.empty() ? 0.0 : *std::max_element(var.maxJ.begin(), var.maxJ.end());
-            std::printf("| %s | %.3f | %.3f | %.3f | %.2f | %.2f | %.0f | %.3f, %.3f, %.2f | %u |\n",
+            std::printf("| %s | %.3f | %.3f | %.3f | %.2f | %.2f | %.2f | %.0f | %.3f, %.3f, %.2f | %u |\n",
                         var.name.c_str(), quantile(var.ratio, 0.5), quantile(var.ratio, 0.9),
                         var.ratio.empty() ? 0.0 : *std::max_element(var.ratio.begin(), var.ratio.end()),
-                        quantile(var.buildMs, 0.5), quantile(var.buildMs, 0.9),
+                        quantile(var.buildMs, 0.5), quantile(var.buildMs, 0.9), quantile(var.buildCpuMs, 0.5),
                         quantile(var.refinements, 0.5), mv, ma, mj, var.failures);
         }
         std::printf(
@@ -228,6 +320,22 @@ int main(int argc, char** argv)
             "- | - |\n",
             quantile(baseline, 0.5), quantile(baseline, 0.9),
             baseline.empty() ? 0.0 : *std::max_element(baseline.begin(), baseline.end()));
+        if (joins > 0)
+        {
+            std::printf("\nReplanning joins (%u per path and fit; the first at a knot):\n\n| fit | joins | built | "
+                        "knot interval halved | max jump p (m), v (m/s), a (m/s^2) at t = 0 | longest duration (s) | "
+                        "refused (reason: count) |\n| --- | --- | --- | --- | --- | --- | --- |\n",
+                        joins);
+            for (const auto& var : variants)
+            {
+                std::string refused;
+                for (const auto& [reason, n] : var.refusals)
+                    refused += (refused.empty() ? "" : "; ") + reason + ": " + std::to_string(n);
+                std::printf("| %s | %u | %u | %u | %.1e, %.1e, %.1e | %.1f | %s |\n", var.name.c_str(), var.joins,
+                            var.joinsBuilt, var.joinsHalved, var.jumpP, var.jumpV, var.jumpA, var.longestJoin,
+                            refused.empty() ? "-" : refused.c_str());
+            }
+        }
         std::fflush(stdout);
     }
     return 0;

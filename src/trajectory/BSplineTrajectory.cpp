@@ -339,6 +339,12 @@ struct StartOutOfLimits : std::invalid_argument
 {
     using std::invalid_argument::invalid_argument;
 };
+/** The profile cannot take over from the start's motion at this knot interval: the path turns or ends
+ *  too soon after the point where the start's quadratic hands over (a smaller interval hands over sooner). */
+struct StartInfeasible : std::runtime_error
+{
+    using std::runtime_error::runtime_error;
+};
 
 } // namespace
 
@@ -348,7 +354,9 @@ void BSplineTrajectory::buildJoining(const std::vector<Eigen::Vector3d>& w, cons
     // The first p control points are fixed by the start state, and their derivative points spread its
     // velocity and acceleration over (p - 1) knot intervals around t = 0 (v0 -/+ a0 dt / 2 for the cubic,
     // further for the quintic): near vMax, or while braking, some leave the limits. They tend to v0 and a0
-    // as the knot interval shrinks, so it is halved (up to 4 times) until the start fits.
+    // as the knot interval shrinks, so it is halved (up to 4 times) until the start fits. The same when the
+    // profile cannot take over where the start's quadratic ends, (p - 1) / 2 knot intervals after t = 0
+    // (0.8 s for the jerk-limited quintic): a shorter interval hands over sooner, before the path turns.
     if (!std::isfinite(opt.knotInterval) || opt.knotInterval < 0.0)
     {
         build(w, si, opt, v0, a0); // throws, naming the knot interval
@@ -370,6 +378,14 @@ void BSplineTrajectory::buildJoining(const std::vector<Eigen::Vector3d>& w, cons
                 throw std::invalid_argument(std::string(e.what()) + " (tried knot intervals " +
                                             std::to_string(nominal) + " s down to " +
                                             std::to_string(o.knotInterval) + " s)");
+            o.knotInterval *= 0.5;
+        }
+        catch (const StartInfeasible& e)
+        {
+            if (halvings >= 4)
+                throw std::runtime_error(std::string(e.what()) + " (tried knot intervals " +
+                                         std::to_string(nominal) + " s down to " +
+                                         std::to_string(o.knotInterval) + " s)");
             o.knotInterval *= 0.5;
         }
     }
@@ -543,7 +559,7 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
             bool feasible = false;
             const SpeedProfile profile(rounded, vP, aP, startSpeed, feasible);
             if (!feasible)
-                throw std::runtime_error("BSplineTrajectory: cannot follow the path from start speed " +
+                throw StartInfeasible("BSplineTrajectory: cannot follow the path from start speed " +
                                          std::to_string(startSpeed) +
                                          " m/s within the limits (too short or too sharp to slow down)");
 

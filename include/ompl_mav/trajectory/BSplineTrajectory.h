@@ -55,7 +55,11 @@ struct BSplineTrajectoryOptions
  *
  * Boundary conditions: the trajectory ends at rest at the last waypoint. It starts at the first waypoint
  * at rest, or with a given velocity and acceleration, in which case position, velocity and acceleration
- * at t = 0 equal the given ones exactly (C^2 join with the trajectory being flown).
+ * at t = 0 equal the given ones exactly (C^2 join with the trajectory being flown), for every degree and
+ * option. When the start's control points would leave the limits, or the profile cannot take over from the
+ * start's motion, the knot interval is halved (up to 4 times), so knotInterval() may then be smaller than
+ * the option's; the jerk-limited quintic can still refuse a join whose path turns soon after it
+ * (std::runtime_error "cannot follow the path from start speed", docs/trajectory.md).
  *
  * Queries take t in seconds from the start and clamp it to [0, duration()]. Immutable after
  * construction, so concurrent queries are safe.
