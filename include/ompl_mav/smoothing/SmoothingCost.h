@@ -47,7 +47,8 @@ public:
         double obstacle{0.002};         ///< q
         double obstacleSharpness{10.0}; ///< 1/m
         std::size_t obstacleCount{4};  ///< nearest obstacles per state, at most maxObstacles
-        double obstacleCutoff{1.0};    ///< obstacles farther than this (m, from the surface) are ignored
+        double obstacleCutoff{0.5};    ///< obstacles farther than this (m, from the surface) are ignored (at the
+                                       ///< default sharpness their term is below 0.7 % of contact there)
         /** A state's nearest obstacles are looked up again only once it has moved this far (m) from where
          *  they were last looked up (0: on every new nominal trajectory). */
         double obstacleRefresh{0.05};
