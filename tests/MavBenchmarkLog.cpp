@@ -13,6 +13,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace
 {
@@ -41,25 +42,57 @@ std::string run(const std::string& command)
     return out;
 }
 
-TEST(MavBenchmarkLog, LoadsIntoPlannerArenaDatabase)
+/** A benchmark in a fresh temporary directory: runs a problem text, loads its logs into a Planner Arena
+ *  database with ompl_benchmark_statistics, and queries that database with a Python snippet. */
+class MavBenchmarkLog : public ::testing::Test
 {
-    const std::string script = findStatisticsScript();
-    if (script.empty())
-        GTEST_SKIP() << "ompl_benchmark_statistics is not installed (Debian package ompl-demos)";
-    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+protected:
+    void SetUp() override
+    {
+        script_ = findStatisticsScript();
+        if (script_.empty())
+            GTEST_SKIP() << "ompl_benchmark_statistics is not installed (Debian package ompl-demos)";
+        ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+        dir_ = boost::filesystem::temp_directory_path() / boost::filesystem::unique_path("mav-benchmark-%%%%%%%%");
+        boost::filesystem::create_directories(dir_);
+    }
+    void TearDown() override
+    {
+        if (!dir_.empty())
+            boost::filesystem::remove_all(dir_);
+    }
 
-    const boost::filesystem::path dir =
-        boost::filesystem::temp_directory_path() / boost::filesystem::unique_path("mav-benchmark-%%%%%%%%");
-    boost::filesystem::create_directories(dir);
-    std::istringstream problem(
-        "[problem]\nname = smoke\nworld = paper-boxes\nseed = 4\nresolution = 0.2\n"
-        "[benchmark]\ntime_limit = 5\nrun_count = 2\nfirst_solution = true\noutput = " +
-        dir.string() + "\n[planner]\nrrtstar =\nrrtstar =\nrrtstar.range = 2\nastar =\nastar.heuristic = octile\n");
-    const ompl_mav::BenchmarkConfig config =
-        ompl_mav::parseBenchmarkConfig(problem, (dir / "smoke.cfg").string());
-    const auto logs = ompl_mav::runBenchmark(config, false);
+    /** Runs `problem` (its [benchmark] section last but for `output`, which this adds) and returns the logs. */
+    std::vector<std::string> runProblem(const std::string& problem, const std::string& planners)
+    {
+        std::istringstream in(problem + "output = " + dir_.string() + "\n[planner]\n" + planners);
+        const ompl_mav::BenchmarkConfig config = ompl_mav::parseBenchmarkConfig(in, (dir_ / "problem.cfg").string());
+        return ompl_mav::runBenchmark(config, false);
+    }
+
+    /** Loads `logs` into a database and prints what `python` (with `c` the open connection) prints. */
+    std::string query(const std::vector<std::string>& logs, const std::string& python)
+    {
+        const std::string db = (dir_ / "results.db").string();
+        std::string all;
+        for (const auto& log : logs)
+            all += " " + log;
+        run(script_ + all + " -d " + db + " 2>&1");
+        std::ofstream((dir_ / "query.py").string()) << "import sqlite3, sys\nc = sqlite3.connect(sys.argv[1])\n" << python;
+        return run("python3 " + (dir_ / "query.py").string() + " " + db);
+    }
+
+    std::string script_;
+    boost::filesystem::path dir_;
+};
+
+TEST_F(MavBenchmarkLog, LoadsIntoPlannerArenaDatabase)
+{
+    const auto logs = runProblem("[problem]\nname = smoke\nworld = paper-boxes\nseed = 4\nresolution = 0.2\n"
+                                 "[benchmark]\ntime_limit = 5\nrun_count = 2\nfirst_solution = true\n",
+                                 "rrtstar =\nrrtstar =\nrrtstar.range = 2\nastar =\nastar.heuristic = octile\n");
     ASSERT_EQ(logs.size(), 1u);
-    EXPECT_EQ(logs[0], (dir / "smoke-seed4.log").string());
+    EXPECT_EQ(logs[0], (dir_ / "smoke-seed4.log").string());
 
     std::ifstream log(logs[0]);
     std::string first;
@@ -67,68 +100,40 @@ TEST(MavBenchmarkLog, LoadsIntoPlannerArenaDatabase)
     EXPECT_EQ(first, "OMPL version " + std::to_string(OMPL_MAJOR_VERSION) + "." +
                          std::to_string(OMPL_MINOR_VERSION) + "." + std::to_string(OMPL_PATCH_VERSION));
 
-    const std::string db = (dir / "smoke.db").string();
-    run(script + " " + logs[0] + " -d " + db + " 2>&1");
     // One row per planner: name, runs, solved runs, runs whose first solution came no later than the run
     // ended, runs with collision checks, runs whose length is at least the straight line (m).
-    const std::string query =
-        "import sqlite3, sys\n"
-        "c = sqlite3.connect(sys.argv[1])\n"
-        "print(c.execute('select version, world_seed from experiments').fetchone())\n"
-        "for row in c.execute('select p.name, count(*), sum(r.solved), "
-        "sum(r.time_to_first_solution <= r.time + 1e-9), sum(r.collision_checks > 0), "
-        "sum(r.solution_length >= 31.1769) from runs r join plannerConfigs p on r.plannerid = p.id "
-        "group by p.name order by p.name'):\n"
-        "    print(row)\n";
-    std::ofstream((dir / "query.py").string()) << query;
-    const std::string rows = run("python3 " + (dir / "query.py").string() + " " + db);
+    const std::string rows = query(
+        logs, "print(c.execute('select version, world_seed from experiments').fetchone())\n"
+              "for row in c.execute('select p.name, count(*), sum(r.solved), "
+              "sum(r.time_to_first_solution <= r.time + 1e-9), sum(r.collision_checks > 0), "
+              "sum(r.solution_length >= 31.1769) from runs r join plannerConfigs p on r.plannerid = p.id "
+              "group by p.name order by p.name'):\n"
+              "    print(row)\n");
     EXPECT_NE(rows.find("('OMPL 1.5.2', 4)"), std::string::npos) << rows;
     EXPECT_NE(rows.find("('geometric_GridAStar', 2, 2, 2, 2, 2)"), std::string::npos) << rows;
     EXPECT_NE(rows.find("('geometric_RRTstar', 2, 2, 2, 2, 2)"), std::string::npos) << rows;
     EXPECT_NE(rows.find("('geometric_RRTstar_2', 2, 2, 2, 2, 2)"), std::string::npos) << rows;
-    boost::filesystem::remove_all(dir);
 }
 
-// `checker = fcl distance-field`: each world runs once per checker in one process, on the same world;
+// `checker = fcl, distance-field`: each world runs once per checker in one process, on the same world;
 // the logs are named by checker, the experiments carry it, and both checkers solve every run.
-TEST(MavBenchmarkLog, SeveralCheckersRunInOneBenchmark)
+TEST_F(MavBenchmarkLog, SeveralCheckersRunInOneBenchmark)
 {
-    const std::string script = findStatisticsScript();
-    if (script.empty())
-        GTEST_SKIP() << "ompl_benchmark_statistics is not installed (Debian package ompl-demos)";
-    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
-
-    const boost::filesystem::path dir =
-        boost::filesystem::temp_directory_path() / boost::filesystem::unique_path("mav-benchmark-%%%%%%%%");
-    boost::filesystem::create_directories(dir);
-    std::istringstream problem(
-        "[problem]\nname = both\nworld = paper-boxes\nseed = 4\nworlds = 2\nresolution = 0.2\n"
-        "checker = fcl, distance-field\n"
-        "[benchmark]\ntime_limit = 5\nrun_count = 2\nfirst_solution = true\noutput = " +
-        dir.string() + "\n[planner]\nrrtstar =\n");
-    const ompl_mav::BenchmarkConfig config = ompl_mav::parseBenchmarkConfig(problem, (dir / "both.cfg").string());
-    const auto logs = ompl_mav::runBenchmark(config, false);
+    const auto logs = runProblem("[problem]\nname = both\nworld = paper-boxes\nseed = 4\nworlds = 2\n"
+                                 "resolution = 0.2\nchecker = fcl, distance-field\n"
+                                 "[benchmark]\ntime_limit = 5\nrun_count = 2\nfirst_solution = true\n",
+                                 "rrtstar =\n");
     ASSERT_EQ(logs.size(), 4u);
-    EXPECT_EQ(logs[0], (dir / "both-fcl-seed4.log").string());
-    EXPECT_EQ(logs[1], (dir / "both-distance-field-seed4.log").string());
-    EXPECT_EQ(logs[3], (dir / "both-distance-field-seed5.log").string());
+    EXPECT_EQ(logs[0], (dir_ / "both-fcl-seed4.log").string());
+    EXPECT_EQ(logs[1], (dir_ / "both-distance-field-seed4.log").string());
+    EXPECT_EQ(logs[3], (dir_ / "both-distance-field-seed5.log").string());
 
-    const std::string db = (dir / "both.db").string();
-    std::string all;
-    for (const auto& log : logs)
-        all += " " + log;
-    run(script + all + " -d " + db + " 2>&1");
-    const std::string query =
-        "import sqlite3, sys\n"
-        "c = sqlite3.connect(sys.argv[1])\n"
-        "for row in c.execute('select e.checker, count(distinct e.world_seed), count(*), sum(r.solved) "
-        "from runs r join experiments e on r.experimentid = e.id group by e.checker order by e.checker'):\n"
-        "    print(row)\n";
-    std::ofstream((dir / "query.py").string()) << query;
-    const std::string rows = run("python3 " + (dir / "query.py").string() + " " + db);
+    const std::string rows =
+        query(logs, "for row in c.execute('select e.checker, count(distinct e.world_seed), count(*), sum(r.solved) "
+                    "from runs r join experiments e on r.experimentid = e.id group by e.checker order by e.checker'):\n"
+                    "    print(row)\n");
     EXPECT_NE(rows.find("('distance-field', 2, 4, 4)"), std::string::npos) << rows;
     EXPECT_NE(rows.find("('fcl', 2, 4, 4)"), std::string::npos) << rows;
-    boost::filesystem::remove_all(dir);
 }
 
 } // namespace
