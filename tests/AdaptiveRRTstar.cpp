@@ -445,7 +445,18 @@ TEST(AdaptiveRRTstar, HorizonGivesTheBestEq3PointWithinIt)
             open.push(w);
         }
     }
-    EXPECT_NEAR(eq3, best, 1e-6);
+    // The end point's eq. (3) cost ties with the lowest (within horizon_tie_tolerance), and no tying vertex
+    // is nearer the goal (the tie rule; HorizonTieGoesToThePointFarthestAlong tests it where it matters).
+    const double tol = planner.getHorizonTieTolerance();
+    EXPECT_GE(eq3, best - 1e-6);
+    EXPECT_LE(eq3, best + tol + 1e-6);
+    const double endToGoal = (pos(path->getState(path->getStateCount() - 1)) - p.world.goal).norm();
+    for (unsigned v = 0; v < data.numVertices(); ++v)
+        if (!data.isStartVertex(v) &&
+            cost[v] + (pos(data.getVertex(v).getState()) - p.world.goal).norm() <= best + tol - 1e-6)
+        {
+            EXPECT_GE((pos(data.getVertex(v).getState()) - p.world.goal).norm(), endToGoal - 1e-9);
+        }
     EXPECT_LT(eq3, (p.world.goal - p.world.start).norm() + 3.0); // it really moved towards the goal
 
     // Within the horizon it plans to the goal itself.
@@ -455,6 +466,129 @@ TEST(AdaptiveRRTstar, HorizonGivesTheBestEq3PointWithinIt)
     full.setProblemDefinition(q.pdef);
     ASSERT_EQ(full.solve(ob::timedPlannerTerminationCondition(20.0)), ob::PlannerStatus::EXACT_SOLUTION);
     expectValidPath(q);
+}
+
+// Eq. (3) ties along the straight line from the start towards the goal: every point on it costs
+// |goal - start|. In free space with goal bias 1 every extension is along that line, so every vertex ties;
+// the planner must return the one farthest along (nearest the goal), within one range of the horizon, not
+// whichever tying vertex came first (the nearest the start).
+TEST(AdaptiveRRTstar, HorizonTieGoesToThePointFarthestAlong)
+{
+    auto space = std::make_shared<ob::RealVectorStateSpace>(3);
+    ob::RealVectorBounds bounds(3);
+    bounds.setLow(-5.0);
+    bounds.setHigh(5.0);
+    bounds.setHigh(0, 45.0);
+    space->setBounds(bounds);
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    si->setStateValidityChecker([](const ob::State*) { return true; });
+    si->setup();
+    const Eigen::Vector3d start(0, 0, 0), goal(40, 0, 0);
+    const double horizon = 9.0, range = 1.0;
+    for (double tol : {0.0, 0.05})
+    {
+        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+        pdef->setStartAndGoalStates(stateAt(si, start), stateAt(si, goal));
+        auto opt = std::make_shared<ob::PathLengthOptimizationObjective>(si);
+        pdef->setOptimizationObjective(opt);
+        AdaptiveRRTstar planner(si);
+        planner.setHorizon(horizon);
+        planner.setRange(range);
+        planner.setGoalBias(1.0);
+        planner.setHorizonTieTolerance(tol);
+        planner.setProblemDefinition(pdef);
+        ASSERT_EQ(planner.solve(iterationLimit(planner, 50)), ob::PlannerStatus::APPROXIMATE_SOLUTION);
+        auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
+        const Eigen::Vector3d end = pos(path->getState(path->getStateCount() - 1));
+        const double endEq3 = path->length() + (end - goal).norm();
+
+        // Brute force over the exported tree (cost-to-come by breadth-first search).
+        ob::PlannerData data(si);
+        planner.getPlannerData(data);
+        std::vector<double> cost(data.numVertices(), kInf);
+        std::queue<unsigned> open;
+        for (unsigned v = 0; v < data.numVertices(); ++v)
+            if (data.isStartVertex(v))
+            {
+                cost[v] = 0.0;
+                open.push(v);
+            }
+        while (!open.empty())
+        {
+            const unsigned v = open.front();
+            open.pop();
+            std::vector<unsigned> out;
+            data.getEdges(v, out);
+            for (unsigned w : out)
+            {
+                cost[w] = cost[v] + si->distance(data.getVertex(v).getState(), data.getVertex(w).getState());
+                open.push(w);
+            }
+        }
+        double best = kInf;
+        unsigned ties = 0, firstTie = data.numVertices();
+        double farthest = 0.0;
+        for (unsigned v = 0; v < data.numVertices(); ++v)
+        {
+            if (data.isStartVertex(v))
+                continue;
+            best = std::min(best, cost[v] + (pos(data.getVertex(v).getState()) - goal).norm());
+        }
+        for (unsigned v = 0; v < data.numVertices(); ++v)
+        {
+            const Eigen::Vector3d q = pos(data.getVertex(v).getState());
+            if (data.isStartVertex(v) || cost[v] + (q - goal).norm() > best + tol + 1e-9)
+                continue;
+            ++ties;
+            if (firstTie == data.numVertices())
+                firstTie = v;
+            farthest = std::max(farthest, (q - start).norm());
+        }
+        ASSERT_NEAR(best, (goal - start).norm(), 1e-9); // the straight line towards the goal is in the tree
+        EXPECT_GE(ties, 3u) << "tol " << tol;            // so the ranking really is tied
+        EXPECT_LE(endEq3, best + tol + 1e-9);
+        EXPECT_NEAR((end - start).norm(), farthest, 1e-9) << "tol " << tol;
+        EXPECT_GT((end - start).norm(), horizon - range - 1e-9) << "tol " << tol;
+        // The first tying vertex (what a strict "lowest eq. (3)" keeps) is nearer the start.
+        EXPECT_LT((pos(data.getVertex(firstTie).getState()) - start).norm(), (end - start).norm());
+    }
+}
+
+// A shared cost bound (the cooperating instances' best cost, here a fixed value no path reaches yet): no
+// vertex outside its informed ellipsoid, |x - start| + |x - goal| < bound, and the planner says how many
+// samples and states it rejected. Without the bound the same problem grows vertices outside it.
+TEST(AdaptiveRRTstar, SharedCostBoundKeepsTheTreeInsideItsEllipsoid)
+{
+    auto p = makeProblem("paper-boxes", 3);
+    const double straight = (p.world.goal - p.world.start).norm();
+    const double bound = 1.03 * straight;
+    auto outside = [&](AdaptiveRRTstar& planner)
+    {
+        ob::PlannerData data(p.si);
+        planner.getPlannerData(data);
+        unsigned count = 0;
+        for (unsigned v = 0; v < data.numVertices(); ++v)
+        {
+            const Eigen::Vector3d q = pos(data.getVertex(v).getState());
+            count += (q - p.world.start).norm() + (q - p.world.goal).norm() >= bound ? 1 : 0;
+        }
+        return count;
+    };
+    AdaptiveRRTstar free(p.si);
+    free.setProblemDefinition(p.pdef);
+    free.solve(iterationLimit(free, 400));
+    EXPECT_GT(outside(free), 0u);
+    EXPECT_EQ(free.boundRejections(), 0u);
+
+    auto q = makeProblem("paper-boxes", 3);
+    std::atomic<double> shared{bound};
+    AdaptiveRRTstar bounded(q.si);
+    bounded.setSharedCostBound(&shared);
+    bounded.setProblemDefinition(q.pdef);
+    bounded.solve(iterationLimit(bounded, 400));
+    EXPECT_GT(bounded.numVertices(), 10u);
+    EXPECT_EQ(outside(bounded), 0u);
+    EXPECT_GT(bounded.boundRejections(), 0u);
 }
 
 TEST(AdaptiveRRTstar, LatticeFollowsTheGoal)

@@ -1,6 +1,7 @@
 #include <ompl_mav/planners/AdaptiveRRTstar.h>
 
 #include <ompl/base/PlannerData.h>
+#include <ompl/base/goals/GoalRegion.h>
 #include <ompl/base/goals/GoalSampleableRegion.h>
 #include <ompl/base/goals/GoalState.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
@@ -32,6 +33,14 @@ constexpr double kPreSolutionRadiusFactor = 0.5;
 // through free space (then extensions keep succeeding inside it and the fallback never triggers), and so
 // keeps the planner probabilistically complete.
 constexpr double kUniformFraction = 0.05;
+// Before the first solution (pre_solution_range_factor > 1), a blocked extension keeps its free part backed
+// off by this fraction of `range` from the obstacle, when at least kBlockedMinKeep * range is left: a vertex
+// right at a surface only starts more blocked extensions (without the back-off it was slower than before).
+constexpr double kBlockedBackOff = 0.5;
+constexpr double kBlockedMinKeep = 0.25;
+// With a cost bound (setSharedCostBound), a sample outside its informed ellipsoid is redrawn at most this
+// many times (then the last draw is used and the steered state is judged again).
+constexpr unsigned kBoundRedraws = 16;
 // Default range as a fraction of the space's maximum extent (1.7 m in paper-boxes, 2.3 m in forest).
 constexpr double kDefaultRangeFraction = 0.05;
 } // namespace
@@ -44,6 +53,8 @@ AdaptiveRRTstar::AdaptiveRRTstar(const ob::SpaceInformationPtr& si) : ob::Planne
 
     declareParam<double>("range", this, &AdaptiveRRTstar::setRange, &AdaptiveRRTstar::getRange,
                          "0.:0.1:10000.");
+    declareParam<double>("pre_solution_range_factor", this, &AdaptiveRRTstar::setPreSolutionRangeFactor,
+                         &AdaptiveRRTstar::getPreSolutionRangeFactor, "1.:0.5:20.");
     declareParam<double>("goal_bias", this, &AdaptiveRRTstar::setGoalBias, &AdaptiveRRTstar::getGoalBias,
                          "0.:.05:1.");
     declareParam<double>("rewire_factor", this, &AdaptiveRRTstar::setRewireFactor,
@@ -52,6 +63,8 @@ AdaptiveRRTstar::AdaptiveRRTstar(const ob::SpaceInformationPtr& si) : ob::Planne
                        &AdaptiveRRTstar::getDelayCollisionChecking, "0,1");
     declareParam<double>("horizon", this, &AdaptiveRRTstar::setHorizon, &AdaptiveRRTstar::getHorizon,
                          "0.:0.5:10000.");
+    declareParam<double>("horizon_tie_tolerance", this, &AdaptiveRRTstar::setHorizonTieTolerance,
+                         &AdaptiveRRTstar::getHorizonTieTolerance, "0.:0.01:10.");
     declareParam<double>("min_radius", this, &AdaptiveRRTstar::setMinRadius, &AdaptiveRRTstar::getMinRadius,
                          "0.1:0.1:1000.");
     declareParam<unsigned>("lattice_order", this, &AdaptiveRRTstar::setLatticeOrder,
@@ -72,6 +85,8 @@ AdaptiveRRTstar::~AdaptiveRRTstar()
         si_->freeState(rstate_);
     if (xstate_)
         si_->freeState(xstate_);
+    if (lvstate_)
+        si_->freeState(lvstate_);
 }
 
 void AdaptiveRRTstar::setRewireFactor(double factor)
@@ -89,6 +104,22 @@ void AdaptiveRRTstar::setHorizon(double horizon)
                                     std::to_string(horizon));
     horizon_ = horizon;
     latticeDirty_ = true;
+}
+
+void AdaptiveRRTstar::setPreSolutionRangeFactor(double factor)
+{
+    if (!(factor >= 1.0) || !std::isfinite(factor))
+        throw std::invalid_argument(getName() + ": pre_solution_range_factor must be >= 1 and finite, got " +
+                                    std::to_string(factor));
+    preSolutionRangeFactor_ = factor;
+}
+
+void AdaptiveRRTstar::setHorizonTieTolerance(double tolerance)
+{
+    if (!(tolerance >= 0.0) || !std::isfinite(tolerance))
+        throw std::invalid_argument(getName() + ": horizon_tie_tolerance must be >= 0 and finite, got " +
+                                    std::to_string(tolerance));
+    horizonTieTolerance_ = tolerance;
 }
 
 void AdaptiveRRTstar::setMinRadius(double radius)
@@ -181,6 +212,8 @@ void AdaptiveRRTstar::setup()
         rstate_ = si_->allocState();
     if (!xstate_)
         xstate_ = si_->allocState();
+    if (!lvstate_)
+        lvstate_ = si_->allocState();
     latticeDirty_ = true;
 }
 
@@ -209,6 +242,7 @@ void AdaptiveRRTstar::clear()
     bestGoal_ = nullptr;
     approx_ = nullptr;
     approxValue_ = std::numeric_limits<double>::infinity();
+    approxToGoal_ = std::numeric_limits<double>::infinity();
     goalNode_ = nullptr;
     // The lattice stays: it depends only on start, target, bounds and the lattice parameters, and each of
     // those marks it dirty when it changes (setup() for the bounds). Rebuilding it cost ~10 % of a
@@ -217,6 +251,7 @@ void AdaptiveRRTstar::clear()
     bestCost_ = std::numeric_limits<double>::infinity();
     reportedCost_ = std::numeric_limits<double>::infinity();
     motionChecks_ = 0;
+    boundRejections_ = 0;
     stageNs_.fill(0);
 }
 
@@ -225,11 +260,26 @@ Eigen::Vector3d AdaptiveRRTstar::position(const ob::State* s) const
     return AdaptiveEllipsoidSampler::position(si_->getStateSpace().get(), s);
 }
 
+double AdaptiveRRTstar::boundEstimate(const ob::State* s) const
+{
+    const Eigen::Vector3d p = position(s);
+    return (p - startPos_).norm() + std::max(0.0, (p - goalPos_).norm() - goalSlack_);
+}
+
 bool AdaptiveRRTstar::checkMotion(const ob::State* a, const ob::State* b)
 {
     ++motionChecks_;
     const Stage left = enterStage(Stage::CollisionChecking);
     const bool valid = si_->checkMotion(a, b);
+    enterStage(left);
+    return valid;
+}
+
+bool AdaptiveRRTstar::checkMotion(const ob::State* a, const ob::State* b, std::pair<ob::State*, double>& lastValid)
+{
+    ++motionChecks_;
+    const Stage left = enterStage(Stage::CollisionChecking);
+    const bool valid = si_->checkMotion(a, b, lastValid);
     enterStage(left);
     return valid;
 }
@@ -316,15 +366,59 @@ void AdaptiveRRTstar::noteGoal(Motion* m)
 
 void AdaptiveRRTstar::noteCostChanged(Motion* m)
 {
-    // Costs only decrease, so the lowest eq. (3) cost is tracked exactly by looking at every change.
+    // Costs only decrease, so the lowest eq. (3) cost (approxValue_) is tracked exactly by looking at every
+    // change. The end point (approx_) follows the tie rule incrementally, for the stopping test in solve();
+    // finish() applies the rule exactly (selectHorizonEnd).
     if (!horizonMode_ || !m->parent)
         return;
-    const double eq3 = m->cost.value() + (position(m->state) - goalPos_).norm();
-    if (eq3 < approxValue_)
+    const double toGoal = (position(m->state) - goalPos_).norm();
+    const double eq3 = m->cost.value() + toGoal;
+    const double tie = horizonTie(std::min(eq3, approxValue_));
+    if (!approx_ || eq3 < approxValue_ - tie || (eq3 <= approxValue_ + tie && toGoal < approxToGoal_))
     {
-        approxValue_ = eq3;
         approx_ = m;
+        approxToGoal_ = toGoal;
     }
+    approxValue_ = std::min(approxValue_, eq3);
+}
+
+double AdaptiveRRTstar::horizonTie(double eq3) const
+{
+    // The tolerance, plus a relative 1e-12 so that points on one straight line tie despite rounding.
+    return horizonTieTolerance_ + 1e-12 * std::abs(eq3);
+}
+
+void AdaptiveRRTstar::selectHorizonEnd()
+{
+    // Eq. (3) ranks every point on the straight line from the start towards the goal the same (length +
+    // distance to the goal = |goal - start|), and nearly so along any nearly straight path. Among the
+    // vertices whose eq. (3) cost is within horizonTie of the lowest, the one nearest the goal wins (the
+    // farthest along); equal distances go to the lower eq. (3) cost, then to the older vertex.
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& m : motions_)
+        if (m.parent)
+            best = std::min(best, m.cost.value() + (position(m.state) - goalPos_).norm());
+    if (!std::isfinite(best))
+        return;
+    const double limit = best + horizonTie(best);
+    Motion* end = nullptr;
+    double endToGoal = std::numeric_limits<double>::infinity(), endEq3 = endToGoal;
+    for (auto& m : motions_)
+    {
+        if (!m.parent)
+            continue;
+        const double toGoal = (position(m.state) - goalPos_).norm();
+        const double eq3 = m.cost.value() + toGoal;
+        if (eq3 <= limit && (toGoal < endToGoal || (toGoal == endToGoal && eq3 < endEq3)))
+        {
+            end = &m;
+            endToGoal = toGoal;
+            endEq3 = eq3;
+        }
+    }
+    approx_ = end;
+    approxToGoal_ = endToGoal;
+    approxValue_ = best;
 }
 
 void AdaptiveRRTstar::updateBestGoal()
@@ -495,6 +589,7 @@ bool AdaptiveRRTstar::prepareProblem(ob::PlannerStatus& status)
         bestGoal_ = nullptr;
         approx_ = nullptr;
         approxValue_ = std::numeric_limits<double>::infinity();
+        approxToGoal_ = std::numeric_limits<double>::infinity();
         goalNode_ = nullptr;
         bestCost_ = std::numeric_limits<double>::infinity();
         reportedCost_ = std::numeric_limits<double>::infinity();
@@ -530,6 +625,7 @@ bool AdaptiveRRTstar::prepareProblem(ob::PlannerStatus& status)
         bestGoal_ = nullptr;
         approx_ = nullptr;
         approxValue_ = std::numeric_limits<double>::infinity();
+        approxToGoal_ = std::numeric_limits<double>::infinity();
         goalNode_ = nullptr;
         bestCost_ = std::numeric_limits<double>::infinity();
         reportedCost_ = std::numeric_limits<double>::infinity();
@@ -572,6 +668,13 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
     const ob::State* biasTarget =
         horizonMode_ ? horizonState_ : (goalStates_.empty() ? nullptr : goalStates_[0]);
     const double horizon2 = horizon_ * horizon_;
+    const bool informed = sharedBound_ != nullptr && positional_ && !horizonMode_ && goalStates_.size() == 1 &&
+                          roots_.size() == 1 &&
+                          dynamic_cast<const ob::PathLengthOptimizationObjective*>(opt_.get()) != nullptr;
+    // A path ends anywhere within the goal region's threshold of the goal state.
+    goalSlack_ = 0.0;
+    if (informed && goal->hasType(ob::GOAL_REGION))
+        goalSlack_ = std::max(0.0, goal->as<ob::GoalRegion>()->getThreshold());
 
     while (!ptc())
     {
@@ -579,19 +682,38 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
 
         // Sample (goal bias towards the goal or the horizon point), steer at most `range`.
         enterStage(Stage::Sampling);
+        // The cooperating instances' cost bound (see setSharedCostBound): c = min(shared, own best).
+        double bound = std::numeric_limits<double>::infinity();
+        if (informed)
+        {
+            bound = sharedBound_->load(std::memory_order_relaxed);
+            if (bestGoal_)
+                bound = std::min(bound, bestGoal_->cost.value());
+        }
         if (biasTarget && rng_.uniform01() < goalBias_)
             si_->copyState(rstate_, biasTarget);
         else
+        {
             sample(rstate_);
+            // Redraw samples outside the informed ellipsoid of the bound (a bounded number of times).
+            for (unsigned tries = 0; tries < kBoundRedraws && boundEstimate(rstate_) >= bound; ++tries)
+            {
+                boundRejections_.fetch_add(1, std::memory_order_relaxed);
+                sample(rstate_);
+            }
+        }
         query_.state = rstate_;
         enterStage(Stage::NearestNeighbours);
         Motion* nmotion = nn_->nearest(&query_);
         enterStage(Stage::Other);
+        // Before the first solution extensions are longer (see the class comment), after it `range`.
+        const bool searching = !bestGoal_;
+        const double step = searching ? preSolutionRangeFactor_ * range_ : range_;
         const double d = si_->distance(nmotion->state, rstate_);
         ob::State* dstate = rstate_;
-        if (d > range_)
+        if (d > step)
         {
-            si_->getStateSpace()->interpolate(nmotion->state, rstate_, range_ / d, xstate_);
+            si_->getStateSpace()->interpolate(nmotion->state, rstate_, step / d, xstate_);
             dstate = xstate_;
         }
         si_->enforceBounds(dstate);
@@ -599,8 +721,32 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
             continue;
         if (si_->equalStates(nmotion->state, dstate))
             continue;
+        if (informed && boundEstimate(dstate) >= bound)
+        {
+            // No path through it can improve on the bound; not worth a collision check or a vertex.
+            boundRejections_.fetch_add(1, std::memory_order_relaxed);
+            continue;
+        }
 
-        if (!checkMotion(nmotion->state, dstate))
+        if (searching && preSolutionRangeFactor_ > 1.0)
+        {
+            // A blocked long extension keeps its free part, backed off from the obstacle, if enough is left.
+            std::pair<ob::State*, double> lastValid(lvstate_, 0.0);
+            if (!checkMotion(nmotion->state, dstate, lastValid))
+            {
+                const double length = si_->distance(nmotion->state, dstate);
+                const double keep = lastValid.second * length - kBlockedBackOff * range_;
+                if (!(keep >= kBlockedMinKeep * range_))
+                {
+                    reportSampleOutcome(false);
+                    continue;
+                }
+                si_->getStateSpace()->interpolate(nmotion->state, dstate, keep / length, lvstate_);
+                si_->copyState(xstate_, lvstate_);
+                dstate = xstate_;
+            }
+        }
+        else if (!checkMotion(nmotion->state, dstate))
         {
             reportSampleOutcome(false);
             continue;
@@ -734,6 +880,8 @@ ob::PlannerStatus AdaptiveRRTstar::finish()
     Motion* end = bestGoal_;
     bool approximate = false;
     double difference = 0.0;
+    if (!end && horizonMode_)
+        selectHorizonEnd();
     if (!end && approx_)
     {
         end = approx_;

@@ -32,6 +32,12 @@ namespace ompl_mav
  *  - every new vertex within `range` of the goal tries the straight connection to the goal itself
  *    (when that improves the best cost), so the final approach of every plan is the straight line, the
  *    same from plan to plan, instead of whichever random vertex happened to land near the goal.
+ * Before the first solution the extension is up to `pre_solution_range_factor` * range (default 4x): the
+ * cost of the tree does not matter yet, and in sparse space a long free step saves iterations (the
+ * distance-field motion validator traces free space in few steps). A blocked long extension keeps its free
+ * part, backed off range/2 from the obstacle, when at least range/4 remains (checkMotion's lastValid), so
+ * dense space (forest) still makes progress. Paper-boxes, 30 worlds x 6 runs: median CPU time to the first
+ * solution 0.46x RRTstar's (factor 1: 0.75x); forest, 15 x 4: 0.19x (factor 1: 0.37x).
  * With delay_collision_checking (default on), candidate parents are checked in order of cost and only
  * until the first valid one, and rewiring checks only the edges that would lower a cost. Until the first
  * solution exists, choose-parent and rewiring consider only those of the k nearest within range/2: long
@@ -48,7 +54,10 @@ namespace ompl_mav
  * Planning horizon (`horizon`, m; 0 = off): when the goal is farther from the start than the horizon,
  * the tree is kept within the horizon ball, the lattice and the goal bias aim at the horizon point towards
  * the goal, and the result is an approximate solution to the vertex with the lowest cost of the paper's
- * eq. (3), path cost + |last waypoint - goal|. Within the horizon it plans to the goal itself.
+ * eq. (3), path cost + |last waypoint - goal|. Eq. (3) ties along any straight line from the start towards
+ * the goal (every point on it costs |goal - start|), so the end point is chosen among the vertices whose
+ * eq. (3) cost is within `horizon_tie_tolerance` (m, default 0.05) of the lowest: the one nearest the goal,
+ * i.e. the farthest along. Within the horizon it plans to the goal itself.
  *
  * Works in any space (sampling falls back to the space's sampler outside R^3 and SE(3), with one
  * OMPL_WARN); the ellipsoid and the horizon use the position part of R^3 / SE(3) states.
@@ -69,6 +78,11 @@ public:
     /** Longest extension (state-space distance, m in R^3). 0 before setup() picks the default. */
     void setRange(double range) { range_ = range; }
     double getRange() const { return range_; }
+    /** Longest extension before the first solution, as a multiple of `range` (>= 1; default 4). With a
+     *  factor above 1, a blocked extension before the first solution keeps its free part (see the class
+     *  comment); 1 gives session 2's extension (always `range`, a blocked extension is dropped). */
+    void setPreSolutionRangeFactor(double factor);
+    double getPreSolutionRangeFactor() const { return preSolutionRangeFactor_; }
     /** Probability of sampling the goal (or, with a horizon, the horizon point). */
     void setGoalBias(double bias) { goalBias_ = bias; }
     double getGoalBias() const { return goalBias_; }
@@ -80,6 +94,10 @@ public:
     /** Planning horizon (m); 0 turns it off. */
     void setHorizon(double horizon);
     double getHorizon() const { return horizon_; }
+    /** Horizon end point: eq. (3) costs within this much (m) of the lowest are a tie, won by the vertex
+     *  nearest the goal (see the class comment). Default 0.05 m, the motion-check step. */
+    void setHorizonTieTolerance(double tolerance);
+    double getHorizonTieTolerance() const { return horizonTieTolerance_; }
     /** Smallest semi-axis of the ellipsoid (m). */
     void setMinRadius(double radius);
     double getMinRadius() const { return minRadius_; }
@@ -92,6 +110,21 @@ public:
     /** Consecutive invalid lattice picks before one uniform sample of the bounds (0 = never). */
     void setFallbackThreshold(unsigned threshold);
     unsigned getFallbackThreshold() const { return fallbackThreshold_; }
+
+    /** Cooperation (ParallelPlan's `share_cost_bound`, as in OMPL's CForest): while solve() runs, the planner
+     *  reads `bound` (the best solution cost, m, any cooperating instance has found; +inf when none) and,
+     *  with c = min(bound, its own best cost), redraws samples and drops steered states x whose admissible
+     *  estimate |x - start| + |x - goal| (positions, m) is >= c: outside the informed ellipsoid of c, where
+     *  no path can improve on c. Only for a single goal state, without horizon mode, in R^3 / SE(3) (the
+     *  estimate bounds the path length there). Vertices are not pruned by cost-to-come + estimate: an
+     *  instance that has not beaten the bound still finds its own path, so ParallelPlan keeps n candidates
+     *  for its safety selection. The pointer must outlive every solve(); nullptr (default)
+     *  turns it off. The bound is read with relaxed atomic loads; publishing costs is the caller's part
+     *  (ParallelPlan takes them from the intermediate-solution callback). */
+    void setSharedCostBound(const std::atomic<double>* bound) { sharedBound_ = bound; }
+    const std::atomic<double>* getSharedCostBound() const { return sharedBound_; }
+    /** Samples redrawn and steered states dropped because of the cost bound since clear(). */
+    std::uint64_t boundRejections() const { return boundRejections_.load(std::memory_order_relaxed); }
 
     /** Iterations since clear(); safe to call while solve() runs. */
     std::uint64_t iterations() const { return iterations_.load(std::memory_order_relaxed); }
@@ -150,7 +183,11 @@ private:
     void noteCostChanged(Motion* m);
     void noteGoal(Motion* m);
     void updateBestGoal();
+    double horizonTie(double eq3) const;
+    void selectHorizonEnd();
     bool checkMotion(const ompl::base::State* a, const ompl::base::State* b);
+    bool checkMotion(const ompl::base::State* a, const ompl::base::State* b,
+                     std::pair<ompl::base::State*, double>& lastValid);
     bool checkState(const ompl::base::State* s);
     /** Charges the time since the last change to the current stage and makes `stage` current; returns the
      *  stage it left. Does nothing (returns Other) while stage timing is off. */
@@ -175,10 +212,12 @@ private:
 
     // Parameters.
     double range_{0.0};
+    double preSolutionRangeFactor_{4.0};
     double goalBias_{0.1};
     double rewireFactor_{1.1};
     bool delayCC_{true};
     double horizon_{0.0};
+    double horizonTieTolerance_{0.05};
     double minRadius_{4.0};
     unsigned order_{4};
     bool useLattice_{true};
@@ -204,7 +243,8 @@ private:
     std::vector<Motion*> goalMotions_;
     Motion* bestGoal_{nullptr};
     Motion* approx_{nullptr}; // closest to the goal (no horizon) or lowest eq. (3) cost (horizon)
-    double approxValue_{std::numeric_limits<double>::infinity()};
+    double approxValue_{std::numeric_limits<double>::infinity()}; // lowest eq. (3) cost in horizon mode
+    double approxToGoal_{std::numeric_limits<double>::infinity()}; // approx_'s distance to the goal
     Motion* goalNode_{nullptr}; // the vertex at goalStates_[0], once connected
 
     // Sampling.
@@ -215,6 +255,7 @@ private:
     // Scratch, reused across iterations so the loop allocates nothing but new vertices.
     ompl::base::State* rstate_{nullptr};
     ompl::base::State* xstate_{nullptr};
+    ompl::base::State* lvstate_{nullptr};
     Motion query_;
     std::vector<Motion*> nbh_;
     std::vector<ompl::base::Cost> nbhCost_;
@@ -224,6 +265,12 @@ private:
     std::vector<Motion*> stack_;
     std::vector<const ompl::base::State*> reportStates_; // for the intermediate-solution callback
     double reportedCost_{std::numeric_limits<double>::infinity()};
+
+    // Cooperation (see setSharedCostBound).
+    const std::atomic<double>* sharedBound_{nullptr};
+    std::atomic<std::uint64_t> boundRejections_{0};
+    double goalSlack_{0.0}; // the goal region's threshold (m), subtracted from the estimate
+    double boundEstimate(const ompl::base::State* s) const;
 
     // Progress.
     std::atomic<std::uint64_t> iterations_{0};
