@@ -10,7 +10,7 @@
 //     runs), median over worlds;
 //   - time of a solve whose termination condition is already true (mean over 2000 calls).
 // usage: parallel_plan_compare [--worlds W] [--runs R] [--resolution M] [--long-time S] [--output DIR]
-//                              [--kinds paper-boxes,forest]
+//                              [--kinds paper-boxes,forest] [--checker fcl|distance-field]
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 #include <ompl_mav/collision/SpaceSetup.h>
 #include <ompl_mav/environment/WorldGenerators.h>
@@ -54,9 +54,11 @@ struct Options
     double longTime{1.0};
     std::string output{"parallel_plan_compare"};
     std::vector<std::string> kinds{"paper-boxes", "forest"};
+    CollisionBackend checker{CollisionBackend::Fcl};
 };
 
-const std::vector<std::string> kNames{"AdaptiveRRTstar", "MultiRRTstar-n2", "MultiRRTstar-n4", "CForest"};
+const std::vector<std::string> kNames{"AdaptiveRRTstar", "MultiRRTstar-n2", "MultiRRTstar-n4", "CForest",
+                                      "MultiRRTstar-n2-independent"};
 
 double median(std::vector<double> v)
 {
@@ -90,7 +92,11 @@ std::vector<ob::PlannerPtr> makePlanners(const ob::SpaceInformationPtr& si)
     auto four = std::make_shared<MultiRRTstar>(si, 4);
     four->setName(kNames[2]);
     auto cforest = std::make_shared<og::CForest>(si);
-    return {single, two, four, cforest};
+    // n = 2 without the shared cost bound (session 2's independent instances), for the cooperation's effect
+    auto independent = std::make_shared<MultiRRTstar>(si, 2);
+    independent->setShareCostBound(false);
+    independent->setName(kNames[4]);
+    return {single, two, four, cforest, independent};
 }
 
 void setPosition(ob::ScopedState<>& s, const Eigen::Vector3d& p)
@@ -176,6 +182,8 @@ int main(int argc, char** argv)
             opt.longTime = std::stod(next());
         else if (a == "--output")
             opt.output = next();
+        else if (a == "--checker")
+            opt.checker = parseCollisionBackend(next());
         else if (a == "--kinds")
             opt.kinds = split(next());
         else
@@ -183,7 +191,7 @@ int main(int argc, char** argv)
             std::fprintf(
                 stderr,
                 "usage: parallel_plan_compare [--worlds W] [--runs R] [--resolution M] [--long-time S] "
-                "[--output DIR] [--kinds paper-boxes,forest]\n");
+                "[--output DIR] [--kinds paper-boxes,forest] [--checker fcl|distance-field]\n");
             return a == "--help" ? 0 : 2;
         }
     }
@@ -202,7 +210,7 @@ int main(int argc, char** argv)
         for (unsigned w = 0; w < opt.worlds; ++w)
         {
             const World world = makeWorld(kind, w, opt.resolution);
-            auto si = makeSpaceInformation(world, 0.3);
+            auto si = makeSpaceInformation(world, 0.3, 0.05, opt.checker);
             og::SimpleSetup ss(si);
             ob::ScopedState<> start(si), goal(si);
             setPosition(start, world.start);
@@ -308,8 +316,8 @@ int main(int argc, char** argv)
             cleanCv[p] = median(finite);
         }
         const double t0 = median(firstTimes[0]);
-        std::printf("\n## %s: %u worlds x %u runs, OctoMap %.2f m, long runs %.2f s\n\n", kind.c_str(),
-                    opt.worlds, opt.runs, opt.resolution, opt.longTime);
+        std::printf("\n## %s: %u worlds x %u runs, OctoMap %.2f m, long runs %.2f s, checker %s\n\n",
+                    kind.c_str(), opt.worlds, opt.runs, opt.resolution, opt.longTime, toString(opt.checker));
         std::printf(
             "| planner | first solution: success | median time (s) | ratio | 0.1 s: success | cost ratio "
             "(median of per-world medians) | CV of cost (median over worlds) | CV ratio | ptc-true solve "

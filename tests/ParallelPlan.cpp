@@ -20,6 +20,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -705,6 +706,44 @@ TEST(MultiRRTstar, CandidatesDifferAreSortedAndValid)
         EXPECT_NEAR(cands[k].clearance, bruteClearance(boxes, p), 0.01);
         for (std::size_t j = 0; j < k; ++j)
             EXPECT_NE(p, positions(*cands[j].path));
+    }
+}
+
+// Cooperation (share_cost_bound, on by default): every instance reads one bound, the lowest cost any of
+// them reported (so it is at most each instance's own best cost and equals the lowest), and rejects samples
+// outside its informed ellipsoid; off, none does. (TSan: the MultiRRTstarConcurrency tests run with it on.)
+TEST(MultiRRTstar, SharedCostBoundIsUsedByEveryInstance)
+{
+    World w = makePaperBoxes(8, 0.2);
+    auto si = makeSpaceInformation(w, kRadius);
+    for (bool share : {true, false})
+    {
+        auto multi = std::make_shared<MultiRRTstar>(si, 2);
+        EXPECT_TRUE(multi->getShareCostBound()); // the default
+        ASSERT_TRUE(multi->params().setParam("share_cost_bound", share ? "1" : "0"));
+        auto pdef = makeProblem(si, w.start, w.goal);
+        multi->setProblemDefinition(pdef);
+        multi->setup();
+        multi->solve(ob::timedPlannerTerminationCondition(0.4));
+        ASSERT_TRUE(pdef->hasExactSolution());
+        double lowest = std::numeric_limits<double>::infinity();
+        for (const auto& instance : multi->instances())
+            lowest = std::min(lowest, dynamic_cast<AdaptiveRRTstar*>(instance.get())->bestCostValue());
+        for (const auto& instance : multi->instances())
+        {
+            auto* adaptive = dynamic_cast<AdaptiveRRTstar*>(instance.get());
+            ASSERT_NE(adaptive, nullptr);
+            EXPECT_EQ(adaptive->getSharedCostBound() != nullptr, share);
+            if (share)
+            {
+                EXPECT_NEAR(adaptive->getSharedCostBound()->load(), lowest, 0.05 + 1e-6); // eq. (3) selection
+                EXPECT_GT(adaptive->boundRejections(), 0u);
+            }
+            else
+            {
+                EXPECT_EQ(adaptive->boundRejections(), 0u);
+            }
+        }
     }
 }
 

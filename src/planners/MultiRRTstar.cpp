@@ -64,10 +64,12 @@ MultiRRTstar::MultiRRTstar(const ob::SpaceInformationPtr& si, unsigned n)
     setSerialWarmUp(false);
     // AdaptiveRRTstar's defaults, reported until instances exist (a test checks they match).
     forward<double>(*this, "range", 0.0, "0.:0.1:10000.");
+    forward<double>(*this, "pre_solution_range_factor", 4.0, "1.:0.5:20.");
     forward<double>(*this, "goal_bias", 0.1, "0.:.05:1.");
     forward<double>(*this, "rewire_factor", 1.1, "1.0:0.01:4.0");
     forward<bool>(*this, "delay_collision_checking", true, "0,1");
     forward<double>(*this, "horizon", 0.0, "0.:0.5:10000.");
+    forward<double>(*this, "horizon_tie_tolerance", 0.05, "0.:0.01:10.");
     forward<double>(*this, "min_radius", 4.0, "0.1:0.1:1000.");
     forward<unsigned>(*this, "lattice_order", 4u, "1:1:64");
     forward<bool>(*this, "use_lattice", true, "0,1");

@@ -1,5 +1,7 @@
 #include <ompl_mav/planners/ParallelPlan.h>
 
+#include <ompl_mav/planners/AdaptiveRRTstar.h>
+
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 
 #include <ompl/base/PlannerData.h>
@@ -96,6 +98,8 @@ ParallelPlan::ParallelPlan(const ob::SpaceInformationPtr& si, ob::PlannerAllocat
                          &ParallelPlan::getClearanceStep, "0.005:0.005:0.05");
     declareParam<unsigned>("first", this, &ParallelPlan::setFirstSolutions, &ParallelPlan::getFirstSolutions,
                            "0:64");
+    declareParam<bool>("share_cost_bound", this, &ParallelPlan::setShareCostBound,
+                       &ParallelPlan::getShareCostBound, "0,1");
 
     addPlannerProgressProperty("best cost REAL", [this] { return bestCostProperty(); });
     addPlannerProgressProperty("iterations INTEGER", [this] { return iterationsProperty(); });
@@ -224,6 +228,21 @@ void ParallelPlan::setup()
     fresh_ = true;
 }
 
+void ParallelPlan::setShareCostBound(bool share)
+{
+    shareCostBound_ = share;
+    for (unsigned i = 0; i < instances_.size(); ++i)
+        connectCostBound(i);
+}
+
+void ParallelPlan::connectCostBound(unsigned i)
+{
+    // bestCost_ is the lowest cost any instance has reported in this solve (noteCost): the shared bound.
+    // A single instance has no one to cooperate with and stays the plain planner (n = 1 behaves like it).
+    if (auto* adaptive = dynamic_cast<AdaptiveRRTstar*>(instances_[i].get()))
+        adaptive->setSharedCostBound(shareCostBound_ && n_ > 1 ? &bestCost_ : nullptr);
+}
+
 void ParallelPlan::syncInstances()
 {
     const bool current = clonedFrom_ == pdef_.get() && clonedGoal_ == pdef_->getGoal().get() &&
@@ -241,6 +260,7 @@ void ParallelPlan::syncInstances()
                       const ob::Cost cost) { onIntermediateSolution(i, planner, states, cost); });
         instancePdefs_[i] = clone;
         instances_[i]->setProblemDefinition(clone);
+        connectCostBound(i);
         if (!instances_[i]->isSetup())
             instances_[i]->setup();
     }

@@ -103,6 +103,14 @@ public:
     void setFirstSolutions(unsigned k) { firstK_ = k; }
     unsigned getFirstSolutions() const { return firstK_; }
 
+    /** Cooperating instances (as in OMPL's CForest), parameter `share_cost_bound`, default true: every
+     *  AdaptiveRRTstar instance reads the lowest cost any instance has reported in this solve (the
+     *  `best cost` progress property's value, published through the intermediate-solution callback) and
+     *  rejects samples and states outside that cost's informed ellipsoid (AdaptiveRRTstar::
+     *  setSharedCostBound). Instances of other planners, and a single instance (n = 1), are unaffected. */
+    void setShareCostBound(bool share);
+    bool getShareCostBound() const { return shareCostBound_; }
+
     /** Whether the first solve() after setup() or clear() first runs every instance once, one after another
      * on the calling thread, with an already-true condition (default true): planners that allocate their
      *  samplers in solve() (OMPL's RRTstar) then draw their RNG seeds in a fixed order. Planners that
@@ -143,6 +151,7 @@ private:
     };
 
     void syncInstances();
+    void connectCostBound(unsigned i);
     void runInstance(unsigned i);
     void evaluate(unsigned i, Candidate& candidate) const;
     void pathClearance(const ompl::geometric::PathGeometric& path, ompl::base::State* scratch,
@@ -161,6 +170,7 @@ private:
     double safetyClearance_{0.0};
     double clearanceStep_{0.05};
     unsigned firstK_{0};
+    bool shareCostBound_{true};
 
     std::map<std::string, std::string> instanceParams_;
     std::vector<ompl::base::PlannerPtr> instances_;
