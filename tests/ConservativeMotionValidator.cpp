@@ -104,6 +104,34 @@ TEST(ConservativeMotionValidator, LastValidStateAgainstAFineSweep)
     si->freeState(last);
 }
 
+// A path of 5 cm motions (as the smoother's output is checked) costs one FCL query per motion: the
+// interval's midpoint with the sphere grown by 2.5 cm, and s1 is not checked again. A 12 cm motion is cut
+// into three intervals, three queries.
+TEST(ConservativeMotionValidator, OneQueryPerIntervalAndNoneForTheStart)
+{
+    World w;
+    w.lower = Eigen::Vector3d::Zero();
+    w.upper = Eigen::Vector3d::Constant(10.0);
+    w.boxes.push_back({Eigen::Vector3d(5.0, 0.0, 0.0), Eigen::Vector3d(5.1, 10.0, 10.0)});
+    w.tree = voxelise(w, 0.1);
+    const auto si = makeSpaceInformation(w, kRadius, kStep);
+    const auto checker = std::dynamic_pointer_cast<OctoMapValidityChecker>(si->getStateValidityChecker());
+    ASSERT_TRUE(checker);
+    ob::State *a = si->allocState(), *b = si->allocState();
+    setPosition(a, Eigen::Vector3d(2.0, 5.0, 5.0));
+    setPosition(b, Eigen::Vector3d(2.0, 5.0, 5.05));
+    ASSERT_TRUE(si->isValid(a));
+    checker->resetCounters();
+    EXPECT_TRUE(si->checkMotion(a, b));
+    EXPECT_EQ(checker->collisionChecks(), 1u);
+    setPosition(b, Eigen::Vector3d(2.0, 5.12, 5.0));
+    checker->resetCounters();
+    EXPECT_TRUE(si->checkMotion(a, b));
+    EXPECT_EQ(checker->collisionChecks(), 3u);
+    si->freeState(a);
+    si->freeState(b);
+}
+
 TEST(ConservativeMotionValidator, BadStepIsAnError)
 {
     const World w = makePaperBoxes(0, 0.4);

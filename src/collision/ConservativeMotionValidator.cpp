@@ -31,40 +31,43 @@ bool ConservativeMotionValidator::checkMotion(const ompl::base::State* s1, const
 bool ConservativeMotionValidator::checkMotion(const ompl::base::State* s1, const ompl::base::State* s2,
                                               std::pair<ompl::base::State*, double>& lastValid) const
 {
-    // Every point of the segment lies within step/2 of a sample, and each sample is checked with the
-    // sphere grown by step/2 (which also covers s2 at its true size). A vehicle that is not a sphere
-    // sweeps its bounding radius times the rotation angle as well.
+    // The segment is cut into n intervals no longer than `step`. For a sphere, each interval's midpoint is
+    // checked with the sphere grown by half the interval, which covers every point of that interval at
+    // the true radius: the whole segment, s2 included, in n checks (s1, valid by OMPL's contract, is not
+    // checked again, so consecutive short motions do not check their shared states twice). A vehicle that
+    // is not a sphere sweeps its bounding radius times the rotation angle as well; its samples are the
+    // interval ends after s1, checked with the plain geometry.
     const Eigen::Vector3d a = checker_->position(s1), b = checker_->position(s2);
     double length = (b - a).norm();
     if (!checker_->isSphere())
         length += checker_->robotRadius() * std::max(0.0, si_->distance(s1, s2) - length);
     const unsigned segments = std::max(1u, static_cast<unsigned>(std::ceil(length / step_)));
     bool valid = true;
-    unsigned i = 0;
+    double lastFree = 0.0;  // fraction of the segment known free when a check fails
     if (checker_->isSphere())
     {
         // Positions interpolate linearly in R^3 and SE3 and the bounds are a box: with s2 inside them,
         // so is every sample, and the check needs no state (nothing is allocated).
-        const double inflated = checker_->robotRadius() + 0.5 * step_;
+        const double inflated = checker_->robotRadius() + 0.5 * (b - a).norm() / segments;
         if (!si_->satisfiesBounds(s2) || !b.allFinite())
             valid = false;
-        for (; valid && i <= segments; ++i)
-            if (!checker_->sphereFree(a + (static_cast<double>(i) / segments) * (b - a), inflated))
+        for (unsigned i = 0; valid && i < segments; ++i)
+            if (!checker_->sphereFree(a + ((i + 0.5) / segments) * (b - a), inflated))
             {
                 valid = false;
-                break;
+                lastFree = static_cast<double>(i) / segments;
             }
     }
     else
     {
         ompl::base::State* probe = si_->allocState();
-        for (; i <= segments; ++i)
+        for (unsigned i = 1; valid && i <= segments; ++i)
         {
             si_->getStateSpace()->interpolate(s1, s2, static_cast<double>(i) / segments, probe);
             if (!checker_->isValid(probe))
             {
                 valid = false;
-                break;
+                lastFree = static_cast<double>(i - 1) / segments;
             }
         }
         si_->freeState(probe);
@@ -73,10 +76,9 @@ bool ConservativeMotionValidator::checkMotion(const ompl::base::State* s1, const
     // validator is shared, so it leaves them alone.
     if (!valid)
     {
-        const double t = i == 0 ? 0.0 : static_cast<double>(i - 1) / segments;
         if (lastValid.first)
-            si_->getStateSpace()->interpolate(s1, s2, t, lastValid.first);
-        lastValid.second = t;
+            si_->getStateSpace()->interpolate(s1, s2, lastFree, lastValid.first);
+        lastValid.second = lastFree;
     }
     return valid;
 }

@@ -9,11 +9,12 @@ namespace ompl_mav
 class OctoMapValidityChecker;
 
 /**
- * Motion validation that never misses a collision of a sphere vehicle: the segment is sampled every
- * `step` metres (at most) and each sample is checked with the sphere inflated by step/2, so every point
- * of the segment lies within step/2 of a checked sample. A segment that passes within the vehicle
- * radius of an occupied voxel is therefore never valid; false collisions happen only within step/2 of
- * the true surface (2.5 cm at the default 5 cm step).
+ * Motion validation that never misses a collision of a sphere vehicle: the segment is cut into intervals
+ * of at most `step` metres and each interval's midpoint is checked with the sphere inflated by half the
+ * interval, so every point of the segment lies within that of a checked sample. A segment that passes
+ * within the vehicle radius of an occupied voxel is therefore never valid; false collisions happen only
+ * within step/2 of the true surface (2.5 cm at the default 5 cm step). s1 is taken as valid (OMPL's
+ * contract), so a 5 cm motion costs one check.
  *
  * For non-spherical geometries the samples are checked with the plain geometry (orientation
  * interpolated by the space), so the guarantee then holds only up to the step.
