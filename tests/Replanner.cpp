@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <string>
 #include <thread>
+#include <tuple>
 
 using namespace ompl_mav;
 
@@ -27,6 +28,8 @@ ReplannerSettings smallWorld()
     s.horizon = 12.0;
     s.trajectory.vMax = 1.0;
     s.trajectory.aMax = 1.5;
+    // The constructed trees hold occupied voxels only (no observed free space): no unseen-space check.
+    s.unseenLookahead = 0.0;
     return s;
 }
 
@@ -536,4 +539,82 @@ TEST_F(ReplannerTest, WithTheCpuClockAPlanningCycleChargesItsCpuTimeAndUsesItsCp
     EXPECT_LT(c.plan, s.planningTime + 0.02);
     EXPECT_GE(latency, c.total);
     EXPECT_LE(c.total, c.wall + 1e-3);
+}
+
+TEST_F(ReplannerTest, AtRestTooCloseToTheMapTheVehicleMovesAwayAndThenPlans)
+{
+    // The vehicle at rest 0.08 m from a wall (below the escape radius of half the vehicle's): planning
+    // from here must fail, so the vehicle first moves straight away from the wall until it has the
+    // planning clearance, then plans to the goal behind it.
+    addBox(tree, {5.0, -3.0, 0.0}, {5.2, 3.0, 3.0});
+    Replanner r(smallWorld());
+    const Eigen::Vector3d start(4.87, 0.0, 1.0);
+    ASSERT_LT(bruteDistance(tree, start), 0.5 * 0.3);
+    r.onOdometry(0.0, at(start));
+    r.onMap(0.0, tree);
+    ASSERT_TRUE(r.setGoal(0.0, {1.0, 0.0, 1.0}));
+    r.step(0.0);
+    ASSERT_EQ(r.state(), ReplannerState::Gen);
+    EXPECT_NE(r.transitions().back().reason.find("moving away"), std::string::npos)
+        << r.transitions().back().reason;
+    const Eigen::Vector3d escape = r.desired(0.0).odometry.position;
+    EXPECT_LT(escape.x(), start.x() - 0.2);
+    EXPECT_NEAR(escape.y(), 0.0, 1e-6);
+    EXPECT_GE(bruteDistance(tree, escape), 0.3 + 0.15);
+    // Perfect tracking: the vehicle gets there, plans and reaches the goal.
+    double t = 0.0;
+    for (int k = 0; k < 20 && r.state() != ReplannerState::Exec; ++k)
+    {
+        t += 0.05;
+        r.onOdometry(t, at(r.desired(t).odometry.position));
+        r.onMap(t, tree);
+        r.step(t);
+    }
+    ASSERT_EQ(r.state(), ReplannerState::Exec) << r.transitions().back().reason;
+    t = fly(r, tree, t, t + 30.0);
+    EXPECT_TRUE(r.goalReached()) << r.transitions().back().reason;
+}
+
+TEST_F(ReplannerTest, FlyingWhereTheCameraDoesNotLookBrakesAndReplans)
+{
+    // An empty world; the vehicle flies along +x while its camera (the odometry's yaw) looks along +y, so
+    // the trajectory ahead is outside every scan's field of view: with the unseen-space check on the Exec
+    // check goes to Gen holding position before the vehicle has flown unseenLookahead; without it the
+    // flight stays in Exec. Looking along +x, it does not brake.
+    constexpr double kHalfPi = 1.57079632679489661923;
+    for (const auto& [lookahead, yaw, brakes] :
+         {std::tuple{1.0, kHalfPi, true}, std::tuple{0.0, kHalfPi, false}, std::tuple{1.0, 0.0, false}})
+    {
+        ReplannerSettings s = smallWorld();
+        s.unseenLookahead = lookahead;
+        s.alignTimeout = 0.0;
+        Replanner r(s);
+        RegulatorOdometry o = at({1.0, 0.0, 1.0});
+        o.yaw = yaw;
+        r.onOdometry(0.0, o);
+        r.onMap(0.0, tree);
+        ASSERT_TRUE(r.setGoal(0.0, {9.0, 0.0, 1.0}));
+        r.step(0.0);
+        ASSERT_EQ(r.state(), ReplannerState::Exec);
+        double t = 0.0, braked = -1.0;
+        for (int k = 0; k < 60 && braked < 0.0; ++k)
+        {
+            t += 0.05;
+            o.position = r.desired(t).odometry.position;
+            r.onOdometry(t, o);
+            r.onMap(t, tree);
+            r.step(t);
+            for (const auto& tr : r.transitions())
+                if (has(tr, ReplannerState::Exec, ReplannerState::Gen, "enters unobserved space"))
+                    braked = tr.time;
+        }
+        if (brakes)
+        {
+            ASSERT_GT(braked, 0.0) << r.transitions().back().reason;
+            EXPECT_LT(r.desired(t).odometry.position.x(), 1.0 + 1.0);
+        }
+        else
+            EXPECT_LT(braked, 0.0) << "braked at " << braked << " (lookahead " << lookahead << ", yaw " << yaw
+                                   << ")";
+    }
 }

@@ -120,6 +120,7 @@ FlightSimulation::FlightSimulation(const World& world, const FlightSettings& set
     requirePositive(s.depthRate, "depthRate");
     requirePositive(s.maxFlightTime, "maxFlightTime");
     requirePositive(s.recordRate, "recordRate");
+    requirePositive(s.hoverTimeout, "hoverTimeout");
     requireNonNegative(s.faults.dropoutLength, "dropout length");
     requireNonNegative(s.faults.dropoutPeriod, "dropout period");
     requireNonNegative(s.faults.odometryPositionNoise, "odometry position noise");
@@ -177,6 +178,10 @@ FlightResult FlightSimulation::run(const std::function<void(const FlightStatus&)
     ReplannerSettings replannerSettings = s.replanner;
     if (s.compensateLag)
         replannerSettings.stopTime = s.timeConstant;
+    replannerSettings.cameraHorizontalFov = s.camera.horizontalFov;
+    replannerSettings.cameraVerticalFov = s.camera.verticalFov;
+    replannerSettings.cameraMinRange = s.camera.minRange;
+    replannerSettings.cameraRange = s.camera.maxRange;
     Replanner replanner(replannerSettings);
     PDRegulatorGains gains = s.gains;
     if (s.compensateLag)
@@ -232,7 +237,7 @@ FlightResult FlightSimulation::run(const std::function<void(const FlightStatus&)
                 cmd = regulator.compute(replanner.desired(t).odometry, odom);
             }
         }
-        if (t - lastOdometry > 0.2)
+        if (t - lastOdometry > s.hoverTimeout)
             cmd = VelocityCommand{};
 
         if (t + 1e-9 >= nextDepth)
@@ -252,7 +257,7 @@ FlightResult FlightSimulation::run(const std::function<void(const FlightStatus&)
                 mapper.insert(scan);
                 result.mapping.push_back(insertion.seconds());
                 ++result.scans;
-                replanner.onMap(t, mapper.tree());
+                replanner.onMap(t, mapper.tree(), scan.origin, yaw);
             }
         }
 

@@ -1,4 +1,5 @@
 #include <ompl_mav/environment/InstanceMap.h>
+#include <ompl_mav/environment/ObstacleDistance.h>
 #include <ompl_mav/planners/MultiRRTstar.h>
 #include <ompl_mav/replanning/MapMotionValidator.h>
 #include <ompl_mav/replanning/MapValidityChecker.h>
@@ -7,6 +8,7 @@
 #include <ompl_mav/smoothing/ILQRSmoother.h>
 
 #include <ompl/base/PlannerTerminationCondition.h>
+#include <ompl/base/PlannerData.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
@@ -16,6 +18,7 @@
 #include <octomap/OcTree.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -101,6 +104,15 @@ Replanner::Replanner(const ReplannerSettings& settings) : settings_(settings)
     requireNonNegative(s.joinLatency, "joinLatency");
     requireNonNegative(s.waitRetryPeriod, "waitRetryPeriod");
     requireNonNegative(s.brakeDistance, "brakeDistance");
+    requireNonNegative(s.unseenLookahead, "unseenLookahead");
+    if (s.observedScans < 1 || s.observedScans > 64)
+        throw std::invalid_argument("Replanner: setting observedScans must be in [1, 64], got " +
+                                    std::to_string(s.observedScans));
+    requirePositive(s.cameraHorizontalFov, "cameraHorizontalFov");
+    requirePositive(s.cameraVerticalFov, "cameraVerticalFov");
+    requirePositive(s.cameraRange, "cameraRange");
+    requireNonNegative(s.cameraMinRange, "cameraMinRange");
+    requireNonNegative(s.levelWeight, "levelWeight");
     requireNonNegative(s.stopTime, "stopTime");
     requireNonNegative(s.alignTolerance, "alignTolerance");
     requireNonNegative(s.alignLookAhead, "alignLookAhead");
@@ -207,6 +219,17 @@ void Replanner::onOdometry(double time, const RegulatorOdometry& odometry)
 
 void Replanner::onMap(double time, const octomap::OcTree& tree)
 {
+    onMap(time, tree, odometry_.position, odometry_.yaw);
+}
+
+void Replanner::onMap(double time, const octomap::OcTree& tree, const Eigen::Vector3d& origin, double yaw)
+{
+    if (origin.allFinite() && std::isfinite(yaw))
+    {
+        scans_[scanNext_] = {origin, yaw};
+        scanNext_ = (scanNext_ + 1) % scans_.size();
+        scanCount_ = std::min<std::size_t>(scanCount_ + 1, std::min<std::size_t>(scans_.size(), settings_.observedScans));
+    }
     tree_ = &tree;
     lastScan_ = time;
     mapDirty_ = true;
@@ -281,6 +304,73 @@ void Replanner::hold(double /*time*/)
     }
 }
 
+bool Replanner::observed(const Eigen::Vector3d& p) const
+{
+    const double tanH = std::tan(0.5 * settings_.cameraHorizontalFov);
+    const double tanV = std::tan(0.5 * settings_.cameraVerticalFov);
+    for (std::size_t k = 0; k < scanCount_; ++k)
+    {
+        const ScanPose& pose = scans_[(scanNext_ + scans_.size() - 1 - k) % scans_.size()];
+        const Eigen::Vector3d r = p - pose.origin;
+        const double c = std::cos(pose.yaw), sn = std::sin(pose.yaw);
+        const double forward = c * r.x() + sn * r.y();
+        const double left = -sn * r.x() + c * r.y();
+        if (forward < settings_.cameraMinRange || forward > settings_.cameraRange ||
+            std::abs(left) > forward * tanH || std::abs(r.z()) > forward * tanV)
+            continue;
+        // In the field of view; seen unless an occupied voxel lies on the line of sight (sphere tracing
+        // with the map's exact distance).
+        const double length = r.norm();
+        const Eigen::Vector3d dir = r / length;
+        bool clear = true;
+        for (double t = 0.0; t < length;)
+        {
+            const double d = map_->distance(pose.origin + t * dir);
+            if (d < 0.02)
+            {
+                clear = false;
+                break;
+            }
+            t += d;
+        }
+        if (clear)
+            return true;
+    }
+    return false;
+}
+
+bool Replanner::escapePoint(const Eigen::Vector3d& from, Eigen::Vector3d& escape) const
+{
+    ObstacleProximity nearest{};
+    if (map_->nearest(from, 1, &nearest) == 0)
+        return false;
+    Eigen::Vector3d away = from - nearest.closestPoint;
+    if (away.norm() < 1e-6)
+        return false;
+    away.normalize();
+    // 2 cm steps up to 0.6 m away, as long as the distance to the map keeps growing; the first point that
+    // keeps radius + margin + 5 cm, else the farthest one reached.
+    const double wanted = settings_.robotRadius + settings_.planningMargin + 0.05;
+    double last = map_->distance(from);
+    bool moved = false;
+    for (int i = 1; i <= 30; ++i)
+    {
+        const Eigen::Vector3d q = from + 0.02 * i * away;
+        if ((q.array() < settings_.lower.array() + settings_.robotRadius).any() ||
+            (q.array() > settings_.upper.array() - settings_.robotRadius).any())
+            break;
+        const double d = map_->distance(q);
+        if (d < last)
+            break;
+        last = d;
+        escape = q;
+        moved = true;
+        if (d >= wanted)
+            break;
+    }
+    return moved;
+}
+
 DesiredState Replanner::desired(double time) const
 {
     DesiredState d;
@@ -329,6 +419,9 @@ double Replanner::collisionAhead(double time) const
     const BSplineTrajectory& traj = *f->trajectory;
     const double threshold =
         std::min(settings_.robotRadius + 0.5 * settings_.planningMargin, f->radius - 0.01);
+    // (not while a trajectory from rest waits for the vehicle to turn to it: it does not move yet)
+    const bool checkUnseen = settings_.unseenLookahead > 0.0 && scanCount_ > 0 && f->aligned;
+    aheadUnseen_ = false;
     const double dt = 0.05 / std::max(0.1, settings_.trajectory.vMax);
     double along = 0.0;
     Eigen::Vector3d last = traj.position(std::clamp(time - f->start, 0.0, traj.duration()));
@@ -340,6 +433,16 @@ double Replanner::collisionAhead(double time) const
         last = p;
         if (map_->distance(p) <= threshold)
             return along;
+        // Unknown space counts as free for planning (as in the paper), but the vehicle does not fly into
+        // space the camera has not observed: within unseenLookahead of the vehicle (beyond its own sphere)
+        // a sample whose voxel is unknown in the OcTree counts as a collision there.
+        if (checkUnseen && along <= settings_.unseenLookahead &&
+            (p - odometry_.position).norm() > settings_.robotRadius &&
+            !observed(p))
+        {
+            aheadUnseen_ = true;
+            return along;
+        }
         if (t >= traj.duration())
             break;
     }
@@ -408,13 +511,29 @@ bool Replanner::generate(double time, std::string& why)
         why = "start " + fmt(start) + " is not finite";
         return finish(false);
     }
-    // A start closer than radius + margin to the updated map (the map moved, or the vehicle drifted):
-    // plan with the margin it still has, as long as the vehicle itself is free.
+    // A start closer than radius + margin to the updated map (the map moved, or the vehicle drifted).
     const double startDistance = std::min(map_->distance(start), map_->distance(planStart));
     if (startDistance <= s.robotRadius + s.planningMargin)
     {
-        // The map's voxels cover surfaces conservatively (up to half a voxel diagonal), so a map distance
-        // below the radius need not be a collision: escape with a radius down to half the vehicle's.
+        // At rest (or holding): first move straight away from the nearest voxel to where the planning
+        // clearance is kept, and plan from there. Planning from a sphere that touches the map fails: every
+        // motion with a component towards the obstacle is invalid at once, and the sampler aims at the
+        // target, which usually lies beyond it (flights held for ever with every solve's tree at 1
+        // vertex).
+        Eigen::Vector3d escape;
+        if (!joined && escapePoint(start, escape) && (escape - start).norm() > 0.01)
+        {
+            holding_ = true;
+            hasPending_ = false;
+            holdSet_ = true;
+            holdPosition_ = escape;
+            why = "start " + fmt(start) + " is " + fmt(startDistance) +
+                  " m from the map (less than radius + margin): moving away from it to " + fmt(escape);
+            return finish(false);
+        }
+        // Joined to the trajectory being flown: plan with the margin it still has, as long as the vehicle
+        // itself is free. The map's voxels cover surfaces conservatively (up to half a voxel diagonal), so
+        // a map distance below the radius need not be a collision: down to half the vehicle's radius.
         if (startDistance - 0.02 < 0.5 * s.robotRadius)
         {
             why = "start " + fmt(start) + " is in collision with the map (distance " + fmt(startDistance) +
@@ -436,6 +555,10 @@ bool Replanner::generate(double time, std::string& why)
                         target == lastTarget_ && checker_->radius() == lastRadius_;
     if (!resume)
     {
+        // A fresh problem (another start, target, radius or map): AdaptiveRRTstar keeps its tree when the
+        // start is unchanged (a vehicle holding still), but that tree was checked against an older map;
+        // start afresh. (Keeping it left flights holding for ever with every solve timing out.)
+        planner_->clear();
         auto pdef = std::make_shared<ob::ProblemDefinition>(si_);
         ob::State* st = si_->allocState();
         setPosition(st, planStart);
@@ -458,7 +581,16 @@ bool Replanner::generate(double time, std::string& why)
                      planner_->selectedIndex() < 0;
     if (plannerFailed_)
     {
-        why = std::string("MultiRRTstar: ") + status.asString();
+        why = std::string("MultiRRTstar: ") + status.asString() + " from " + fmt(planStart) + " (clearance " +
+              fmt(map_->distance(planStart) - checker_->radius()) + " m) to " + fmt(target) + " (clearance " +
+              fmt(map_->distance(target) - checker_->radius()) + " m)";
+        if (std::getenv("OMPL_MAV_DEBUG_TREES"))
+            for (const auto& instance : planner_->instances())
+            {
+                ob::PlannerData data(si_);
+                instance->getPlannerData(data);
+                why += ", tree " + std::to_string(data.numVertices());
+            }
         return finish(false);
     }
 
@@ -601,7 +733,7 @@ Eigen::Vector3d Replanner::planningTarget(const Eigen::Vector3d& start, bool& to
                 if (!(c > s.safetyClearance))
                     continue;
                 // Freest, capped at 1 m so that open space ties, and level with the horizon point.
-                const double score = std::min(c, 1.0) - 0.3 * std::abs(p.z() - centre.z());
+                const double score = std::min(c, 1.0) - s.levelWeight * std::abs(p.z() - centre.z());
                 if (score > best)
                 {
                     best = score;
@@ -762,7 +894,9 @@ double Replanner::step(double time)
                     hold(time);
                 attempts_ = 0;
                 transition(time, ReplannerState::Gen,
-                           "remaining trajectory collides with the updated map " + fmt(ahead) + " m ahead" +
+                           std::string(aheadUnseen_ ? "remaining trajectory enters unobserved space "
+                                                    : "remaining trajectory collides with the updated map ") +
+                               fmt(ahead) + " m ahead" +
                                (ahead < s.brakeDistance ? " (holding position)" : ""));
                 return stepWatch.seconds();
             }

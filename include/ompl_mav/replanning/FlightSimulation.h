@@ -47,6 +47,10 @@ struct FlightSettings
     double depthRate{6.0};         ///< Hz
     double maxFlightTime{120.0};   ///< s of simulated time before the flight counts as failed
     double recordRate{20.0};       ///< Hz of the recorded samples
+    /** When odometry is this late (s) the regulator commands a hover (zero velocity and yaw rate) instead
+     *  of keeping its last command: 1.5 periods of the 20 Hz odometry, i.e. braking at once when the
+     *  sensors stop (keeping the last command 0.2 s flew ~0.3 m blind at 1.5 m/s). */
+    double hoverTimeout{0.075};
     std::uint32_t seed{0};         ///< camera and odometry noise
     DepthCameraSettings camera{};
     OctoMapMapperSettings mapper{};
@@ -142,7 +146,7 @@ struct FlightResult
  * ThreadCpu clock (the CPU-time latency model) the latency is the planning thread's CPU time and the
  * budgets are CPU time, so a flight does not depend on other load on the machine; with the Wall clock
  * the figures are those of this machine, load included. Sensor drop-outs stop depth and
- * odometry; while odometry is missing for more than 0.2 s the regulator commands a hover (zero velocity).
+ * odometry; once odometry is hoverTimeout late the regulator commands a hover (zero velocity).
  */
 class FlightSimulation
 {

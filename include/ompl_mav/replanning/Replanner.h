@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <limits>
 #include <memory>
 #include <string>
@@ -86,6 +87,23 @@ struct ReplannerSettings
     /** When the remaining trajectory collides closer than this (along the trajectory), the vehicle holds
      *  position while it replans instead of flying on. */
     double brakeDistance{2.0};
+    /** The Exec check also counts as a collision a trajectory sample within this length (m) ahead that
+     *  none of the last observedScans depth scans saw (outside each one's field of view, or behind an
+     *  occupied voxel on the line of sight): planning treats unknown space as free, but the vehicle
+     *  brakes rather than fly into space its camera has not seen (e.g. climbing beyond the camera's
+     *  vertical field of view, or turning faster than the yaw follows). 0 turns the check off. */
+    double unseenLookahead{1.0};
+    unsigned observedScans{18};
+    /** The depth camera (x forward along the yaw, level): full fields of view (rad) and depth range (m);
+     *  the defaults are DepthCameraSettings' (a D435). */
+    double cameraHorizontalFov{85.2 * 3.14159265358979323846 / 180.0};
+    double cameraVerticalFov{58.0 * 3.14159265358979323846 / 180.0};
+    double cameraMinRange{0.2};
+    double cameraRange{4.5};
+    /** Horizon targets: a ring point's score is its clearance (capped at 1 m) minus levelWeight times its
+     *  height above or below the horizon point (the camera sees only +-29 deg vertically, so climbing
+     *  flies into unseen space). */
+    double levelWeight{1.0};
     /** Holding position means stopping where the vehicle comes to rest: p + v * stopTime (s), the
      *  stopping distance of a velocity loop with that first-order lag, or as far towards it as the map
      *  leaves radius + planningMargin. Holding the current position instead overshoots and flies back. */
@@ -174,6 +192,9 @@ public:
     void onOdometry(double time, const RegulatorOdometry& odometry);
     /** A depth scan was inserted into `tree`; the tree must outlive the next step(). */
     void onMap(double time, const octomap::OcTree& tree);
+    /** The same, saying the pose (m, rad; the odometry's estimate) the scan was taken from (the form
+     *  above takes the last odometry). */
+    void onMap(double time, const octomap::OcTree& tree, const Eigen::Vector3d& origin, double yaw);
 
     /** Runs the state machine at `time`; returns the seconds it spent on settings().clock (the planning
      *  latency). */
@@ -219,7 +240,8 @@ private:
     void updateMap(double time);
     /** One Gen cycle; returns whether a trajectory was produced; `why` says why not. */
     bool generate(double time, std::string& why);
-    /** Distance (m) along the remaining trajectory to its first sample in collision, or +inf. */
+    /** Distance (m) along the remaining trajectory to its first sample in collision (or, within
+     *  unseenLookahead, in unobserved space: aheadUnseen_ says which), or +inf. */
     double collisionAhead(double time) const;
     bool sensorsLive(double time) const;
     /** The goal when it is within the horizon (towardsGoal true), else the planning target on it. */
@@ -227,6 +249,19 @@ private:
     bool goalOccupied() const;
     const Flown* flownAt(double time) const;
     void hold(double time);
+    /** A point straight away from the map's nearest voxel to `from` (at most 0.6 m), where the distance
+     *  to the map has grown to radius + margin + 5 cm, or as far as it kept growing; false if none. */
+    bool escapePoint(const Eigen::Vector3d& from, Eigen::Vector3d& escape) const;
+    /** Whether one of the recent scans saw p (in its field of view, nothing occupied in between). */
+    bool observed(const Eigen::Vector3d& p) const;
+    struct ScanPose
+    {
+        Eigen::Vector3d origin{Eigen::Vector3d::Zero()};
+        double yaw{0.0};
+    };
+    std::array<ScanPose, 64> scans_{};
+    std::size_t scanNext_{0};
+    std::size_t scanCount_{0};
 
     ReplannerSettings settings_;
     std::shared_ptr<InstanceMap> map_;
@@ -266,7 +301,8 @@ private:
     Eigen::Vector3d lastTarget_{Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN())};
     double lastRadius_{0.0};
     bool plannerFailed_{false};
-    bool holdSet_{false}; ///< before the first hold(), holding means staying where the odometry is
+    bool holdSet_{false};
+    mutable bool aheadUnseen_{false}; ///< the last collisionAhead() stopped at unobserved space ///< before the first hold(), holding means staying where the odometry is
 };
 
 } // namespace ompl_mav
