@@ -525,6 +525,7 @@ TEST_F(ReplannerTest, WithTheCpuClockAPlanningCycleChargesItsCpuTimeAndUsesItsCp
     // that is planningTime of CPU, charged as the latency, and no more than the wall time it took.
     ReplannerSettings s = smallWorld();
     s.clock = LatencyClock::ThreadCpu;
+    s.budgetWallFactor = 1000.0; // no wall cap, however loaded the machine
     s.retryBudget = 0;
     addBox(tree, {5.0, -3.0, 0.0}, {5.2, 3.0, 3.0});
     Replanner r(s);

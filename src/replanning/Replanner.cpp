@@ -308,6 +308,7 @@ bool Replanner::observed(const Eigen::Vector3d& p) const
 {
     const double tanH = std::tan(0.5 * settings_.cameraHorizontalFov);
     const double tanV = std::tan(0.5 * settings_.cameraVerticalFov);
+    const bool checkVertical = settings_.unseenVertical;
     for (std::size_t k = 0; k < scanCount_; ++k)
     {
         const ScanPose& pose = scans_[(scanNext_ + scans_.size() - 1 - k) % scans_.size()];
@@ -315,8 +316,10 @@ bool Replanner::observed(const Eigen::Vector3d& p) const
         const double c = std::cos(pose.yaw), sn = std::sin(pose.yaw);
         const double forward = c * r.x() + sn * r.y();
         const double left = -sn * r.x() + c * r.y();
+        // The vertical field of view is not required: a climbing or descending trajectory would brake for
+        // ever (the camera cannot look up or down), and the forest's obstacles are vertical.
         if (forward < settings_.cameraMinRange || forward > settings_.cameraRange ||
-            std::abs(left) > forward * tanH || std::abs(r.z()) > forward * tanV)
+            std::abs(left) > forward * tanH || (checkVertical && std::abs(r.z()) > forward * tanV))
             continue;
         // In the field of view; seen unless an occupied voxel lies on the line of sight (sphere tracing
         // with the map's exact distance).
@@ -513,7 +516,9 @@ bool Replanner::generate(double time, std::string& why)
     }
     // A start closer than radius + margin to the updated map (the map moved, or the vehicle drifted).
     const double startDistance = std::min(map_->distance(start), map_->distance(planStart));
-    if (startDistance <= s.robotRadius + s.planningMargin)
+    // (at rest, a start with less than 4 cm to spare is moved too: the tree of a sphere that just touches
+    // the planning clearance hardly grows either)
+    if (startDistance <= s.robotRadius + s.planningMargin + (joined ? 0.0 : 0.04))
     {
         // At rest (or holding): first move straight away from the nearest voxel to where the planning
         // clearance is kept, and plan from there. Planning from a sphere that touches the map fails: every

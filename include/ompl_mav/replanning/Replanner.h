@@ -59,7 +59,7 @@ struct ReplannerSettings
     /** Whatever the clock, a budgeted stage stops after budgetWallFactor * budget + 0.5 s of wall time
      *  (a guard against a thread starved by other load; it makes a ThreadCpu flight load-dependent only
      *  when the machine gives the planner less than about 1 / budgetWallFactor of a core). */
-    double budgetWallFactor{10.0};
+    double budgetWallFactor{30.0};
     /** MultiRRTstar instances (0 = one per hardware thread) and budget (s, on `clock`) of one solve. A
      *  retry continues the search (same start, target and map) with one more budget, or else the k-th
      *  retry starts afresh with (k + 1) budgets. */
@@ -94,6 +94,9 @@ struct ReplannerSettings
      *  vertical field of view, or turning faster than the yaw follows). 0 turns the check off. */
     double unseenLookahead{1.0};
     unsigned observedScans{18};
+    /** Whether "seen" also requires the camera's vertical field of view (off: a climbing or descending
+     *  trajectory would brake for ever, the camera cannot look up or down). */
+    bool unseenVertical{false};
     /** The depth camera (x forward along the yaw, level): full fields of view (rad) and depth range (m);
      *  the defaults are DepthCameraSettings' (a D435). */
     double cameraHorizontalFov{85.2 * 3.14159265358979323846 / 180.0};
