@@ -8,7 +8,6 @@
 #include <ompl_mav/smoothing/ILQRSmoother.h>
 
 #include <ompl/base/PlannerTerminationCondition.h>
-#include <ompl/base/PlannerData.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
@@ -18,7 +17,6 @@
 #include <octomap/OcTree.h>
 
 #include <algorithm>
-#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -589,13 +587,6 @@ bool Replanner::generate(double time, std::string& why)
         why = std::string("MultiRRTstar: ") + status.asString() + " from " + fmt(planStart) + " (clearance " +
               fmt(map_->distance(planStart) - checker_->radius()) + " m) to " + fmt(target) + " (clearance " +
               fmt(map_->distance(target) - checker_->radius()) + " m)";
-        if (std::getenv("OMPL_MAV_DEBUG_TREES"))
-            for (const auto& instance : planner_->instances())
-            {
-                ob::PlannerData data(si_);
-                instance->getPlannerData(data);
-                why += ", tree " + std::to_string(data.numVertices());
-            }
         return finish(false);
     }
 
