@@ -724,7 +724,17 @@ TEST(MultiRRTstar, SharedCostBoundIsUsedByEveryInstance)
         auto pdef = makeProblem(si, w.start, w.goal);
         multi->setProblemDefinition(pdef);
         multi->setup();
-        multi->solve(ob::timedPlannerTerminationCondition(0.4));
+        // Work, not wall time, ends the solve (a loaded machine gave 0.4 s runs too few iterations): every
+        // instance 1,000 iterations (the first solution takes about 50), with 20 s as a backstop.
+        const auto enough = [&multi]
+        {
+            for (const auto& instance : multi->instances())
+                if (dynamic_cast<AdaptiveRRTstar*>(instance.get())->iterations() < 1000)
+                    return false;
+            return true;
+        };
+        multi->solve(ob::plannerOrTerminationCondition(ob::PlannerTerminationCondition(enough),
+                                                       ob::timedPlannerTerminationCondition(20.0)));
         ASSERT_TRUE(pdef->hasExactSolution());
         double lowest = std::numeric_limits<double>::infinity();
         for (const auto& instance : multi->instances())
