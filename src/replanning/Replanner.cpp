@@ -139,6 +139,7 @@ Replanner::Replanner(const ReplannerSettings& settings) : settings_(settings)
 
     planner_ = std::make_shared<MultiRRTstar>(si_, s.instances);
     planner_->setSafetyClearance(s.safetyClearance);
+    planner_->setShareCostBound(s.shareCostBound);
     // The horizon is applied by planningTarget(): every target is within reach, so AdaptiveRRTstar plans
     // exact paths (its own horizon mode ranks vertices by eq. (3), which ties along a straight line and
     // can end a path anywhere short of the horizon).

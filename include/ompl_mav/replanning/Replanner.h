@@ -64,6 +64,10 @@ struct ReplannerSettings
      *  retry continues the search (same start, target and map) with one more budget, or else the k-th
      *  retry starts afresh with (k + 1) budgets. */
     unsigned instances{2};
+    /** ParallelPlan's share_cost_bound (instances reject samples outside the informed ellipsoid of the
+     *  best cost any instance found). Off: the Replanner wants diverse candidates for its safe selection,
+     *  and 100-seed forest flights with it on reached the goal less often (see docs/flight.md). */
+    bool shareCostBound{false};
     double planningTime{0.03};
     /** Budget (s, on `clock`) of the iLQR smoothing of one path; 0 turns smoothing off. */
     double smoothingTime{0.03};
