@@ -695,8 +695,9 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
         else
         {
             sample(rstate_);
-            // Redraw samples outside the informed ellipsoid of the bound (a bounded number of times).
-            for (unsigned tries = 0; tries < kBoundRedraws && boundEstimate(rstate_) >= bound; ++tries)
+            // Redraw samples outside the informed ellipsoid of the bound (a bounded number of times; only
+            // when informed: boundEstimate reads x, y, z, which a space of fewer dimensions does not have).
+            for (unsigned tries = 0; informed && tries < kBoundRedraws && boundEstimate(rstate_) >= bound; ++tries)
             {
                 boundRejections_.fetch_add(1, std::memory_order_relaxed);
                 sample(rstate_);
