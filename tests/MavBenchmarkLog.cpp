@@ -88,8 +88,9 @@ protected:
 
 TEST_F(MavBenchmarkLog, LoadsIntoPlannerArenaDatabase)
 {
+    // 30 s: a cap, not a budget (A* with FCL under ASan beside other tests once needed more than 5 s)
     const auto logs = runProblem("[problem]\nname = smoke\nworld = paper-boxes\nseed = 4\nresolution = 0.2\n"
-                                 "[benchmark]\ntime_limit = 5\nrun_count = 2\nfirst_solution = true\n",
+                                 "[benchmark]\ntime_limit = 30\nrun_count = 2\nfirst_solution = true\n",
                                  "rrtstar =\nrrtstar =\nrrtstar.range = 2\nastar =\nastar.heuristic = octile\n");
     ASSERT_EQ(logs.size(), 1u);
     EXPECT_EQ(logs[0], (dir_ / "smoke-seed4.log").string());
@@ -121,7 +122,7 @@ TEST_F(MavBenchmarkLog, SeveralCheckersRunInOneBenchmark)
 {
     const auto logs = runProblem("[problem]\nname = both\nworld = paper-boxes\nseed = 4\nworlds = 2\n"
                                  "resolution = 0.2\nchecker = fcl, distance-field\n"
-                                 "[benchmark]\ntime_limit = 5\nrun_count = 2\nfirst_solution = true\n",
+                                 "[benchmark]\ntime_limit = 30\nrun_count = 2\nfirst_solution = true\n",
                                  "rrtstar =\n");
     ASSERT_EQ(logs.size(), 4u);
     EXPECT_EQ(logs[0], (dir_ / "both-fcl-seed4.log").string());
