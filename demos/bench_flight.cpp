@@ -3,7 +3,9 @@
 // replans and the planning-cycle time (map update + plan + smooth + trajectory) p50/p95 pooled over all Gen
 // cycles.
 //   bench_flight [--seeds N] [--first K] [--budget SECONDS] [--csv FILE] [--clock thread_cpu|wall]
-//                [--conditions both|nominal|dropouts]
+//                [--conditions both|nominal|dropouts] [--json-dir DIR]
+// --json-dir: write mav_fly's JSON summary (transitions and their reasons) of every flight that failed or
+// collided to DIR/<nominal|dropouts>_seed<N>.json, to diagnose it without flying it again.
 // --clock: the clock of the planning budgets and of the planning latency the simulation charges
 // (default thread_cpu, the CPU-time latency model; see LatencyClock.h).
 // Seeds are flown in order, each nominal then with 0.5 s drop-outs every 5 s, until N seeds or the wall-clock
@@ -59,7 +61,7 @@ int main(int argc, char** argv)
 {
     unsigned seeds = 100, first = 0;
     double budget = 1500.0;
-    std::string csvFile, conditionsWanted = "both";
+    std::string csvFile, conditionsWanted = "both", jsonDir;
     LatencyClock clock = LatencyClock::ThreadCpu;
     try
     {
@@ -88,6 +90,8 @@ int main(int argc, char** argv)
                     throw std::invalid_argument("option --clock: " + std::string(e.what()));
                 }
             }
+            else if (o == "--json-dir")
+                jsonDir = argv[++i];
             else if (o == "--conditions")
             {
                 conditionsWanted = argv[++i];
@@ -168,6 +172,15 @@ int main(int argc, char** argv)
                          c.name, seed, r.reached ? "reached" : "FAILED", r.collisions, r.minClearance,
                          r.flightTime, r.replans, 1e3 * st.p95, r.wallTime, r.reached ? "" : ": ",
                          r.failure.c_str());
+            if (!jsonDir.empty() && (!r.reached || r.collisions > 0))
+            {
+                const std::string file = jsonDir + "/" + (c.faults.dropoutLength > 0.0 ? "dropouts" : "nominal") +
+                                         "_seed" + std::to_string(seed) + ".json";
+                std::ofstream j(file);
+                if (!j)
+                    std::fprintf(stderr, "bench_flight: cannot write '%s'\n", file.c_str());
+                j << flightSummaryJson(r, "\"seed\": " + std::to_string(seed) + ", ") << '\n';
+            }
             if (csv)
                 csv << '"' << c.name << "\"," << seed << ',' << (r.reached ? 1 : 0) << ',' << r.collisions
                     << ',' << r.minClearance << ',' << r.flightTime << ',' << r.pathLength << ',' << r.replans

@@ -619,3 +619,35 @@ TEST_F(ReplannerTest, FlyingWhereTheCameraDoesNotLookBrakesAndReplans)
                                    << ")";
     }
 }
+
+TEST_F(ReplannerTest, AtRestBelowThePlanningBoundsTheVehicleMovesInsideAndThenPlans)
+{
+    // The vehicle at rest 0.25 m above the floor of the map: its sphere (0.3 m) leaves the bounds, so every
+    // solve from there has an invalid start (a drop-out flight held like this for 60 s). It first moves
+    // just inside the planning bounds (z >= 0.3 m), then plans and reaches the goal.
+    addBox(tree, {5.0, -3.0, 2.0}, {5.2, 3.0, 3.0});
+    Replanner r(smallWorld());
+    const Eigen::Vector3d start(1.0, 0.0, 0.25);
+    r.onOdometry(0.0, at(start));
+    r.onMap(0.0, tree);
+    ASSERT_TRUE(r.setGoal(0.0, {9.0, 0.0, 1.0}));
+    r.step(0.0);
+    ASSERT_EQ(r.state(), ReplannerState::Gen);
+    EXPECT_NE(r.transitions().back().reason.find("outside the planning bounds"), std::string::npos)
+        << r.transitions().back().reason;
+    const Eigen::Vector3d inside = r.desired(0.0).odometry.position;
+    EXPECT_GE(inside.z(), 0.3);
+    EXPECT_LT(inside.z(), 0.32);
+    EXPECT_NEAR(inside.x(), start.x(), 1e-9);
+    double t = 0.0;
+    for (int k = 0; k < 20 && r.state() != ReplannerState::Exec; ++k)
+    {
+        t += 0.05;
+        r.onOdometry(t, at(r.desired(t).odometry.position));
+        r.onMap(t, tree);
+        r.step(t);
+    }
+    ASSERT_EQ(r.state(), ReplannerState::Exec) << r.transitions().back().reason;
+    t = fly(r, tree, t, t + 30.0);
+    EXPECT_TRUE(r.goalReached()) << r.transitions().back().reason;
+}

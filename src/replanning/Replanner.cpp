@@ -129,6 +129,8 @@ Replanner::Replanner(const ReplannerSettings& settings) : settings_(settings)
         const double shrink = s.upper[a] - s.lower[a] > 4.0 * s.robotRadius ? s.robotRadius : 0.0;
         bounds.setLow(a, s.lower[a] + shrink);
         bounds.setHigh(a, s.upper[a] - shrink);
+        planLower_[a] = s.lower[a] + shrink;
+        planUpper_[a] = s.upper[a] - shrink;
     }
     space->setBounds(bounds);
     si_ = std::make_shared<ob::SpaceInformation>(space);
@@ -297,10 +299,21 @@ void Replanner::hold(double /*time*/)
     for (int i = 1; i <= n; ++i)
     {
         const Eigen::Vector3d q = odometry_.position + (static_cast<double>(i) / n) * (stop - odometry_.position);
-        if (map_->distance(q) <= free)
+        if (map_->distance(q) <= free || !inPlanningBounds(q))
             break;
         holdPosition_ = q;
     }
+}
+
+bool Replanner::inPlanningBounds(const Eigen::Vector3d& p) const
+{
+    return (p.array() >= planLower_.array()).all() && (p.array() <= planUpper_.array()).all();
+}
+
+Eigen::Vector3d Replanner::intoPlanningBounds(const Eigen::Vector3d& p) const
+{
+    const Eigen::Vector3d inset = (0.5 * (planUpper_ - planLower_)).cwiseMin(Eigen::Vector3d::Constant(0.01));
+    return p.cwiseMax(planLower_ + inset).cwiseMin(planUpper_ - inset);
 }
 
 bool Replanner::observed(const Eigen::Vector3d& p) const
@@ -434,7 +447,10 @@ double Replanner::collisionAhead(double time) const
         along += (p - last).norm();
         last = p;
         if (map_->distance(p) <= threshold)
+        {
+            aheadPoint_ = p;
             return along;
+        }
         // Unknown space counts as free for planning (as in the paper), but the vehicle does not fly into
         // space the camera has not observed: within unseenLookahead of the vehicle (beyond its own sphere)
         // a sample whose voxel is unknown in the OcTree counts as a collision there.
@@ -443,6 +459,7 @@ double Replanner::collisionAhead(double time) const
             !observed(p))
         {
             aheadUnseen_ = true;
+            aheadPoint_ = p;
             return along;
         }
         if (t >= traj.duration())
@@ -511,6 +528,27 @@ bool Replanner::generate(double time, std::string& why)
     if (!start.allFinite())
     {
         why = "start " + fmt(start) + " is not finite";
+        return finish(false);
+    }
+    // A start outside the planning bounds (the sphere leaves the map: e.g. a stop overshooting towards
+    // the floor) is an invalid start for every solve: a flight held there for ever. Plan from the lead
+    // point only if it is inside; at rest, first move just inside the bounds and plan from there.
+    if (joined && !inPlanningBounds(planStart))
+        planStart = start;
+    if (!inPlanningBounds(planStart))
+    {
+        const Eigen::Vector3d inside = intoPlanningBounds(start);
+        if (joined)
+            hold(time); // next cycle plans from rest
+        else
+        {
+            holding_ = true;
+            hasPending_ = false;
+            holdSet_ = true;
+            holdPosition_ = inside;
+        }
+        why = "start " + fmt(planStart) + " is outside the planning bounds " + fmt(planLower_) + " - " +
+              fmt(planUpper_) + (joined ? ": holding position" : ": moving inside them to " + fmt(inside));
         return finish(false);
     }
     // A start closer than radius + margin to the updated map (the map moved, or the vehicle drifted).
@@ -893,7 +931,8 @@ double Replanner::step(double time)
                 transition(time, ReplannerState::Gen,
                            std::string(aheadUnseen_ ? "remaining trajectory enters unobserved space "
                                                     : "remaining trajectory collides with the updated map ") +
-                               fmt(ahead) + " m ahead" +
+                               fmt(ahead) + " m ahead at " + fmt(aheadPoint_) + " (vehicle at " +
+                               fmt(odometry_.position) + ", yaw " + fmt(odometry_.yaw) + ")" +
                                (ahead < s.brakeDistance ? " (holding position)" : ""));
                 return stepWatch.seconds();
             }

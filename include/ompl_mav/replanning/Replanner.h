@@ -259,6 +259,10 @@ private:
     /** A point straight away from the map's nearest voxel to `from` (at most 0.6 m), where the distance
      *  to the map has grown to radius + margin + 5 cm, or as far as it kept growing; false if none. */
     bool escapePoint(const Eigen::Vector3d& from, Eigen::Vector3d& escape) const;
+    /** Whether p lies in the planning space's bounds (the map's, shrunk by the radius), and p moved just
+     *  inside them (1 cm). */
+    bool inPlanningBounds(const Eigen::Vector3d& p) const;
+    Eigen::Vector3d intoPlanningBounds(const Eigen::Vector3d& p) const;
     /** Whether one of the recent scans saw p (in its field of view, nothing occupied in between). */
     bool observed(const Eigen::Vector3d& p) const;
     struct ScanPose
@@ -272,6 +276,8 @@ private:
 
     ReplannerSettings settings_;
     std::shared_ptr<InstanceMap> map_;
+    Eigen::Vector3d planLower_{Eigen::Vector3d::Zero()}; ///< the planning space's bounds (m)
+    Eigen::Vector3d planUpper_{Eigen::Vector3d::Zero()};
     ompl::base::SpaceInformationPtr si_;
     std::shared_ptr<MapValidityChecker> checker_;
     std::shared_ptr<MultiRRTstar> planner_;
@@ -309,7 +315,8 @@ private:
     double lastRadius_{0.0};
     bool plannerFailed_{false};
     bool holdSet_{false};
-    mutable bool aheadUnseen_{false}; ///< the last collisionAhead() stopped at unobserved space ///< before the first hold(), holding means staying where the odometry is
+    mutable bool aheadUnseen_{false}; ///< the last collisionAhead() stopped at unobserved space
+    mutable Eigen::Vector3d aheadPoint_{Eigen::Vector3d::Zero()}; ///< where it stopped (m)
 };
 
 } // namespace ompl_mav
