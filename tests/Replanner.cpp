@@ -651,3 +651,41 @@ TEST_F(ReplannerTest, AtRestBelowThePlanningBoundsTheVehicleMovesInsideAndThenPl
     t = fly(r, tree, t, t + 30.0);
     EXPECT_TRUE(r.goalReached()) << r.transitions().back().reason;
 }
+
+TEST_F(ReplannerTest, DescendingStraightDownDoesNotBrakeForUnobservedSpace)
+{
+    // An empty world; the goal straight below the vehicle. With the horizontal-only unseen-space check
+    // (the default) the vehicle's own column counts as seen: the descent must not brake for "unobserved
+    // space" (the points below are at the apex of every scan's wedge) and reaches the goal. With the
+    // vertical field of view required it does brake (the camera cannot look down), as documented.
+    for (const bool vertical : {false, true})
+    {
+        ReplannerSettings s = smallWorld();
+        s.unseenLookahead = 1.0;
+        s.unseenVertical = vertical;
+        Replanner r(s);
+        r.onOdometry(0.0, at({1.0, 0.0, 2.5}));
+        r.onMap(0.0, tree);
+        ASSERT_TRUE(r.setGoal(0.0, {1.0, 0.0, 0.6}));
+        r.step(0.0);
+        ASSERT_EQ(r.state(), ReplannerState::Exec) << r.transitions().back().reason;
+        double t = 0.0;
+        bool braked = false;
+        for (int k = 0; k < 200 && !r.goalReached() && !braked; ++k)
+        {
+            t += 0.05;
+            r.onOdometry(t, r.desired(t).odometry);
+            r.onMap(t, tree);
+            r.step(t);
+            for (const auto& tr : r.transitions())
+                braked = braked || has(tr, ReplannerState::Exec, ReplannerState::Gen, "enters unobserved space");
+        }
+        if (vertical)
+            EXPECT_TRUE(braked);
+        else
+        {
+            EXPECT_FALSE(braked) << r.transitions().back().reason;
+            EXPECT_TRUE(r.goalReached()) << r.transitions().back().reason;
+        }
+    }
+}

@@ -454,9 +454,12 @@ double Replanner::collisionAhead(double time) const
         // Unknown space counts as free for planning (as in the paper), but the vehicle does not fly into
         // space the camera has not observed: within unseenLookahead of the vehicle (beyond its own sphere)
         // a sample whose voxel is unknown in the OcTree counts as a collision there.
-        if (checkUnseen && along <= settings_.unseenLookahead &&
-            (p - odometry_.position).norm() > settings_.robotRadius &&
-            !observed(p))
+        // Without the vertical field of view (unseenVertical off) "beyond its own sphere" is beyond its own
+        // column: a point straight above or below the vehicle is at the apex of every scan's horizontal
+        // wedge and never counts as seen (a vertical descent braked at 0.3 m for 60 s, creeping down).
+        const Eigen::Vector3d off = p - odometry_.position;
+        const double own = settings_.unseenVertical ? off.norm() : off.head<2>().norm();
+        if (checkUnseen && along <= settings_.unseenLookahead && own > settings_.robotRadius && !observed(p))
         {
             aheadUnseen_ = true;
             aheadPoint_ = p;
