@@ -3,9 +3,10 @@
 // replans and the planning-cycle time (map update + plan + smooth + trajectory) p50/p95 pooled over all Gen
 // cycles.
 //   bench_flight [--seeds N] [--first K] [--budget SECONDS] [--csv FILE] [--clock thread_cpu|wall]
-//                [--conditions both|nominal|dropouts] [--json-dir DIR]
+//                [--conditions both|nominal|dropouts] [--json-dir DIR] [--json-all 0|1]
 // --json-dir: write mav_fly's JSON summary (transitions and their reasons) of every flight that failed or
-// collided to DIR/<nominal|dropouts>_seed<N>.json, to diagnose it without flying it again.
+// collided to DIR/<nominal|dropouts>_seed<N>.json, to diagnose it without flying it again; --json-all 1 writes
+// every flight's.
 // --clock: the clock of the planning budgets and of the planning latency the simulation charges
 // (default thread_cpu, the CPU-time latency model; see LatencyClock.h).
 // Seeds are flown in order, each nominal then with 0.5 s drop-outs every 5 s, until N seeds or the wall-clock
@@ -63,6 +64,7 @@ int main(int argc, char** argv)
     double budget = 1500.0;
     std::string csvFile, conditionsWanted = "both", jsonDir;
     LatencyClock clock = LatencyClock::ThreadCpu;
+    bool jsonAll = false;
     try
     {
         for (int i = 1; i < argc; ++i)
@@ -92,6 +94,8 @@ int main(int argc, char** argv)
             }
             else if (o == "--json-dir")
                 jsonDir = argv[++i];
+            else if (o == "--json-all")
+                jsonAll = parse(o, argv[++i]) != 0.0;
             else if (o == "--conditions")
             {
                 conditionsWanted = argv[++i];
@@ -172,7 +176,7 @@ int main(int argc, char** argv)
                          c.name, seed, r.reached ? "reached" : "FAILED", r.collisions, r.minClearance,
                          r.flightTime, r.replans, 1e3 * st.p95, r.wallTime, r.reached ? "" : ": ",
                          r.failure.c_str());
-            if (!jsonDir.empty() && (!r.reached || r.collisions > 0))
+            if (!jsonDir.empty() && (jsonAll || !r.reached || r.collisions > 0))
             {
                 const std::string file = jsonDir + "/" + (c.faults.dropoutLength > 0.0 ? "dropouts" : "nominal") +
                                          "_seed" + std::to_string(seed) + ".json";
