@@ -172,6 +172,9 @@ TEST_F(ReplannerTest, ReachingTheGoalGoesExecWait)
 TEST_F(ReplannerTest, SensorDropOutGoesExecWaitAndResumesThroughGen)
 {
     ReplannerSettings s = smallWorld();
+    // A sensor stop resumes as soon as the sensors are live again, not after the failed-Gen retry period
+    // (the drop-out was the wait; holding on cost every 0.5 s drop-out another 0.25-0.5 s at rest).
+    s.waitRetryPeriod = 5.0;
     Replanner r(s);
     r.onOdometry(0.0, at({1.0, 0.0, 1.0}));
     r.onMap(0.0, tree);
@@ -201,9 +204,9 @@ TEST_F(ReplannerTest, SensorDropOutGoesExecWaitAndResumesThroughGen)
         << r.transitions().back().reason;
     EXPECT_NE(r.transitions().back().reason.find("depth"), std::string::npos);
     EXPECT_TRUE(r.desired(t).hold);
-    // Sensors back: Wait -> Gen after waitRetryPeriod, then Exec again.
-    const double resumed = t + s.waitRetryPeriod + 0.1;
-    for (; t < resumed + 0.5 && r.state() != ReplannerState::Exec; t += 0.05)
+    // Sensors back: Wait -> Gen at once (well before waitRetryPeriod), then Exec again.
+    const double resumed = t + 0.5;
+    for (; t < resumed && r.state() != ReplannerState::Exec; t += 0.05)
     {
         r.onOdometry(t, at(p));
         r.onMap(t, tree);
@@ -212,7 +215,8 @@ TEST_F(ReplannerTest, SensorDropOutGoesExecWaitAndResumesThroughGen)
     EXPECT_EQ(r.state(), ReplannerState::Exec);
     const auto& tr = r.transitions();
     ASSERT_GE(tr.size(), 2u);
-    EXPECT_TRUE(has(tr[tr.size() - 2], ReplannerState::Wait, ReplannerState::Gen, "retry after waiting"));
+    EXPECT_TRUE(has(tr[tr.size() - 2], ReplannerState::Wait, ReplannerState::Gen, "sensors live again"))
+        << tr[tr.size() - 2].reason;
     EXPECT_TRUE(has(tr.back(), ReplannerState::Gen, ReplannerState::Exec, "success"));
 }
 

@@ -807,7 +807,10 @@ double Replanner::step(double time)
 
     if (state_ == ReplannerState::Wait)
     {
-        if (!hasGoal_ || !sensorsLive(time) || (retryAfterWait_ && time - waitSince_ < s.waitRetryPeriod))
+        // After a failed Gen, retry once waitRetryPeriod has passed; after a sensor stop, as soon as depth and
+        // odometry are live again (the stop itself was the wait: waiting longer only holds the vehicle).
+        if (!hasGoal_ || !sensorsLive(time) ||
+            (retryAfterWait_ && !sensorStop_ && time - waitSince_ < s.waitRetryPeriod))
             return stepWatch.seconds();
         if (goalOccupied())
         {
@@ -816,9 +819,11 @@ double Replanner::step(double time)
         }
         attempts_ = 0;
         transition(time, ReplannerState::Gen,
-                   retryAfterWait_ ? "have goal, sensors live: retry after waiting"
+                   retryAfterWait_ ? (sensorStop_ ? "have goal, sensors live again after the interruption"
+                                                   : "have goal, sensors live: retry after waiting")
                                    : "have goal " + fmt(goal_));
         retryAfterWait_ = false;
+        sensorStop_ = false;
     }
 
     if (state_ == ReplannerState::Gen)
@@ -827,6 +832,7 @@ double Replanner::step(double time)
         {
             hold(time);
             retryAfterWait_ = true;
+            sensorStop_ = true;
             waitSince_ = time;
             transition(time, ReplannerState::Wait, "sensor stream interrupted while planning");
             return stepWatch.seconds();
@@ -871,6 +877,7 @@ double Replanner::step(double time)
         {
             hold(time);
             retryAfterWait_ = true;
+            sensorStop_ = false;
             waitSince_ = time;
             transition(time, ReplannerState::Wait,
                        "no path found after " + std::to_string(attempts_) + " attempts: " + why);
@@ -888,6 +895,7 @@ double Replanner::step(double time)
         {
             hold(time);
             retryAfterWait_ = true;
+            sensorStop_ = true;
             waitSince_ = time;
             const double depthGap = time - lastScan_, odometryGap = time - lastOdometry_;
             const bool depthLost = depthGap > s.sensorTimeout;

@@ -86,7 +86,8 @@ struct ReplannerSettings
     /** A joined replan plans from the point this far (s) beyond the join on the trajectory being flown,
      *  and the new path starts with the straight segment from the join to it. */
     double leadTime{0.4};
-    /** In Wait with a goal held (after a failed Gen or a sensor stop), Gen is retried after this long. */
+    /** In Wait with a goal held after a failed Gen, Gen is retried after this long (after a sensor stop,
+     *  as soon as depth and odometry are live again). */
     double waitRetryPeriod{0.5};
     /** When the remaining trajectory collides closer than this (along the trajectory), the vehicle holds
      *  position while it replans instead of flying on. */
@@ -164,8 +165,8 @@ struct DesiredState
  * reason.
  *
  * - Wait: no goal, or the sensor stream was interrupted. Wait -> Gen when a goal inside the map and not
- *   occupied is held and the sensors are live (after a failed Gen or a sensor stop, once waitRetryPeriod
- *   has passed). A goal outside the bounds or inside a mapped obstacle is refused (logged as Wait -> Wait).
+ *   occupied is held and the sensors are live (after a failed Gen once waitRetryPeriod has passed; after
+ *   a sensor stop as soon as depth and odometry are live again). A goal outside the bounds or inside a mapped obstacle is refused (logged as Wait -> Wait).
  * - Gen: one planning cycle per step(): InstanceMap update around the vehicle -> MultiRRTstar to the goal,
  *   or to the freest point on the horizon towards it (from the point of the current trajectory joinLatency
  * ahead, or from the vehicle at rest) -> safe selection -> ILQRSmoother -> BSplineTrajectory joined C^2 to
@@ -301,6 +302,7 @@ private:
     unsigned attempts_{0};
     double waitSince_{0.0};
     bool retryAfterWait_{false};
+    bool sensorStop_{false}; ///< the Wait was entered because the sensors stopped
     unsigned plans_{0};
 
     Flown active_;
