@@ -88,6 +88,8 @@ TEST_F(FlightSimulationTest, ShortFlightReachesTheGoalWithoutCollision)
         minClearance = std::min(minClearance, d - 0.3);
     }
     EXPECT_GE(minClearance, r.minClearance - 1e-12);
+    EXPECT_EQ(r.closest.clearance, r.minClearance);
+    EXPECT_NEAR(r.closest.clearance, w.distanceToObstacles(r.closest.position) - 0.3, 1e-9);
     EXPECT_LT((r.samples.back().position - w.goal).norm(), 0.3 + 0.05);
     // Physics: the path is at least the straight line, and the PD regulator caps the horizontal speed at
     // 2 m/s, so the 10 m take at least 5 s.
@@ -162,6 +164,10 @@ TEST(FlightSummary, JsonHasEveryFieldWithItsValue)
     r.reached = true;
     r.collisions = 2;
     r.minClearance = 0.25;
+    r.closest.time = 12.5;
+    r.closest.state = ReplannerState::Exec;
+    r.closest.clearance = 0.25;
+    r.closestInDropout = true;
     r.flightTime = 41.5;
     r.pathLength = 43.25;
     r.plans = 8;
@@ -180,6 +186,7 @@ TEST(FlightSummary, JsonHasEveryFieldWithItsValue)
     for (const char* field :
          {"\"seed\": 4", "\"reached\": true", "\"collisions\": 2", "\"min_clearance\": 0.25",
           "\"flight_time\": 41.5", "\"path_length\": 43.25", "\"replans\": 7", "\"plans\": 8",
+          "\"closest_approach\": {\"time\": 12.5", "\"state\": \"Exec\", \"clearance\": 0.25, \"in_dropout\": true}",
           "\"gen_cycles\": 20", "\"failed_gen_cycles\": 1", "\"stage_times\"", "\"map_update\"",
           "\"plan\": {\"count\": 20, \"p50_ms\": 5, \"p95_ms\": 9.5",
           "\"cycle\": {\"count\": 20, \"p50_ms\": 10, \"p95_ms\": 19", "\"transitions\": [",

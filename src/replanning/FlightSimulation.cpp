@@ -289,7 +289,12 @@ FlightResult FlightSimulation::run(const std::function<void(const FlightStatus&)
         const double clearance = distance_(p) - s.robotRadius;
         const bool outside =
             (p.array() < world_.lower.array()).any() || (p.array() > world_.upper.array()).any();
-        result.minClearance = std::min(result.minClearance, clearance);
+        if (clearance < result.minClearance)
+        {
+            result.minClearance = clearance;
+            result.closest = {t, p, v, yaw, replanner.desired(t).odometry.position, replanner.state(), clearance};
+            result.closestInDropout = dropped;
+        }
         const bool colliding = clearance < 0.0 || outside;
         if (colliding && !inCollision)
             ++result.collisions;
@@ -332,6 +337,14 @@ std::string flightSummaryJson(const FlightResult& r, const std::string& extra)
     o << ", \"flight_time\": " << num(r.flightTime) << ", \"path_length\": " << num(r.pathLength);
     o << ", \"plans\": " << r.plans << ", \"replans\": " << r.replans << ", \"scans\": " << r.scans
       << ", \"dropouts\": " << r.dropouts << ", \"wall_time\": " << num(r.wallTime);
+    const FlightSample& c = r.closest;
+    o << ", \"closest_approach\": {\"time\": " << num(c.time) << ", \"position\": [" << num(c.position.x())
+      << ", " << num(c.position.y()) << ", " << num(c.position.z()) << "], \"velocity\": ["
+      << num(c.velocity.x()) << ", " << num(c.velocity.y()) << ", " << num(c.velocity.z())
+      << "], \"yaw\": " << num(c.yaw) << ", \"desired\": [" << num(c.desired.x()) << ", "
+      << num(c.desired.y()) << ", " << num(c.desired.z()) << "], \"state\": \"" << toString(c.state)
+      << "\", \"clearance\": " << num(c.clearance) << ", \"in_dropout\": "
+      << (r.closestInDropout ? "true" : "false") << "}";
     std::vector<double> map, plan, smooth, traj, total, wall;
     for (const auto& c : r.cycles)
     {

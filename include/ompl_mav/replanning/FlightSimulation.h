@@ -113,6 +113,11 @@ struct FlightResult
     /** Times the vehicle's sphere entered a true obstacle (or left the bounds). */
     unsigned collisions{0};
     double minClearance{0.0}; ///< m, over the flight, to the true shapes minus the radius
+    /** Where minClearance was reached (to diagnose a collision or a near miss): the vehicle's sample then,
+     *  and whether a sensor drop-out was on. */
+    FlightSample closest{0.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0.0, Eigen::Vector3d::Zero(),
+                         ReplannerState::Wait, 0.0};
+    bool closestInDropout{false};
     double flightTime{0.0};   ///< s of simulated time until the goal was reached (or the end)
     double pathLength{0.0};   ///< m flown
     unsigned plans{0};
