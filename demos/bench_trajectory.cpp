@@ -5,7 +5,10 @@
 // control points meet the limits (control points every 0.3 m along the path, EGO-Planner's initial fit).
 //
 //   bench_trajectory [--worlds N] [--plan-time S] [--resolution M] [--repeats R] [--smoothed 1] [--tolerance M]
-//                    [--joins J]
+//                    [--joins J] [--save-paths FILE] [--load-paths FILE] [--seeds-from S]
+// --save-paths FILE writes every path (after smoothing) to FILE; --load-paths FILE fits those paths instead of
+// planning (the worlds are rebuilt from kind and seed for the collision check), so fits can be compared on the
+// same paths; --seeds-from S starts at world seed S.
 // --joins J (default 3): per path and fit, J replanning joins: the trajectory is flown to a time tj (the first
 // at a knot, the others mid-span), and a new one is built from the state there (p, v, a) along the rest of the
 // path; reported: joins built, refused (by reason), the largest jump in p, v, a at the join, the longest
@@ -36,6 +39,8 @@
 #include <random>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -173,6 +178,8 @@ int main(int argc, char** argv)
     bool smoothed = false;
     double tolerance = BSplineTrajectory::Options{}.simplifyTolerance;
     unsigned joins = 3;
+    unsigned seedsFrom = 0;
+    std::string savePaths, loadPaths;
     for (int i = 1; i < argc; i += 2)
     {
         const std::string flag = argv[i];
@@ -180,7 +187,7 @@ int main(int argc, char** argv)
         {
             std::fprintf(stderr,
                          "usage: %s [--worlds N] [--plan-time S] [--resolution M] [--repeats R] [--smoothed 0|1] "
-                         "[--tolerance M] [--joins J]\n",
+                         "[--tolerance M] [--joins J] [--save-paths FILE] [--load-paths FILE] [--seeds-from S]\n",
                          argv[0]);
             return flag == "--help" ? 0 : 2;
         }
@@ -198,6 +205,12 @@ int main(int argc, char** argv)
             smoothed = std::atoi(argv[i + 1]) != 0;
         else if (flag == "--tolerance")
             tolerance = std::atof(argv[i + 1]);
+        else if (flag == "--save-paths")
+            savePaths = argv[i + 1];
+        else if (flag == "--load-paths")
+            loadPaths = argv[i + 1];
+        else if (flag == "--seeds-from")
+            seedsFrom = static_cast<unsigned>(std::atoi(argv[i + 1]));
         else
         {
             std::fprintf(stderr, "unknown flag %s\n", flag.c_str());
@@ -206,6 +219,31 @@ int main(int argc, char** argv)
     }
     ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
     ompl::RNG::setSeed(1);
+    // Cached paths: "path KIND SEED N" then N lines "x y z" (an unsolved world has N = 0).
+    std::map<std::pair<std::string, unsigned>, std::vector<Vec3>> cached;
+    if (!loadPaths.empty())
+    {
+        std::ifstream in(loadPaths);
+        if (!in)
+        {
+            std::fprintf(stderr, "cannot read %s\n", loadPaths.c_str());
+            return 2;
+        }
+        std::string tag, kind;
+        unsigned seed = 0;
+        std::size_t count = 0;
+        while (in >> tag >> kind >> seed >> count)
+        {
+            std::vector<Vec3> w(count);
+            for (auto& x : w)
+                in >> x.x() >> x.y() >> x.z();
+            cached[{kind, seed}] = w;
+        }
+    }
+    std::ofstream save;
+    if (!savePaths.empty())
+        save.open(savePaths);
+    save.precision(17);
     std::printf(
         "# bench_trajectory: %u worlds per kind, %s %.2f s per path, OctoMap %.2f m, vehicle 0.3 m, "
         "%u builds per path (median), waypoints simplified to %.3f m\n",
@@ -225,7 +263,7 @@ int main(int argc, char** argv)
             var.options.simplifyTolerance = tolerance;
         std::vector<double> baseline, lengths;
         unsigned noPath = 0;
-        for (unsigned seed = 0; seed < worlds; ++seed)
+        for (unsigned seed = seedsFrom; seed < seedsFrom + worlds; ++seed)
         {
             const auto world = ompl_mav::makeWorld(kind, seed, resolution, 0.3);
             const auto si = ompl_mav::makeSpaceInformation(world, 0.3);
@@ -236,20 +274,50 @@ int main(int argc, char** argv)
                 start[a] = world.start[a];
                 goal[a] = world.goal[a];
             }
-            ss.setStartAndGoalStates(start, goal);
-            ss.setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
-            if (smoothed)
-                ss.setPlanner(std::make_shared<ompl_mav::AdaptiveRRTstar>(si));
-            else
-                ss.setPlanner(std::make_shared<og::RRTstar>(si));
-            if (ss.solve(planTime) != ob::PlannerStatus::EXACT_SOLUTION)
+            og::PathGeometric path(si);
+            if (!loadPaths.empty())
             {
-                ++noPath;
-                continue;
+                const auto it = cached.find({kind, seed});
+                if (it == cached.end() || it->second.size() < 2)
+                {
+                    ++noPath;
+                    continue;
+                }
+                for (const Vec3& x : it->second)
+                {
+                    ob::ScopedState<> s(si);
+                    for (int a = 0; a < 3; ++a)
+                        s[a] = x[a];
+                    path.append(s.get());
+                }
             }
-            og::PathGeometric path = ss.getSolutionPath();
-            if (smoothed)
-                ompl_mav::ILQRSmoother(si).smooth(path, ob::timedPlannerTerminationCondition(2.0));
+            else
+            {
+                ss.setStartAndGoalStates(start, goal);
+                ss.setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
+                if (smoothed)
+                    ss.setPlanner(std::make_shared<ompl_mav::AdaptiveRRTstar>(si));
+                else
+                    ss.setPlanner(std::make_shared<og::RRTstar>(si));
+                if (ss.solve(planTime) != ob::PlannerStatus::EXACT_SOLUTION)
+                {
+                    ++noPath;
+                    if (save.is_open())
+                        save << "path " << kind << " " << seed << " 0\n";
+                    continue;
+                }
+                path = ss.getSolutionPath();
+                if (smoothed)
+                    ompl_mav::ILQRSmoother(si).smooth(path, ob::timedPlannerTerminationCondition(2.0));
+            }
+            if (save.is_open())
+            {
+                const auto w = positions(path);
+                save << "path " << kind << " " << seed << " " << w.size() << "\n";
+                for (const Vec3& x : w)
+                    save << x.x() << " " << x.y() << " " << x.z() << "\n";
+                save.flush();
+            }
             const double length = path.length();
             lengths.push_back(length);
             const double lb = BSplineTrajectory::restToRestLowerBound(length, 2.0, 3.0);

@@ -71,10 +71,13 @@ struct RoundedPath
 {
     std::vector<Piece> pieces;
     double length{0.0};
+    /** Arc length (m) of each sharp corner's waypoint (NaN for rounded or collinear corners and the ends). */
+    std::vector<double> cornerS;
 
     RoundedPath(const std::vector<Vec3>& w, const std::vector<double>& ell)
     {
         const std::size_t n = w.size();
+        cornerS.assign(n, std::numeric_limits<double>::quiet_NaN());
         Vec3 cursor = w[0];
         for (std::size_t i = 1; i + 1 < n; ++i)
         {
@@ -101,7 +104,10 @@ struct RoundedPath
                 cursor = w[i] + b * ell[i];
             }
             else
+            {
                 cursor = w[i];
+                cornerS[i] = length;
+            }
         }
         addLine(cursor, w[n - 1], false);
     }
@@ -459,6 +465,13 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
     // of them, so that the control points are samples of one C^1 curve. When that velocity does not point
     // along the path, a short lead-in segment in its direction is inserted, its far end a corner like the
     // others, so the curve leaves tangent to the motion.
+    // Session 4: where the quadratic ends (qs) can be past the first waypoints of the new path (the
+    // pipeline's paths have states 5 cm apart, and a join's first leg is from the flown position, off the
+    // polyline, to the next of them), which left a lead-in of centimetres, a sharp turn back to a waypoint
+    // already passed and corners of millimetre radius that no start speed can take. The profile now merges
+    // onto the path at the first waypoint `firstKept` (1 unless that is infeasible) from which the profile
+    // can follow the rest from the start speed, the skipped waypoints replaced by the lead-in and a chord
+    // that are both checked as valid motions.
     const std::vector<Vec3> input = std::move(w);
     const auto spliceOf = [&](double dt, Vec3& q, Vec3& u)
     {
@@ -467,12 +480,9 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
         u = v0 + a0 * ts;
     };
     Vec3 qs, us;
-    spliceOf(dt_, qs, us);
-    const bool lead =
-        us.norm() > 1e-9 &&
-        std::acos(std::clamp(us.normalized().dot((input[1] - qs).normalized()), -1.0, 1.0)) > 1e-3;
-    const std::size_t n = input.size() + (lead ? 1 : 0);
-    const auto geometry = [&](double& startSpeed, double acceleration)
+    std::size_t firstKept = 1;
+    bool lead = false;
+    const auto geometry = [&](double& startSpeed, double acceleration, std::size_t first)
     {
         spliceOf(dt_, qs, us);
         startSpeed = us.norm();
@@ -483,16 +493,18 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
             us *= kMargin * opt.vMax / startSpeed;
             startSpeed = kMargin * opt.vMax;
         }
-        std::vector<Vec3> g = input;
-        g[0] = qs;
-        if ((input[1] - qs).norm() < 1e-6)
+        std::vector<Vec3> g{qs};
+        g.insert(g.end(), input.begin() + static_cast<std::ptrdiff_t>(first), input.end());
+        if ((g[1] - qs).norm() < 1e-6)
             throw std::runtime_error(
                 "BSplineTrajectory: the start's motion reaches waypoint 1 within the first "
                 "knot interval; the path is too short for the start velocity");
+        lead = us.norm() > 1e-9 &&
+               std::acos(std::clamp(us.normalized().dot((g[1] - qs).normalized()), -1.0, 1.0)) > 1e-3;
         if (lead)
         {
             const Vec3 d = startSpeed > 1e-9 ? Vec3(us / startSpeed) : Vec3(v0.normalized());
-            const Vec3 seg = input[1] - qs;
+            const Vec3 seg = g[1] - qs;
             const double theta = std::acos(std::clamp(d.dot(seg.normalized()), -1.0, 1.0));
             const double radius = 1.5 * startSpeed * startSpeed / (kLateralShare * acceleration);
             const double length =
@@ -501,9 +513,6 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
         }
         return g;
     };
-
-    std::vector<double> cornerScale(n, 1.0);
-    std::vector<double> segment(n - 1);
 
     ompl::base::State* sa = si ? si->allocState() : nullptr;
     ompl::base::State* sb = si ? si->allocState() : nullptr;
@@ -521,11 +530,93 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
             }
         }
     } freeStates{si, sa, sb};
+    const bool checking = opt.checkCollision && si;
+    const auto validChord = [&](const Vec3& a, const Vec3& b)
+    {
+        if (!checking)
+            return true;
+        setState(*si, sa, a, 0.0);
+        setState(*si, sb, b, 0.0);
+        return si->isValid(sa) && si->isValid(sb) && si->checkMotion(sa, sb);
+    };
+
+    // Tangent length of each corner's arc: the radius that lets the corner be taken at vP with aP,
+    // limited by the adjacent segments (shared with the neighbouring corners), times the refinement.
+    const auto cornerTangents = [&](const std::vector<Vec3>& g, const std::vector<double>& scale, double vP,
+                                    double aP)
+    {
+        const std::size_t m = g.size();
+        std::vector<double> out(m, 0.0);
+        const double fullRadius = vP * vP / (kLateralShare * aP);
+        for (std::size_t i = 1; i + 1 < m; ++i)
+        {
+            const double inLen = (g[i] - g[i - 1]).norm();
+            const double outLen = (g[i + 1] - g[i]).norm();
+            const Vec3 a = (g[i] - g[i - 1]) / inLen;
+            const Vec3 b = (g[i + 1] - g[i]) / outLen;
+            const double theta = std::acos(std::clamp(a.dot(b), -1.0, 1.0));
+            if (theta > kPi - 1e-3)
+                continue; // a reversal: stop and turn back
+            const double shareIn = (i == 1) ? 1.0 : 0.5;
+            const double shareOut = (i + 2 == m) ? 1.0 : 0.5;
+            out[i] = scale[i] * std::min({fullRadius * std::tan(0.5 * theta), shareIn * inLen, shareOut * outLen});
+        }
+        return out;
+    };
+
+    // The first waypoint from which the profile can follow the path from the start speed with the
+    // profile's limits fv, fa (1 when the start is at rest, when the path's own first waypoint works, or
+    // when none does: the fit then reports the start as infeasible). Only waypoints within a braking
+    // distance plus 3 m of qs are tried, and only along chords that are valid motions.
+    const auto chooseFirst = [&](double fv, double fa)
+    {
+        spliceOf(dt_, qs, us);
+        if (us.norm() <= 1e-9 || input.size() <= 2)
+            return std::size_t{1};
+        for (std::size_t m = 1; m < input.size(); ++m)
+        {
+            double startSpeed = 0.0;
+            std::vector<Vec3> g;
+            try
+            {
+                g = geometry(startSpeed, fa * opt.aMax, m);
+            }
+            catch (const std::runtime_error&)
+            {
+                continue;
+            }
+            const double aP = fa * opt.aMax;
+            if (m > 1 && (g[1] - qs).norm() > 3.0 + startSpeed * startSpeed / aP)
+                break;
+            if (m > 1 && !(validChord(qs, g[1]) && (!lead || validChord(g[1], g[2]))))
+                continue;
+            const double vP = std::max(fv * opt.vMax, startSpeed);
+            const RoundedPath rounded(g, cornerTangents(g, std::vector<double>(g.size(), 1.0), vP, aP));
+            bool feasible = false;
+            const SpeedProfile profile(rounded, vP, aP, startSpeed, feasible);
+            if (feasible)
+                return m;
+        }
+        return std::size_t{1};
+    };
 
     refinements_ = 0;
-    std::vector<double> ell(n, 0.0);
     double fv = kMargin;
     double fa = kMargin * (opt.limitJerk ? std::min(1.0, opt.jMax * dt_ / (0.75 * opt.aMax)) : 1.0);
+    firstKept = chooseFirst(fv, fa);
+    {
+        double s = 0.0;
+        w = geometry(s, fa * opt.aMax, firstKept);
+    }
+    std::size_t n = w.size();
+    std::vector<double> cornerScale(n, 1.0);
+    // Pinned corners (session 4): the last resort of the collision refinement. A sharp corner whose
+    // rounded curve still cuts into collision gets p equal control points at its waypoint: no window of
+    // p + 1 consecutive control points then holds points of both legs, so the curve follows the two legs
+    // exactly (each span's control points are collinear on one leg), and the vehicle stops at the corner.
+    std::vector<bool> pinned(n, false);
+    bool allPinned = false;
+    std::vector<double> ell(n, 0.0);
     for (;;)
     {
         double startSpeed = 0.0;
@@ -534,30 +625,28 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
         for (int attempt = 0; attempt < 60 && !withinLimits; ++attempt)
         {
             // The lead-in's corner is sized for the profile's current acceleration (lowered for the jerk).
-            w = geometry(startSpeed, fa * opt.aMax);
-            for (std::size_t i = 0; i + 1 < n; ++i)
-                segment[i] = (w[i + 1] - w[i]).norm();
+            w = geometry(startSpeed, fa * opt.aMax, firstKept);
             const double vP = std::max(fv * opt.vMax, startSpeed);
             const double aP = fa * opt.aMax;
-            // Tangent length of each corner's arc: the radius that lets the corner be taken at vP,
-            // limited by the adjacent segments (shared with the neighbouring corners), times the refinement.
-            const double fullRadius = vP * vP / (kLateralShare * aP);
-            ell.assign(n, 0.0);
-            for (std::size_t i = 1; i + 1 < n; ++i)
-            {
-                const Vec3 a = (w[i] - w[i - 1]) / segment[i - 1];
-                const Vec3 b = (w[i + 1] - w[i]) / segment[i];
-                const double theta = std::acos(std::clamp(a.dot(b), -1.0, 1.0));
-                if (theta > kPi - 1e-3)
-                    continue; // a reversal: stop and turn back
-                const double shareIn = (i == 1) ? 1.0 : 0.5;
-                const double shareOut = (i + 2 == n) ? 1.0 : 0.5;
-                ell[i] = cornerScale[i] * std::min({fullRadius * std::tan(0.5 * theta),
-                                                    shareIn * segment[i - 1], shareOut * segment[i]});
-            }
+            ell = cornerTangents(w, cornerScale, vP, aP);
             const RoundedPath rounded(w, ell);
             bool feasible = false;
             const SpeedProfile profile(rounded, vP, aP, startSpeed, feasible);
+            if (!feasible && refinements_ == 0)
+            {
+                // The acceleration was lowered (jerk): merge onto the path further ahead if that works.
+                const std::size_t again = chooseFirst(fv, fa);
+                if (again != firstKept)
+                {
+                    firstKept = again;
+                    w = geometry(startSpeed, aP, firstKept);
+                    n = w.size();
+                    cornerScale.assign(n, 1.0);
+                    pinned.assign(n, false);
+                    --attempt;
+                    continue;
+                }
+            }
             if (!feasible)
                 throw StartInfeasible("BSplineTrajectory: cannot follow the path from start speed " +
                                          std::to_string(startSpeed) +
@@ -575,12 +664,30 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
                 throw std::runtime_error("BSplineTrajectory: time allocation failed (profile of " +
                                          std::to_string(profile.duration) + " s at knot interval " +
                                          std::to_string(dt_) + " s)");
+            // Pinned corners: the profile stops there (sharp corner) at time tc; the sampled curve holds
+            // the corner from the first sample at or after tc for p samples, then resumes the profile at
+            // tc + dt (a pause in the profile's time, so the samples are still those of a C^1 curve whose
+            // velocity is zero at the corner: the difference argument for the bounds is unchanged).
+            std::vector<std::pair<double, Vec3>> pauses;
+            for (std::size_t c = 1; c + 1 < n; ++c)
+                if (pinned[c] && std::isfinite(rounded.cornerS[c]))
+                {
+                    const auto it = std::lower_bound(profile.s.begin(), profile.s.end(), rounded.cornerS[c] - 1e-9);
+                    const auto k = static_cast<std::size_t>(std::min<std::ptrdiff_t>(
+                        it - profile.s.begin(), static_cast<std::ptrdiff_t>(profile.s.size()) - 1));
+                    pauses.emplace_back(profile.t[k], w[c]);
+                }
+            std::sort(pauses.begin(), pauses.end(),
+                      [](const auto& x, const auto& y) { return x.first < y.first; });
             ProfileCursor cursor(rounded, profile);
             const double ts = 0.5 * (p - 1) * dt_;
             const Vec3 offset = -a0 * (p + 1) * dt_ * dt_ / 24.0;
             constexpr int fade = 10;
             control_.clear();
             const Vec3 end = w.back();
+            std::size_t nextPause = 0;
+            double shift = 0.0; // total pause so far (s of sample time)
+            int hold = 0;
             for (int k = 0;; ++k)
             {
                 const double g = (k - 0.5 * (p - 1)) * dt_;
@@ -589,9 +696,26 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
                     control_.push_back(input[0] + v0 * g + 0.5 * a0 * g * g + offset);
                     continue;
                 }
-                if (g - ts >= profile.duration)
+                if (hold > 0)
+                {
+                    control_.push_back(control_.back());
+                    --hold;
+                    continue;
+                }
+                const double tau = g - ts - shift;
+                if (tau >= profile.duration)
                     break;
-                control_.push_back(cursor.at(g - ts) +
+                if (nextPause < pauses.size() && tau >= pauses[nextPause].first)
+                {
+                    const double tc = pauses[nextPause].first;
+                    control_.push_back(pauses[nextPause].second);
+                    hold = p - 1;
+                    // Sample k + p is the profile at tc + dt.
+                    shift += tau + static_cast<double>(p) * dt_ - (tc + dt_);
+                    ++nextPause;
+                    continue;
+                }
+                control_.push_back(cursor.at(tau) +
                                    offset * std::max(0.0, 1.0 - static_cast<double>(k - p + 1) / fade));
             }
             for (int c = 0; c < p; ++c)
@@ -633,7 +757,7 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
                                      std::to_string(bounds_.acceleration) + " m/s^2, jerk " +
                                      std::to_string(bounds_.jerk) + " m/s^3)");
 
-        if (!opt.checkCollision || !si)
+        if (!checking)
             break;
 
         // ---- dense collision check: consecutive checked points are at most checkStep apart (the speed is
@@ -659,7 +783,7 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
                 for (std::size_t c = 1; c + 1 < n; ++c)
                 {
                     const double d = (w[c] - x).norm();
-                    if (cornerScale[c] > 0.0 && d < best && d <= ell[c] + 1.0)
+                    if (!pinned[c] && d < best && d <= ell[c] + 1.0)
                     {
                         best = d;
                         corner = c;
@@ -675,16 +799,34 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
         if (collisionTime < 0.0)
             break;
 
-        // ---- refine the corners nearest to the collisions, else the knot interval
-        if (refinements_ >= opt.maxRefinements || (needFinerKnots && dt_ < 0.02))
+        // ---- refine the corners nearest to the collisions (shrink the arc; a sharp one is pinned), else
+        // pin every corner once (the curve is then the polyline, whose chords are valid motions, apart
+        // from the start's motion), else the knot interval
+        const bool exhausted = refinements_ >= opt.maxRefinements || (needFinerKnots && dt_ < 0.02);
+        if (exhausted && allPinned)
             throw std::runtime_error(
                 "BSplineTrajectory: the fitted curve collides at t = " + std::to_string(collisionTime) +
                 " s, position " + str(position(collisionTime)) + " after " + std::to_string(refinements_) +
                 " refinements (is the path itself valid, with clearance?)");
         ++refinements_;
+        const std::size_t leadCorner = lead ? 1 : 0;
+        if ((needFinerKnots || exhausted) && !allPinned)
+        {
+            for (std::size_t c = 1; c + 1 < n; ++c)
+                if (c != leadCorner)
+                {
+                    cornerScale[c] = 0.0;
+                    pinned[c] = true;
+                }
+            allPinned = true;
+            OMPL_DEBUG("BSplineTrajectory: collision at t = %.3f s, pinning every corner", collisionTime);
+            continue;
+        }
         for (std::size_t c = 1; c + 1 < n; ++c)
             if (refine[c])
             {
+                if (cornerScale[c] == 0.0 && c != leadCorner)
+                    pinned[c] = true;
                 cornerScale[c] *= 0.25;
                 if (cornerScale[c] < 0.01)
                     cornerScale[c] = 0.0;
