@@ -40,6 +40,10 @@ constexpr double kLateralShare = 0.8;
 constexpr double kMargin = 0.995;
 /** Arc-length step (m) of the speed profile's grid. */
 constexpr double kGridStep = 0.02;
+/** Bin length (m of arc length) of the jerk limit's local lowering of the profile's acceleration. */
+constexpr double kScaleBin = 0.5;
+/** Attempts of the local lowering before the whole profile's acceleration is lowered instead. */
+constexpr int kLocalAttempts = 20;
 /** Corners whose arc is shorter than this (m) are treated as sharp: the vehicle stops there. */
 constexpr double kSharpArc = 1e-3;
 constexpr double kPi = 3.14159265358979323846;
@@ -141,8 +145,18 @@ struct SpeedProfile
     std::vector<std::size_t> piece; // piece of each grid interval
     double duration{0.0};
 
-    SpeedProfile(const RoundedPath& path, double vMax, double aMax, double startSpeed, bool& feasible)
+    /** `scale` (may be null) lowers the acceleration limit along the path: aMax * scale[s / binWidth] at
+     *  arc length s (1 beyond its end). */
+    SpeedProfile(const RoundedPath& path, double vMax, double aMax, double startSpeed, bool& feasible,
+                 const std::vector<double>* scale = nullptr, double binWidth = 1.0)
     {
+        const auto local = [&](double at)
+        {
+            if (scale == nullptr)
+                return 1.0;
+            const auto b = static_cast<std::size_t>(std::max(0.0, at / binWidth));
+            return b < scale->size() ? (*scale)[b] : 1.0;
+        };
         std::vector<double> vlim;
         std::vector<double> aTan;
         s.push_back(0.0);
@@ -156,15 +170,21 @@ struct SpeedProfile
             // between two reversals gave a 1.6e10 s profile). With a midpoint the vehicle accelerates to it
             // and brakes after it, the exact bang-bang time 2 sqrt(length / a).
             const auto steps = static_cast<std::size_t>(std::max(2.0, std::ceil(p.length / kGridStep)));
-            const double kappaLimit = p.arc ? std::sqrt(kLateralShare * aMax * p.radius) : vMax;
-            const double vPiece = std::min(vMax, kappaLimit);
-            vlim.back() = std::min(vlim.back(), vPiece);
+            const auto vPiece = [&](double at)
+            {
+                return std::min(vMax, p.arc ? std::sqrt(kLateralShare * aMax * local(at) * p.radius) : vMax);
+            };
+            vlim.back() = std::min(vlim.back(), vPiece(p.s0));
             for (std::size_t j = 1; j <= steps; ++j)
             {
-                s.push_back(p.s0 + p.length * static_cast<double>(j) / static_cast<double>(steps));
-                vlim.push_back(vPiece);
+                const double sj = p.s0 + p.length * static_cast<double>(j) / static_cast<double>(steps);
+                const double mid = 0.5 * (s.back() + sj);
+                s.push_back(sj);
+                // v^2 is linear in s on an interval, so the lateral limit of both intervals next to a grid
+                // point applies at it (the local scale is constant over bins much longer than 2 cm).
+                vlim.push_back(std::min({vPiece(sj), vPiece(mid), vPiece(sj + (sj - mid))}));
                 piece.push_back(k);
-                aTan.push_back(p.arc ? aMax * std::sqrt(1.0 - kLateralShare * kLateralShare) : aMax);
+                aTan.push_back((p.arc ? aMax * std::sqrt(1.0 - kLateralShare * kLateralShare) : aMax) * local(mid));
             }
             if (p.sharpEnd)
                 vlim.back() = 0.0;
@@ -365,35 +385,54 @@ void BSplineTrajectory::buildJoining(const std::vector<Eigen::Vector3d>& w, cons
     // (0.8 s for the jerk-limited quintic): a shorter interval hands over sooner, before the path turns.
     if (!std::isfinite(opt.knotInterval) || opt.knotInterval < 0.0)
     {
-        build(w, si, opt, v0, a0); // throws, naming the knot interval
+        build(w, si, opt, v0, a0, false); // throws, naming the knot interval
         return;
     }
-    Options o = opt;
     const double nominal = opt.knotInterval > 0.0 ? opt.knotInterval : (opt.limitJerk ? 0.4 : 0.1);
-    o.knotInterval = nominal;
-    for (int halvings = 0;; ++halvings)
+    const auto ladder = [&](bool localJerk)
     {
-        try
+        Options o = opt;
+        o.knotInterval = nominal;
+        for (int halvings = 0;; ++halvings)
         {
-            build(w, si, o, v0, a0);
-            return;
+            try
+            {
+                build(w, si, o, v0, a0, localJerk);
+                return;
+            }
+            catch (const StartOutOfLimits& e)
+            {
+                if (halvings >= 4)
+                    throw std::invalid_argument(std::string(e.what()) + " (tried knot intervals " +
+                                                std::to_string(nominal) + " s down to " +
+                                                std::to_string(o.knotInterval) + " s)");
+                o.knotInterval *= 0.5;
+            }
+            catch (const StartInfeasible& e)
+            {
+                if (halvings >= 4)
+                    throw std::runtime_error(std::string(e.what()) + " (tried knot intervals " +
+                                             std::to_string(nominal) + " s down to " +
+                                             std::to_string(o.knotInterval) + " s)");
+                o.knotInterval *= 0.5;
+            }
         }
-        catch (const StartOutOfLimits& e)
-        {
-            if (halvings >= 4)
-                throw std::invalid_argument(std::string(e.what()) + " (tried knot intervals " +
-                                            std::to_string(nominal) + " s down to " +
-                                            std::to_string(o.knotInterval) + " s)");
-            o.knotInterval *= 0.5;
-        }
-        catch (const StartInfeasible& e)
-        {
-            if (halvings >= 4)
-                throw std::runtime_error(std::string(e.what()) + " (tried knot intervals " +
-                                         std::to_string(nominal) + " s down to " +
-                                         std::to_string(o.knotInterval) + " s)");
-            o.knotInterval *= 0.5;
-        }
+    };
+    if (!opt.limitJerk)
+    {
+        ladder(false);
+        return;
+    }
+    // With the jerk limit the profile's acceleration is first lowered only where the jerk exceeds the limit;
+    // where that does not converge (a start whose acceleration jump to the profile's grows as the profile's
+    // acceleration next to it is lowered), the whole profile's acceleration is lowered (session 3's way).
+    try
+    {
+        ladder(true);
+    }
+    catch (const std::exception&)
+    {
+        ladder(false);
     }
 }
 
@@ -420,7 +459,8 @@ double BSplineTrajectory::restToRestLowerBound(double length, double vMax, doubl
 }
 
 void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::SpaceInformationPtr& si,
-                              const Options& opt, const Eigen::Vector3d& v0, const Eigen::Vector3d& a0)
+                              const Options& opt, const Eigen::Vector3d& v0, const Eigen::Vector3d& a0,
+                              bool localJerk)
 {
     // ---- input
     requirePositive(opt.vMax, "vMax");
@@ -482,16 +522,17 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
     Vec3 qs, us;
     std::size_t firstKept = 1;
     bool lead = false;
-    const auto geometry = [&](double& startSpeed, double acceleration, std::size_t first)
+    const auto geometry = [&](double& startSpeed, double acceleration, std::size_t first, double speedCap)
     {
         spliceOf(dt_, qs, us);
         startSpeed = us.norm();
         // Still accelerating near vMax: the profile starts at the speed limit instead, which keeps the
-        // acceleration control point between the start's and the profile's velocity points small.
-        if (startSpeed > kMargin * opt.vMax)
+        // acceleration control point between the start's and the profile's velocity points small. The cap
+        // is the profile's (lowered when the fading start offset pushes a velocity point over vMax).
+        if (startSpeed > speedCap * opt.vMax)
         {
-            us *= kMargin * opt.vMax / startSpeed;
-            startSpeed = kMargin * opt.vMax;
+            us *= speedCap * opt.vMax / startSpeed;
+            startSpeed = speedCap * opt.vMax;
         }
         std::vector<Vec3> g{qs};
         g.insert(g.end(), input.begin() + static_cast<std::ptrdiff_t>(first), input.end());
@@ -564,6 +605,11 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
         return out;
     };
 
+    // Session 4: the jerk limit lowers the profile's acceleration where the proved jerk exceeds it, in
+    // bins of kScaleBin m of arc length (localScale, times fa), not along the whole path: lowering it
+    // everywhere for one tight corner far ahead left a join at 2 m/s unable to brake for the first turn.
+    std::vector<double> localScale;
+    std::vector<double> sampleTau; // profile time of each control point (0 for the start's)
     // The first waypoint from which the profile can follow the path from the start speed with the
     // profile's limits fv, fa (1 when the start is at rest, when the path's own first waypoint works, or
     // when none does: the fit then reports the start as infeasible). Only waypoints within a braking
@@ -579,7 +625,7 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
             std::vector<Vec3> g;
             try
             {
-                g = geometry(startSpeed, fa * opt.aMax, m);
+                g = geometry(startSpeed, fa * opt.aMax, m, fv);
             }
             catch (const std::runtime_error&)
             {
@@ -593,7 +639,7 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
             const double vP = std::max(fv * opt.vMax, startSpeed);
             const RoundedPath rounded(g, cornerTangents(g, std::vector<double>(g.size(), 1.0), vP, aP));
             bool feasible = false;
-            const SpeedProfile profile(rounded, vP, aP, startSpeed, feasible);
+            const SpeedProfile profile(rounded, vP, aP, startSpeed, feasible, &localScale, kScaleBin);
             if (feasible)
                 return m;
         }
@@ -606,7 +652,7 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
     firstKept = chooseFirst(fv, fa);
     {
         double s = 0.0;
-        w = geometry(s, fa * opt.aMax, firstKept);
+        w = geometry(s, fa * opt.aMax, firstKept, fv);
     }
     std::size_t n = w.size();
     std::vector<double> cornerScale(n, 1.0);
@@ -625,13 +671,13 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
         for (int attempt = 0; attempt < 60 && !withinLimits; ++attempt)
         {
             // The lead-in's corner is sized for the profile's current acceleration (lowered for the jerk).
-            w = geometry(startSpeed, fa * opt.aMax, firstKept);
+            w = geometry(startSpeed, fa * opt.aMax, firstKept, fv);
             const double vP = std::max(fv * opt.vMax, startSpeed);
             const double aP = fa * opt.aMax;
             ell = cornerTangents(w, cornerScale, vP, aP);
             const RoundedPath rounded(w, ell);
             bool feasible = false;
-            const SpeedProfile profile(rounded, vP, aP, startSpeed, feasible);
+            const SpeedProfile profile(rounded, vP, aP, startSpeed, feasible, &localScale, kScaleBin);
             if (!feasible && refinements_ == 0)
             {
                 // The acceleration was lowered (jerk): merge onto the path further ahead if that works.
@@ -639,7 +685,7 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
                 if (again != firstKept)
                 {
                     firstKept = again;
-                    w = geometry(startSpeed, aP, firstKept);
+                    w = geometry(startSpeed, aP, firstKept, fv);
                     n = w.size();
                     cornerScale.assign(n, 1.0);
                     pinned.assign(n, false);
@@ -688,17 +734,20 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
             std::size_t nextPause = 0;
             double shift = 0.0; // total pause so far (s of sample time)
             int hold = 0;
+            sampleTau.clear();
             for (int k = 0;; ++k)
             {
                 const double g = (k - 0.5 * (p - 1)) * dt_;
                 if (k < p)
                 {
                     control_.push_back(input[0] + v0 * g + 0.5 * a0 * g * g + offset);
+                    sampleTau.push_back(0.0);
                     continue;
                 }
                 if (hold > 0)
                 {
                     control_.push_back(control_.back());
+                    sampleTau.push_back(sampleTau.back());
                     --hold;
                     continue;
                 }
@@ -709,6 +758,7 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
                 {
                     const double tc = pauses[nextPause].first;
                     control_.push_back(pauses[nextPause].second);
+                    sampleTau.push_back(tc);
                     hold = p - 1;
                     // Sample k + p is the profile at tc + dt.
                     shift += tau + static_cast<double>(p) * dt_ - (tc + dt_);
@@ -717,9 +767,13 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
                 }
                 control_.push_back(cursor.at(tau) +
                                    offset * std::max(0.0, 1.0 - static_cast<double>(k - p + 1) / fade));
+                sampleTau.push_back(tau);
             }
             for (int c = 0; c < p; ++c)
+            {
                 control_.push_back(end);
+                sampleTau.push_back(profile.duration);
+            }
             duration_ = static_cast<double>(static_cast<int>(control_.size()) - p) * dt_;
             computeDerivativePoints();
 
@@ -747,8 +801,43 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
             if (bounds_.acceleration > opt.aMax)
                 fa *= 0.99 * opt.aMax / bounds_.acceleration;
             if (opt.limitJerk && bounds_.jerk > opt.jMax)
-                fa *= 0.97 * opt.jMax / bounds_.jerk;
-            if (fv < 0.05 || fa < 0.05)
+            {
+                if (!localJerk || attempt >= kLocalAttempts)
+                    fa *= 0.97 * opt.jMax / bounds_.jerk; // the local lowering did not converge
+                else
+                {
+                    // Jerk control point i is the third difference of control points i..i+3: lower the
+                    // bins that the profile crosses between their sample times (one bin of margin).
+                    const auto arcAt = [&](double tau)
+                    {
+                        const auto it = std::upper_bound(profile.t.begin(), profile.t.end(), tau);
+                        const auto k = static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(
+                            it - profile.t.begin(), 1, static_cast<std::ptrdiff_t>(profile.t.size()) - 1));
+                        const double t0 = profile.t[k - 1], t1 = profile.t[k];
+                        const double u = t1 > t0 ? std::clamp((tau - t0) / (t1 - t0), 0.0, 1.0) : 0.0;
+                        return profile.s[k - 1] + u * (profile.s[k] - profile.s[k - 1]);
+                    };
+                    std::vector<double> lower(static_cast<std::size_t>(rounded.length / kScaleBin) + 2, 1.0);
+                    for (std::size_t i = 0; i < derivative_[2].size(); ++i)
+                    {
+                        const double j = derivative_[2][i].norm();
+                        if (j <= opt.jMax)
+                            continue;
+                        const double lo = arcAt(sampleTau[i]) - kScaleBin;
+                        const double hi = arcAt(sampleTau[std::min(i + 3, sampleTau.size() - 1)]) + kScaleBin;
+                        for (auto b = static_cast<std::size_t>(std::max(0.0, lo / kScaleBin));
+                             b < lower.size() && static_cast<double>(b) * kScaleBin <= hi; ++b)
+                            lower[b] = std::min(lower[b], 0.97 * opt.jMax / j);
+                    }
+                    if (localScale.size() < lower.size())
+                        localScale.resize(lower.size(), 1.0);
+                    for (std::size_t b = 0; b < lower.size(); ++b)
+                        localScale[b] *= lower[b];
+                }
+            }
+            const double minScale =
+                localScale.empty() ? 1.0 : *std::min_element(localScale.begin(), localScale.end());
+            if (fv < 0.05 || fa * minScale < 0.05)
                 break;
         }
         if (!withinLimits)

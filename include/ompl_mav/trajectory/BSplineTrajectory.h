@@ -141,8 +141,9 @@ public:
 private:
     void buildJoining(const std::vector<Eigen::Vector3d>& waypoints, const ompl::base::SpaceInformationPtr& si,
                       const Options& options, const Eigen::Vector3d& v0, const Eigen::Vector3d& a0);
+    /** localJerk: lower the profile's acceleration only where the proved jerk exceeds jMax (else everywhere). */
     void build(std::vector<Eigen::Vector3d> waypoints, const ompl::base::SpaceInformationPtr& si,
-               const Options& options, const Eigen::Vector3d& v0, const Eigen::Vector3d& a0);
+               const Options& options, const Eigen::Vector3d& v0, const Eigen::Vector3d& a0, bool localJerk);
     Eigen::Vector3d evaluate(const std::vector<Eigen::Vector3d>& points, unsigned order, double t) const;
     void computeDerivativePoints();
     void computeYawTable();
