@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -385,11 +386,11 @@ void BSplineTrajectory::buildJoining(const std::vector<Eigen::Vector3d>& w, cons
     // (0.8 s for the jerk-limited quintic): a shorter interval hands over sooner, before the path turns.
     if (!std::isfinite(opt.knotInterval) || opt.knotInterval < 0.0)
     {
-        build(w, si, opt, v0, a0, false); // throws, naming the knot interval
+        build(w, si, opt, v0, a0, false, false); // throws, naming the knot interval
         return;
     }
     const double nominal = opt.knotInterval > 0.0 ? opt.knotInterval : (opt.limitJerk ? 0.4 : 0.1);
-    const auto ladder = [&](bool localJerk)
+    const auto ladder = [&](bool localJerk, bool startJerk)
     {
         Options o = opt;
         o.knotInterval = nominal;
@@ -397,7 +398,7 @@ void BSplineTrajectory::buildJoining(const std::vector<Eigen::Vector3d>& w, cons
         {
             try
             {
-                build(w, si, o, v0, a0, localJerk);
+                build(w, si, o, v0, a0, localJerk, startJerk);
                 return;
             }
             catch (const StartOutOfLimits& e)
@@ -418,22 +419,35 @@ void BSplineTrajectory::buildJoining(const std::vector<Eigen::Vector3d>& w, cons
             }
         }
     };
-    if (!opt.limitJerk)
-    {
-        ladder(false);
-        return;
-    }
     // With the jerk limit the profile's acceleration is first lowered only where the jerk exceeds the limit;
     // where that does not converge (a start whose acceleration jump to the profile's grows as the profile's
     // acceleration next to it is lowered), the whole profile's acceleration is lowered (session 3's way).
-    try
+    // Only when the plain start fails is the start segment given a jerk (turning, braking; build()). The
+    // error reported is the first configuration's.
+    std::vector<std::pair<bool, bool>> configurations{{opt.limitJerk, false}};
+    if (opt.limitJerk)
+        configurations.emplace_back(false, false);
+    if (v0.squaredNorm() > 0.0)
     {
-        ladder(true);
+        configurations.emplace_back(opt.limitJerk, true);
+        if (opt.limitJerk)
+            configurations.emplace_back(false, true);
     }
-    catch (const std::exception&)
+    std::exception_ptr first;
+    for (const auto& [localJerk, startJerk] : configurations)
     {
-        ladder(false);
+        try
+        {
+            ladder(localJerk, startJerk);
+            return;
+        }
+        catch (const std::exception&)
+        {
+            if (!first)
+                first = std::current_exception();
+        }
     }
+    std::rethrow_exception(first);
 }
 
 BSplineTrajectory::BSplineTrajectory(const ompl::geometric::PathGeometric& path, const Options& options,
@@ -460,7 +474,7 @@ double BSplineTrajectory::restToRestLowerBound(double length, double vMax, doubl
 
 void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::SpaceInformationPtr& si,
                               const Options& opt, const Eigen::Vector3d& v0, const Eigen::Vector3d& a0,
-                              bool localJerk)
+                              bool localJerk, bool startJerk)
 {
     // ---- input
     requirePositive(opt.vMax, "vMax");
@@ -513,11 +527,19 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
     // can follow the rest from the start speed, the skipped waypoints replaced by the lead-in and a chord
     // that are both checked as valid motions.
     const std::vector<Vec3> input = std::move(w);
+    // Session 4: the start segment may also brake: c_s(t) = p0 + v0 t + a0 t^2 / 2 + js t^3 / 6 with a jerk
+    // js against the start velocity, chosen (0, then 1 and 2 m/s^3 scaled by jMax / 4) only where the plain
+    // quadratic hands over too fast to follow the path. Samples of a cubic offset by the B-spline's smoothing
+    // -(p + 1) dt^2 / 24 c_s''(g) reproduce it exactly for degrees 3 and 5 (Marsden's identity: the blossom
+    // of a cubic over the symmetric knots of g), so position, velocity and acceleration at t = 0 are still
+    // exactly p0, v0, a0 (and the jerk there js).
+    Vec3 js = Vec3::Zero();
+    const auto smoothing = [&](double g) { return Vec3(-(a0 + js * g) * (p + 1) * dt_ * dt_ / 24.0); };
     const auto spliceOf = [&](double dt, Vec3& q, Vec3& u)
     {
         const double ts = 0.5 * (p - 1) * dt;
-        q = input[0] + v0 * ts + 0.5 * a0 * ts * ts;
-        u = v0 + a0 * ts;
+        q = input[0] + v0 * ts + 0.5 * a0 * ts * ts + js * (ts * ts * ts / 6.0);
+        u = v0 + a0 * ts + 0.5 * js * ts * ts;
     };
     Vec3 qs, us;
     std::size_t firstKept = 1;
@@ -612,37 +634,75 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
     std::vector<double> sampleTau; // profile time of each control point (0 for the start's)
     // The first waypoint from which the profile can follow the path from the start speed with the
     // profile's limits fv, fa (1 when the start is at rest, when the path's own first waypoint works, or
-    // when none does: the fit then reports the start as infeasible). Only waypoints within a braking
-    // distance plus 3 m of qs are tried, and only along chords that are valid motions.
+    // when none does: the fit then reports the start as infeasible), merging only along chords that are
+    // valid motions (the reduced polyline has few waypoints; the first feasible one ends the search).
     const auto chooseFirst = [&](double fv, double fa)
     {
+        js.setZero();
         spliceOf(dt_, qs, us);
         if (us.norm() <= 1e-9 || input.size() <= 2)
             return std::size_t{1};
-        for (std::size_t m = 1; m < input.size(); ++m)
+        // The plain quadratic first; then a start that keeps turning at the start's lateral acceleration
+        // (the jerk of a circle, -|a_lat|^2 / |v|^2 v: a constant acceleration vector held for (p - 1) / 2
+        // knot intervals instead inflates the speed, and with it the start's velocity points, beyond vMax);
+        // then that and braking.
+        const double speed0 = v0.norm();
+        const Vec3 lateral = speed0 > 1e-9 ? Vec3(a0 - a0.dot(v0) / (speed0 * speed0) * v0) : Vec3::Zero();
+        const Vec3 circle = speed0 > 1e-9 ? Vec3(-lateral.squaredNorm() / (speed0 * speed0) * v0) : Vec3::Zero();
+        const Vec3 back = speed0 > 1e-9 ? Vec3(-v0 / speed0) : Vec3::Zero();
+        const auto startFits = [&]()
         {
-            double startSpeed = 0.0;
-            std::vector<Vec3> g;
-            try
+            // The start's own derivative control points (fixed by the start state) within the limits.
+            std::array<Vec3, 6> c;
+            for (int k = 0; k < p; ++k)
             {
-                g = geometry(startSpeed, fa * opt.aMax, m, fv);
+                const double g = (k - 0.5 * (p - 1)) * dt_;
+                c[static_cast<std::size_t>(k)] =
+                    input[0] + v0 * g + 0.5 * a0 * g * g + js * (g * g * g / 6.0) + smoothing(g);
             }
-            catch (const std::runtime_error&)
+            for (int k = 0; k + 1 < p; ++k)
+                if ((c[static_cast<std::size_t>(k + 1)] - c[static_cast<std::size_t>(k)]).norm() > opt.vMax * dt_)
+                    return false;
+            for (int k = 0; k + 2 < p; ++k)
+                if ((c[static_cast<std::size_t>(k + 2)] - 2.0 * c[static_cast<std::size_t>(k + 1)] +
+                     c[static_cast<std::size_t>(k)])
+                        .norm() > opt.aMax * dt_ * dt_)
+                    return false;
+            return true;
+        };
+        for (int level = startJerk ? 1 : 0; level < (startJerk ? 4 : 1); ++level)
+        {
+            js = level == 0 ? Vec3::Zero() : Vec3(circle + (level - 1) * 0.25 * opt.jMax * back);
+            spliceOf(dt_, qs, us);
+            if (level > 0 && us.dot(v0) <= 0.1 * speed0 * speed0)
+                break; // braking would stop (or turn back) before the handover
+            if (startJerk && !startFits())
+                continue;
+            for (std::size_t m = 1; m < input.size(); ++m)
             {
-                continue;
+                double startSpeed = 0.0;
+                std::vector<Vec3> g;
+                try
+                {
+                    g = geometry(startSpeed, fa * opt.aMax, m, fv);
+                }
+                catch (const std::runtime_error&)
+                {
+                    continue;
+                }
+                const double aP = fa * opt.aMax;
+                if (m > 1 && !(validChord(qs, g[1]) && (!lead || validChord(g[1], g[2]))))
+                    continue;
+                const double vP = std::max(fv * opt.vMax, startSpeed);
+                const RoundedPath rounded(g, cornerTangents(g, std::vector<double>(g.size(), 1.0), vP, aP));
+                bool feasible = false;
+                const SpeedProfile profile(rounded, vP, aP, startSpeed, feasible, &localScale, kScaleBin);
+                if (feasible)
+                    return m;
             }
-            const double aP = fa * opt.aMax;
-            if (m > 1 && (g[1] - qs).norm() > 3.0 + startSpeed * startSpeed / aP)
-                break;
-            if (m > 1 && !(validChord(qs, g[1]) && (!lead || validChord(g[1], g[2]))))
-                continue;
-            const double vP = std::max(fv * opt.vMax, startSpeed);
-            const RoundedPath rounded(g, cornerTangents(g, std::vector<double>(g.size(), 1.0), vP, aP));
-            bool feasible = false;
-            const SpeedProfile profile(rounded, vP, aP, startSpeed, feasible, &localScale, kScaleBin);
-            if (feasible)
-                return m;
         }
+        js.setZero();
+        spliceOf(dt_, qs, us);
         return std::size_t{1};
     };
 
@@ -681,8 +741,9 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
             if (!feasible && refinements_ == 0)
             {
                 // The acceleration was lowered (jerk): merge onto the path further ahead if that works.
+                const Vec3 jsBefore = js;
                 const std::size_t again = chooseFirst(fv, fa);
-                if (again != firstKept)
+                if (again != firstKept || js != jsBefore)
                 {
                     firstKept = again;
                     w = geometry(startSpeed, aP, firstKept, fv);
@@ -727,7 +788,7 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
                       [](const auto& x, const auto& y) { return x.first < y.first; });
             ProfileCursor cursor(rounded, profile);
             const double ts = 0.5 * (p - 1) * dt_;
-            const Vec3 offset = -a0 * (p + 1) * dt_ * dt_ / 24.0;
+            const Vec3 offset = smoothing(ts);
             constexpr int fade = 10;
             control_.clear();
             const Vec3 end = w.back();
@@ -740,7 +801,8 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
                 const double g = (k - 0.5 * (p - 1)) * dt_;
                 if (k < p)
                 {
-                    control_.push_back(input[0] + v0 * g + 0.5 * a0 * g * g + offset);
+                    control_.push_back(input[0] + v0 * g + 0.5 * a0 * g * g + js * (g * g * g / 6.0) +
+                                       smoothing(g));
                     sampleTau.push_back(0.0);
                     continue;
                 }

@@ -141,9 +141,11 @@ public:
 private:
     void buildJoining(const std::vector<Eigen::Vector3d>& waypoints, const ompl::base::SpaceInformationPtr& si,
                       const Options& options, const Eigen::Vector3d& v0, const Eigen::Vector3d& a0);
-    /** localJerk: lower the profile's acceleration only where the proved jerk exceeds jMax (else everywhere). */
+    /** localJerk: lower the profile's acceleration only where the proved jerk exceeds jMax (else everywhere);
+     *  startJerk: give the start segment a jerk (keep turning, brake) instead of the plain quadratic. */
     void build(std::vector<Eigen::Vector3d> waypoints, const ompl::base::SpaceInformationPtr& si,
-               const Options& options, const Eigen::Vector3d& v0, const Eigen::Vector3d& a0, bool localJerk);
+               const Options& options, const Eigen::Vector3d& v0, const Eigen::Vector3d& a0, bool localJerk,
+               bool startJerk);
     Eigen::Vector3d evaluate(const std::vector<Eigen::Vector3d>& points, unsigned order, double t) const;
     void computeDerivativePoints();
     void computeYawTable();
