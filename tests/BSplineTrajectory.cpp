@@ -695,9 +695,10 @@ TEST(BSplineTrajectory, JerkLimitedJoinsOnADensePathAreBuilt)
     // flew the start's quadratic for (p - 1) / 2 knot intervals (0.4 s / 0.8 s with the jerk limit) and
     // then followed the path from the first state after p0: that state was often already behind, the
     // first legs centimetres long and sharply turned, and 7-43 % of the jerk-limited joins were refused
-    // ("cannot follow the path from start speed"; here 16 of these 60). Now the profile merges onto the
-    // path where it can follow it, and the jerk limit lowers the acceleration only where the jerk is high:
-    // every join is built, for every variant, C^2 at t = 0 with the bounds proved.
+    // ("cannot follow the path from start speed"): session 3's code builds 40, 40, 35 and 3 of these 40
+    // joins (cubic, quintic, jerk-limited cubic, jerk-limited quintic). Now the profile merges onto the
+    // path where it can follow it, the jerk limit lowers the acceleration only where the jerk is high, and
+    // a failing start may keep turning and brake: 40, 40, 40 and 32, each C^2 at t = 0, bounds proved.
     for (const auto& opt : optionVariants())
     {
         int built = 0;
