@@ -56,10 +56,14 @@ ob::ScopedState<> stateAt(const ob::SpaceInformationPtr& si, const Eigen::Vector
     return s;
 }
 
-Problem makeProblem(const std::string& name, std::uint64_t seed, double threshold = kInf)
+// The FCL checker by default; tests that run thousands of iterations after the first solution (each with
+// k_RRT log n rewiring candidates) use the distance-field checker, whose answers agree (issue 7's tests)
+// at a fraction of the cost.
+Problem makeProblem(const std::string& name, std::uint64_t seed, double threshold = kInf,
+                    ompl_mav::CollisionBackend backend = ompl_mav::CollisionBackend::Fcl)
 {
     Problem p{ompl_mav::makeWorld(name, seed, 0.2), nullptr, nullptr, nullptr};
-    p.si = ompl_mav::makeSpaceInformation(p.world);
+    p.si = ompl_mav::makeSpaceInformation(p.world, 0.3, 0.05, backend);
     p.pdef = std::make_shared<ob::ProblemDefinition>(p.si);
     p.pdef->setStartAndGoalStates(stateAt(p.si, p.world.start), stateAt(p.si, p.world.goal));
     p.opt = std::make_shared<ob::PathLengthOptimizationObjective>(p.si);
@@ -138,7 +142,8 @@ TEST(AdaptiveRRTstar, DeclaresItsParametersWithRanges)
     auto p = makeProblem("paper-boxes", 0);
     AdaptiveRRTstar planner(p.si);
     for (const char* name : {"range", "goal_bias", "rewire_factor", "delay_collision_checking", "horizon",
-                             "min_radius", "lattice_order", "use_lattice", "fallback_threshold"})
+                             "min_radius", "lattice_order", "use_lattice", "fallback_threshold",
+                             "informed_sampling"})
     {
         ASSERT_TRUE(planner.params().hasParam(name)) << name;
         EXPECT_FALSE(planner.params()[name].getRangeSuggestion().empty()) << name;
@@ -352,7 +357,8 @@ TEST(AdaptiveRRTstar, PlannerDataIsTheTree)
 
 TEST(AdaptiveRRTstar, ClearResetsAndRepeatedSolveContinues)
 {
-    auto p = makeProblem("forest", 1, 0.0); // threshold 0: never satisfied, runs to the limit
+    // threshold 0: never satisfied, runs to the limit
+    auto p = makeProblem("forest", 1, 0.0, ompl_mav::CollisionBackend::DistanceField);
     AdaptiveRRTstar planner(p.si);
     planner.setProblemDefinition(p.pdef);
     std::uint64_t limit = 5000;
@@ -383,7 +389,7 @@ TEST(AdaptiveRRTstar, ClearResetsAndRepeatedSolveContinues)
 
 TEST(AdaptiveRRTstar, StopsWhenTheCostThresholdIsMet)
 {
-    auto p = makeProblem("paper-boxes", 2, 0.0);
+    auto p = makeProblem("paper-boxes", 2, 0.0, ompl_mav::CollisionBackend::DistanceField);
     // A threshold that some solution meets: 3 % above what 4000 iterations reach.
     double reachable = 0.0;
     {
@@ -575,6 +581,7 @@ TEST(AdaptiveRRTstar, SharedCostBoundKeepsTheTreeInsideItsEllipsoid)
         return count;
     };
     AdaptiveRRTstar free(p.si);
+    free.setInformedSampling(false); // its own solution's bound would reject samples too
     free.setProblemDefinition(p.pdef);
     free.solve(iterationLimit(free, 400));
     EXPECT_GT(outside(free), 0u);
@@ -589,6 +596,49 @@ TEST(AdaptiveRRTstar, SharedCostBoundKeepsTheTreeInsideItsEllipsoid)
     EXPECT_GT(bounded.numVertices(), 10u);
     EXPECT_EQ(outside(bounded), 0u);
     EXPECT_GT(bounded.boundRejections(), 0u);
+}
+
+TEST(AdaptiveRRTstar, InformedSamplingAddsNoVertexOutsideTheSolutionsEllipsoid)
+{
+    // Once a solution of cost c exists, every new vertex x has |x - start| + |x - goal| < c (the bound
+    // only falls). Brute force over the exported tree: the count outside the c-ellipsoid does not grow.
+    // (After 1,000 iterations c is within a few % of the straight line, so the ellipsoid is thinner than
+    // the lattice's 4 m tube and uninformed sampling does add vertices outside it.)
+    for (bool informed : {true, false})
+    {
+        auto p = makeProblem("paper-boxes", 3, 0.0, ompl_mav::CollisionBackend::DistanceField);
+        AdaptiveRRTstar planner(p.si);
+        planner.setInformedSampling(informed);
+        planner.setProblemDefinition(p.pdef);
+        ASSERT_EQ(planner.solve(iterationLimit(planner, 1000)), ob::PlannerStatus::EXACT_SOLUTION);
+        const double c = planner.bestCostValue();
+        auto outside = [&]
+        {
+            ob::PlannerData data(p.si);
+            planner.getPlannerData(data);
+            unsigned count = 0;
+            for (unsigned v = 0; v < data.numVertices(); ++v)
+            {
+                const Eigen::Vector3d q = pos(data.getVertex(v).getState());
+                count += (q - p.world.start).norm() + (q - p.world.goal).norm() >= c ? 1 : 0;
+            }
+            return count;
+        };
+        const unsigned before = outside();
+        const std::size_t vertices = planner.numVertices();
+        planner.solve(iterationLimit(planner, planner.iterations() + 1500));
+        EXPECT_GT(planner.numVertices(), vertices + 50);
+        if (informed)
+        {
+            EXPECT_EQ(outside(), before);
+            EXPECT_GT(planner.boundRejections(), 0u);
+        }
+        else
+        {
+            EXPECT_GT(outside(), before); // the lattice tube and the uniform share reach beyond it
+            EXPECT_EQ(planner.boundRejections(), 0u);
+        }
+    }
 }
 
 TEST(AdaptiveRRTstar, LatticeFollowsTheGoal)
@@ -722,7 +772,7 @@ TEST(AdaptiveRRTstar, SameSeedSamePathChild)
     if (!out)
         GTEST_SKIP() << "helper of SameSeedSamePath";
     ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(std::atoi(std::getenv("OMPL_MAV_SEED_CHILD_SEED"))));
-    auto p = makeProblem("paper-boxes", 4, 0.0);
+    auto p = makeProblem("paper-boxes", 4, 0.0, ompl_mav::CollisionBackend::DistanceField);
     AdaptiveRRTstar planner(p.si);
     planner.setProblemDefinition(p.pdef);
     ASSERT_EQ(planner.solve(iterationLimit(planner, 1500)), ob::PlannerStatus::EXACT_SOLUTION);
@@ -757,7 +807,7 @@ TEST(AdaptiveRRTstar, SameSeedSamePath)
 
 TEST(AdaptiveRRTstar, ReportsIntermediateSolutionsWithFallingCosts)
 {
-    auto p = makeProblem("paper-boxes", 5, 0.0);
+    auto p = makeProblem("paper-boxes", 5, 0.0, ompl_mav::CollisionBackend::DistanceField);
     std::vector<double> costs;
     std::size_t badPaths = 0;
     p.pdef->setIntermediateSolutionCallback(

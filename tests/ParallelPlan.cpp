@@ -724,6 +724,10 @@ TEST(MultiRRTstar, SharedCostBoundIsUsedByEveryInstance)
         auto pdef = makeProblem(si, w.start, w.goal);
         multi->setProblemDefinition(pdef);
         multi->setup();
+        // Each instance's own informed sampling (on by default) also rejects samples; off here, so that the
+        // rejections counted are the shared bound's alone.
+        for (const auto& instance : multi->instances())
+            dynamic_cast<AdaptiveRRTstar&>(*instance).setInformedSampling(false);
         // Work, not wall time, ends the solve (a loaded machine gave 0.4 s runs too few iterations): every
         // instance 1,000 iterations (the first solution takes about 50), with 20 s as a backstop.
         const auto enough = [&multi]

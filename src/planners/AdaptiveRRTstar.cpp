@@ -38,8 +38,8 @@ constexpr double kUniformFraction = 0.05;
 // right at a surface only starts more blocked extensions (without the back-off it was slower than before).
 constexpr double kBlockedBackOff = 0.5;
 constexpr double kBlockedMinKeep = 0.25;
-// With a cost bound (setSharedCostBound), a sample outside its informed ellipsoid is redrawn at most this
-// many times (then the last draw is used and the steered state is judged again).
+// With a cost bound (informed sampling, setSharedCostBound), a sample outside its informed ellipsoid is
+// redrawn at most this many times (then the last draw is used and the steered state is judged again).
 constexpr unsigned kBoundRedraws = 16;
 // Default range as a fraction of the space's maximum extent (1.7 m in paper-boxes, 2.3 m in forest).
 constexpr double kDefaultRangeFraction = 0.05;
@@ -73,6 +73,8 @@ AdaptiveRRTstar::AdaptiveRRTstar(const ob::SpaceInformationPtr& si) : ob::Planne
                        "0,1");
     declareParam<unsigned>("fallback_threshold", this, &AdaptiveRRTstar::setFallbackThreshold,
                            &AdaptiveRRTstar::getFallbackThreshold, "0:1:1000");
+    declareParam<bool>("informed_sampling", this, &AdaptiveRRTstar::setInformedSampling,
+                       &AdaptiveRRTstar::getInformedSampling, "0,1");
 
     addPlannerProgressProperty("iterations INTEGER", [this] { return std::to_string(iterations()); });
     addPlannerProgressProperty("best cost REAL", [this] { return ompl::toString(bestCostValue()); });
@@ -663,13 +665,19 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
 
     const ob::GoalPtr goal = pdef_->getGoal();
     const unsigned dim = si_->getStateDimension();
-    const double kRRT = rewireFactor_ * std::exp(1.0) * (1.0 + 1.0 / static_cast<double>(dim));
+    // The k-nearest RRT* constant as OMPL's RRTstar computes it, k_RRT = 2^(d+1) e (1 + 1/d) (times
+    // rewire_factor). Karaman and Frazzoli's e (1 + 1/d), 16x fewer neighbours in R^3, converged much more
+    // slowly per second here (docs/adaptive-rrtstar.md, session 4); it still bounds the neighbours before
+    // the first solution, where cost does not matter yet and each one may cost a collision check.
+    const double dd = static_cast<double>(dim);
+    const double kRRT = rewireFactor_ * std::pow(2.0, dd + 1.0) * std::exp(1.0) * (1.0 + 1.0 / dd);
+    const double kPreSolution = rewireFactor_ * std::exp(1.0) * (1.0 + 1.0 / dd);
     const bool symmetric = opt_->isSymmetric();
     const ob::State* biasTarget =
         horizonMode_ ? horizonState_ : (goalStates_.empty() ? nullptr : goalStates_[0]);
     const double horizon2 = horizon_ * horizon_;
-    const bool informed = sharedBound_ != nullptr && positional_ && !horizonMode_ && goalStates_.size() == 1 &&
-                          roots_.size() == 1 &&
+    const bool informed = (sharedBound_ != nullptr || informedSampling_) && positional_ && !horizonMode_ &&
+                          goalStates_.size() == 1 && roots_.size() == 1 &&
                           dynamic_cast<const ob::PathLengthOptimizationObjective*>(opt_.get()) != nullptr;
     // A path ends anywhere within the goal region's threshold of the goal state.
     goalSlack_ = 0.0;
@@ -686,7 +694,8 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
         double bound = std::numeric_limits<double>::infinity();
         if (informed)
         {
-            bound = sharedBound_->load(std::memory_order_relaxed);
+            if (sharedBound_)
+                bound = sharedBound_->load(std::memory_order_relaxed);
             if (bestGoal_)
                 bound = std::min(bound, bestGoal_->cost.value());
         }
@@ -757,8 +766,8 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
         // Choose the parent among the k nearest (and the vertex we steered from).
         query_.state = dstate;
         enterStage(Stage::NearestNeighbours);
-        const std::size_t k =
-            static_cast<std::size_t>(std::ceil(kRRT * std::log(static_cast<double>(nn_->size() + 1))));
+        const std::size_t k = static_cast<std::size_t>(
+            std::ceil((bestGoal_ ? kRRT : kPreSolution) * std::log(static_cast<double>(nn_->size() + 1))));
         if (!bestGoal_ && nn_->reportsSortedResults())
         {
             // Before the first solution, only near neighbours (see the class comment: a long edge costs

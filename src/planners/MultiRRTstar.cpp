@@ -74,6 +74,7 @@ MultiRRTstar::MultiRRTstar(const ob::SpaceInformationPtr& si, unsigned n)
     forward<unsigned>(*this, "lattice_order", 4u, "1:1:64");
     forward<bool>(*this, "use_lattice", true, "0,1");
     forward<unsigned>(*this, "fallback_threshold", 10u, "0:1:1000");
+    forward<bool>(*this, "informed_sampling", true, "0,1");
 }
 
 } // namespace ompl_mav

@@ -22,7 +22,8 @@ namespace ompl_mav
 
 /**
  * The paper's improved RRT* (Section III.B) as an OMPL planner: asymptotically optimal RRT* with
- * k-nearest choose-parent and rewiring (k = rewire_factor * e (1 + 1/d) log n), sampling from the
+ * k-nearest choose-parent and rewiring (k = rewire_factor * 2^(d+1) e (1 + 1/d) log n, OMPL's RRTstar
+ * constant; before the first solution rewire_factor * e (1 + 1/d) log n), sampling from the
  * adaptive ellipsoidal search space (AdaptiveEllipsoidSampler over an EllipsoidLattice between start and
  * goal, rebuilt whenever either changes), goal bias, and the paper's steering: a straight line of at most
  * `range` (m in R^3) towards the sample, clamped to the bounds.
@@ -86,7 +87,7 @@ public:
     /** Probability of sampling the goal (or, with a horizon, the horizon point). */
     void setGoalBias(double bias) { goalBias_ = bias; }
     double getGoalBias() const { return goalBias_; }
-    /** Multiplier of the k_RRT* constant e (1 + 1/d); >= 1 keeps asymptotic optimality. */
+    /** Multiplier of the k_RRT* constant 2^(d+1) e (1 + 1/d) (OMPL's); >= 1 keeps asymptotic optimality. */
     void setRewireFactor(double factor);
     double getRewireFactor() const { return rewireFactor_; }
     void setDelayCollisionChecking(bool delay) { delayCC_ = delay; }
@@ -111,6 +112,12 @@ public:
     void setFallbackThreshold(unsigned threshold);
     unsigned getFallbackThreshold() const { return fallbackThreshold_; }
 
+    /** Informed sampling (default on): once a solution of cost c exists (m), samples and steered states
+     *  x whose admissible estimate |x - start| + |x - goal| is >= c are redrawn or dropped, as in
+     *  InformedRRT* by rejection (the lattice's ellipsoid is already narrow; the redraws are bounded).
+     *  Same conditions as the shared bound below: one goal state, no horizon, R^3 / SE(3), path length. */
+    void setInformedSampling(bool on) { informedSampling_ = on; }
+    bool getInformedSampling() const { return informedSampling_; }
     /** Cooperation (ParallelPlan's `share_cost_bound`, as in OMPL's CForest): while solve() runs, the planner
      *  reads `bound` (the best solution cost, m, any cooperating instance has found; +inf when none) and,
      *  with c = min(bound, its own best cost), redraws samples and drops steered states x whose admissible
@@ -222,6 +229,7 @@ private:
     unsigned order_{4};
     bool useLattice_{true};
     unsigned fallbackThreshold_{10};
+    bool informedSampling_{true};
 
     // Problem.
     ompl::base::OptimizationObjectivePtr opt_;
