@@ -8,7 +8,8 @@
 //                    [--joins J] [--save-paths FILE] [--load-paths FILE] [--seeds-from S]
 // --save-paths FILE writes every path (after smoothing) to FILE; --load-paths FILE fits those paths instead of
 // planning (the worlds are rebuilt from kind and seed for the collision check), so fits can be compared on the
-// same paths; --seeds-from S starts at world seed S.
+// same paths (with --smooth-loaded 1 they are smoothed by ILQRSmoother first, e.g. raw planner paths);
+// --seeds-from S starts at world seed S.
 // --joins J (default 3): per path and fit, J replanning joins: the trajectory is flown to a time tj (the first
 // at a knot, the others mid-span), and a new one is built from the state there (p, v, a) along the rest of the
 // path; reported: joins built, refused (by reason), the largest jump in p, v, a at the join, the longest
@@ -179,6 +180,7 @@ int main(int argc, char** argv)
     double tolerance = BSplineTrajectory::Options{}.simplifyTolerance;
     unsigned joins = 3;
     unsigned seedsFrom = 0;
+    bool smoothLoaded = false;
     std::string savePaths, loadPaths;
     for (int i = 1; i < argc; i += 2)
     {
@@ -187,7 +189,8 @@ int main(int argc, char** argv)
         {
             std::fprintf(stderr,
                          "usage: %s [--worlds N] [--plan-time S] [--resolution M] [--repeats R] [--smoothed 0|1] "
-                         "[--tolerance M] [--joins J] [--save-paths FILE] [--load-paths FILE] [--seeds-from S]\n",
+                         "[--tolerance M] [--joins J] [--save-paths FILE] [--load-paths FILE] [--smooth-loaded 0|1] "
+                         "[--seeds-from S]\n",
                          argv[0]);
             return flag == "--help" ? 0 : 2;
         }
@@ -209,6 +212,8 @@ int main(int argc, char** argv)
             savePaths = argv[i + 1];
         else if (flag == "--load-paths")
             loadPaths = argv[i + 1];
+        else if (flag == "--smooth-loaded")
+            smoothLoaded = std::atoi(argv[i + 1]) != 0;
         else if (flag == "--seeds-from")
             seedsFrom = static_cast<unsigned>(std::atoi(argv[i + 1]));
         else
@@ -290,6 +295,8 @@ int main(int argc, char** argv)
                         s[a] = x[a];
                     path.append(s.get());
                 }
+                if (smoothLoaded)
+                    ompl_mav::ILQRSmoother(si).smooth(path, ob::timedPlannerTerminationCondition(2.0));
             }
             else
             {
