@@ -50,16 +50,23 @@ struct BSplineTrajectoryOptions
  *
  * The curve is checked densely (validity checker at most `checkStep` m apart, motion validator between
  * consecutive checks). Where it collides, the arc of the nearest corner is shrunk (the control points
- * crowd towards the corner, the vehicle slows down there) and the fit is rebuilt, until it is free;
- * otherwise the constructor throws std::runtime_error saying where it collides.
+ * crowd towards the corner, the vehicle slows down there) and the fit is rebuilt, until it is free; a
+ * corner already sharp is then pinned (p equal control points at its waypoint: the curve follows both
+ * legs exactly and stops there), and as the last resort every corner is, so the curve is the reduced
+ * polyline, whose chords are valid motions. Only if that still collides (the start's own motion, or an
+ * invalid path) does the constructor throw std::runtime_error saying where it collides.
  *
  * Boundary conditions: the trajectory ends at rest at the last waypoint. It starts at the first waypoint
  * at rest, or with a given velocity and acceleration, in which case position, velocity and acceleration
  * at t = 0 equal the given ones exactly (C^2 join with the trajectory being flown), for every degree and
- * option. When the start's control points would leave the limits, or the profile cannot take over from the
+ * option. The profile merges onto the path at the first waypoint it can follow from the start speed;
+ * where the plain start fails, the start segment keeps turning and brakes (a jerk, still exact at t = 0).
+ * When the start's control points would leave the limits, or the profile cannot take over from the
  * start's motion, the knot interval is halved (up to 4 times), so knotInterval() may then be smaller than
- * the option's; the jerk-limited quintic can still refuse a join whose path turns soon after it
- * (std::runtime_error "cannot follow the path from start speed", docs/trajectory.md).
+ * the option's; a join can still be refused (std::runtime_error "cannot follow the path from start speed"
+ * or "no fit within the limits"), mostly by the jerk-limited quintic, whose start flies 0.8 s before the
+ * profile takes over (docs/trajectory.md). With `limitJerk` the profile's acceleration is lowered only
+ * where the proved jerk exceeds jMax (0.5 m bins of arc length), else along the whole path.
  *
  * Queries take t in seconds from the start and clamp it to [0, duration()]. Immutable after
  * construction, so concurrent queries are safe.
