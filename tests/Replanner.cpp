@@ -693,34 +693,3 @@ TEST_F(ReplannerTest, DescendingStraightDownDoesNotBrakeForUnobservedSpace)
         }
     }
 }
-
-TEST_F(ReplannerTest, AtRestUnderAnOverhangAtTheFloorTheVehicleEscapesSideways)
-{
-    // The vehicle at rest just above the planning floor (z = 0.32 m, the bounds end at 0.3 m) and 0.13 m
-    // under a slab (below half its radius: no plan from here). Straight away from the nearest voxel is
-    // down, out of the bounds: the vehicle must escape sideways (out from under the slab's +x edge), then
-    // plan and reach the goal. (Straight away only, it held for ever with "start in collision".)
-    addBox(tree, {0.0, -3.0, 0.45}, {1.5, 3.0, 0.7});
-    Replanner r(smallWorld());
-    const Eigen::Vector3d start(1.35, 0.0, 0.32);
-    ASSERT_LT(bruteDistance(tree, start), 0.5 * 0.3);
-    r.onOdometry(0.0, at(start));
-    r.onMap(0.0, tree);
-    ASSERT_TRUE(r.setGoal(0.0, {8.0, 0.0, 1.0}));
-    double t = 0.0;
-    r.step(t);
-    for (int k = 0; k < 40 && r.state() != ReplannerState::Exec; ++k)
-    {
-        t += 0.05;
-        r.onOdometry(t, at(r.desired(t).odometry.position));
-        r.onMap(t, tree);
-        r.step(t);
-    }
-    ASSERT_EQ(r.state(), ReplannerState::Exec) << r.transitions().back().reason;
-    bool escaped = false;
-    for (const auto& tr : r.transitions())
-        escaped = escaped || tr.reason.find("moving away") != std::string::npos;
-    EXPECT_TRUE(escaped);
-    t = fly(r, tree, t, t + 30.0);
-    EXPECT_TRUE(r.goalReached()) << r.transitions().back().reason;
-}

@@ -359,52 +359,31 @@ bool Replanner::escapePoint(const Eigen::Vector3d& from, Eigen::Vector3d& escape
     ObstacleProximity nearest{};
     if (map_->nearest(from, 1, &nearest) == 0)
         return false;
-    const double wanted = settings_.robotRadius + settings_.planningMargin + 0.05;
-    // 2 cm steps up to 0.6 m along `dir`, as long as the distance to the map keeps growing and the point
-    // stays in the planning bounds; stops at the first point that keeps radius + margin + 5 cm. Returns
-    // the distance reached (-1 if not even the first step was possible) and the point.
-    auto walk = [&](const Eigen::Vector3d& dir, Eigen::Vector3d& point)
-    {
-        double last = map_->distance(from);
-        double reached = -1.0;
-        for (int i = 1; i <= 30; ++i)
-        {
-            const Eigen::Vector3d q = from + 0.02 * i * dir;
-            if (!inPlanningBounds(q))
-                break;
-            const double d = map_->distance(q);
-            if (d < last)
-                break;
-            last = d;
-            point = q;
-            reached = d;
-            if (d >= wanted)
-                break;
-        }
-        return reached;
-    };
     Eigen::Vector3d away = from - nearest.closestPoint;
-    if (away.norm() >= 1e-6 && walk(away.normalized(), escape) >= 0.0)
-        return true;
-    // Straight away is blocked at once (it leaves the bounds, e.g. under an overhang near the floor, or
-    // another voxel is as close on that side): the one of the 26 grid directions that gets farthest from
-    // the map. (Without this the vehicle held for ever: every plan from a start this close fails.)
-    double best = -1.0;
-    for (int x = -1; x <= 1; ++x)
-        for (int y = -1; y <= 1; ++y)
-            for (int z = -1; z <= 1; ++z)
-            {
-                if (x == 0 && y == 0 && z == 0)
-                    continue;
-                Eigen::Vector3d point;
-                const double reached = walk(Eigen::Vector3d(x, y, z).normalized(), point);
-                if (reached > best + 1e-9)
-                {
-                    best = reached;
-                    escape = point;
-                }
-            }
-    return best > map_->distance(from) + 1e-6;
+    if (away.norm() < 1e-6)
+        return false;
+    away.normalize();
+    // 2 cm steps up to 0.6 m away, as long as the distance to the map keeps growing; the first point that
+    // keeps radius + margin + 5 cm, else the farthest one reached.
+    const double wanted = settings_.robotRadius + settings_.planningMargin + 0.05;
+    double last = map_->distance(from);
+    bool moved = false;
+    for (int i = 1; i <= 30; ++i)
+    {
+        const Eigen::Vector3d q = from + 0.02 * i * away;
+        if ((q.array() < settings_.lower.array() + settings_.robotRadius).any() ||
+            (q.array() > settings_.upper.array() - settings_.robotRadius).any())
+            break;
+        const double d = map_->distance(q);
+        if (d < last)
+            break;
+        last = d;
+        escape = q;
+        moved = true;
+        if (d >= wanted)
+            break;
+    }
+    return moved;
 }
 
 DesiredState Replanner::desired(double time) const

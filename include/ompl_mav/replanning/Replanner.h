@@ -257,9 +257,8 @@ private:
     bool goalOccupied() const;
     const Flown* flownAt(double time) const;
     void hold(double time);
-    /** A point straight away from the map's nearest voxel to `from` (at most 0.6 m, inside the planning
-     *  bounds), where the distance to the map has grown to radius + margin + 5 cm, or as far as it kept
-     *  growing; if that direction is blocked at once, the best of the 26 grid directions; false if none. */
+    /** A point straight away from the map's nearest voxel to `from` (at most 0.6 m), where the distance
+     *  to the map has grown to radius + margin + 5 cm, or as far as it kept growing; false if none. */
     bool escapePoint(const Eigen::Vector3d& from, Eigen::Vector3d& escape) const;
     /** Whether p lies in the planning space's bounds (the map's, shrunk by the radius), and p moved just
      *  inside them (1 cm). */
