@@ -96,6 +96,20 @@ void expectValidPath(const Problem& p, bool exact = true)
     }
 }
 
+// Tree vertices x with |x - start| + |x - goal| >= bound (outside the informed ellipsoid of `bound`).
+unsigned verticesOutside(const AdaptiveRRTstar& planner, const Problem& p, double bound)
+{
+    ob::PlannerData data(p.si);
+    planner.getPlannerData(data);
+    unsigned count = 0;
+    for (unsigned v = 0; v < data.numVertices(); ++v)
+    {
+        const Eigen::Vector3d q = pos(data.getVertex(v).getState());
+        count += (q - p.world.start).norm() + (q - p.world.goal).norm() >= bound ? 1 : 0;
+    }
+    return count;
+}
+
 // Stop at the first solution (OMPL's convention: cost threshold +inf).
 ob::OptimizationObjectivePtr firstSolution(const ob::SpaceInformationPtr& si)
 {
@@ -568,18 +582,7 @@ TEST(AdaptiveRRTstar, SharedCostBoundKeepsTheTreeInsideItsEllipsoid)
     auto p = makeProblem("paper-boxes", 3);
     const double straight = (p.world.goal - p.world.start).norm();
     const double bound = 1.03 * straight;
-    auto outside = [&](AdaptiveRRTstar& planner)
-    {
-        ob::PlannerData data(p.si);
-        planner.getPlannerData(data);
-        unsigned count = 0;
-        for (unsigned v = 0; v < data.numVertices(); ++v)
-        {
-            const Eigen::Vector3d q = pos(data.getVertex(v).getState());
-            count += (q - p.world.start).norm() + (q - p.world.goal).norm() >= bound ? 1 : 0;
-        }
-        return count;
-    };
+    auto outside = [&](const AdaptiveRRTstar& planner) { return verticesOutside(planner, p, bound); };
     AdaptiveRRTstar free(p.si);
     free.setInformedSampling(false); // its own solution's bound would reject samples too
     free.setProblemDefinition(p.pdef);
@@ -612,18 +615,7 @@ TEST(AdaptiveRRTstar, InformedSamplingAddsNoVertexOutsideTheSolutionsEllipsoid)
         planner.setProblemDefinition(p.pdef);
         ASSERT_EQ(planner.solve(iterationLimit(planner, 1000)), ob::PlannerStatus::EXACT_SOLUTION);
         const double c = planner.bestCostValue();
-        auto outside = [&]
-        {
-            ob::PlannerData data(p.si);
-            planner.getPlannerData(data);
-            unsigned count = 0;
-            for (unsigned v = 0; v < data.numVertices(); ++v)
-            {
-                const Eigen::Vector3d q = pos(data.getVertex(v).getState());
-                count += (q - p.world.start).norm() + (q - p.world.goal).norm() >= c ? 1 : 0;
-            }
-            return count;
-        };
+        auto outside = [&] { return verticesOutside(planner, p, c); };
         const unsigned before = outside();
         const std::size_t vertices = planner.numVertices();
         planner.solve(iterationLimit(planner, planner.iterations() + 1500));
