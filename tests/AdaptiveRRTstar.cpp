@@ -157,7 +157,7 @@ TEST(AdaptiveRRTstar, DeclaresItsParametersWithRanges)
     AdaptiveRRTstar planner(p.si);
     for (const char* name : {"range", "goal_bias", "rewire_factor", "delay_collision_checking", "horizon",
                              "min_radius", "lattice_order", "use_lattice", "fallback_threshold",
-                             "informed_sampling"})
+                             "informed_sampling", "ompl_k_constant"})
     {
         ASSERT_TRUE(planner.params().hasParam(name)) << name;
         EXPECT_FALSE(planner.params()[name].getRangeSuggestion().empty()) << name;
@@ -631,6 +631,27 @@ TEST(AdaptiveRRTstar, InformedSamplingAddsNoVertexOutsideTheSolutionsEllipsoid)
             EXPECT_EQ(planner.boundRejections(), 0u);
         }
     }
+}
+
+TEST(AdaptiveRRTstar, OmplKConstantSetsTheRewiringNeighbourhood)
+{
+    // After the first solution OMPL's constant 2^(d+1) e (1 + 1/d) considers 16x more neighbours than
+    // e (1 + 1/d) (off): the same iterations cost several times the motion checks, and reach a lower cost.
+    std::uint64_t checks[2];
+    double cost[2];
+    for (int on = 0; on < 2; ++on)
+    {
+        auto p = makeProblem("paper-boxes", 6, 0.0, ompl_mav::CollisionBackend::DistanceField);
+        AdaptiveRRTstar planner(p.si);
+        planner.setOmplKConstant(on == 1);
+        planner.setProblemDefinition(p.pdef);
+        ASSERT_EQ(planner.solve(iterationLimit(planner, 2000)), ob::PlannerStatus::EXACT_SOLUTION);
+        checks[on] = planner.motionChecks();
+        cost[on] = planner.bestCostValue();
+        expectValidPath(p);
+    }
+    EXPECT_GT(checks[1], 3 * checks[0]);
+    EXPECT_LT(cost[1], cost[0]);
 }
 
 TEST(AdaptiveRRTstar, LatticeFollowsTheGoal)

@@ -75,6 +75,8 @@ AdaptiveRRTstar::AdaptiveRRTstar(const ob::SpaceInformationPtr& si) : ob::Planne
                            &AdaptiveRRTstar::getFallbackThreshold, "0:1:1000");
     declareParam<bool>("informed_sampling", this, &AdaptiveRRTstar::setInformedSampling,
                        &AdaptiveRRTstar::getInformedSampling, "0,1");
+    declareParam<bool>("ompl_k_constant", this, &AdaptiveRRTstar::setOmplKConstant,
+                       &AdaptiveRRTstar::getOmplKConstant, "0,1");
 
     addPlannerProgressProperty("iterations INTEGER", [this] { return std::to_string(iterations()); });
     addPlannerProgressProperty("best cost REAL", [this] { return ompl::toString(bestCostValue()); });
@@ -665,13 +667,14 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
 
     const ob::GoalPtr goal = pdef_->getGoal();
     const unsigned dim = si_->getStateDimension();
-    // The k-nearest RRT* constant as OMPL's RRTstar computes it, k_RRT = 2^(d+1) e (1 + 1/d) (times
-    // rewire_factor). Karaman and Frazzoli's e (1 + 1/d), 16x fewer neighbours in R^3, converged much more
-    // slowly per second here (docs/adaptive-rrtstar.md, session 4); it still bounds the neighbours before
-    // the first solution, where cost does not matter yet and each one may cost a collision check.
+    // After the first solution, the k-nearest RRT* constant as OMPL's RRTstar computes it, k_RRT =
+    // 2^(d+1) e (1 + 1/d) (times rewire_factor), unless ompl_k_constant is off. Karaman and Frazzoli's
+    // e (1 + 1/d), 16x fewer neighbours in R^3, converged much more slowly per second with the distance
+    // field (docs/adaptive-rrtstar.md, session 4); it still bounds the neighbours before the first
+    // solution, where cost does not matter yet and each one may cost a collision check.
     const double dd = static_cast<double>(dim);
-    const double kRRT = rewireFactor_ * std::pow(2.0, dd + 1.0) * std::exp(1.0) * (1.0 + 1.0 / dd);
     const double kPreSolution = rewireFactor_ * std::exp(1.0) * (1.0 + 1.0 / dd);
+    const double kRRT = omplKConstant_ ? std::pow(2.0, dd + 1.0) * kPreSolution : kPreSolution;
     const bool symmetric = opt_->isSymmetric();
     const ob::State* biasTarget =
         horizonMode_ ? horizonState_ : (goalStates_.empty() ? nullptr : goalStates_[0]);

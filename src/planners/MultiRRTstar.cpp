@@ -75,6 +75,7 @@ MultiRRTstar::MultiRRTstar(const ob::SpaceInformationPtr& si, unsigned n)
     forward<bool>(*this, "use_lattice", true, "0,1");
     forward<unsigned>(*this, "fallback_threshold", 10u, "0:1:1000");
     forward<bool>(*this, "informed_sampling", true, "0,1");
+    forward<bool>(*this, "ompl_k_constant", true, "0,1");
 }
 
 } // namespace ompl_mav

@@ -147,6 +147,11 @@ Replanner::Replanner(const ReplannerSettings& settings) : settings_(settings)
     // can end a path anywhere short of the horizon).
     planner_->setInstanceParameter("horizon", "0");
     planner_->setInstanceParameter("range", "1.5");
+    // 30 ms budgets with the map's checker: session 3's planner (Karaman and Frazzoli's k constant, no
+    // informed sampling). With OMPL's 16x larger k, 100-seed flights had 1-3 colliding flights, CPU p95
+    // up to 120 ms and a drop-out flight stalling; without, 0 and 62-83 ms (docs/flight.md, session 4).
+    planner_->setInstanceParameter("ompl_k_constant", "0");
+    planner_->setInstanceParameter("informed_sampling", "0");
     planner_->setup();
 
     smoother_ = std::make_unique<ILQRSmoother>(si_);

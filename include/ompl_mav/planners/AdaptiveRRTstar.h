@@ -23,7 +23,8 @@ namespace ompl_mav
 /**
  * The paper's improved RRT* (Section III.B) as an OMPL planner: asymptotically optimal RRT* with
  * k-nearest choose-parent and rewiring (k = rewire_factor * 2^(d+1) e (1 + 1/d) log n, OMPL's RRTstar
- * constant; before the first solution rewire_factor * e (1 + 1/d) log n), sampling from the
+ * constant, or e (1 + 1/d) without ompl_k_constant; before the first solution rewire_factor * e (1 + 1/d)
+ * log n), sampling from the
  * adaptive ellipsoidal search space (AdaptiveEllipsoidSampler over an EllipsoidLattice between start and
  * goal, rebuilt whenever either changes), goal bias, and the paper's steering: a straight line of at most
  * `range` (m in R^3) towards the sample, clamped to the bounds.
@@ -118,6 +119,13 @@ public:
      *  Same conditions as the shared bound below: one goal state, no horizon, R^3 / SE(3), path length. */
     void setInformedSampling(bool on) { informedSampling_ = on; }
     bool getInformedSampling() const { return informedSampling_; }
+    /** k-nearest constant after the first solution (default on): OMPL's RRTstar's 2^(d+1) e (1 + 1/d);
+     *  off, Karaman and Frazzoli's e (1 + 1/d), 16x fewer neighbours in R^3. Off suits short budgets with
+     *  an expensive checker, where one iteration's rewiring checks would take a large share of the budget
+     *  (the Replanner turns it off: docs/flight.md, session 4). */
+    void setOmplKConstant(bool on) { omplKConstant_ = on; }
+    bool getOmplKConstant() const { return omplKConstant_; }
+
     /** Cooperation (ParallelPlan's `share_cost_bound`, as in OMPL's CForest): while solve() runs, the planner
      *  reads `bound` (the best solution cost, m, any cooperating instance has found; +inf when none) and,
      *  with c = min(bound, its own best cost), redraws samples and drops steered states x whose admissible
@@ -230,6 +238,7 @@ private:
     bool useLattice_{true};
     unsigned fallbackThreshold_{10};
     bool informedSampling_{true};
+    bool omplKConstant_{true};
 
     // Problem.
     ompl::base::OptimizationObjectivePtr opt_;
