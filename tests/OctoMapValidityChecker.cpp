@@ -260,9 +260,16 @@ TEST(OctoMapValidityCheckerConcurrency, ManyThreadsAgreeWithOne)
         clearance[i] = checker->clearance(s);
     }
     si->freeState(s);
+    checker->resetCounters();
+    // More threads than the counter has shards (16), so that some threads share one.
+    constexpr int kThreads = 20;
+    std::uint64_t expectedChecks = 0;
+    for (int t = 0; t < kThreads; ++t)
+        for (std::size_t i = t; i < points.size(); i += 1 + t)
+            expectedChecks += 2 * 2;  // two repetitions of isValid and isValidInflated
     std::atomic<int> mismatches{0};
     std::vector<std::thread> threads;
-    for (int t = 0; t < 4; ++t)
+    for (int t = 0; t < kThreads; ++t)
         threads.emplace_back([&, t] {
             ob::State* st = si->allocState();
             for (int rep = 0; rep < 2; ++rep)
@@ -278,5 +285,6 @@ TEST(OctoMapValidityCheckerConcurrency, ManyThreadsAgreeWithOne)
     for (auto& th : threads)
         th.join();
     EXPECT_EQ(mismatches.load(), 0);
-    EXPECT_GT(checker->collisionChecks(), 4000u);
+    // The per-thread counter shards add up to every query of every thread, none lost.
+    EXPECT_EQ(checker->collisionChecks(), expectedChecks);
 }

@@ -94,6 +94,20 @@ OctoMapValidityChecker::OctoMapValidityChecker(const ompl::base::SpaceInformatio
 
 OctoMapValidityChecker::~OctoMapValidityChecker() = default;
 
+std::uint64_t OctoMapValidityChecker::collisionChecks() const
+{
+    std::uint64_t total = 0;
+    for (const CounterShard& shard : checks_)
+        total += shard.value.load(std::memory_order_relaxed);
+    return total;
+}
+
+void OctoMapValidityChecker::resetCounters()
+{
+    for (CounterShard& shard : checks_)
+        shard.value.store(0, std::memory_order_relaxed);
+}
+
 void OctoMapValidityChecker::init()
 {
     if (!tree_)

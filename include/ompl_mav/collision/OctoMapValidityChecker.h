@@ -4,7 +4,9 @@
 
 #include <Eigen/Geometry>
 
+#include <array>
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 
@@ -72,8 +74,8 @@ public:
     std::shared_ptr<const octomap::OcTree> treePtr() const { return tree_; }
 
     /** Number of collision queries (isValid, isValidInflated) answered since construction or reset. */
-    std::uint64_t collisionChecks() const { return checks_.load(std::memory_order_relaxed); }
-    void resetCounters() { checks_.store(0, std::memory_order_relaxed); }
+    std::uint64_t collisionChecks() const;
+    void resetCounters();
 
     /** Exact distance (m) from the vehicle's centre to the nearest occupied voxel box (+inf if none):
      *  an OcTree branch-and-bound search, ~5 us at 0.1 m. */
@@ -81,7 +83,10 @@ public:
 
 protected:
     bool inBoundsAndFinite(const ompl::base::State* state) const;
-    void countCheck() const { checks_.fetch_add(1, std::memory_order_relaxed); }
+    /** Counts one collision query in the calling thread's shard of the counter: threads sharing one
+     *  checker (ParallelPlan's instances) then never write the same cache line. One shared counter cost
+     *  the distance-field isValid 88 -> 121 ns of CPU per call with two threads (docs/collision.md). */
+    void countCheck() const { checks_[counterShard()].value.fetch_add(1, std::memory_order_relaxed); }
 
 private:
     Eigen::Isometry3d pose(const ompl::base::State* state) const;
@@ -96,7 +101,20 @@ private:
     bool isSphere_{false};
     bool isSE3_{false};
     bool unknownIsOccupied_{false};
-    mutable std::atomic<std::uint64_t> checks_{0};
+    // Per-thread shards of the collision-query counter, one cache line each (see countCheck).
+    struct alignas(64) CounterShard
+    {
+        std::atomic<std::uint64_t> value{0};
+    };
+    static constexpr std::size_t kCounterShards = 16;
+    /** The calling thread's shard: threads are given shards round-robin when they first count. */
+    static std::size_t counterShard()
+    {
+        static std::atomic<std::size_t> next{0};
+        thread_local const std::size_t shard = next.fetch_add(1, std::memory_order_relaxed) % kCounterShards;
+        return shard;
+    }
+    mutable std::array<CounterShard, kCounterShards> checks_{};
 };
 
 }  // namespace ompl_mav
