@@ -86,6 +86,16 @@ TEST_F(FlightSimulationTest, ShortFlightReachesTheGoalWithoutCollision)
             d = std::min(d, c.distance(s.position));
         EXPECT_NEAR(s.clearance, d - 0.3, 1e-9);
         minClearance = std::min(minClearance, d - 0.3);
+        double dd = 1e9;
+        for (const Cylinder& c : w.cylinders)
+            dd = std::min(dd, c.distance(s.desired));
+        EXPECT_NEAR(s.desiredClearance, dd - 0.3, 1e-9);
+        // The map holds only what the camera saw: never more obstacle than the truth's voxel cover, so
+        // its distance is at least the true one less a voxel diagonal (0.2 m voxels).
+        if (std::isfinite(s.mapClearance))
+        {
+            EXPECT_GT(s.mapClearance, s.clearance - 0.35);
+        }
     }
     EXPECT_GE(minClearance, r.minClearance - 1e-12);
     EXPECT_EQ(r.closest.clearance, r.minClearance);
@@ -167,6 +177,8 @@ TEST(FlightSummary, JsonHasEveryFieldWithItsValue)
     r.closest.time = 12.5;
     r.closest.state = ReplannerState::Exec;
     r.closest.clearance = 0.25;
+    r.closest.desiredClearance = 0.125;
+    r.closest.mapClearance = 0.375;
     r.closestInDropout = true;
     r.flightTime = 41.5;
     r.pathLength = 43.25;
@@ -186,7 +198,8 @@ TEST(FlightSummary, JsonHasEveryFieldWithItsValue)
     for (const char* field :
          {"\"seed\": 4", "\"reached\": true", "\"collisions\": 2", "\"min_clearance\": 0.25",
           "\"flight_time\": 41.5", "\"path_length\": 43.25", "\"replans\": 7", "\"plans\": 8",
-          "\"closest_approach\": {\"time\": 12.5", "\"state\": \"Exec\", \"clearance\": 0.25, \"in_dropout\": true}",
+          "\"closest_approach\": {\"time\": 12.5", "\"state\": \"Exec\", \"clearance\": 0.25, \"desired_clearance\": 0.125, \"map_clearance\": 0.375, "
+          "\"in_dropout\": true}",
           "\"gen_cycles\": 20", "\"failed_gen_cycles\": 1", "\"stage_times\"", "\"map_update\"",
           "\"plan\": {\"count\": 20, \"p50_ms\": 5, \"p95_ms\": 9.5",
           "\"cycle\": {\"count\": 20, \"p50_ms\": 10, \"p95_ms\": 19", "\"transitions\": [",
@@ -213,7 +226,7 @@ TEST(FlightSummary, CsvHasAHeaderAndOneRowPerSample)
     std::ostringstream out;
     writeFlightCsv(r, out);
     const std::string csv = out.str();
-    EXPECT_EQ(csv.rfind("t,x,y,z,vx,vy,vz,yaw,xd,yd,zd,state,clearance\n", 0), 0u);
+    EXPECT_EQ(csv.rfind("t,x,y,z,vx,vy,vz,yaw,xd,yd,zd,state,clearance,desired_clearance,map_clearance\n", 0), 0u);
     EXPECT_EQ(count(csv, "\n"), 4u);
     EXPECT_NE(csv.find("0.100,2.0000,0.0000,1.0000"), std::string::npos) << csv;
 }

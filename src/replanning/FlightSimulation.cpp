@@ -1,5 +1,6 @@
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 #include <ompl_mav/collision/SpaceSetup.h>
+#include <ompl_mav/environment/InstanceMap.h>
 #include <ompl_mav/replanning/FlightSimulation.h>
 
 #include <ompl/util/RandomNumbers.h>
@@ -289,10 +290,19 @@ FlightResult FlightSimulation::run(const std::function<void(const FlightStatus&)
         const double clearance = distance_(p) - s.robotRadius;
         const bool outside =
             (p.array() < world_.lower.array()).any() || (p.array() > world_.upper.array()).any();
+        // A sample with the diagnosis columns: the desired position's true clearance and the map's view.
+        auto sample = [&]()
+        {
+            const Eigen::Vector3d desired = replanner.desired(t).odometry.position;
+            FlightSample f{t, p, v, yaw, desired, replanner.state(), clearance};
+            f.desiredClearance = distance_(desired) - s.robotRadius;
+            f.mapClearance = replanner.instanceMap().distance(p) - s.robotRadius;
+            return f;
+        };
         if (clearance < result.minClearance)
         {
             result.minClearance = clearance;
-            result.closest = {t, p, v, yaw, replanner.desired(t).odometry.position, replanner.state(), clearance};
+            result.closest = sample();
             result.closestInDropout = dropped;
         }
         const bool colliding = clearance < 0.0 || outside;
@@ -303,8 +313,7 @@ FlightResult FlightSimulation::run(const std::function<void(const FlightStatus&)
         if (t + 1e-9 >= nextRecord)
         {
             nextRecord += 1.0 / s.recordRate;
-            result.samples.push_back(
-                {t, p, v, yaw, replanner.desired(t).odometry.position, replanner.state(), clearance});
+            result.samples.push_back(sample());
         }
         if (status && t + 1e-9 >= nextStatus)
         {
@@ -315,8 +324,13 @@ FlightResult FlightSimulation::run(const std::function<void(const FlightStatus&)
     result.flightTime = t;
     if (!result.reached && result.failure.empty())
         result.failure = "goal not reached within " + std::to_string(s.maxFlightTime) + " s";
-    result.samples.push_back({t, p, v, yaw, replanner.desired(t).odometry.position, replanner.state(),
-                              distance_(p) - s.robotRadius});
+    {
+        const Eigen::Vector3d desired = replanner.desired(t).odometry.position;
+        FlightSample last{t, p, v, yaw, desired, replanner.state(), distance_(p) - s.robotRadius};
+        last.desiredClearance = distance_(desired) - s.robotRadius;
+        last.mapClearance = replanner.instanceMap().distance(p) - s.robotRadius;
+        result.samples.push_back(last);
+    }
     result.plans = replanner.plans();
     result.replans = result.plans > 0 ? result.plans - 1 : 0;
     result.transitions = replanner.transitions();
@@ -343,7 +357,8 @@ std::string flightSummaryJson(const FlightResult& r, const std::string& extra)
       << num(c.velocity.x()) << ", " << num(c.velocity.y()) << ", " << num(c.velocity.z())
       << "], \"yaw\": " << num(c.yaw) << ", \"desired\": [" << num(c.desired.x()) << ", "
       << num(c.desired.y()) << ", " << num(c.desired.z()) << "], \"state\": \"" << toString(c.state)
-      << "\", \"clearance\": " << num(c.clearance) << ", \"in_dropout\": "
+      << "\", \"clearance\": " << num(c.clearance) << ", \"desired_clearance\": " << num(c.desiredClearance)
+      << ", \"map_clearance\": " << num(c.mapClearance) << ", \"in_dropout\": "
       << (r.closestInDropout ? "true" : "false") << "}";
     std::vector<double> map, plan, smooth, traj, total, wall;
     for (const auto& c : r.cycles)
@@ -389,14 +404,15 @@ std::string flightSummaryJson(const FlightResult& r, const std::string& extra)
 
 void writeFlightCsv(const FlightResult& r, std::ostream& out)
 {
-    out << "t,x,y,z,vx,vy,vz,yaw,xd,yd,zd,state,clearance\n";
-    char buf[320];
+    out << "t,x,y,z,vx,vy,vz,yaw,xd,yd,zd,state,clearance,desired_clearance,map_clearance\n";
+    char buf[400];
     for (const auto& s : r.samples)
     {
-        std::snprintf(buf, sizeof buf, "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%.4f\n",
-                      s.time, s.position.x(), s.position.y(), s.position.z(), s.velocity.x(), s.velocity.y(),
+        std::snprintf(buf, sizeof buf,
+                      "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%.4f,%.4f,%.4f\n", s.time,
+                      s.position.x(), s.position.y(), s.position.z(), s.velocity.x(), s.velocity.y(),
                       s.velocity.z(), s.yaw, s.desired.x(), s.desired.y(), s.desired.z(), toString(s.state),
-                      s.clearance);
+                      s.clearance, s.desiredClearance, s.mapClearance);
         out << buf;
     }
 }

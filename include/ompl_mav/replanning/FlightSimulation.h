@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -81,6 +82,11 @@ struct FlightSample
     Eigen::Vector3d desired;
     ReplannerState state;
     double clearance; ///< to the true obstacles, minus the radius (m)
+    /** The same for the desired position (m): a trajectory passing too close, rather than tracking error. */
+    double desiredClearance{std::numeric_limits<double>::quiet_NaN()};
+    /** The vehicle's distance to the Replanner's map (its InstanceMap) minus the radius (m): what the
+     *  planner believed; above `clearance` by the map's error there (+inf: nothing mapped in range). */
+    double mapClearance{std::numeric_limits<double>::quiet_NaN()};
 };
 
 /** What the live status line shows. */
@@ -183,7 +189,8 @@ private:
  *  (e.g. "\"seed\": 3, "), it must end with a comma or be empty. */
 std::string flightSummaryJson(const FlightResult& result, const std::string& extra = "");
 
-/** CSV of the recorded samples: t,x,y,z,vx,vy,vz,yaw,xd,yd,zd,state,clearance. */
+/** CSV of the recorded samples: t,x,y,z,vx,vy,vz,yaw,xd,yd,zd,state,clearance,desired_clearance,
+ *  map_clearance. */
 void writeFlightCsv(const FlightResult& result, std::ostream& out);
 
 } // namespace ompl_mav
