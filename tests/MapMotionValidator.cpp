@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <vector>
@@ -158,6 +159,55 @@ TEST(MapMotionValidator, StopsWithinTwoStepsOfAWallAndRejectsLeavingTheBounds)
     EXPECT_FALSE(s.si->checkMotion(a, b));
     EXPECT_THROW(MapMotionValidator(s.si, s.checker, 0.0), std::invalid_argument);
     EXPECT_THROW(MapMotionValidator(s.si, nullptr, 0.02), std::invalid_argument);
+    s.si->freeState(a);
+    s.si->freeState(b);
+    s.si->freeState(last);
+}
+
+TEST(MapMotionValidator, TheSlopeLimitRejectsSteeperMotionsOutsideTheVerticalColumn)
+{
+    // Free space; slope limit 0.5 m per m outside a 0.3 m column. Random motions against the analytic rule
+    // |dz| <= 0.5 |dxy| or |dxy| <= 0.3, and the limit off accepts them all.
+    const SphereWorld s = makeSphereWorld({});
+    auto validator = std::static_pointer_cast<MapMotionValidator>(s.si->getMotionValidator());
+    ob::State *a = s.si->allocState(), *b = s.si->allocState(), *last = s.si->allocState();
+    ompl::RNG rng(11);
+    int steep = 0, gentle = 0;
+    for (int trial = 0; trial < 500; ++trial)
+    {
+        const Eigen::Vector3d pa(rng.uniformReal(2, 8), rng.uniformReal(2, 8), rng.uniformReal(2, 8));
+        const Eigen::Vector3d pb = pa + Eigen::Vector3d(rng.uniformReal(-1.5, 1.5), rng.uniformReal(-1.5, 1.5),
+                                                        rng.uniformReal(-1.5, 1.5));
+        set(a, pa);
+        set(b, pb);
+        validator->setMaxSlope(0.0, 0.0);
+        EXPECT_TRUE(s.si->checkMotion(a, b)) << "trial " << trial;
+        validator->setMaxSlope(0.5, 0.3);
+        const double horizontal = std::hypot(pb.x() - pa.x(), pb.y() - pa.y());
+        const bool expected = std::abs(pb.z() - pa.z()) <= 0.5 * horizontal || horizontal <= 0.3;
+        (expected ? gentle : steep) += 1;
+        EXPECT_EQ(s.si->checkMotion(a, b), expected) << "trial " << trial;
+        std::pair<ob::State*, double> lastValid(last, -1.0);
+        EXPECT_EQ(validator->checkMotion(a, b, lastValid), expected);
+        if (!expected)
+        {
+            // nothing of a steep motion is valid: the last valid state is its start
+            EXPECT_EQ(lastValid.second, 0.0);
+            EXPECT_LT((MapValidityChecker::position(last) - pa).norm(), 1e-12);
+        }
+    }
+    EXPECT_GT(steep, 100);
+    EXPECT_GT(gentle, 100);
+    // exact cases: a level motion, one just within and one just beyond the limit, straight up
+    set(a, Eigen::Vector3d(5, 5, 5));
+    set(b, Eigen::Vector3d(7, 5, 5.99));
+    EXPECT_TRUE(s.si->checkMotion(a, b));
+    set(b, Eigen::Vector3d(7, 5, 6.01));
+    EXPECT_FALSE(s.si->checkMotion(a, b));
+    set(b, Eigen::Vector3d(5.2, 5.2, 8));
+    EXPECT_TRUE(s.si->checkMotion(a, b));
+    EXPECT_THROW(validator->setMaxSlope(-0.1, 0.3), std::invalid_argument);
+    EXPECT_THROW(validator->setMaxSlope(0.5, std::numeric_limits<double>::infinity()), std::invalid_argument);
     s.si->freeState(a);
     s.si->freeState(b);
     s.si->freeState(last);

@@ -658,10 +658,9 @@ TEST_F(ReplannerTest, AtRestBelowThePlanningBoundsTheVehicleMovesInsideAndThenPl
 
 TEST_F(ReplannerTest, DescendingStraightDownDoesNotBrakeForUnobservedSpace)
 {
-    // An empty world; the goal straight below the vehicle. With the horizontal-only unseen-space check
-    // (the default) the vehicle's own column counts as seen: the descent must not brake for "unobserved
-    // space" (the points below are at the apex of every scan's wedge) and reaches the goal. With the
-    // vertical field of view required it does brake (the camera cannot look down), as documented.
+    // An empty world; the goal straight below the vehicle. The vehicle's own column counts as seen, with
+    // or without the vertical field of view required: the descent must not brake for "unobserved space"
+    // (the points below are at the apex of every scan's wedge) and reaches the goal.
     for (const bool vertical : {false, true})
     {
         ReplannerSettings s = smallWorld();
@@ -684,12 +683,130 @@ TEST_F(ReplannerTest, DescendingStraightDownDoesNotBrakeForUnobservedSpace)
             for (const auto& tr : r.transitions())
                 braked = braked || has(tr, ReplannerState::Exec, ReplannerState::Gen, "enters unobserved space");
         }
-        if (vertical)
-            EXPECT_TRUE(braked);
-        else
+        EXPECT_FALSE(braked) << r.transitions().back().reason;
+        EXPECT_TRUE(r.goalReached()) << r.transitions().back().reason;
+    }
+}
+
+namespace
+{
+/** Flies r with perfect tracking (yaw following the trajectory) and a scan every step from the vehicle's
+ *  pose until the goal, `until`, or an Exec -> Gen for unobserved space; returns whether it braked. */
+bool flyUntilUnseenBrake(Replanner& r, const octomap::OcTree& tree, double until, const char* text)
+{
+    double t = 0.0;
+    for (int k = 0; t < until && !r.goalReached(); ++k)
+    {
+        t += 0.05;
+        r.onOdometry(t, r.desired(t).odometry);
+        r.onMap(t, tree);
+        r.step(t);
+        for (const auto& tr : r.transitions())
+            if (has(tr, ReplannerState::Exec, ReplannerState::Gen, text))
+                return true;
+    }
+    return false;
+}
+
+/** Largest |dz| / |dxy| between consecutive 10 Hz samples of the planned trajectories that move more
+ *  than `column` m horizontally over 0.5 s (outside the vehicle's own column). */
+double steepestPlannedSlope(const Replanner& r, double column)
+{
+    double steepest = 0.0;
+    for (const auto& traj : r.plannedTrajectories())
+        for (std::size_t i = 0; i + 5 < traj.size(); ++i)
         {
-            EXPECT_FALSE(braked) << r.transitions().back().reason;
+            const Eigen::Vector3d d = traj[i + 5] - traj[i];
+            const double horizontal = d.head<2>().norm();
+            if (horizontal > column)
+                steepest = std::max(steepest, std::abs(d.z()) / horizontal);
+        }
+    return steepest;
+}
+} // namespace
+
+TEST_F(ReplannerTest, ASteepDescentBeyondTheCameraViewBrakesAndAGentleOneDoesNot)
+{
+    // An empty world; the goal 1.9 m below and 2 m ahead (slope 0.95: the points a metre ahead lie 43 deg
+    // below the level camera, outside its +-29 deg). Without the slope limit (climbFovFraction 0) the
+    // planned trajectory descends steeply: with the vertical field of view required the Exec check brakes
+    // for unobserved space; without it, it does not (the forest flights' collisions with pillar parts
+    // below or above where they had been seen). With the default slope limit (planned motions at most
+    // 0.43 m per m) a goal as deep below at a slope it allows is reached without braking.
+    const Eigen::Vector3d start(1.0, 0.0, 2.5), goal(3.0, 0.0, 0.6);
+    for (const auto& [slopeLimit, vertical, brakes] :
+         {std::tuple{false, true, true}, std::tuple{false, false, false}, std::tuple{true, true, false}})
+    {
+        ReplannerSettings s = smallWorld();
+        s.unseenLookahead = 1.0;
+        s.unseenVertical = vertical;
+        if (!slopeLimit)
+            s.climbFovFraction = 0.0;
+        s.alignTimeout = 0.0;
+        Replanner r(s);
+        r.onOdometry(0.0, at(start));
+        r.onMap(0.0, tree);
+        if (slopeLimit)
+        {
+            // (a goal as far below but at a slope the limit allows, 0.35: a steeper one is reached too,
+            // down a zigzag, but its search takes seconds)
+            ASSERT_TRUE(r.setGoal(0.0, {6.5, 0.0, 0.6}));
+            EXPECT_FALSE(flyUntilUnseenBrake(r, tree, 30.0, "unobserved space")) << r.transitions().back().reason;
             EXPECT_TRUE(r.goalReached()) << r.transitions().back().reason;
+            EXPECT_LT(steepestPlannedSlope(r, 0.3), 0.5);
+            continue;
+        }
+        ASSERT_TRUE(r.setGoal(0.0, goal));
+        const bool braked = flyUntilUnseenBrake(r, tree, 40.0, "enters unobserved space");
+        EXPECT_EQ(braked, brakes) << "vertical " << vertical << ": " << r.transitions().back().reason;
+        EXPECT_GT(steepestPlannedSlope(r, 0.3), 0.7);
+    }
+}
+
+TEST_F(ReplannerTest, PassingAMappedWallWhoseSideTheCameraDidNotSeeBrakes)
+{
+    // A wall along the right of the start (y <= -0.6, x in [0.5, 3]); the vehicle heads along +x. Its
+    // camera looks 0.5 rad to the left: the trajectory's centre line ahead is in view, but the gap
+    // between its sphere and the wall is not (the points 0.3 m to the right of the samples 0.6-1 m ahead
+    // are 0.3-0.46 rad right of +x, outside the view's -0.24 rad). With the gap check (unseenGap 1 m
+    // here, so that the check applies wherever the planner puts the path) the Exec check brakes for it;
+    // without, it flies on; looking along +x it sees the gap and does not brake.
+    addBox(tree, {0.5, -1.0, 0.0}, {3.0, -0.65, 3.0});
+    for (const auto& [gap, yaw, brakes] :
+         {std::tuple{1.0, 0.5, true}, std::tuple{0.0, 0.5, false}, std::tuple{1.0, 0.0, false}})
+    {
+        ReplannerSettings s = smallWorld();
+        s.unseenLookahead = 1.0;
+        s.unseenGap = gap;
+        s.alignTimeout = 0.0;
+        Replanner r(s);
+        RegulatorOdometry o = at({1.0, 0.0, 1.0});
+        o.yaw = yaw;
+        r.onOdometry(0.0, o);
+        r.onMap(0.0, tree);
+        ASSERT_TRUE(r.setGoal(0.0, {9.0, 0.0, 1.0}));
+        r.step(0.0);
+        ASSERT_EQ(r.state(), ReplannerState::Exec) << r.transitions().back().reason;
+        double t = 0.0;
+        bool gapBrake = false, otherBrake = false;
+        for (int k = 0; k < 30 && !gapBrake; ++k)
+        {
+            t += 0.05;
+            o.position = r.desired(t).odometry.position; // the camera keeps its yaw
+            r.onOdometry(t, o);
+            r.onMap(t, tree);
+            r.step(t);
+            for (const auto& tr : r.transitions())
+            {
+                gapBrake = gapBrake || has(tr, ReplannerState::Exec, ReplannerState::Gen, "beside the map");
+                otherBrake = otherBrake || has(tr, ReplannerState::Exec, ReplannerState::Gen, "enters unobserved");
+            }
+        }
+        EXPECT_EQ(gapBrake, brakes) << "gap " << gap << ", yaw " << yaw << ": " << r.transitions().back().reason;
+        EXPECT_FALSE(otherBrake) << "gap " << gap << ", yaw " << yaw;
+        if (brakes)
+        {
+            EXPECT_LT(r.desired(t).odometry.position.x(), 1.0 + 1.0);
         }
     }
 }

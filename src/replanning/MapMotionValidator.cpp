@@ -22,8 +22,28 @@ MapMotionValidator::MapMotionValidator(const ompl::base::SpaceInformationPtr& si
                                     std::to_string(minStep));
 }
 
+void MapMotionValidator::setMaxSlope(double slope, double column)
+{
+    if (!(slope >= 0.0) || !std::isfinite(slope) || !(column >= 0.0) || !std::isfinite(column))
+        throw std::invalid_argument("MapMotionValidator: slope and column must be finite and >= 0, got " +
+                                    std::to_string(slope) + " and " + std::to_string(column));
+    maxSlope_ = slope;
+    column_ = column;
+}
+
+bool MapMotionValidator::slopeValid(const Eigen::Vector3d& p1, const Eigen::Vector3d& p2) const
+{
+    if (maxSlope_ <= 0.0)
+        return true;
+    const Eigen::Vector3d d = p2 - p1;
+    const double horizontal = d.head<2>().norm();
+    return horizontal <= column_ || std::abs(d.z()) <= maxSlope_ * horizontal;
+}
+
 double MapMotionValidator::freeFraction(const ompl::base::State* s1, const ompl::base::State* s2) const
 {
+    if (!slopeValid(MapValidityChecker::position(s1), MapValidityChecker::position(s2)))
+        return 0.0;
     // The InstanceMap's distance is exact: it is its own lower bound.
     const auto clearance = [this](const Eigen::Vector3d& p) { return checker_->clearance(p); };
     return sphereTraceFreeFraction(MapValidityChecker::position(s1), MapValidityChecker::position(s2), minStep_,

@@ -103,6 +103,7 @@ Replanner::Replanner(const ReplannerSettings& settings) : settings_(settings)
     requireNonNegative(s.waitRetryPeriod, "waitRetryPeriod");
     requireNonNegative(s.brakeDistance, "brakeDistance");
     requireNonNegative(s.unseenLookahead, "unseenLookahead");
+    requireNonNegative(s.unseenGap, "unseenGap");
     if (s.observedScans < 1 || s.observedScans > 64)
         throw std::invalid_argument("Replanner: setting observedScans must be in [1, 64], got " +
                                     std::to_string(s.observedScans));
@@ -111,6 +112,10 @@ Replanner::Replanner(const ReplannerSettings& settings) : settings_(settings)
     requirePositive(s.cameraRange, "cameraRange");
     requireNonNegative(s.cameraMinRange, "cameraMinRange");
     requireNonNegative(s.levelWeight, "levelWeight");
+    requireNonNegative(s.climbFovFraction, "climbFovFraction");
+    if (s.climbFovFraction * s.cameraVerticalFov >= 3.14159265358979323846)
+        throw std::invalid_argument("Replanner: setting climbFovFraction times the vertical field of view "
+                                    "must be below 180 deg, got " + std::to_string(s.climbFovFraction));
     requireNonNegative(s.stopTime, "stopTime");
     requireNonNegative(s.alignTolerance, "alignTolerance");
     requireNonNegative(s.alignLookAhead, "alignLookAhead");
@@ -136,7 +141,11 @@ Replanner::Replanner(const ReplannerSettings& settings) : settings_(settings)
     si_ = std::make_shared<ob::SpaceInformation>(space);
     checker_ = std::make_shared<MapValidityChecker>(si_, map_, s.robotRadius + s.planningMargin);
     si_->setStateValidityChecker(checker_);
-    si_->setMotionValidator(std::make_shared<MapMotionValidator>(si_, checker_, 0.02));
+    auto motions = std::make_shared<MapMotionValidator>(si_, checker_, 0.02);
+    if (s.climbFovFraction > 0.0)
+        maxSlope_ = std::tan(s.climbFovFraction * 0.5 * s.cameraVerticalFov);
+    motions->setMaxSlope(maxSlope_, s.robotRadius);
+    si_->setMotionValidator(motions);
     si_->setup();
 
     planner_ = std::make_shared<MultiRRTstar>(si_, s.instances);
@@ -333,8 +342,8 @@ bool Replanner::observed(const Eigen::Vector3d& p) const
         const double c = std::cos(pose.yaw), sn = std::sin(pose.yaw);
         const double forward = c * r.x() + sn * r.y();
         const double left = -sn * r.x() + c * r.y();
-        // The vertical field of view is not required: a climbing or descending trajectory would brake for
-        // ever (the camera cannot look up or down), and the forest's obstacles are vertical.
+        // (the vertical field of view is required unless unseenVertical is off: the planned motions keep
+        // within it, see climbFovFraction)
         if (forward < settings_.cameraMinRange || forward > settings_.cameraRange ||
             std::abs(left) > forward * tanH || (checkVertical && std::abs(r.z()) > forward * tanV))
             continue;
@@ -357,6 +366,36 @@ bool Replanner::observed(const Eigen::Vector3d& p) const
             return true;
     }
     return false;
+}
+
+bool Replanner::gapObserved(const Eigen::Vector3d& p, Eigen::Vector3d& where) const
+{
+    const ReplannerSettings& s = settings_;
+    if (s.unseenGap <= 0.0)
+        return true;
+    ObstacleProximity nearest{};
+    if (map_->nearest(p, 1, &nearest) == 0 || nearest.distance >= s.robotRadius + s.unseenGap)
+        return true;
+    Eigen::Vector3d towards = nearest.closestPoint - p;
+    if (towards.norm() < 1e-9)
+        return false;
+    towards.normalize();
+    // The sphere's point towards the nearest voxel, and the two 45 deg either side about the vertical.
+    const double c = std::sqrt(0.5);
+    const Eigen::Vector3d turned[3] = {
+        towards,
+        Eigen::Vector3d(c * towards.x() - c * towards.y(), c * towards.x() + c * towards.y(), towards.z()),
+        Eigen::Vector3d(c * towards.x() + c * towards.y(), -c * towards.x() + c * towards.y(), towards.z())};
+    for (const Eigen::Vector3d& u : turned)
+    {
+        const Eigen::Vector3d q = p + s.robotRadius * u;
+        if (!observed(q))
+        {
+            where = q;
+            return false;
+        }
+    }
+    return true;
 }
 
 bool Replanner::escapePoint(const Eigen::Vector3d& from, Eigen::Vector3d& escape) const
@@ -442,6 +481,7 @@ double Replanner::collisionAhead(double time) const
     // (not while a trajectory from rest waits for the vehicle to turn to it: it does not move yet)
     const bool checkUnseen = settings_.unseenLookahead > 0.0 && scanCount_ > 0 && f->aligned;
     aheadUnseen_ = false;
+    aheadGap_ = false;
     const double dt = 0.05 / std::max(0.1, settings_.trajectory.vMax);
     double along = 0.0;
     Eigen::Vector3d last = traj.position(std::clamp(time - f->start, 0.0, traj.duration()));
@@ -459,16 +499,29 @@ double Replanner::collisionAhead(double time) const
         // Unknown space counts as free for planning (as in the paper), but the vehicle does not fly into
         // space the camera has not observed: within unseenLookahead of the vehicle (beyond its own sphere)
         // a sample whose voxel is unknown in the OcTree counts as a collision there.
-        // Without the vertical field of view (unseenVertical off) "beyond its own sphere" is beyond its own
-        // column: a point straight above or below the vehicle is at the apex of every scan's horizontal
-        // wedge and never counts as seen (a vertical descent braked at 0.3 m for 60 s, creeping down).
+        // "Beyond its own sphere" is beyond its own column: a point straight above or below the vehicle is
+        // at the apex of every scan's wedge and never counts as seen (a vertical descent braked at 0.3 m
+        // for 60 s, creeping down).
         const Eigen::Vector3d off = p - odometry_.position;
-        const double own = settings_.unseenVertical ? off.norm() : off.head<2>().norm();
-        if (checkUnseen && along <= settings_.unseenLookahead && own > settings_.robotRadius && !observed(p))
+        const double own = off.head<2>().norm();
+        if (checkUnseen && along <= settings_.unseenLookahead && own > settings_.robotRadius)
         {
-            aheadUnseen_ = true;
-            aheadPoint_ = p;
-            return along;
+            Eigen::Vector3d gap;
+            if (!observed(p))
+            {
+                aheadUnseen_ = true;
+                aheadPoint_ = p;
+                return along;
+            }
+            // (the gap of a sample less than a diameter ahead is beside the camera, which cannot see it;
+            // the check a scan earlier covered it, and the vehicle can still stop before it)
+            if (own > 2.0 * settings_.robotRadius && !gapObserved(p, gap))
+            {
+                aheadUnseen_ = true;
+                aheadGap_ = true;
+                aheadPoint_ = gap;
+                return along;
+            }
         }
         if (t >= traj.duration())
             break;
@@ -699,6 +752,13 @@ bool Replanner::generate(double time, std::string& why)
             {
                 trajectory =
                     std::make_shared<BSplineTrajectory>(variant < 2 ? smoothed : raw, options, v0, a0);
+                // The smoother may straighten a path that the slope limit made gentle into a steeper
+                // one beyond the camera's view: then fit the raw path instead (kept if it is steep too).
+                if (variant < 2 && maxSlope_ > 0.0 && steepestChord(*trajectory) > maxTrajectorySlope())
+                {
+                    trajectory.reset();
+                    variant = 1;
+                }
             }
             catch (const std::exception& e)
             {
@@ -739,6 +799,27 @@ bool Replanner::generate(double time, std::string& why)
     return finish(true);
 }
 
+double Replanner::maxTrajectorySlope() const
+{
+    // Most of the camera's vertical half field of view (the planned motions keep climbFovFraction of it).
+    return std::tan(0.9 * 0.5 * settings_.cameraVerticalFov);
+}
+
+double Replanner::steepestChord(const BSplineTrajectory& traj) const
+{
+    // Chords over 0.5 s (about the unseen check's look-ahead at cruise speed) that leave the own column.
+    constexpr double step = 0.1, window = 0.5;
+    double steepest = 0.0;
+    for (double t = 0.0; t + window <= traj.duration(); t += step)
+    {
+        const Eigen::Vector3d d = traj.position(t + window) - traj.position(t);
+        const double horizontal = d.head<2>().norm();
+        if (horizontal > settings_.robotRadius)
+            steepest = std::max(steepest, std::abs(d.z()) / horizontal);
+    }
+    return steepest;
+}
+
 Eigen::Vector3d Replanner::planningTarget(const Eigen::Vector3d& start, bool& towardsGoal) const
 {
     const ReplannerSettings& s = settings_;
@@ -771,6 +852,9 @@ Eigen::Vector3d Replanner::planningTarget(const Eigen::Vector3d& start, bool& to
                 const double a = 2.0 * kPi * k / count;
                 const Eigen::Vector3d p = centre + ring * (std::cos(a) * u + std::sin(a) * w);
                 if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any())
+                    continue;
+                // (a target steeper than the planned motions may climb is out of direct reach)
+                if (maxSlope_ > 0.0 && std::abs(p.z() - start.z()) > maxSlope_ * (p - start).head<2>().norm())
                     continue;
                 const double c = map_->distance(p) - free;
                 if (!(c > s.safetyClearance))
@@ -945,8 +1029,9 @@ double Replanner::step(double time)
                     hold(time);
                 attempts_ = 0;
                 transition(time, ReplannerState::Gen,
-                           std::string(aheadUnseen_ ? "remaining trajectory enters unobserved space "
-                                                    : "remaining trajectory collides with the updated map ") +
+                           std::string(aheadGap_      ? "remaining trajectory passes unobserved space beside the map "
+                                       : aheadUnseen_ ? "remaining trajectory enters unobserved space "
+                                                      : "remaining trajectory collides with the updated map ") +
                                fmt(ahead) + " m ahead at " + fmt(aheadPoint_) + " (vehicle at " +
                                fmt(odometry_.position) + ", yaw " + fmt(odometry_.yaw) + ")" +
                                (ahead < s.brakeDistance ? " (holding position)" : ""));

@@ -2,6 +2,8 @@
 
 #include <ompl/base/MotionValidator.h>
 
+#include <Eigen/Core>
+
 #include <memory>
 
 namespace ompl_mav
@@ -14,6 +16,12 @@ class MapValidityChecker;
  * a clearance below `minStep` (m) makes the motion invalid. It never misses an obstacle the map holds;
  * false collisions lie within minStep of a surface. In open space one query covers metres, so a motion
  * check costs a few distance queries. Thread-safe when the checker is.
+ *
+ * Optionally (setMaxSlope) a motion may climb or descend at most `slope` m per m of horizontal travel,
+ * except within a vertical column of `column` m (horizontal displacement at most that): a vehicle whose
+ * depth camera looks level sees only a vertical wedge ahead, so a steeper motion flies into space the
+ * camera never saw (Replanner: the flights' collisions with the unseen parts of pillars above or below
+ * the height they were seen at).
  */
 class MapMotionValidator : public ompl::base::MotionValidator
 {
@@ -28,12 +36,22 @@ public:
 
     double minStep() const { return minStep_; }
 
+    /** Largest |dz| / |dxy| of a valid motion (0: no limit) and the horizontal displacement (m) up to which
+     *  a motion is exempt (straight up or down in the vehicle's own column). Throws std::invalid_argument
+     *  on negative or non-finite values. Not to be called while planners run. */
+    void setMaxSlope(double slope, double column);
+    double maxSlope() const { return maxSlope_; }
+    /** Whether p1 -> p2 (m) keeps the slope limit. */
+    bool slopeValid(const Eigen::Vector3d& p1, const Eigen::Vector3d& p2) const;
+
 private:
     /** Largest fraction of the segment known free; 1 when the whole motion is valid. */
     double freeFraction(const ompl::base::State* s1, const ompl::base::State* s2) const;
 
     std::shared_ptr<const MapValidityChecker> checker_;
     double minStep_;
+    double maxSlope_{0.0};
+    double column_{0.0};
 };
 
 } // namespace ompl_mav

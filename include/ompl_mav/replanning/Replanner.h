@@ -99,9 +99,24 @@ struct ReplannerSettings
      *  vertical field of view, or turning faster than the yaw follows). 0 turns the check off. */
     double unseenLookahead{1.0};
     unsigned observedScans{18};
-    /** Whether "seen" also requires the camera's vertical field of view (off: a climbing or descending
-     *  trajectory would brake for ever, the camera cannot look up or down). */
-    bool unseenVertical{false};
+    /** Within unseenLookahead, a sample whose sphere comes within unseenGap (m) of the map must also
+     *  have the gap seen: the points of its sphere towards the nearest mapped voxel (and 45 deg either
+     *  side, horizontally) must each have been observed, or the sample counts as unobserved. The centre
+     *  alone being seen does not show that the obstacle ends where the map does: flights passed pillars
+     *  on sides the camera never faced (the map held only the far face, 0.2-0.4 m away) and collided.
+     *  0 turns this off. */
+    double unseenGap{0.3};
+    /** Whether "seen" also requires the camera's vertical field of view (with planned motions kept
+     *  within it by climbFovFraction; the vehicle's own column, horizontal distance below its radius,
+     *  counts as seen either way). Off, a point above or below the camera's view counted as seen, and
+     *  flights collided with the unseen parts of pillars above or below where they had been seen. */
+    bool unseenVertical{true};
+    /** Planned motions climb or descend at most at this fraction of the camera's vertical half field of
+     *  view (slope tan(fraction * cameraVerticalFov / 2): 0.8 of 29 deg is 0.43 m per m), except straight
+     *  up or down within the vehicle's own column (MapMotionValidator::setMaxSlope); horizon targets
+     *  steeper than that from the start are skipped. 0 = no limit. The camera looks level, so a steeper
+     *  path flies into space it never saw. */
+    double climbFovFraction{0.8};
     /** The depth camera (x forward along the yaw, level): full fields of view (rad) and depth range (m);
      *  the defaults are DepthCameraSettings' (a D435). */
     double cameraHorizontalFov{85.2 * 3.14159265358979323846 / 180.0};
@@ -243,6 +258,10 @@ private:
     void transition(double time, ReplannerState to, const std::string& reason);
     /** Stops after `budget` s on settings_.clock, each of `threads` planning threads counted on its own. */
     ompl::base::PlannerTerminationCondition budgetCondition(double budget, unsigned threads) const;
+    /** The steepest |dz| / |dxy| of the trajectory's 0.5 s chords that move beyond the own column, and the
+     *  largest a fitted trajectory should have (most of the camera's vertical half field of view). */
+    double steepestChord(const BSplineTrajectory& traj) const;
+    double maxTrajectorySlope() const;
     /** The yaw (rad) a trajectory leaves its start along. */
     double heading(const Flown& f) const;
     void updateMap(double time);
@@ -266,6 +285,9 @@ private:
     Eigen::Vector3d intoPlanningBounds(const Eigen::Vector3d& p) const;
     /** Whether one of the recent scans saw p (in its field of view, nothing occupied in between). */
     bool observed(const Eigen::Vector3d& p) const;
+    /** Whether the gap between the sphere at p and the map is observed (see unseenGap); `where` is set to
+     *  the first unobserved point. */
+    bool gapObserved(const Eigen::Vector3d& p, Eigen::Vector3d& where) const;
     struct ScanPose
     {
         Eigen::Vector3d origin{Eigen::Vector3d::Zero()};
@@ -281,6 +303,7 @@ private:
     Eigen::Vector3d planUpper_{Eigen::Vector3d::Zero()};
     ompl::base::SpaceInformationPtr si_;
     std::shared_ptr<MapValidityChecker> checker_;
+    double maxSlope_{0.0}; ///< of planned motions (0: none)
     std::shared_ptr<MultiRRTstar> planner_;
     std::unique_ptr<ILQRSmoother> smoother_;
 
@@ -318,6 +341,7 @@ private:
     bool plannerFailed_{false};
     bool holdSet_{false};
     mutable bool aheadUnseen_{false}; ///< the last collisionAhead() stopped at unobserved space
+    mutable bool aheadGap_{false};    ///< ... in the gap between the trajectory's sphere and the map
     mutable Eigen::Vector3d aheadPoint_{Eigen::Vector3d::Zero()}; ///< where it stopped (m)
 };
 
