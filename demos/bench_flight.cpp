@@ -20,6 +20,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <stdexcept>
@@ -113,6 +114,17 @@ int main(int argc, char** argv)
         return 2;
     }
     ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+    if (!jsonDir.empty())
+    {
+        // (session 5's second final run lost its failed flights' JSON to a directory that did not exist)
+        std::error_code error;
+        std::filesystem::create_directories(jsonDir, error);
+        if (error || !std::filesystem::is_directory(jsonDir))
+        {
+            std::fprintf(stderr, "bench_flight: cannot create the --json-dir '%s'\n", jsonDir.c_str());
+            return 2;
+        }
+    }
     std::ofstream csv;
     if (!csvFile.empty())
     {
