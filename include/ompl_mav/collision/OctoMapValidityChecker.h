@@ -83,9 +83,9 @@ public:
 
 protected:
     bool inBoundsAndFinite(const ompl::base::State* state) const;
-    /** Counts one collision query in the calling thread's shard of the counter: threads sharing one
-     *  checker (ParallelPlan's instances) then never write the same cache line. One shared counter cost
-     *  the distance-field isValid 88 -> 121 ns of CPU per call with two threads (docs/collision.md). */
+    /** Counts one collision query in the calling thread's shard of the counter, so that up to 16 threads
+     *  sharing one checker (ParallelPlan's instances) write different cache lines. With one shared
+     *  counter a second thread added no distance-field isValid throughput (docs/collision.md). */
     void countCheck() const { checks_[counterShard()].value.fetch_add(1, std::memory_order_relaxed); }
 
 private:
