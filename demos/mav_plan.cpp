@@ -42,7 +42,12 @@ struct Options
     std::uint64_t seed = 0;
     std::string map;
     std::optional<Eigen::Vector3d> start, goal;
-    double time = 1.0;
+    // One planning cycle of the flight (within the depth camera's 6 Hz period, as in the paper). Given
+    // 1 s, both instances converge onto the same obstacle-hugging path (clearance ~0.03 m on paper-boxes
+    // seed 0), the 0.1 m safety clearance rejects both and the demo ends with the safest as an
+    // approximate solution (5 of 5 runs). After 0.1 s the candidates usually still differ and one of them
+    // is safe (18 of 19 runs, session 5).
+    double time = 0.1;
     unsigned instances = 0;
     double safety = 0.1;
     double radius = 0.3;
@@ -71,7 +76,7 @@ Options parse(int argc, char** argv)
         ("map", po::value(&o.map), "OctoMap file (.bt/.ot) instead of a generated world")
         ("start", po::value<std::vector<double>>()->multitoken(), "start x y z (m)")
         ("goal", po::value<std::vector<double>>()->multitoken(), "goal x y z (m)")
-        ("time", po::value(&o.time), "planning time (s, default 1)")
+        ("time", po::value(&o.time), "planning time (s, default 0.1: one planning cycle)")
         ("instances", po::value(&o.instances), "RRT* instances (default: hardware threads)")
         ("safety", po::value(&o.safety), "safety clearance of the selected path (m, default 0.1)")
         ("radius", po::value(&o.radius), "vehicle radius (m, default 0.3)")
