@@ -580,6 +580,24 @@ TEST_F(ReplannerTest, AtRestTooCloseToTheMapTheVehicleMovesAwayAndThenPlans)
     EXPECT_TRUE(r.goalReached()) << r.transitions().back().reason;
 }
 
+namespace
+{
+/** Puts r at rest at (1, 0, 1) with the camera looking along `yaw` (rad), on `tree`, sets the goal
+ *  (9, 0, 1) and steps once (the camera-direction tests). `o` is the odometry given, which those tests
+ *  keep feeding with the desired position; false if the goal was refused. */
+bool startAtRestTowardsPlusX(Replanner& r, const octomap::OcTree& tree, double yaw, RegulatorOdometry& o)
+{
+    o = at({1.0, 0.0, 1.0});
+    o.yaw = yaw;
+    r.onOdometry(0.0, o);
+    r.onMap(0.0, tree);
+    if (!r.setGoal(0.0, {9.0, 0.0, 1.0}))
+        return false;
+    r.step(0.0);
+    return true;
+}
+} // namespace
+
 TEST_F(ReplannerTest, FlyingWhereTheCameraDoesNotLookBrakesAndReplans)
 {
     // An empty world; the vehicle flies along +x while its camera (the odometry's yaw) looks along +y, so
@@ -594,12 +612,8 @@ TEST_F(ReplannerTest, FlyingWhereTheCameraDoesNotLookBrakesAndReplans)
         s.unseenLookahead = lookahead;
         s.alignTimeout = 0.0;
         Replanner r(s);
-        RegulatorOdometry o = at({1.0, 0.0, 1.0});
-        o.yaw = yaw;
-        r.onOdometry(0.0, o);
-        r.onMap(0.0, tree);
-        ASSERT_TRUE(r.setGoal(0.0, {9.0, 0.0, 1.0}));
-        r.step(0.0);
+        RegulatorOdometry o;
+        ASSERT_TRUE(startAtRestTowardsPlusX(r, tree, yaw, o));
         ASSERT_EQ(r.state(), ReplannerState::Exec);
         double t = 0.0, braked = -1.0;
         for (int k = 0; k < 60 && braked < 0.0; ++k)
@@ -780,12 +794,8 @@ TEST_F(ReplannerTest, PassingAMappedWallWhoseSideTheCameraDidNotSeeBrakes)
         s.unseenGap = gap;
         s.alignTimeout = 0.0;
         Replanner r(s);
-        RegulatorOdometry o = at({1.0, 0.0, 1.0});
-        o.yaw = yaw;
-        r.onOdometry(0.0, o);
-        r.onMap(0.0, tree);
-        ASSERT_TRUE(r.setGoal(0.0, {9.0, 0.0, 1.0}));
-        r.step(0.0);
+        RegulatorOdometry o;
+        ASSERT_TRUE(startAtRestTowardsPlusX(r, tree, yaw, o));
         ASSERT_EQ(r.state(), ReplannerState::Exec) << r.transitions().back().reason;
         double t = 0.0;
         bool gapBrake = false, otherBrake = false;

@@ -407,16 +407,15 @@ bool Replanner::escapePoint(const Eigen::Vector3d& from, Eigen::Vector3d& escape
     if (away.norm() < 1e-6)
         return false;
     away.normalize();
-    // 2 cm steps up to 0.6 m away, as long as the distance to the map keeps growing; the first point that
-    // keeps radius + margin + 5 cm, else the farthest one reached.
+    // 2 cm steps up to 0.6 m away, as long as the distance to the map keeps growing and the point stays in
+    // the planning bounds; the first point that keeps radius + margin + 5 cm, else the farthest one reached.
     const double wanted = settings_.robotRadius + settings_.planningMargin + 0.05;
     double last = map_->distance(from);
     bool moved = false;
     for (int i = 1; i <= 30; ++i)
     {
         const Eigen::Vector3d q = from + 0.02 * i * away;
-        if ((q.array() < settings_.lower.array() + settings_.robotRadius).any() ||
-            (q.array() > settings_.upper.array() - settings_.robotRadius).any())
+        if (!inPlanningBounds(q))
             break;
         const double d = map_->distance(q);
         if (d < last)
