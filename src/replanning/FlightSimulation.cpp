@@ -209,6 +209,16 @@ FlightResult FlightSimulation::run(const std::function<void(const FlightStatus&)
     replanner.setGoal(0.0, s.goal);
     const auto steps = static_cast<long>(std::ceil(s.maxFlightTime * s.integrationRate));
     double t = 0.0;
+    // The vehicle now, with `clearance` (m) and the diagnosis columns: the desired position's true
+    // clearance and the vehicle's clearance in the Replanner's map.
+    const auto sample = [&](double clearance)
+    {
+        const Eigen::Vector3d desired = replanner.desired(t).odometry.position;
+        FlightSample f{t, p, v, yaw, desired, replanner.state(), clearance};
+        f.desiredClearance = distance_(desired) - s.robotRadius;
+        f.mapClearance = replanner.instanceMap().distance(p) - s.robotRadius;
+        return f;
+    };
     for (long k = 0; k <= steps; ++k)
     {
         t = static_cast<double>(k) * dt;
@@ -290,19 +300,10 @@ FlightResult FlightSimulation::run(const std::function<void(const FlightStatus&)
         const double clearance = distance_(p) - s.robotRadius;
         const bool outside =
             (p.array() < world_.lower.array()).any() || (p.array() > world_.upper.array()).any();
-        // A sample with the diagnosis columns: the desired position's true clearance and the map's view.
-        auto sample = [&]()
-        {
-            const Eigen::Vector3d desired = replanner.desired(t).odometry.position;
-            FlightSample f{t, p, v, yaw, desired, replanner.state(), clearance};
-            f.desiredClearance = distance_(desired) - s.robotRadius;
-            f.mapClearance = replanner.instanceMap().distance(p) - s.robotRadius;
-            return f;
-        };
         if (clearance < result.minClearance)
         {
             result.minClearance = clearance;
-            result.closest = sample();
+            result.closest = sample(clearance);
             result.closestInDropout = dropped;
         }
         const bool colliding = clearance < 0.0 || outside;
@@ -313,7 +314,7 @@ FlightResult FlightSimulation::run(const std::function<void(const FlightStatus&)
         if (t + 1e-9 >= nextRecord)
         {
             nextRecord += 1.0 / s.recordRate;
-            result.samples.push_back(sample());
+            result.samples.push_back(sample(clearance));
         }
         if (status && t + 1e-9 >= nextStatus)
         {
@@ -324,13 +325,7 @@ FlightResult FlightSimulation::run(const std::function<void(const FlightStatus&)
     result.flightTime = t;
     if (!result.reached && result.failure.empty())
         result.failure = "goal not reached within " + std::to_string(s.maxFlightTime) + " s";
-    {
-        const Eigen::Vector3d desired = replanner.desired(t).odometry.position;
-        FlightSample last{t, p, v, yaw, desired, replanner.state(), distance_(p) - s.robotRadius};
-        last.desiredClearance = distance_(desired) - s.robotRadius;
-        last.mapClearance = replanner.instanceMap().distance(p) - s.robotRadius;
-        result.samples.push_back(last);
-    }
+    result.samples.push_back(sample(distance_(p) - s.robotRadius));
     result.plans = replanner.plans();
     result.replans = result.plans > 0 ? result.plans - 1 : 0;
     result.transitions = replanner.transitions();
