@@ -24,10 +24,9 @@ namespace ompl_mav
  * The paper's improved RRT* (Section III.B) as an OMPL planner: asymptotically optimal RRT* with
  * k-nearest choose-parent and rewiring (k = rewire_factor * 2^(d+1) e (1 + 1/d) log n, OMPL's RRTstar
  * constant, or e (1 + 1/d) without ompl_k_constant; before the first solution rewire_factor * e (1 + 1/d)
- * log n), sampling from the
- * adaptive ellipsoidal search space (AdaptiveEllipsoidSampler over an EllipsoidLattice between start and
- * goal, rebuilt whenever either changes), goal bias, and the paper's steering: a straight line of at most
- * `range` (m in R^3) towards the sample, clamped to the bounds.
+ * log n), sampling from the adaptive ellipsoidal search space (AdaptiveEllipsoidSampler over an
+ * EllipsoidLattice between start and goal, rebuilt whenever either changes), goal bias, and the paper's
+ * steering: a straight line of at most `range` (m in R^3) towards the sample, clamped to the bounds.
  *
  * Steering extras, for consistent consecutive plans and a fast first solution:
  *  - a sample within `range` is reached exactly, never overshot or snapped;
@@ -88,7 +87,7 @@ public:
     /** Probability of sampling the goal (or, with a horizon, the horizon point). */
     void setGoalBias(double bias) { goalBias_ = bias; }
     double getGoalBias() const { return goalBias_; }
-    /** Multiplier of the k_RRT* constant 2^(d+1) e (1 + 1/d) (OMPL's); >= 1 keeps asymptotic optimality. */
+    /** Multiplier of the k-nearest constant (see the class comment); >= 1 keeps asymptotic optimality. */
     void setRewireFactor(double factor);
     double getRewireFactor() const { return rewireFactor_; }
     void setDelayCollisionChecking(bool delay) { delayCC_ = delay; }
