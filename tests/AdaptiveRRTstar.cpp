@@ -157,7 +157,8 @@ TEST(AdaptiveRRTstar, DeclaresItsParametersWithRanges)
     AdaptiveRRTstar planner(p.si);
     for (const char* name : {"range", "goal_bias", "rewire_factor", "delay_collision_checking", "horizon",
                              "min_radius", "lattice_order", "use_lattice", "fallback_threshold",
-                             "informed_sampling", "ompl_k_constant"})
+                             "informed_sampling", "ompl_k_constant", "neighbour_radius_factor",
+                             "pre_solution_range_factor"})
     {
         ASSERT_TRUE(planner.params().hasParam(name)) << name;
         EXPECT_FALSE(planner.params()[name].getRangeSuggestion().empty()) << name;
@@ -167,6 +168,8 @@ TEST(AdaptiveRRTstar, DeclaresItsParametersWithRanges)
     EXPECT_TRUE(planner.params().setParam("lattice_order", "6"));
     EXPECT_EQ(planner.getLatticeOrder(), 6u);
     EXPECT_FALSE(planner.params().setParam("min_radius", "-1"));
+    EXPECT_FALSE(planner.params().setParam("neighbour_radius_factor", "-0.5"));
+    EXPECT_DOUBLE_EQ(planner.getNeighbourRadiusFactor(), 1.0); // the default, unchanged by the bad value
     EXPECT_TRUE(planner.getPlannerProgressProperties().count("iterations INTEGER"));
     EXPECT_TRUE(planner.getPlannerProgressProperties().count("best cost REAL"));
 }
@@ -644,6 +647,7 @@ TEST(AdaptiveRRTstar, OmplKConstantSetsTheRewiringNeighbourhood)
         auto p = makeProblem("paper-boxes", 6, 0.0, ompl_mav::CollisionBackend::DistanceField);
         AdaptiveRRTstar planner(p.si);
         planner.setOmplKConstant(on == 1);
+        planner.setNeighbourRadiusFactor(0.0); // the plain k nearest, so that k alone sets the neighbourhood
         planner.setProblemDefinition(p.pdef);
         ASSERT_EQ(planner.solve(iterationLimit(planner, 2000)), ob::PlannerStatus::EXACT_SOLUTION);
         checks[on] = planner.motionChecks();
@@ -652,6 +656,42 @@ TEST(AdaptiveRRTstar, OmplKConstantSetsTheRewiringNeighbourhood)
     }
     EXPECT_GT(checks[1], 3 * checks[0]);
     EXPECT_LT(cost[1], cost[0]);
+}
+
+TEST(AdaptiveRRTstar, NeighbourRadiusBoundsTheEdgesAfterTheFirstSolution)
+{
+    // With pre_solution_range_factor 1 every extension and every pre-solution neighbour is within `range`;
+    // after the first solution neighbour_radius_factor 1 keeps choose-parent and rewiring within it too, so
+    // no edge of the tree is longer than `range`. Without the radius (0) the k nearest reach farther and
+    // rewiring makes longer edges, at more motion checks for the same iterations.
+    double longest[2];
+    std::uint64_t checks[2];
+    for (int capped = 0; capped < 2; ++capped)
+    {
+        auto p = makeProblem("forest", 2, 0.0, ompl_mav::CollisionBackend::DistanceField);
+        AdaptiveRRTstar planner(p.si);
+        planner.setRange(2.0);
+        planner.setPreSolutionRangeFactor(1.0);
+        planner.setNeighbourRadiusFactor(capped == 1 ? 1.0 : 0.0);
+        planner.setProblemDefinition(p.pdef);
+        ASSERT_EQ(planner.solve(iterationLimit(planner, 3000)), ob::PlannerStatus::EXACT_SOLUTION);
+        expectValidPath(p);
+        ob::PlannerData data(p.si);
+        planner.getPlannerData(data);
+        longest[capped] = 0.0;
+        for (unsigned v = 0; v < data.numVertices(); ++v)
+        {
+            std::vector<unsigned> out;
+            data.getEdges(v, out);
+            for (unsigned w : out)
+                longest[capped] =
+                    std::max(longest[capped], p.si->distance(data.getVertex(v).getState(), data.getVertex(w).getState()));
+        }
+        checks[capped] = planner.motionChecks();
+    }
+    EXPECT_LE(longest[1], 2.0 + 1e-9);
+    EXPECT_GT(longest[0], 2.5);
+    EXPECT_LT(checks[1], checks[0]);
 }
 
 TEST(AdaptiveRRTstar, LatticeFollowsTheGoal)

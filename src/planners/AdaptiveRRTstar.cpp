@@ -53,6 +53,8 @@ AdaptiveRRTstar::AdaptiveRRTstar(const ob::SpaceInformationPtr& si) : ob::Planne
 
     declareParam<double>("range", this, &AdaptiveRRTstar::setRange, &AdaptiveRRTstar::getRange,
                          "0.:0.1:10000.");
+    declareParam<double>("neighbour_radius_factor", this, &AdaptiveRRTstar::setNeighbourRadiusFactor,
+                         &AdaptiveRRTstar::getNeighbourRadiusFactor, "0.:0.5:100.");
     declareParam<double>("pre_solution_range_factor", this, &AdaptiveRRTstar::setPreSolutionRangeFactor,
                          &AdaptiveRRTstar::getPreSolutionRangeFactor, "1.:0.5:20.");
     declareParam<double>("goal_bias", this, &AdaptiveRRTstar::setGoalBias, &AdaptiveRRTstar::getGoalBias,
@@ -147,6 +149,14 @@ void AdaptiveRRTstar::setUseLattice(bool use)
 {
     useLattice_ = use;
     latticeDirty_ = true;
+}
+
+void AdaptiveRRTstar::setNeighbourRadiusFactor(double factor)
+{
+    if (!(factor >= 0.0) || !std::isfinite(factor))
+        throw std::invalid_argument("AdaptiveRRTstar: neighbour_radius_factor must be finite and >= 0, got " +
+                                    std::to_string(factor));
+    neighbourRadiusFactor_ = factor;
 }
 
 void AdaptiveRRTstar::setFallbackThreshold(unsigned threshold)
@@ -771,20 +781,22 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
         enterStage(Stage::NearestNeighbours);
         const std::size_t k = static_cast<std::size_t>(
             std::ceil((bestGoal_ ? kRRT : kPreSolution) * std::log(static_cast<double>(nn_->size() + 1))));
-        if (!bestGoal_ && nn_->reportsSortedResults())
+        // Neighbours: the k nearest, within a radius of radiusFactor * range. Before the first solution the
+        // radius is range/2 (see the class comment: a long edge costs many collision checks and is rarely
+        // free, and cost does not matter yet); after it, neighbour_radius_factor * range (0: no radius).
+        const double radiusFactor = bestGoal_ ? neighbourRadiusFactor_ : kPreSolutionRadiusFactor;
+        if (radiusFactor > 0.0 && nn_->reportsSortedResults())
         {
-            // Before the first solution, only near neighbours (see the class comment: a long edge costs
-            // many collision checks and is rarely free, and cost does not matter yet): the k nearest within
-            // range/2 are the first k of the (sorted) neighbours within range/2, a much cheaper query.
-            nn_->nearestR(&query_, kPreSolutionRadiusFactor * range_, nbh_);
+            // The k nearest within the radius are the first k of the (sorted) neighbours within it.
+            nn_->nearestR(&query_, radiusFactor * range_, nbh_);
             if (nbh_.size() > k)
                 nbh_.resize(k);
         }
         else
             nn_->nearestK(&query_, k, nbh_);
-        if (!bestGoal_ && !nn_->reportsSortedResults())
+        if (radiusFactor > 0.0 && !nn_->reportsSortedResults())
         {
-            const double maxDistance = kPreSolutionRadiusFactor * range_;
+            const double maxDistance = radiusFactor * range_;
             nbh_.erase(std::remove_if(nbh_.begin(), nbh_.end(),
                                       [&](const Motion* m) {
                                           return m != nmotion &&

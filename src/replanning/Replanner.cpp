@@ -161,6 +161,9 @@ Replanner::Replanner(const ReplannerSettings& settings) : settings_(settings)
     // up to 120 ms and a drop-out flight stalling; without, 0 and 62-83 ms (docs/flight.md, session 4).
     planner_->setInstanceParameter("ompl_k_constant", "0");
     planner_->setInstanceParameter("informed_sampling", "0");
+    // The flights of docs/flight.md (session 5) were measured with the plain k-nearest neighbourhood; the
+    // neighbour radius (session 6) was measured on the 1 s benchmarks only.
+    planner_->setInstanceParameter("neighbour_radius_factor", "0");
     planner_->setup();
 
     smoother_ = std::make_unique<ILQRSmoother>(si_);

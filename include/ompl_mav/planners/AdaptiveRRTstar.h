@@ -84,6 +84,14 @@ public:
      *  comment); 1 gives session 2's extension (always `range`, a blocked extension is dropped). */
     void setPreSolutionRangeFactor(double factor);
     double getPreSolutionRangeFactor() const { return preSolutionRangeFactor_; }
+    /** After the first solution, choose-parent and rewiring consider the k nearest within this multiple
+     *  of `range` (default 1; 0 = no radius, OMPL's plain k-nearest). Karaman and Frazzoli's RRT* bounds
+     *  the neighbourhood by the steering distance in the same way (radius min(gamma (log n / n)^(1/d), eta)),
+     *  which keeps asymptotic optimality. Long rewiring edges are the most expensive checks and, among
+     *  obstacles, the least often free: in forest the radius tripled the iterations per second
+     *  (docs/adaptive-rrtstar.md, session 6). */
+    void setNeighbourRadiusFactor(double factor);
+    double getNeighbourRadiusFactor() const { return neighbourRadiusFactor_; }
     /** Probability of sampling the goal (or, with a horizon, the horizon point). */
     void setGoalBias(double bias) { goalBias_ = bias; }
     double getGoalBias() const { return goalBias_; }
@@ -227,6 +235,7 @@ private:
     // Parameters.
     double range_{0.0};
     double preSolutionRangeFactor_{4.0};
+    double neighbourRadiusFactor_{1.0};
     double goalBias_{0.1};
     double rewireFactor_{1.1};
     bool delayCC_{true};
