@@ -169,7 +169,7 @@ TEST(AdaptiveRRTstar, DeclaresItsParametersWithRanges)
     EXPECT_EQ(planner.getLatticeOrder(), 6u);
     EXPECT_FALSE(planner.params().setParam("min_radius", "-1"));
     EXPECT_FALSE(planner.params().setParam("neighbour_radius_factor", "-0.5"));
-    EXPECT_DOUBLE_EQ(planner.getNeighbourRadiusFactor(), 1.0); // the default, unchanged by the bad value
+    EXPECT_DOUBLE_EQ(planner.getNeighbourRadiusFactor(), 0.5); // the default, unchanged by the bad value
     EXPECT_TRUE(planner.getPlannerProgressProperties().count("iterations INTEGER"));
     EXPECT_TRUE(planner.getPlannerProgressProperties().count("best cost REAL"));
 }
@@ -660,10 +660,10 @@ TEST(AdaptiveRRTstar, OmplKConstantSetsTheRewiringNeighbourhood)
 
 TEST(AdaptiveRRTstar, NeighbourRadiusBoundsTheEdgesAfterTheFirstSolution)
 {
-    // With pre_solution_range_factor 1 every extension and every pre-solution neighbour is within `range`;
-    // after the first solution neighbour_radius_factor 1 keeps choose-parent and rewiring within it too, so
-    // no edge of the tree is longer than `range`. Without the radius (0) the k nearest reach farther and
-    // rewiring makes longer edges, at more motion checks for the same iterations.
+    // With pre_solution_range_factor 1 every extension and every pre-solution neighbour is within `range`.
+    // After the first solution a tiny neighbour_radius_factor makes the radius max(range, tiny * free path)
+    // = range, so no edge of the tree is longer than `range`. Without the radius (0) the k nearest reach
+    // farther and rewiring makes longer edges, at more motion checks for the same iterations.
     double longest[2];
     std::uint64_t checks[2];
     for (int capped = 0; capped < 2; ++capped)
@@ -672,10 +672,11 @@ TEST(AdaptiveRRTstar, NeighbourRadiusBoundsTheEdgesAfterTheFirstSolution)
         AdaptiveRRTstar planner(p.si);
         planner.setRange(2.0);
         planner.setPreSolutionRangeFactor(1.0);
-        planner.setNeighbourRadiusFactor(capped == 1 ? 1.0 : 0.0);
+        planner.setNeighbourRadiusFactor(capped == 1 ? 0.01 : 0.0);
         planner.setProblemDefinition(p.pdef);
         ASSERT_EQ(planner.solve(iterationLimit(planner, 3000)), ob::PlannerStatus::EXACT_SOLUTION);
         expectValidPath(p);
+        EXPECT_EQ(planner.neighbourRadius(), capped == 1 ? 2.0 : kInf);
         ob::PlannerData data(p.si);
         planner.getPlannerData(data);
         longest[capped] = 0.0;
@@ -684,14 +685,78 @@ TEST(AdaptiveRRTstar, NeighbourRadiusBoundsTheEdgesAfterTheFirstSolution)
             std::vector<unsigned> out;
             data.getEdges(v, out);
             for (unsigned w : out)
-                longest[capped] =
-                    std::max(longest[capped], p.si->distance(data.getVertex(v).getState(), data.getVertex(w).getState()));
+                longest[capped] = std::max(
+                    longest[capped], p.si->distance(data.getVertex(v).getState(), data.getVertex(w).getState()));
         }
         checks[capped] = planner.motionChecks();
     }
     EXPECT_LE(longest[1], 2.0 + 1e-9);
     EXPECT_GT(longest[0], 2.5);
     EXPECT_LT(checks[1], checks[0]);
+}
+
+TEST(AdaptiveRRTstar, FreePathLengthMatchesABruteForceEstimate)
+{
+    // The planner measures the mean free length of straight motions once, at its first solution, from 64
+    // motions of 4 * range. Reference: the same maximum-likelihood estimate from 4,000 such motions. The
+    // mean of 20 planners' estimates is within 20 % of it (one estimate's spread is about 15-20 %), and the
+    // neighbourhood radius is max(range, 0.5 * estimate): `range` in the forest (about 3.6 m of free
+    // path), several ranges among the paper's boxes (about 13 m).
+    for (const char* world : {"forest", "paper-boxes"})
+    {
+        auto p = makeProblem(world, 1, kInf, ompl_mav::CollisionBackend::DistanceField);
+        double sum = 0.0;
+        double range = 0.0;
+        const int planners = 20;
+        for (int i = 0; i < planners; ++i)
+        {
+            AdaptiveRRTstar planner(p.si);
+            p.pdef->clearSolutionPaths();
+            planner.setProblemDefinition(p.pdef);
+            EXPECT_EQ(planner.freePathLength(), kInf); // nothing measured yet
+            ASSERT_EQ(planner.solve(ob::timedPlannerTerminationCondition(5.0)), ob::PlannerStatus::EXACT_SOLUTION);
+            // The cost threshold +inf stops it at the first solution; one more iteration measures.
+            const std::uint64_t more = planner.iterations() + 1;
+            p.opt->setCostThreshold(ob::Cost(0.0));
+            planner.solve(iterationLimit(planner, more));
+            p.opt->setCostThreshold(ob::Cost(kInf));
+            ASSERT_TRUE(std::isfinite(planner.freePathLength())) << world;
+            EXPECT_DOUBLE_EQ(planner.neighbourRadius(),
+                             std::max(planner.getRange(), 0.5 * planner.freePathLength()));
+            sum += planner.freePathLength();
+            range = planner.getRange();
+        }
+        const double estimate = sum / planners;
+
+        auto sampler = p.si->allocStateSampler();
+        ob::ScopedState<> a(p.si), b(p.si), last(p.si);
+        double free = 0.0;
+        unsigned blocked = 0;
+        for (int i = 0; i < 4000; ++i)
+        {
+            do
+                sampler->sampleUniform(a.get());
+            while (!p.si->isValid(a.get()));
+            sampler->sampleUniform(b.get());
+            const double d = p.si->distance(a.get(), b.get());
+            const double l = std::min(d, 4.0 * range);
+            p.si->getStateSpace()->interpolate(a.get(), b.get(), l / d, b.get());
+            std::pair<ob::State*, double> lastValid(last.get(), 0.0);
+            if (p.si->checkMotion(a.get(), b.get(), lastValid))
+                free += l;
+            else
+            {
+                free += lastValid.second * l;
+                ++blocked;
+            }
+        }
+        const double reference = free / blocked;
+        EXPECT_NEAR(estimate, reference, 0.2 * reference) << world;
+        if (std::string(world) == "forest")
+            EXPECT_LT(0.5 * reference, range) << "the forest is the dense case: the radius is range";
+        else
+            EXPECT_GT(0.5 * reference, 2.0 * range) << "paper-boxes is the open case";
+    }
 }
 
 TEST(AdaptiveRRTstar, LatticeFollowsTheGoal)

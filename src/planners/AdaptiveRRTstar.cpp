@@ -41,6 +41,11 @@ constexpr double kBlockedMinKeep = 0.25;
 // With a cost bound (informed sampling, setSharedCostBound), a sample outside its informed ellipsoid is
 // redrawn at most this many times (then the last draw is used and the steered state is judged again).
 constexpr unsigned kBoundRedraws = 16;
+// The free-path measurement (measureFreePath): this many straight motions of kFreePathProbeRanges * range,
+// each from a valid uniform state (at most kFreePathStartTries draws) towards a uniform state.
+constexpr unsigned kFreePathProbes = 64;
+constexpr double kFreePathProbeRanges = 4.0;
+constexpr unsigned kFreePathStartTries = 10;
 // Default range as a fraction of the space's maximum extent (1.7 m in paper-boxes, 2.3 m in forest).
 constexpr double kDefaultRangeFraction = 0.05;
 } // namespace
@@ -159,6 +164,48 @@ void AdaptiveRRTstar::setNeighbourRadiusFactor(double factor)
     neighbourRadiusFactor_ = factor;
 }
 
+void AdaptiveRRTstar::measureFreePath()
+{
+    freePathMeasured_ = true;
+    const double length = kFreePathProbeRanges * range_;
+    double free = 0.0;
+    unsigned blocked = 0;
+    for (unsigned probe = 0; probe < kFreePathProbes; ++probe)
+    {
+        bool valid = false;
+        for (unsigned tries = 0; tries < kFreePathStartTries && !valid; ++tries)
+        {
+            uniform_->sampleUniform(rstate_);
+            valid = checkState(rstate_);
+        }
+        if (!valid)
+            continue;
+        uniform_->sampleUniform(xstate_);
+        const double d = si_->distance(rstate_, xstate_);
+        if (!(d > 0.0))
+            continue;
+        if (d > length)
+            si_->getStateSpace()->interpolate(rstate_, xstate_, length / d, xstate_);
+        const double l = std::min(d, length);
+        std::pair<ob::State*, double> lastValid(lvstate_, 0.0);
+        if (checkMotion(rstate_, xstate_, lastValid))
+            free += l;
+        else
+        {
+            free += std::clamp(lastValid.second, 0.0, 1.0) * l;
+            ++blocked;
+        }
+    }
+    freePath_ = blocked > 0 ? free / blocked : std::numeric_limits<double>::infinity();
+}
+
+double AdaptiveRRTstar::neighbourRadius() const
+{
+    if (neighbourRadiusFactor_ <= 0.0)
+        return std::numeric_limits<double>::infinity();
+    return std::max(range_, neighbourRadiusFactor_ * freePath_);
+}
+
 void AdaptiveRRTstar::setFallbackThreshold(unsigned threshold)
 {
     fallbackThreshold_ = threshold;
@@ -265,6 +312,8 @@ void AdaptiveRRTstar::clear()
     bestCost_ = std::numeric_limits<double>::infinity();
     reportedCost_ = std::numeric_limits<double>::infinity();
     motionChecks_ = 0;
+    freePath_ = std::numeric_limits<double>::infinity();
+    freePathMeasured_ = false;
     boundRejections_ = 0;
     stageNs_.fill(0);
 }
@@ -607,6 +656,8 @@ bool AdaptiveRRTstar::prepareProblem(ob::PlannerStatus& status)
         goalNode_ = nullptr;
         bestCost_ = std::numeric_limits<double>::infinity();
         reportedCost_ = std::numeric_limits<double>::infinity();
+        freePath_ = std::numeric_limits<double>::infinity();
+        freePathMeasured_ = false;
     }
     if (!sameGoal || !sameRoots)
     {
@@ -700,6 +751,8 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
     while (!ptc())
     {
         iterations_.fetch_add(1, std::memory_order_relaxed);
+        if (bestGoal_ && !freePathMeasured_ && neighbourRadiusFactor_ > 0.0)
+            measureFreePath();
 
         // Sample (goal bias towards the goal or the horizon point), steer at most `range`.
         enterStage(Stage::Sampling);
@@ -781,22 +834,23 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
         enterStage(Stage::NearestNeighbours);
         const std::size_t k = static_cast<std::size_t>(
             std::ceil((bestGoal_ ? kRRT : kPreSolution) * std::log(static_cast<double>(nn_->size() + 1))));
-        // Neighbours: the k nearest, within a radius of radiusFactor * range. Before the first solution the
-        // radius is range/2 (see the class comment: a long edge costs many collision checks and is rarely
-        // free, and cost does not matter yet); after it, neighbour_radius_factor * range (0: no radius).
-        const double radiusFactor = bestGoal_ ? neighbourRadiusFactor_ : kPreSolutionRadiusFactor;
-        if (radiusFactor > 0.0 && nn_->reportsSortedResults())
+        // Neighbours: the k nearest within a radius. Before the first solution range/2 (see the class
+        // comment: a long edge costs many collision checks and is rarely free, and cost does not matter
+        // yet); after it neighbourRadius() (infinite: the plain k nearest).
+        const double radius = bestGoal_ ? neighbourRadius() : kPreSolutionRadiusFactor * range_;
+        const bool bounded = std::isfinite(radius);
+        if (bounded && nn_->reportsSortedResults())
         {
             // The k nearest within the radius are the first k of the (sorted) neighbours within it.
-            nn_->nearestR(&query_, radiusFactor * range_, nbh_);
+            nn_->nearestR(&query_, radius, nbh_);
             if (nbh_.size() > k)
                 nbh_.resize(k);
         }
         else
             nn_->nearestK(&query_, k, nbh_);
-        if (radiusFactor > 0.0 && !nn_->reportsSortedResults())
+        if (bounded && !nn_->reportsSortedResults())
         {
-            const double maxDistance = radiusFactor * range_;
+            const double maxDistance = radius;
             nbh_.erase(std::remove_if(nbh_.begin(), nbh_.end(),
                                       [&](const Motion* m) {
                                           return m != nmotion &&

@@ -65,7 +65,7 @@ MultiRRTstar::MultiRRTstar(const ob::SpaceInformationPtr& si, unsigned n)
     // AdaptiveRRTstar's defaults, reported until instances exist (a test checks they match).
     forward<double>(*this, "range", 0.0, "0.:0.1:10000.");
     forward<double>(*this, "pre_solution_range_factor", 4.0, "1.:0.5:20.");
-    forward<double>(*this, "neighbour_radius_factor", 1.0, "0.:0.5:100.");
+    forward<double>(*this, "neighbour_radius_factor", 0.5, "0.:0.5:100.");
     forward<double>(*this, "goal_bias", 0.1, "0.:.05:1.");
     forward<double>(*this, "rewire_factor", 1.1, "1.0:0.01:4.0");
     forward<bool>(*this, "delay_collision_checking", true, "0,1");

@@ -84,12 +84,14 @@ public:
      *  comment); 1 gives session 2's extension (always `range`, a blocked extension is dropped). */
     void setPreSolutionRangeFactor(double factor);
     double getPreSolutionRangeFactor() const { return preSolutionRangeFactor_; }
-    /** After the first solution, choose-parent and rewiring consider the k nearest within this multiple
-     *  of `range` (default 1; 0 = no radius, OMPL's plain k-nearest). Karaman and Frazzoli's RRT* bounds
-     *  the neighbourhood by the steering distance in the same way (radius min(gamma (log n / n)^(1/d), eta)),
-     *  which keeps asymptotic optimality. Long rewiring edges are the most expensive checks and, among
-     *  obstacles, the least often free: in forest the radius tripled the iterations per second
-     *  (docs/adaptive-rrtstar.md, session 6). */
+    /** After the first solution, choose-parent and rewiring consider the k nearest within
+     *  neighbourRadius() = max(range, factor * freePathLength()) (default 0.5: a straight motion of that
+     *  length is free with probability e^-0.5 = 0.61; 0 = no radius, OMPL's plain k nearest). Karaman and
+     *  Frazzoli's RRT* bounds its neighbourhood by the steering distance in the same spirit (radius
+     *  min(gamma (log n / n)^(1/d), eta)), which keeps asymptotic optimality. Long rewiring edges pay off
+     *  where straight lines stay free (paper-boxes, mean free length about 13 m) and are the most expensive,
+     *  least often free checks where they do not (forest, about 3.6 m: without the radius 3,000 iterations
+     *  cost 170,000 motion checks, with the radius `range` 6,000). docs/adaptive-rrtstar.md, session 6. */
     void setNeighbourRadiusFactor(double factor);
     double getNeighbourRadiusFactor() const { return neighbourRadiusFactor_; }
     /** Probability of sampling the goal (or, with a horizon, the horizon point). */
@@ -152,6 +154,15 @@ public:
     std::uint64_t iterations() const { return iterations_.load(std::memory_order_relaxed); }
     /** Cost of the best exact solution (infinite when none); safe to call while solve() runs. */
     double bestCostValue() const { return bestCost_.load(std::memory_order_relaxed); }
+    /** Mean free length (m, state-space distance) of straight motions in this problem's space, measured
+     *  once per problem when the first solution is found (with neighbour_radius_factor > 0): 64 motions of
+     *  4 * range from valid uniform states towards uniform states; the free length travelled (whole valid
+     *  motions, the valid part of blocked ones) over the number blocked, the maximum-likelihood estimate
+     *  when obstacles along a line come as a Poisson process. Infinite before that, or when none is
+     *  blocked. The measurement's checks count in motionChecks(). */
+    double freePathLength() const { return freePath_; }
+    /** The neighbourhood radius after the first solution (m; infinite = plain k nearest). */
+    double neighbourRadius() const;
     /** Vertices in the tree. */
     std::size_t numVertices() const { return motions_.size(); }
     /** Motion checks (si->checkMotion calls) since clear(). */
@@ -226,6 +237,7 @@ private:
         return left;
     }
     void sample(ompl::base::State* s);
+    void measureFreePath();
     void reportSampleOutcome(bool valid);
     Eigen::Vector3d position(const ompl::base::State* s) const;
     bool prepareProblem(ompl::base::PlannerStatus& status);
@@ -235,7 +247,7 @@ private:
     // Parameters.
     double range_{0.0};
     double preSolutionRangeFactor_{4.0};
-    double neighbourRadiusFactor_{1.0};
+    double neighbourRadiusFactor_{0.5};
     double goalBias_{0.1};
     double rewireFactor_{1.1};
     bool delayCC_{true};
@@ -301,6 +313,8 @@ private:
     std::atomic<std::uint64_t> iterations_{0};
     std::atomic<double> bestCost_{std::numeric_limits<double>::infinity()};
     std::uint64_t motionChecks_{0};
+    double freePath_{std::numeric_limits<double>::infinity()}; // measureFreePath's estimate (m)
+    bool freePathMeasured_{false};
 
     // Stage timing (see setStageTiming).
     bool stageTiming_{false};
