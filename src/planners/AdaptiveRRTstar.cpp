@@ -314,6 +314,7 @@ void AdaptiveRRTstar::clear()
     motionChecks_ = 0;
     freePath_ = std::numeric_limits<double>::infinity();
     freePathMeasured_ = false;
+    radiusHoldsK_ = false;
     boundRejections_ = 0;
     stageNs_.fill(0);
 }
@@ -839,24 +840,30 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
         // yet); after it neighbourRadius() (infinite: the plain k nearest).
         const double radius = bestGoal_ ? neighbourRadius() : kPreSolutionRadiusFactor * range_;
         const bool bounded = std::isfinite(radius);
-        if (bounded && nn_->reportsSortedResults())
+        const bool sorted = nn_->reportsSortedResults();
+        if (bounded && sorted && !radiusHoldsK_)
         {
             // The k nearest within the radius are the first k of the (sorted) neighbours within it.
             nn_->nearestR(&query_, radius, nbh_);
+            radiusHoldsK_ = nbh_.size() > k;
             if (nbh_.size() > k)
                 nbh_.resize(k);
         }
         else
-            nn_->nearestK(&query_, k, nbh_);
-        if (bounded && !nn_->reportsSortedResults())
         {
-            const double maxDistance = radius;
-            nbh_.erase(std::remove_if(nbh_.begin(), nbh_.end(),
-                                      [&](const Motion* m) {
-                                          return m != nmotion &&
-                                                 si_->distance(m->state, dstate) > maxDistance;
-                                      }),
-                       nbh_.end());
+            // Where the radius holds more than k vertices the k-nearest query is the cheaper one (a radius
+            // query gathers and sorts them all); the same set, after dropping those beyond the radius.
+            nn_->nearestK(&query_, k, nbh_);
+            if (bounded)
+            {
+                const std::size_t found = nbh_.size();
+                nbh_.erase(std::remove_if(nbh_.begin(), nbh_.end(),
+                                          [&](const Motion* m) {
+                                              return m != nmotion && si_->distance(m->state, dstate) > radius;
+                                          }),
+                           nbh_.end());
+                radiusHoldsK_ = sorted && found == k && nbh_.size() == k;
+            }
         }
         enterStage(Stage::Rewiring);
         if (std::find(nbh_.begin(), nbh_.end(), nmotion) == nbh_.end())

@@ -44,7 +44,9 @@ namespace ompl_mav
  * solution exists, choose-parent and rewiring consider only those of the k nearest within range/2: long
  * edges cost the most collision checks and are the least often free, and cost does not matter before a
  * solution exists (this alone cut the checks to a first solution about 3x in forest). Afterwards the
- * plain k nearest are used, so asymptotically this is k-nearest RRT*. The default range is 5 % of the
+ * k nearest within max(range, neighbour_radius_factor * the measured mean free length of straight
+ * motions): as k-nearest RRT* with Karaman and Frazzoli's bound of the neighbourhood by the steering
+ * distance (see setNeighbourRadiusFactor). The default range is 5 % of the
  * space's maximum extent (1.7 m in paper-boxes, 2.3 m in forest; the paper's code used 1.0 m).
  *
  * Sampling: 5 % of the samples are uniform over the bounds even with the lattice, so that a path leaving
@@ -315,6 +317,7 @@ private:
     std::uint64_t motionChecks_{0};
     double freePath_{std::numeric_limits<double>::infinity()}; // measureFreePath's estimate (m)
     bool freePathMeasured_{false};
+    bool radiusHoldsK_{false}; // the last neighbour query's radius held more than k vertices (solve())
 
     // Stage timing (see setStageTiming).
     bool stageTiming_{false};
