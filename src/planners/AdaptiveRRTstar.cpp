@@ -180,12 +180,14 @@ void AdaptiveRRTstar::measureFreePath()
         }
         if (!valid)
             continue;
-        uniform_->sampleUniform(xstate_);
-        const double d = si_->distance(rstate_, xstate_);
+        uniform_->sampleUniform(lvstate_);
+        const double d = si_->distance(rstate_, lvstate_);
         if (!(d > 0.0))
             continue;
         if (d > length)
-            si_->getStateSpace()->interpolate(rstate_, xstate_, length / d, xstate_);
+            si_->getStateSpace()->interpolate(rstate_, lvstate_, length / d, xstate_);
+        else
+            si_->copyState(xstate_, lvstate_);
         const double l = std::min(d, length);
         std::pair<ob::State*, double> lastValid(lvstate_, 0.0);
         if (checkMotion(rstate_, xstate_, lastValid))
