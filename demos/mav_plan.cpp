@@ -5,18 +5,19 @@
 //
 //   mav_plan [--world paper-boxes|forest] [--seed N]
 //   mav_plan --map file.bt --start x y z --goal x y z
-//   options: --time s  --instances N  --safety m  --radius m  --checker fcl|distance-field  --svg file
+//   options: --time s  --instances N  --safety m  --objective clearance|length  --clearance-weight w
+//            --radius m  --checker fcl|distance-field  --svg file
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 #include <ompl_mav/collision/SpaceSetup.h>
 #include <ompl_mav/environment/OctoMapIO.h>
 #include <ompl_mav/environment/WorldGenerators.h>
+#include <ompl_mav/planners/ClearanceObjective.h>
 #include <ompl_mav/planners/MultiRRTstar.h>
 #include <ompl_mav/replanning/SvgWriter.h>
 #include <ompl_mav/smoothing/ILQRSmoother.h>
 #include <ompl_mav/trajectory/BSplineTrajectory.h>
 
 #include <ompl/base/ScopedState.h>
-#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/util/Console.h>
@@ -50,6 +51,8 @@ struct Options
     double time = 0.1;
     unsigned instances = 0;
     double safety = 0.1;
+    std::string objective = "clearance";
+    double clearanceWeight = 10.0;
     double radius = 0.3;
     std::string checker = "fcl";
     std::string svg = "mav_plan.svg";
@@ -70,18 +73,22 @@ Options parse(int argc, char** argv)
 {
     Options o;
     po::options_description desc("mav_plan options");
-    desc.add_options()("help,h", "this help")
-        ("world", po::value(&o.world), "generated world: paper-boxes (default) or forest")
-        ("seed", po::value(&o.seed), "world seed (default 0)")
-        ("map", po::value(&o.map), "OctoMap file (.bt/.ot) instead of a generated world")
-        ("start", po::value<std::vector<double>>()->multitoken(), "start x y z (m)")
-        ("goal", po::value<std::vector<double>>()->multitoken(), "goal x y z (m)")
-        ("time", po::value(&o.time), "planning time (s, default 0.1: one planning cycle)")
-        ("instances", po::value(&o.instances), "RRT* instances (default: hardware threads)")
-        ("safety", po::value(&o.safety), "safety clearance of the selected path (m, default 0.1)")
-        ("radius", po::value(&o.radius), "vehicle radius (m, default 0.3)")
-        ("checker", po::value(&o.checker), "collision checking: fcl (default) or distance-field")
-        ("svg", po::value(&o.svg), "picture to write (default mav_plan.svg; empty for none)");
+    desc.add_options()("help,h", "this help")("world", po::value(&o.world),
+                                              "generated world: paper-boxes (default) or forest")(
+        "seed", po::value(&o.seed), "world seed (default 0)")(
+        "map", po::value(&o.map), "OctoMap file (.bt/.ot) instead of a generated world")(
+        "start", po::value<std::vector<double>>()->multitoken(),
+        "start x y z (m)")("goal", po::value<std::vector<double>>()->multitoken(), "goal x y z (m)")(
+        "time", po::value(&o.time), "planning time (s, default 0.1: one planning cycle)")(
+        "instances", po::value(&o.instances), "RRT* instances (default: hardware threads)")(
+        "safety", po::value(&o.safety), "safety clearance of the selected path (m, default 0.1)")(
+        "objective", po::value(&o.objective),
+        "what the instances optimise: clearance (default: length + a penalty within --safety of obstacles) "
+        "or length")("clearance-weight", po::value(&o.clearanceWeight),
+                     "extra cost per metre flown in contact with the clearance objective (default 10)")(
+        "radius", po::value(&o.radius), "vehicle radius (m, default 0.3)")(
+        "checker", po::value(&o.checker), "collision checking: fcl (default) or distance-field")(
+        "svg", po::value(&o.svg), "picture to write (default mav_plan.svg; empty for none)");
     po::variables_map vm;
     po::store(po::parse_command_line(argc, argv, desc), vm);
     po::notify(vm);
@@ -98,8 +105,14 @@ Options parse(int argc, char** argv)
         throw po::error("option '--time' must be positive");
     if (!(o.radius > 0.0))
         throw po::error("option '--radius' must be positive");
-    if (!(o.safety >= 0.0))
-        throw po::error("option '--safety' must not be negative");
+    if (!(o.safety >= 0.0) || !std::isfinite(o.safety))
+        throw po::error("option '--safety' must be finite and not negative");
+    if (o.objective != "clearance" && o.objective != "length")
+        throw po::error("option '--objective' must be clearance or length, got '" + o.objective + "'");
+    if (o.objective == "clearance" && !(o.safety > 0.0))
+        throw po::error("option '--objective clearance' needs '--safety' > 0");
+    if (!(o.clearanceWeight >= 0.0) || !std::isfinite(o.clearanceWeight))
+        throw po::error("option '--clearance-weight' must be finite and not negative");
     return o;
 }
 
@@ -211,7 +224,7 @@ int main(int argc, char** argv)
             goal[a] = world.goal[a];
         }
         pdef->setStartAndGoalStates(start, goal);
-        pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
+        pdef->setOptimizationObjective(ompl_mav::makeObjective(o.objective, si, o.safety, o.clearanceWeight));
         auto planner = std::make_shared<ompl_mav::MultiRRTstar>(si, o.instances);
         planner->setSafetyClearance(o.safety);
         planner->setProblemDefinition(pdef);
@@ -220,15 +233,19 @@ int main(int argc, char** argv)
         t0 = std::chrono::steady_clock::now();
         const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(o.time));
         const double planTime = seconds(t0);
-        std::printf("plan: MultiRRTstar, %u instances, %.3f s: %s\n", planner->getInstanceCount(), planTime,
-                    status.asString().c_str());
+        std::printf("plan: MultiRRTstar, %u instances, %s objective, %.3f s: %s\n",
+                    planner->getInstanceCount(), o.objective.c_str(), planTime, status.asString().c_str());
         const auto& candidates = planner->candidates();
         for (std::size_t i = 0; i < candidates.size(); ++i)
         {
             const auto& c = candidates[i];
-            std::printf("  candidate %zu (instance %u): cost %.3f m, %s, clearance %.3f m%s%s\n", i, c.instance, c.cost,
-                        c.exact ? "reaches the goal" : "approximate", c.clearance, c.safe ? ", safe" : ", too close",
+            std::printf("  candidate %zu (instance %u): cost %.3f, length %.3f m, %s, clearance %.3f m%s%s\n",
+                        i, c.instance, c.cost, c.length, c.exact ? "reaches the goal" : "approximate",
+                        c.clearance, c.safe ? ", safe" : ", too close",
                         static_cast<int>(i) == planner->selectedIndex() ? "  <- selected" : "");
+            for (const auto& [from, to] : c.belowSafety)
+                std::printf("    closer than %.3f m from %.2f m to %.2f m along the path\n", o.safety, from,
+                            to);
         }
         if (planner->selectedIndex() < 0 || !pdef->hasSolution())
         {

@@ -326,3 +326,45 @@ TEST(BenchmarkConfig, CheckerKeyChoosesTheCollisionBackend)
         EXPECT_EQ(tracing, checker == "distance-field");
     }
 }
+
+// The objective keys: names and ranges, with file, line and key in every error; the problem's safety
+// clearance reaches the planners that select by one, unless they set their own.
+TEST(BenchmarkConfig, ObjectiveKeys)
+{
+    EXPECT_EQ(parse(kMinimal).objective, "length");
+    EXPECT_FALSE(parse(kMinimal).safetyClearance);
+    std::string text = kMinimal;
+    text.replace(text.find("[benchmark]"), 0,
+                 "objective = clearance\nsafety_clearance = 0.2\nclearance_weight = 3\n");
+    const BenchmarkConfig c = parse(text);
+    EXPECT_EQ(c.objective, "clearance");
+    ASSERT_TRUE(c.safetyClearance);
+    EXPECT_DOUBLE_EQ(*c.safetyClearance, 0.2);
+    EXPECT_DOUBLE_EQ(c.clearanceWeight, 3.0);
+
+    const std::string head = "[problem]\nworld = paper-boxes\n";
+    const std::string tail = "[benchmark]\ntime_limit = 2\nrun_count = 3\n[planner]\nrrtstar =\n";
+    expectError(head + "objective = safest\n" + tail, 3, "problem.objective", "unknown objective 'safest'");
+    expectError(head + "safety_clearance = 0\n" + tail, 3, "problem.safety_clearance", "must be positive");
+    expectError(head + "safety_clearance = nan\n" + tail, 3, "problem.safety_clearance", "");
+    expectError(head + "clearance_weight = -1\n" + tail, 3, "problem.clearance_weight",
+                "must not be negative");
+}
+
+TEST(BenchmarkConfig, ProblemSafetyClearanceReachesPlannersThatSelectByOne)
+{
+    std::string text = "[problem]\nworld = paper-boxes\nresolution = 0.4\nsafety_clearance = 0.2\n"
+                       "[benchmark]\ntime_limit = 2\nrun_count = 3\n[planner]\nmultirrtstar =\n"
+                       "multirrtstar =\nmultirrtstar.safety_clearance = 0.05\nrrtstar =\n";
+    const BenchmarkConfig c = parse(text);
+    const ompl_mav::World world = makeConfigWorld(c, 0);
+    const auto si = makeConfigSpace(c, world);
+    const auto planners = makeConfigPlanners(c, si, world);
+    ASSERT_EQ(planners.size(), 3u);
+    std::string value;
+    ASSERT_TRUE(planners[0]->params().getParam("safety_clearance", value));
+    EXPECT_DOUBLE_EQ(std::stod(value), 0.2);
+    ASSERT_TRUE(planners[1]->params().getParam("safety_clearance", value));
+    EXPECT_DOUBLE_EQ(std::stod(value), 0.05);
+    EXPECT_FALSE(planners[2]->params().hasParam("safety_clearance"));
+}

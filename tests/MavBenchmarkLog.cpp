@@ -137,4 +137,25 @@ TEST_F(MavBenchmarkLog, SeveralCheckersRunInOneBenchmark)
     EXPECT_NE(rows.find("('fcl', 2, 4, 4)"), std::string::npos) << rows;
 }
 
+// `objective = clearance`: the experiment names its objective and safety clearance, and every run records the
+// selected path's dense minimum clearance and whether it keeps the safety clearance. OMPL's own `solution
+// clearance` is the minimum over the waypoints only, so the dense minimum is never above it.
+TEST_F(MavBenchmarkLog, RecordsTheSelectedPathsClearance)
+{
+    const auto logs = runProblem("[problem]\nname = safe\nworld = paper-boxes\nseed = 4\nresolution = 0.2\n"
+                                 "checker = distance-field\nobjective = clearance\nsafety_clearance = 0.1\n"
+                                 "[benchmark]\ntime_limit = 0.3\nrun_count = 2\n",
+                                 "adaptiverrtstar =\nmultirrtstar =\nmultirrtstar.n = 2\n");
+    ASSERT_EQ(logs.size(), 1u);
+    const std::string rows = query(
+        logs,
+        "print(c.execute('select objective, safety_clearance from experiments').fetchone())\n"
+        "for row in c.execute('select count(*), sum(r.solution_min_clearance <= r.solution_clearance + "
+        "1e-9), "
+        "sum((r.solution_min_clearance >= 0.1) = r.solution_keeps_safety), sum(r.solved) from runs r'):\n"
+        "    print(row)\n");
+    EXPECT_NE(rows.find("('clearance', 0.1)"), std::string::npos) << rows;
+    EXPECT_NE(rows.find("(4, 4, 4, 4)"), std::string::npos) << rows;
+}
+
 } // namespace

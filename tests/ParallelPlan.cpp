@@ -267,8 +267,9 @@ TEST(ParallelPlan, ZeroSafetyClearanceSelectsByCostAndComputesClearancesOnReques
     for (std::size_t k = 0; k < cands.size(); ++k)
     {
         EXPECT_TRUE(cands[k].safe);
-        // the same walk as with a margin, so the same minimum, and the brute-force one within 1 cm
-        EXPECT_DOUBLE_EQ(cands[k].clearance, reference[k].clearance);
+        // the walk with a margin also samples where the path crosses it, so the minima agree to within the
+        // sampling's precision, and with the brute-force one within 1 cm
+        EXPECT_NEAR(cands[k].clearance, reference[k].clearance, 0.01);
         EXPECT_NEAR(cands[k].clearance, bruteClearance(boxes, route(g.world, sortedYs[k])), 0.01);
         EXPECT_GT(cands[k].evaluationTime, 0.0);
     }

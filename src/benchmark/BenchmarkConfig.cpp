@@ -1,5 +1,7 @@
 #include <ompl_mav/benchmark/BenchmarkConfig.h>
 
+#include <ompl_mav/planners/ClearanceObjective.h>
+
 #include <boost/filesystem/path.hpp>
 #include <boost/program_options.hpp>
 
@@ -127,6 +129,9 @@ const std::map<std::string, Kind>& keyKinds()
                                       {"problem.resolution", Kind::Real},
                                       {"problem.motion_step", Kind::Real},
                                       {"problem.checker", Kind::Text},
+                                      {"problem.objective", Kind::Text},
+                                      {"problem.safety_clearance", Kind::Real},
+                                      {"problem.clearance_weight", Kind::Real},
                                       {"benchmark.time_limit", Kind::Real},
                                       {"benchmark.mem_limit", Kind::Real},
                                       {"benchmark.run_count", Kind::Count},
@@ -344,6 +349,18 @@ BenchmarkConfig parseBenchmarkConfig(std::istream& in, const std::string& file)
                 else
                     config.memLimit = x;
             }
+            else if (key == "problem.safety_clearance")
+            {
+                if (!(x > 0.0))
+                    bad("value must be positive, got '" + value + "'");
+                config.safetyClearance = x;
+            }
+            else if (key == "problem.clearance_weight")
+            {
+                if (x < 0.0)
+                    bad("value must not be negative, got '" + value + "'");
+                config.clearanceWeight = x;
+            }
             break;
         }
         case Kind::Count:
@@ -374,6 +391,12 @@ BenchmarkConfig parseBenchmarkConfig(std::istream& in, const std::string& file)
                 config.name = s;
             else if (key == "problem.world")
                 config.world = s;
+            else if (key == "problem.objective")
+            {
+                if (std::find(objectiveNames().begin(), objectiveNames().end(), s) == objectiveNames().end())
+                    bad("unknown objective '" + s + "' (known: length, clearance)");
+                config.objective = s;
+            }
             else if (key == "problem.checker")
             {
                 std::vector<std::string> listed;

@@ -1,9 +1,11 @@
 #include <ompl_mav/benchmark/BenchmarkRunner.h>
 #include <ompl_mav/benchmark/StageTiming.h>
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
+#include <ompl_mav/collision/PathClearance.h>
 #include <ompl_mav/collision/SpaceSetup.h>
 #include <ompl_mav/environment/OctoMapIO.h>
 #include <ompl_mav/environment/WorldGenerators.h>
+#include <ompl_mav/planners/ClearanceObjective.h>
 #include <ompl_mav/planners/PlannerRegistry.h>
 
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
@@ -283,6 +285,9 @@ std::vector<ob::PlannerPtr> makeConfigPlanners(const BenchmarkConfig& config,
         // A*'s default grid is the map's; say it explicitly, since timing wrappers hide the checker type.
         if (planner->params().hasParam("resolution") && pc.type == "astar" && world.tree)
             planner->params().setParam("resolution", realString(world.tree->getResolution()));
+        // The problem's safety clearance is every planner's that selects by one, unless it sets its own.
+        if (config.safetyClearance && planner->params().hasParam("safety_clearance"))
+            planner->params().setParam("safety_clearance", realString(*config.safetyClearance));
         for (const PlannerParameter& p : pc.parameters)
         {
             try
@@ -347,7 +352,11 @@ std::vector<std::string> runBenchmark(const BenchmarkConfig& file, bool progress
             setPosition(start, world.start);
             setPosition(goal, world.goal);
             setup.setStartAndGoalStates(start, goal);
-            auto objective = std::make_shared<ob::PathLengthOptimizationObjective>(si);
+            const ob::OptimizationObjectivePtr objective =
+                checker ? makeObjective(config.objective, si, *checker, config.safetyClearance.value_or(0.1),
+                                        config.clearanceWeight)
+                        : makeObjective(config.objective, si, config.safetyClearance.value_or(0.1),
+                                        config.clearanceWeight);
             if (config.firstSolution)
                 objective->setCostThreshold(ob::Cost(std::numeric_limits<double>::infinity()));
             setup.setOptimizationObjective(objective);
@@ -365,6 +374,9 @@ std::vector<std::string> runBenchmark(const BenchmarkConfig& file, bool progress
             benchmark.addExperimentParameter("map_resolution", "REAL", realString(world.tree->getResolution()));
             benchmark.addExperimentParameter("first_solution", "BOOLEAN", config.firstSolution ? "1" : "0");
             benchmark.addExperimentParameter("checker", "TEXT", config.checker);
+            benchmark.addExperimentParameter("objective", "TEXT", config.objective);
+            const double safety = config.safetyClearance.value_or(0.1);
+            benchmark.addExperimentParameter("safety_clearance", "REAL", realString(safety));
             for (const ob::PlannerPtr& planner : makeConfigPlanners(config, si, world))
                 benchmark.addPlanner(planner);
 
@@ -420,6 +432,13 @@ std::vector<std::string> runBenchmark(const BenchmarkConfig& file, bool progress
                     for (std::size_t k = 0; k < costTimes.size(); ++k)
                         if (config.timeLimit >= costTimes[k])
                             run[costKeys[k]] = realString(bestCostAt(solutions, costTimes[k]));
+                    if (setup.haveSolutionPath())
+                    {
+                        // After the counters are read: these exact clearance queries are not the planner's.
+                        const PathClearance profile = pathClearance(setup.getSolutionPath(), safety, 0.05);
+                        run["solution min clearance REAL"] = realString(profile.minimum);
+                        run["solution keeps safety BOOLEAN"] = profile.safe() ? "1" : "0";
+                    }
                     if (config.stageTiming)
                     {
                         stageSeconds[static_cast<int>(Stage::CollisionChecking)] = std::max(

@@ -2,8 +2,6 @@
 
 #include <ompl_mav/planners/AdaptiveRRTstar.h>
 
-#include <ompl_mav/collision/OctoMapValidityChecker.h>
-
 #include <ompl/base/PlannerData.h>
 #include <ompl/base/goals/GoalRegion.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
@@ -192,7 +190,6 @@ void ParallelPlan::setup()
         clonedFrom_ = nullptr;
     }
     specs_.optimizingPaths = instances_.front()->getSpecs().optimizingPaths;
-    octoChecker_ = dynamic_cast<const OctoMapValidityChecker*>(si_->getStateValidityChecker().get());
     if (pdef_)
         syncInstances();
 
@@ -410,7 +407,9 @@ ob::PlannerStatus ParallelPlan::solve(const ob::PlannerTerminationCondition& ptc
                      {
                          if (a.exact != b.exact)
                              return a.exact;
-                         return a.cost < b.cost;
+                         if (a.cost != b.cost)
+                             return a.cost < b.cost;
+                         return a.clearance > b.clearance;
                      });
     clearancePending_ = safetyClearance_ <= 0.0 && !candidates_.empty();
     select(0);
@@ -503,13 +502,11 @@ void ParallelPlan::evaluate(unsigned i, Candidate& candidate) const
     else
         pd->getGoal()->isSatisfied(last, &goalDistance);
     candidate.goalDistance = std::max(0.0, goalDistance);
-    candidate.cost = candidate.length + candidate.goalDistance;
+    const ob::OptimizationObjectivePtr& objective = pd->getOptimizationObjective();
+    candidate.pathCost = objective ? path->cost(objective).value() : candidate.length;
+    candidate.cost = candidate.pathCost + candidate.goalDistance;
     if (safetyClearance_ > 0.0)
-    {
-        ob::State* scratch = si_->allocState();
-        pathClearance(*path, scratch, candidate.clearance, candidate.safe);
-        si_->freeState(scratch);
-    }
+        setClearance(candidate, pathClearance(*path, safetyClearance_, clearanceStep_));
     else
     {
         // No margin beyond the vehicle: every candidate is safe (its path passed the space's motion
@@ -527,65 +524,22 @@ const std::vector<ParallelPlan::Candidate>& ParallelPlan::candidates() const
     if (clearancePending_)
     {
         clearancePending_ = false;
-        ob::State* scratch = si_->allocState();
         for (Candidate& c : candidates_)
         {
             const ompl::time::point started = ompl::time::now();
-            bool safe = true;
-            pathClearance(*c.path, scratch, c.clearance, safe);
+            setClearance(c, pathClearance(*c.path, 0.0, clearanceStep_));
+            c.safe = true; // no margin: every valid path is safe
             c.evaluationTime += ompl::time::seconds(ompl::time::now() - started);
         }
-        si_->freeState(scratch);
     }
     return candidates_;
 }
 
-void ParallelPlan::pathClearance(const og::PathGeometric& path, ob::State* scratch, double& clearance,
-                                 bool& safe) const
+void ParallelPlan::setClearance(Candidate& candidate, PathClearance&& profile)
 {
-    const double tau = safetyClearance_;
-    const double step = clearanceStep_;
-    const ob::StateValidityChecker& checker = *si_->getStateValidityChecker();
-    // Exact sphere clearance is 1-Lipschitz in the position, so after a sample of clearance c no point
-    // within (c - min so far) of it can lower the minimum: the walk skips that far (at least `step`).
-    const bool lipschitz = octoChecker_ != nullptr && octoChecker_->isSphere();
-    double minimum = std::numeric_limits<double>::infinity();
-    bool unsafe = false;
-    auto sample = [&](const ob::State* s)
-    {
-        const double c = checker.clearance(s);
-        if (c < tau && !(lipschitz && octoChecker_->isValidInflated(s, tau)))
-            unsafe = true;
-        minimum = std::min(minimum, c);
-        return lipschitz ? std::max(step, c - minimum) : step;
-    };
-    auto segmentLength = [&](const ob::State* a, const ob::State* b) {
-        return lipschitz ? (octoChecker_->position(b) - octoChecker_->position(a)).norm()
-                         : si_->distance(a, b);
-    };
-
-    const std::size_t count = path.getStateCount();
-    double next = 0.0; // arc length from the current segment's start to the next sample
-    for (std::size_t k = 0; k + 1 < count; ++k)
-    {
-        const ob::State* a = path.getState(k);
-        const ob::State* b = path.getState(k + 1);
-        const double length = segmentLength(a, b);
-        while (next < length)
-        {
-            if (next <= 0.0)
-                next += sample(a);
-            else
-            {
-                si_->getStateSpace()->interpolate(a, b, next / length, scratch);
-                next += sample(scratch);
-            }
-        }
-        next -= length;
-    }
-    sample(path.getState(count - 1));
-    clearance = minimum;
-    safe = !unsafe;
+    candidate.clearance = profile.minimum;
+    candidate.safe = profile.safe();
+    candidate.belowSafety = std::move(profile.below);
 }
 
 void ParallelPlan::select(int from)

@@ -1,9 +1,10 @@
 #include <ompl_mav/environment/InstanceMap.h>
 #include <ompl_mav/environment/ObstacleDistance.h>
+#include <ompl_mav/planners/ClearanceObjective.h>
 #include <ompl_mav/planners/MultiRRTstar.h>
+#include <ompl_mav/replanning/LatencyClock.h>
 #include <ompl_mav/replanning/MapMotionValidator.h>
 #include <ompl_mav/replanning/MapValidityChecker.h>
-#include <ompl_mav/replanning/LatencyClock.h>
 #include <ompl_mav/replanning/Replanner.h>
 #include <ompl_mav/smoothing/ILQRSmoother.h>
 
@@ -92,6 +93,12 @@ Replanner::Replanner(const ReplannerSettings& settings) : settings_(settings)
     requirePositive(s.robotRadius, "robotRadius");
     requireNonNegative(s.planningMargin, "planningMargin");
     requireNonNegative(s.safetyClearance, "safetyClearance");
+    requireNonNegative(s.clearanceWeight, "clearanceWeight");
+    if (std::find(objectiveNames().begin(), objectiveNames().end(), s.objective) == objectiveNames().end())
+        throw std::invalid_argument("Replanner: unknown objective '" + s.objective +
+                                    "' (known: length, clearance)");
+    if (s.objective == "clearance" && !(s.safetyClearance > 0.0))
+        throw std::invalid_argument("Replanner: objective 'clearance' needs safetyClearance > 0");
     requirePositive(s.horizon, "horizon");
     requirePositive(s.planningTime, "planningTime");
     requirePositive(s.budgetWallFactor, "budgetWallFactor");
@@ -671,7 +678,7 @@ bool Replanner::generate(double time, std::string& why)
         setPosition(st, target);
         pdef->setGoalState(st, 1e-3);
         si_->freeState(st);
-        pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si_));
+        pdef->setOptimizationObjective(planningObjective());
         planner_->setProblemDefinition(pdef);
         lastPlanStart_ = planStart;
         lastTarget_ = target;
@@ -799,6 +806,18 @@ bool Replanner::generate(double time, std::string& why)
     planned_.push_back(std::move(samples));
     why.clear();
     return finish(true);
+}
+
+ob::OptimizationObjectivePtr Replanner::planningObjective() const
+{
+    if (settings_.objective == "length")
+        return std::make_shared<ob::PathLengthOptimizationObjective>(si_);
+    ClearanceObjective::Settings objective;
+    objective.robotRadius = checker_->radius();
+    objective.safetyClearance = settings_.safetyClearance;
+    objective.weight = settings_.clearanceWeight;
+    return std::make_shared<ClearanceObjective>(si_, std::shared_ptr<const ObstacleDistance>(map_),
+                                                objective);
 }
 
 double Replanner::maxTrajectorySlope() const

@@ -43,6 +43,7 @@ public:
     double clearanceLowerBound(const Eigen::Vector3d& p) const { return field_->lowerBound(p) - robotRadius(); }
 
     const DistanceField& field() const { return *field_; }
+    std::shared_ptr<const DistanceField> fieldPtr() const { return field_; }
 
 private:
     std::shared_ptr<const DistanceField> field_;

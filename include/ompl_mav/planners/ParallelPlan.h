@@ -1,5 +1,7 @@
 #pragma once
 
+#include <ompl_mav/collision/PathClearance.h>
+
 #include <ompl/base/OptimizationObjective.h>
 #include <ompl/base/Planner.h>
 #include <ompl/geometric/PathGeometric.h>
@@ -24,13 +26,12 @@ class thread_pool;
 
 namespace ompl_mav
 {
-class OctoMapValidityChecker;
 
 /**
  * The paper's multiple RRT* (Section III.C) for any planner: n instances made by a PlannerAllocator run at
  * once, instance 0 on the thread that calls solve() and instances 1..n-1 on a pool of n - 1 threads
- * created in setup() and reused by every solve() (no thread is made per solve); each gives one candidate path,
- * and the selected path is the lowest-cost candidate that keeps `safety_clearance` (m) from obstacles.
+ * created in setup() and reused by every solve() (no thread is made per solve); each gives one candidate
+ * path, and the selected path is the lowest-cost candidate that keeps `safety_clearance` (m) from obstacles.
  *
  * Unlike ompl::tools::ParallelPlan this is an ompl::base::Planner (it runs in ompl::tools::Benchmark), it
  * creates no thread per solve, and one instance finishing does not stop the others: every instance runs
@@ -45,8 +46,10 @@ class OctoMapValidityChecker;
  *   single planner does, all stop once an instance's best cost satisfies the caller's optimization
  *   objective (a threshold of +inf: the first solution). A
  *   solve whose condition is already true returns TIMEOUT at once and changes nothing.
- * - Cost of a candidate is the paper's eq. (3): path length + distance (m) from its last waypoint to the
- *   goal. Candidates that reach the goal rank before approximate ones, then by cost. Clearance is the
+ * - Cost of a candidate is the paper's eq. (3): the path's cost under the problem's optimization objective
+ *   (its length with OMPL's default; length plus a clearance penalty with ClearanceObjective) + distance
+ *   (m) from its last waypoint to the goal. Candidates that reach the goal rank before approximate ones,
+ *   then by cost, then by clearance. Clearance is the
  *   minimum over the path sampled at most every `clearance_step` m (default 0.05): computed with
  *   OctoMapValidityChecker's exact sphere clearance, skipping ahead by the clearance bound (clearance is
  *   1-Lipschitz along the path), and a sample below `safety_clearance` is confirmed with
@@ -67,11 +70,15 @@ public:
         unsigned instance{0};
         std::shared_ptr<ompl::geometric::PathGeometric> path;
         double length{0.0};       ///< path length (m)
+        double pathCost{0.0};     ///< the path's cost under the problem's objective (its length by default)
         double goalDistance{0.0}; ///< distance (m) from the last waypoint to the goal
-        double cost{0.0};         ///< eq. (3): length + goalDistance (m)
+        double cost{0.0};         ///< eq. (3): pathCost + goalDistance
         bool exact{false};        ///< the instance reported an exact solution
         double clearance{0.0};    ///< minimum clearance (m) along the path, <= 0 when it touches an obstacle
         bool safe{false};         ///< clearance >= safety_clearance at every sample (always, when it is 0)
+        /** Where the path is closer than safety_clearance: [from, to] in arc length (m) from its start,
+         *  to within clearance_step (empty when safe). */
+        std::vector<std::pair<double, double>> belowSafety;
         bool rejected{false};     ///< set by rejectSelected()
         double evaluationTime{0.0}; ///< seconds spent computing cost and clearance (on the instance's thread)
     };
@@ -122,7 +129,8 @@ public:
      *  ompl::Exception naming the parameter and value when an instance rejects it. */
     void setInstanceParameter(const std::string& name, const std::string& value);
 
-    /** The candidates of the last solve(), sorted: exact before approximate, then by eq. (3) cost. With
+    /** The candidates of the last solve(), sorted: exact before approximate, then by eq. (3) cost, then by
+     *  clearance (highest first). With
      *  safety_clearance 0 their clearances are computed by the first call after the solve (the selection
      *  needs none: every valid path is safe), so a solve does not spend 0.5-1 ms a path on them. Not
      *  thread-safe against a concurrent solve(). */
@@ -154,8 +162,7 @@ private:
     void connectCostBound(unsigned i);
     void runInstance(unsigned i);
     void evaluate(unsigned i, Candidate& candidate) const;
-    void pathClearance(const ompl::geometric::PathGeometric& path, ompl::base::State* scratch,
-                       double& clearance, bool& safe) const;
+    static void setClearance(Candidate& candidate, PathClearance&& profile);
     void select(int from);
     void publishSelection();
     void destroyPool();
@@ -202,7 +209,6 @@ private:
     std::mutex callbackMutex_;
     ompl::base::ReportIntermediateSolutionFn callerCallback_;
 
-    const OctoMapValidityChecker* octoChecker_{nullptr};
     mutable std::vector<Candidate> candidates_;
     mutable bool clearancePending_{false};
     int selected_{-1};

@@ -4,6 +4,7 @@
 #include <ompl_mav/replanning/PDRegulator.h>
 #include <ompl_mav/trajectory/BSplineTrajectory.h>
 
+#include <ompl/base/OptimizationObjective.h>
 #include <ompl/base/SpaceInformation.h>
 
 #include <Eigen/Core>
@@ -47,6 +48,11 @@ struct ReplannerSettings
     /** MultiRRTstar's safety_clearance beyond radius + margin (soft: the safest path is taken if none
      *  keeps it). */
     double safetyClearance{0.25};
+    /** What MultiRRTstar's instances optimise: "length" (default; the flights of docs/flight.md) or
+     *  "clearance" (ClearanceObjective over the instance map, band safetyClearance beyond the planning
+     *  radius, weight clearanceWeight). */
+    std::string objective{"length"};
+    double clearanceWeight{10.0};
     /** The planning horizon: a goal farther away is replaced by the freest point on rings around the
      *  horizon point towards it (the authors' rule; AdaptiveRRTstar then plans an exact path to it). */
     double horizon{6.0};
@@ -262,6 +268,8 @@ private:
      *  largest a fitted trajectory should have (most of the camera's vertical half field of view). */
     double steepestChord(const BSplineTrajectory& traj) const;
     double maxTrajectorySlope() const;
+    /** The objective of a new planning problem (settings' objective, at the checker's current radius). */
+    ompl::base::OptimizationObjectivePtr planningObjective() const;
     /** The yaw (rad) a trajectory leaves its start along. */
     double heading(const Flown& f) const;
     void updateMap(double time);
