@@ -1,31 +1,18 @@
 #include <ompl_mav/environment/WorldGenerators.h>
 
+#include "PortableUniform.h"
+
 #include <octomap/OcTree.h>
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 #include <stdexcept>
 
 namespace ompl_mav
 {
 namespace
 {
-// std::uniform_real_distribution's output is implementation-defined; this mapping of the engine's
-// 64-bit output is not, so worlds are identical on every standard library.
-class PortableUniform
-{
-public:
-    explicit PortableUniform(std::uint64_t seed) : engine_(seed) {}
-    double operator()(double lo, double hi)
-    {
-        const double unit = static_cast<double>(engine_() >> 11) * 0x1.0p-53;
-        return lo + (hi - lo) * unit;
-    }
-
-private:
-    std::mt19937_64 engine_;
-};
+using detail::PortableUniform;
 
 // Voxel index range [first, last] of voxels of size `res` whose interior overlaps (lo, hi) on one axis.
 // OctoMap voxels are aligned to multiples of the resolution.
@@ -144,7 +131,11 @@ World makeWorld(const std::string& name, std::uint64_t seed, double resolution, 
         return makePaperBoxes(seed, resolution, robotRadius);
     if (name == "forest")
         return makeForest(seed, resolution, robotRadius);
-    throw std::invalid_argument("unknown world '" + name + "' (known: paper-boxes, forest)");
+    if (name == "office")
+        return makeOffice(seed, resolution, robotRadius);
+    if (name == "storeys")
+        return makeStoreys(seed, resolution, robotRadius);
+    throw std::invalid_argument("unknown world '" + name + "' (known: paper-boxes, forest, office, storeys)");
 }
 
 }  // namespace ompl_mav

@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <vector>
@@ -37,6 +38,37 @@ struct Cylinder
 };
 
 /**
+ * The floor plan of an indoor world (office, storeys), for reference checks and pictures; empty for the
+ * outdoor worlds. Boxes in metres, world frame. The walls, slabs and furniture themselves are in
+ * World::boxes.
+ */
+struct IndoorLayout
+{
+    /** A door: the opening's box in its wall (spanning the wall's thickness, from the floor to the door's
+     *  top) and whether it is open (no wall there) or closed (the wall continues through the box). */
+    struct Door
+    {
+        Box opening;
+        bool open;
+        /** Index into `rooms` of the room it leads into (from a corridor). */
+        std::size_t room;
+    };
+
+    /** Free interior of each room: between its walls, its floor and its ceiling. */
+    std::vector<Box> rooms;
+    /** Storey (0 = ground) of each room. */
+    std::vector<int> roomStoreys;
+    std::vector<Door> doors;
+    /** Free interior of each corridor (one box per corridor and storey). */
+    std::vector<Box> corridors;
+    /** Vertical openings through the slabs (stair shaft or atrium), from the lowest free level to the top. */
+    std::vector<Box> shafts;
+    /** Rooms of the start and the goal. */
+    std::size_t startRoom{0};
+    std::size_t goalRoom{0};
+};
+
+/**
  * A planning world: the state-space bounds, the benchmark's start and goal, the true obstacle shapes
  * (for exact reference checks and for ray casting) and the OctoMap voxelisation of those shapes that
  * the planners see. All in metres, world frame, z up.
@@ -50,6 +82,8 @@ struct World
     Eigen::Vector3d goal{Eigen::Vector3d::Zero()};
     std::vector<Box> boxes;
     std::vector<Cylinder> cylinders;
+    /** Floor plan of an indoor world; empty otherwise. */
+    IndoorLayout layout;
     /** Occupied voxels: every voxel whose box overlaps an obstacle's interior (a conservative cover). */
     std::shared_ptr<octomap::OcTree> tree;
 
