@@ -127,6 +127,7 @@ const std::map<std::string, Kind>& keyKinds()
                                       {"problem.resolution", Kind::Real},
                                       {"problem.motion_step", Kind::Real},
                                       {"problem.checker", Kind::Text},
+                                      {"problem.scan_noise", Kind::Real},
                                       {"benchmark.time_limit", Kind::Real},
                                       {"benchmark.mem_limit", Kind::Real},
                                       {"benchmark.run_count", Kind::Count},
@@ -184,7 +185,7 @@ ConfigError::ConfigError(const std::string& file, int line, const std::string& k
 
 const std::vector<std::string>& generatedWorldNames()
 {
-    static const std::vector<std::string> names{"paper-boxes", "forest"};
+    static const std::vector<std::string> names{"paper-boxes", "forest", "office", "storeys"};
     return names;
 }
 
@@ -327,6 +328,12 @@ BenchmarkConfig parseBenchmarkConfig(std::istream& in, const std::string& file)
                 pointAxes[stem] |= 1 << axis;
                 pointLines.try_emplace(stem, line);
             }
+            else if (key == "problem.scan_noise")
+            {
+                if (!(x >= 0.0 && x < 1.0))
+                    bad("value must be a fraction in [0, 1), got '" + value + "'");
+                config.scanNoise = x;
+            }
             else if (key == "problem.robot_radius" || key == "problem.resolution" ||
                      key == "problem.motion_step" || key == "benchmark.time_limit" ||
                      key == "benchmark.mem_limit")
@@ -434,7 +441,7 @@ BenchmarkConfig parseBenchmarkConfig(std::istream& in, const std::string& file)
         if (!octomapFile)
             throw ConfigError(file, worldLine, "problem.world",
                               "unknown world '" + w +
-                                  "' (expected paper-boxes, forest or a .bt/.ot map file)");
+                                  "' (expected paper-boxes, forest, office, storeys or a .bt/.ot map file)");
         if (boost::filesystem::path(w).is_relative())
             config.world = (boost::filesystem::path(directoryOf(file)) / w).string();
         for (const char* stem : {"volume.min", "volume.max", "start", "goal"})

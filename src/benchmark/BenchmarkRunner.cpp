@@ -259,6 +259,8 @@ World makeConfigWorld(const BenchmarkConfig& config, unsigned index)
          {std::make_pair("problem.start", world.start), std::make_pair("problem.goal", world.goal)})
         if ((p.array() < world.lower.array()).any() || (p.array() > world.upper.array()).any())
             throw ConfigError(config.file, 0, key, "lies outside the world's bounds");
+    if (config.scanNoise > 0.0)  // after the start and goal are final, so speckle keeps clear of them
+        applyScanNoise(world, config.scanNoise, config.seed + index, config.robotRadius);
     return world;
 }
 
@@ -365,6 +367,8 @@ std::vector<std::string> runBenchmark(const BenchmarkConfig& file, bool progress
             benchmark.addExperimentParameter("map_resolution", "REAL", realString(world.tree->getResolution()));
             benchmark.addExperimentParameter("first_solution", "BOOLEAN", config.firstSolution ? "1" : "0");
             benchmark.addExperimentParameter("checker", "TEXT", config.checker);
+            if (config.scanNoise > 0.0)  // only then, so that logs without noise keep their columns
+                benchmark.addExperimentParameter("scan_noise", "REAL", realString(config.scanNoise));
             for (const ob::PlannerPtr& planner : makeConfigPlanners(config, si, world))
                 benchmark.addPlanner(planner);
 

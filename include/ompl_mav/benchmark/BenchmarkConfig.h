@@ -43,13 +43,16 @@ struct PlannerConfig
  * A benchmark problem file: the INI format of OMPL.app's benchmark configurations (sections [problem],
  * [benchmark], [planner]; `#` starts a comment), extended for MAV worlds. Units: metres, seconds, MB.
  *
- * [problem]   name, world (paper-boxes | forest | path to a .bt/.ot map, relative to the file),
+ * [problem]   name, world (paper-boxes | forest | office | storeys | path to a .bt/.ot map, relative to
+ *             the file),
  *             seed (first world seed, default 0), worlds (how many seeds, default 1), robot_radius (0.3),
  *             resolution (voxel size of generated worlds, 0.1), motion_step (0.05), checker (fcl | distance-field, or several
  *             separated by spaces or commas: each world then runs once per checker, in one process, its
  *             experiment and log named NAME-CHECKER-seedN),
  *             start.x/y/z and goal.x/y/z (default: the generated world's; required for a map),
- *             volume.min.x/y/z and volume.max.x/y/z (required for a map; not allowed otherwise).
+ *             volume.min.x/y/z and volume.max.x/y/z (required for a map; not allowed otherwise),
+ *             scan_noise (fraction in [0, 1), default 0: applyScanNoise on each world's OcTree, seeded by
+ *             the world seed; the start and goal given or the world's are kept clear of speckle).
  * [benchmark] time_limit (required), mem_limit (4096), run_count (required), output (directory of the
  *             logs, relative to the file; default the file's directory), first_solution (false; true = cost threshold +inf),
  *             stage_timing (false; true = time collision checking, sampling, nearest neighbours).
@@ -74,6 +77,7 @@ struct BenchmarkConfig
     std::optional<Eigen::Vector3d> goal;
     std::optional<Eigen::Vector3d> volumeMin;
     std::optional<Eigen::Vector3d> volumeMax;
+    double scanNoise{0.0};  ///< fraction of surface voxels removed (and speckle added), see applyScanNoise
 
     double timeLimit{0.0};
     double memLimit{4096.0};

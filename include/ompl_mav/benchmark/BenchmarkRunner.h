@@ -14,7 +14,8 @@ namespace ompl_mav
 
 /** World `index` (0-based) of a problem file: generated from seed `config.seed + index` with the file's
  *  resolution and robot radius, or the map file with the file's volume; start and goal from the file
- *  when it sets them. Throws std::runtime_error naming the map on a load failure. */
+ *  when it sets them, then the file's scan_noise (applyScanNoise seeded by the world seed) if it is set.
+ *  Throws std::runtime_error naming the map on a load failure. */
 World makeConfigWorld(const BenchmarkConfig& config, unsigned index);
 
 /** The SpaceInformation of a world for this problem file (makeSpaceInformation with the file's robot
