@@ -3,7 +3,7 @@
 // candidate is selected, ILQRSmoother makes it dynamically feasible for the quadrotor and a B-spline
 // trajectory within velocity and acceleration limits is fitted to it. Prints a summary of every stage.
 //
-//   mav_plan [--world paper-boxes|forest] [--seed N]
+//   mav_plan [--world paper-boxes|forest|office|storeys] [--seed N]
 //   mav_plan --map file.bt --start x y z --goal x y z
 //   options: --time s  --instances N  --safety m  --radius m  --checker fcl|distance-field  --svg file
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
@@ -71,7 +71,7 @@ Options parse(int argc, char** argv)
     Options o;
     po::options_description desc("mav_plan options");
     desc.add_options()("help,h", "this help")
-        ("world", po::value(&o.world), "generated world: paper-boxes (default) or forest")
+        ("world", po::value(&o.world), "generated world: paper-boxes (default), forest, office or storeys")
         ("seed", po::value(&o.seed), "world seed (default 0)")
         ("map", po::value(&o.map), "OctoMap file (.bt/.ot) instead of a generated world")
         ("start", po::value<std::vector<double>>()->multitoken(), "start x y z (m)")
