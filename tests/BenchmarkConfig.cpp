@@ -326,3 +326,29 @@ TEST(BenchmarkConfig, CheckerKeyChoosesTheCollisionBackend)
         EXPECT_EQ(tracing, checker == "distance-field");
     }
 }
+
+TEST(BenchmarkConfig, IndoorWorldsAndScanNoise)
+{
+    EXPECT_DOUBLE_EQ(parse(kMinimal).scanNoise, 0.0);
+    for (const char* world : {"office", "storeys"})
+    {
+        std::string text = kMinimal;
+        text.replace(text.find("paper-boxes"), 11, world);
+        const BenchmarkConfig c = parse(text);
+        EXPECT_EQ(c.world, world);
+        EXPECT_FALSE(c.isMapFile());
+    }
+    const auto withNoise = [](const std::string& value)
+    {
+        std::string text = kMinimal;
+        text.replace(text.find("[benchmark]"), 0, "scan_noise = " + value + "\n");
+        return text;
+    };
+    EXPECT_DOUBLE_EQ(parse(withNoise("0.05")).scanNoise, 0.05);
+    EXPECT_DOUBLE_EQ(parse(withNoise("0")).scanNoise, 0.0);
+    expectError(withNoise("1.5"), 3, "problem.scan_noise", "fraction in [0, 1)");
+    expectError(withNoise("1"), 3, "problem.scan_noise", "fraction in [0, 1)");
+    expectError(withNoise("-0.1"), 3, "problem.scan_noise", "fraction in [0, 1)");
+    expectError(withNoise("lots"), 3, "problem.scan_noise", "malformed value 'lots'");
+    expectError(withNoise("nan"), 3, "problem.scan_noise", "");
+}
