@@ -155,3 +155,34 @@ TEST(WorldGenerators, UnknownWorldAndBadResolutionAreErrors)
     EXPECT_THROW(makePaperBoxes(0, 0.0), std::invalid_argument);
     EXPECT_THROW(makeForest(0, -1.0), std::invalid_argument);
 }
+
+TEST(WorldGenerators, VoxeliseEqualsTheVoxelByVoxelReference)
+{
+    // voxelise fills boxes with the largest aligned cubes; the tree must be the one of marking every voxel
+    // that overlaps a shape's interior one by one and pruning.
+    for (const char* name : {"paper-boxes", "office", "storeys"})
+    {
+        World w = makeWorld(name, 4, 0.1);
+        octomap::OcTree reference(0.1);
+        for (const Box& b : w.boxes)
+        {
+            long lo[3], hi[3];
+            for (int a = 0; a < 3; ++a)
+            {
+                lo[a] = static_cast<long>(std::floor(b.min[a] / 0.1 + 1e-9));
+                hi[a] = static_cast<long>(std::ceil(b.max[a] / 0.1 - 1e-9)) - 1;
+            }
+            for (long i = lo[0]; i <= hi[0]; ++i)
+                for (long j = lo[1]; j <= hi[1]; ++j)
+                    for (long k = lo[2]; k <= hi[2]; ++k)
+                        reference.updateNode(octomap::point3d(static_cast<float>((i + 0.5) * 0.1),
+                                                              static_cast<float>((j + 0.5) * 0.1),
+                                                              static_cast<float>((k + 0.5) * 0.1)),
+                                             reference.getClampingThresMaxLog(), true);
+        }
+        reference.updateInnerOccupancy();
+        reference.prune();
+        EXPECT_EQ(serialise(*w.tree), serialise(reference)) << name;
+        EXPECT_EQ(w.tree->size(), reference.size()) << name;
+    }
+}

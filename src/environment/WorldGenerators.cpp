@@ -33,15 +33,93 @@ void setOccupied(octomap::OcTree& tree, long i, long j, long k, double res)
     tree.updateNode(key, tree.getClampingThresMaxLog(), true);
 }
 
+// Marks the aligned cube of 2^level finest voxels whose lowest key is `base` occupied. A cube with no
+// node inside it yet becomes one leaf (what prune() would make of its 2^(3 level) voxels); a cube inside
+// an occupied leaf is left as it is; a cube with nodes below it is split into its eight octants.
+void setCube(octomap::OcTree& tree, const octomap::OcTreeKey& base, unsigned level)
+{
+    const float occupied = tree.getClampingThresMaxLog();
+    if (level == 0 || !tree.getRoot())
+    {
+        tree.updateNode(base, occupied, true); // (creates the root, if need be, with a path to base)
+        if (level == 0)
+            return;
+    }
+    const unsigned depth = tree.getTreeDepth();
+    octomap::OcTreeNode* node = tree.getRoot();
+    bool fresh = false;
+    for (unsigned d = 0; d < depth - level; ++d)
+    {
+        const unsigned child = octomap::computeChildIdx(base, static_cast<int>(depth - 1 - d));
+        if (!tree.nodeChildExists(node, child))
+        {
+            // a leaf above the cube: occupied as a whole already (voxelise writes occupied voxels only)
+            if (!fresh && node != tree.getRoot() && !tree.nodeHasChildren(node))
+                return;
+            tree.createNodeChild(node, child);
+            fresh = true;
+        }
+        node = tree.getNodeChild(node, child);
+    }
+    if (!tree.nodeHasChildren(node))
+    {
+        node->setLogOdds(occupied);
+        return;
+    }
+    const int half = 1 << (level - 1);
+    for (int c = 0; c < 8; ++c)
+        setCube(tree,
+                octomap::OcTreeKey(static_cast<octomap::key_type>(base[0] + ((c & 1) ? half : 0)),
+                                   static_cast<octomap::key_type>(base[1] + ((c & 2) ? half : 0)),
+                                   static_cast<octomap::key_type>(base[2] + ((c & 4) ? half : 0))),
+                level - 1);
+}
+
+// Covers the key range [lo, hi] (inclusive, per axis) with the largest aligned cubes inside it.
+void fillKeys(octomap::OcTree& tree, const long lo[3], const long hi[3], const long base[3], unsigned level)
+{
+    const long size = 1L << level;
+    bool inside = true;
+    for (int a = 0; a < 3; ++a)
+    {
+        if (base[a] + size - 1 < lo[a] || base[a] > hi[a])
+            return;
+        inside = inside && base[a] >= lo[a] && base[a] + size - 1 <= hi[a];
+    }
+    if (inside)
+        return setCube(tree,
+                       octomap::OcTreeKey(static_cast<octomap::key_type>(base[0]),
+                                          static_cast<octomap::key_type>(base[1]),
+                                          static_cast<octomap::key_type>(base[2])),
+                       level);
+    const long half = size / 2;
+    for (int c = 0; c < 8; ++c)
+    {
+        const long child[3] = {base[0] + ((c & 1) ? half : 0), base[1] + ((c & 2) ? half : 0),
+                               base[2] + ((c & 4) ? half : 0)};
+        fillKeys(tree, lo, hi, child, level - 1);
+    }
+}
+
 void fillBox(octomap::OcTree& tree, const Box& b, double res)
 {
     const auto [i0, i1] = overlapRange(b.min.x(), b.max.x(), res);
     const auto [j0, j1] = overlapRange(b.min.y(), b.max.y(), res);
     const auto [k0, k1] = overlapRange(b.min.z(), b.max.z(), res);
-    for (long i = i0; i <= i1; ++i)
-        for (long j = j0; j <= j1; ++j)
-            for (long k = k0; k <= k1; ++k)
-                setOccupied(tree, i, j, k, res);
+    if (i1 < i0 || j1 < j0 || k1 < k0)
+        return;
+    octomap::OcTreeKey first, last;
+    const auto centre = [res](long i, long j, long k)
+    {
+        return octomap::point3d(static_cast<float>((i + 0.5) * res), static_cast<float>((j + 0.5) * res),
+                                static_cast<float>((k + 0.5) * res));
+    };
+    if (!tree.coordToKeyChecked(centre(i0, j0, k0), first) ||
+        !tree.coordToKeyChecked(centre(i1, j1, k1), last))
+        throw std::out_of_range("voxelise: obstacle outside the OcTree's addressable range");
+    const long lo[3] = {first[0], first[1], first[2]}, hi[3] = {last[0], last[1], last[2]};
+    const long root[3] = {0, 0, 0};
+    fillKeys(tree, lo, hi, root, tree.getTreeDepth());
 }
 
 void fillCylinder(octomap::OcTree& tree, const Cylinder& c, double res)
@@ -61,7 +139,7 @@ void fillCylinder(octomap::OcTree& tree, const Cylinder& c, double res)
                 setOccupied(tree, i, j, k, res);
         }
 }
-}  // namespace
+} // namespace
 
 std::shared_ptr<octomap::OcTree> voxelise(const World& world, double resolution)
 {
@@ -138,4 +216,4 @@ World makeWorld(const std::string& name, std::uint64_t seed, double resolution, 
     throw std::invalid_argument("unknown world '" + name + "' (known: paper-boxes, forest, office, storeys)");
 }
 
-}  // namespace ompl_mav
+} // namespace ompl_mav
