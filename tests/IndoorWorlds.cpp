@@ -550,3 +550,16 @@ TEST(IndoorWorlds, BadArgumentsAreErrors)
     EXPECT_THROW(applyScanNoise(w, -0.1, 0), std::invalid_argument);
     EXPECT_EQ(applyScanNoise(w, 0.0, 0).removed, 0u);
 }
+
+TEST(IndoorWorlds, GridSearchFindsAPathInTheNoisyTree)
+{
+    // scan_noise = 0.02 (the problem files' suggestion) keeps the worlds solvable for the sphere: holes
+    // only widen passages, and the speckle (isolated voxels) does not close a door or corridor here.
+    for (const char* name : {"office", "storeys"})
+        for (std::uint64_t seed : {0u, 1u, 2u})
+        {
+            World w = makeWorld(name, seed, 0.1, kRadius);
+            applyScanNoise(w, 0.02, seed, kRadius);
+            EXPECT_TRUE(gridPath(w, voxelBoxes(*w.tree))) << name << " seed " << seed;
+        }
+}
