@@ -3,7 +3,7 @@
 // candidate is selected, ILQRSmoother makes it dynamically feasible for the quadrotor and a B-spline
 // trajectory within velocity and acceleration limits is fitted to it. Prints a summary of every stage.
 //
-//   mav_plan [--world paper-boxes|forest] [--seed N]
+//   mav_plan [--world paper-boxes|forest|office|storeys] [--seed N]
 //   mav_plan --map file.bt --start x y z --goal x y z
 //   options: --time s  --instances N  --safety m  --objective clearance|length  --clearance-weight w
 //            --radius m  --checker fcl|distance-field  --svg file
@@ -73,22 +73,23 @@ Options parse(int argc, char** argv)
 {
     Options o;
     po::options_description desc("mav_plan options");
-    desc.add_options()("help,h", "this help")("world", po::value(&o.world),
-                                              "generated world: paper-boxes (default) or forest")(
-        "seed", po::value(&o.seed), "world seed (default 0)")(
-        "map", po::value(&o.map), "OctoMap file (.bt/.ot) instead of a generated world")(
-        "start", po::value<std::vector<double>>()->multitoken(),
-        "start x y z (m)")("goal", po::value<std::vector<double>>()->multitoken(), "goal x y z (m)")(
-        "time", po::value(&o.time), "planning time (s, default 0.1: one planning cycle)")(
-        "instances", po::value(&o.instances), "RRT* instances (default: hardware threads)")(
-        "safety", po::value(&o.safety), "safety clearance of the selected path (m, default 0.1)")(
-        "objective", po::value(&o.objective),
-        "what the instances optimise: clearance (default: length + a penalty within --safety of obstacles) "
-        "or length")("clearance-weight", po::value(&o.clearanceWeight),
-                     "extra cost per metre flown in contact with the clearance objective (default 10)")(
-        "radius", po::value(&o.radius), "vehicle radius (m, default 0.3)")(
-        "checker", po::value(&o.checker), "collision checking: fcl (default) or distance-field")(
-        "svg", po::value(&o.svg), "picture to write (default mav_plan.svg; empty for none)");
+    desc.add_options()("help,h", "this help")
+        ("world", po::value(&o.world), "generated world: paper-boxes (default), forest, office or storeys")
+        ("seed", po::value(&o.seed), "world seed (default 0)")
+        ("map", po::value(&o.map), "OctoMap file (.bt/.ot) instead of a generated world")
+        ("start", po::value<std::vector<double>>()->multitoken(), "start x y z (m)")
+        ("goal", po::value<std::vector<double>>()->multitoken(), "goal x y z (m)")
+        ("time", po::value(&o.time), "planning time (s, default 0.1: one planning cycle)")
+        ("instances", po::value(&o.instances), "RRT* instances (default: hardware threads)")
+        ("safety", po::value(&o.safety), "safety clearance of the selected path (m, default 0.1)")
+        ("objective", po::value(&o.objective),
+         "what the instances optimise: clearance (default: length + a penalty within --safety of "
+         "obstacles) or length")
+        ("clearance-weight", po::value(&o.clearanceWeight),
+         "extra cost per metre flown in contact with the clearance objective (default 10)")
+        ("radius", po::value(&o.radius), "vehicle radius (m, default 0.3)")
+        ("checker", po::value(&o.checker), "collision checking: fcl (default) or distance-field")
+        ("svg", po::value(&o.svg), "picture to write (default mav_plan.svg; empty for none)");
     po::variables_map vm;
     po::store(po::parse_command_line(argc, argv, desc), vm);
     po::notify(vm);
