@@ -54,7 +54,7 @@ struct Options
     std::string objective = "clearance";
     double clearanceWeight = 10.0;
     double radius = 0.3;
-    std::string checker = "fcl";
+    std::string checker = "distance-field";
     std::string svg = "mav_plan.svg";
 };
 
@@ -73,23 +73,24 @@ Options parse(int argc, char** argv)
 {
     Options o;
     po::options_description desc("mav_plan options");
-    desc.add_options()("help,h", "this help")
-        ("world", po::value(&o.world), "generated world: paper-boxes (default), forest, office or storeys")
-        ("seed", po::value(&o.seed), "world seed (default 0)")
-        ("map", po::value(&o.map), "OctoMap file (.bt/.ot) instead of a generated world")
-        ("start", po::value<std::vector<double>>()->multitoken(), "start x y z (m)")
-        ("goal", po::value<std::vector<double>>()->multitoken(), "goal x y z (m)")
-        ("time", po::value(&o.time), "planning time (s, default 0.1: one planning cycle)")
-        ("instances", po::value(&o.instances), "RRT* instances (default: hardware threads)")
-        ("safety", po::value(&o.safety), "safety clearance of the selected path (m, default 0.1)")
-        ("objective", po::value(&o.objective),
-         "what the instances optimise: clearance (default: length + a penalty within --safety of "
-         "obstacles) or length")
-        ("clearance-weight", po::value(&o.clearanceWeight),
-         "extra cost per metre flown in contact with the clearance objective (default 10)")
-        ("radius", po::value(&o.radius), "vehicle radius (m, default 0.3)")
-        ("checker", po::value(&o.checker), "collision checking: fcl (default) or distance-field")
-        ("svg", po::value(&o.svg), "picture to write (default mav_plan.svg; empty for none)");
+    desc.add_options()("help,h", "this help")(
+        "world", po::value(&o.world), "generated world: paper-boxes (default), forest, office or storeys")(
+        "seed", po::value(&o.seed), "world seed (default 0)")(
+        "map", po::value(&o.map), "OctoMap file (.bt/.ot) instead of a generated world")(
+        "start", po::value<std::vector<double>>()->multitoken(),
+        "start x y z (m)")("goal", po::value<std::vector<double>>()->multitoken(), "goal x y z (m)")(
+        "time", po::value(&o.time), "planning time (s, default 0.1: one planning cycle)")(
+        "instances", po::value(&o.instances), "RRT* instances (default: hardware threads)")(
+        "safety", po::value(&o.safety), "safety clearance of the selected path (m, default 0.1)")(
+        "objective", po::value(&o.objective),
+        "what the instances optimise: clearance (default: length + a penalty within --safety of "
+        "obstacles) or length")(
+        "clearance-weight", po::value(&o.clearanceWeight),
+        "extra cost per metre flown in contact with the clearance objective (default 10)")(
+        "radius", po::value(&o.radius), "vehicle radius (m, default 0.3)")(
+        "checker", po::value(&o.checker),
+        "collision checking: distance-field (default: the distance-field fast path) or fcl")(
+        "svg", po::value(&o.svg), "picture to write (default mav_plan.svg; empty for none)");
     po::variables_map vm;
     po::store(po::parse_command_line(argc, argv, desc), vm);
     po::notify(vm);

@@ -31,6 +31,7 @@ namespace
 {
 constexpr double kRadius = 0.3;
 constexpr double kSafety = 0.1;
+constexpr double kBand = 1.5 * kSafety; // the objective's default band
 
 Box post(double x, double y0, double y1, double zMax)
 {
@@ -96,7 +97,7 @@ double brutePenalty(const std::vector<test::VoxelBox>& boxes, const Eigen::Vecto
     {
         const Eigen::Vector3d p = a + (i + 0.5) / n * (b - a);
         const double c = test::bruteDistance(boxes, p) - kRadius;
-        sum += std::clamp((kSafety - c) / kSafety, 0.0, 1.0) * length / n;
+        sum += std::clamp((kBand - c) / kBand, 0.0, 1.0) * length / n;
     }
     return weight * sum;
 }
@@ -176,7 +177,7 @@ TEST(ClearanceObjective, PenaltyMatchesBruteForceIntegral)
         std::dynamic_pointer_cast<ClearanceObjective>(makeObjective("clearance", si, kSafety, 10.0));
     ASSERT_TRUE(objective);
     auto brute = ClearanceObjective(si, std::make_shared<BruteDistance>(boxes),
-                                    ClearanceObjective::Settings{kRadius, kSafety, 10.0, 0.0});
+                                    ClearanceObjective::Settings{kRadius, kSafety, 1.5, 10.0, 0.0});
     ompl::RNG rng(3);
     int penalised = 0;
     for (int trial = 0; trial < 200; ++trial)

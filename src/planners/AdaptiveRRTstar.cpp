@@ -1,4 +1,5 @@
 #include <ompl_mav/planners/AdaptiveRRTstar.h>
+#include <ompl_mav/planners/ClearanceObjective.h>
 
 #include <ompl/base/PlannerData.h>
 #include <ompl/base/goals/GoalRegion.h>
@@ -84,6 +85,8 @@ AdaptiveRRTstar::AdaptiveRRTstar(const ob::SpaceInformationPtr& si) : ob::Planne
                        &AdaptiveRRTstar::getInformedSampling, "0,1");
     declareParam<bool>("ompl_k_constant", this, &AdaptiveRRTstar::setOmplKConstant,
                        &AdaptiveRRTstar::getOmplKConstant, "0,1");
+    declareParam<double>("band_rejection", this, &AdaptiveRRTstar::setBandRejection,
+                         &AdaptiveRRTstar::getBandRejection, "0.:0.05:1.");
 
     addPlannerProgressProperty("iterations INTEGER", [this] { return std::to_string(iterations()); });
     addPlannerProgressProperty("best cost REAL", [this] { return ompl::toString(bestCostValue()); });
@@ -154,6 +157,14 @@ void AdaptiveRRTstar::setUseLattice(bool use)
 {
     useLattice_ = use;
     latticeDirty_ = true;
+}
+
+void AdaptiveRRTstar::setBandRejection(double probability)
+{
+    if (!(probability >= 0.0 && probability <= 1.0))
+        throw std::invalid_argument("AdaptiveRRTstar: band_rejection must be in [0, 1], got " +
+                                    std::to_string(probability));
+    bandRejection_ = probability;
 }
 
 void AdaptiveRRTstar::setNeighbourRadiusFactor(double factor)
@@ -746,6 +757,10 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
     const bool informed = (sharedBound_ != nullptr || informedSampling_) && positional_ && !horizonMode_ &&
                           goalStates_.size() == 1 && roots_.size() == 1 &&
                           dynamic_cast<const ob::PathLengthOptimizationObjective*>(opt_.get()) != nullptr;
+    // With a clearance objective, steered states inside its band are mostly dropped (setBandRejection).
+    const auto* band =
+        positional_ && bandRejection_ > 0.0 ? dynamic_cast<const ClearanceObjective*>(opt_.get()) : nullptr;
+    const double bandWidth = band ? band->band() : 0.0;
     // A path ends anywhere within the goal region's threshold of the goal state.
     goalSlack_ = 0.0;
     if (informed && goal->hasType(ob::GOAL_REGION))
@@ -806,6 +821,9 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
             boundRejections_.fetch_add(1, std::memory_order_relaxed);
             continue;
         }
+        if (band && band->clearanceUpTo(position(dstate), bandWidth) < bandWidth &&
+            rng_.uniform01() < bandRejection_)
+            continue;
 
         if (searching && preSolutionRangeFactor_ > 1.0)
         {

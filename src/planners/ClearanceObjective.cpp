@@ -53,7 +53,11 @@ void ClearanceObjective::init()
     requireFinite("the safety clearance", settings_.safetyClearance, true);
     requireFinite("the weight", settings_.weight, false);
     requireFinite("the step", settings_.step, false);
-    step_ = settings_.step > 0.0 ? settings_.step : 0.5 * settings_.safetyClearance;
+    if (!(settings_.bandFactor >= 1.0) || !std::isfinite(settings_.bandFactor))
+        throw std::invalid_argument("ClearanceObjective: the band factor must be finite and >= 1, got " +
+                                    std::to_string(settings_.bandFactor));
+    band_ = settings_.bandFactor * settings_.safetyClearance;
+    step_ = settings_.step > 0.0 ? settings_.step : band_ / 3.0;
     const int type = si_->getStateSpace()->getType();
     se3_ = type == ob::STATE_SPACE_SE3;
     if (!se3_ && !(type == ob::STATE_SPACE_REAL_VECTOR && si_->getStateDimension() >= 3))
@@ -93,14 +97,15 @@ double ClearanceObjective::penalty(const Eigen::Vector3d& from, const Eigen::Vec
     const bool forward = std::lexicographical_compare(from.data(), from.data() + 3, to.data(), to.data() + 3);
     const Eigen::Vector3d& a = forward ? from : to;
     const Eigen::Vector3d& b = forward ? to : from;
-    const double s = settings_.safetyClearance;
+    const double s = band_;
     const double length = (b - a).norm();
     if (!(length > 0.0) || settings_.weight == 0.0)
         return 0.0;
     const Eigen::Vector3d direction = (b - a) / length;
     const double h = step_;
-    // Midpoint rule over intervals [t, t + h]: a midpoint of clearance c >= s + h/2 proves the interval
-    // and the next c - s - h/2 metres free of penalty (1-Lipschitz), so the walk jumps past them.
+    // Midpoint rule over intervals [t, t + h]: a midpoint of clearance c >= b + h/2 (b the band, s here)
+    // proves the interval and the next c - b - h/2 metres free of penalty (1-Lipschitz), so the walk jumps
+    // past them.
     double sum = 0.0;
     double t = 0.0;
     while (t < length)

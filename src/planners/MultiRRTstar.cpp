@@ -77,6 +77,7 @@ MultiRRTstar::MultiRRTstar(const ob::SpaceInformationPtr& si, unsigned n)
     forward<unsigned>(*this, "fallback_threshold", 10u, "0:1:1000");
     forward<bool>(*this, "informed_sampling", true, "0,1");
     forward<bool>(*this, "ompl_k_constant", true, "0,1");
+    forward<double>(*this, "band_rejection", 0.9, "0.:0.05:1.");
 }
 
 } // namespace ompl_mav

@@ -544,19 +544,28 @@ void ParallelPlan::setClearance(Candidate& candidate, PathClearance&& profile)
 
 void ParallelPlan::select(int from)
 {
+    // In order: the cheapest safe path to the goal; else the safest path to the goal (a door narrower than
+    // the margin: approximately safe is better than none); else the cheapest safe and then the safest of
+    // the paths that stop short of it.
     selected_ = -1;
     selectedSafe_ = false;
-    for (int k = std::max(0, from); k < static_cast<int>(candidates_.size()); ++k)
-        if (!candidates_[k].rejected && candidates_[k].safe)
-        {
-            selected_ = k;
-            selectedSafe_ = true;
+    const int count = static_cast<int>(candidates_.size());
+    for (const bool exact : {true, false})
+    {
+        for (int k = std::max(0, from); k < count; ++k)
+            if (!candidates_[k].rejected && candidates_[k].exact == exact && candidates_[k].safe)
+            {
+                selected_ = k;
+                selectedSafe_ = true;
+                return;
+            }
+        for (int k = 0; k < count; ++k)
+            if (!candidates_[k].rejected && candidates_[k].exact == exact &&
+                (selected_ < 0 || candidates_[k].clearance > candidates_[selected_].clearance))
+                selected_ = k;
+        if (selected_ >= 0)
             return;
-        }
-    for (int k = 0; k < static_cast<int>(candidates_.size()); ++k)
-        if (!candidates_[k].rejected &&
-            (selected_ < 0 || candidates_[k].clearance > candidates_[selected_].clearance))
-            selected_ = k;
+    }
 }
 
 void ParallelPlan::publishSelection()

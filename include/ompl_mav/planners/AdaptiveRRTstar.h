@@ -137,6 +137,17 @@ public:
     void setOmplKConstant(bool on) { omplKConstant_ = on; }
     bool getOmplKConstant() const { return omplKConstant_; }
 
+    /** With a ClearanceObjective (and positions: R^3 / SE(3)), a steered state whose clearance is below the
+     *  objective's band (ClearanceObjective::band()) is dropped with this probability (default 0.9), before
+     *  any collision check: the tree grows mostly outside the band the objective penalises, so even early
+     *  solutions keep the clearance where the space allows it, while a vertex in the band is still kept now
+     *  and then (a door narrower than the band stays passable, and every region keeps a positive sampling
+     *  density). One O(1) distance-field read a steered state in open space (docs/parallel-plan.md has the
+     *  figures, and those of the alternative tried: extensions stopped where they would enter the band).
+     *  Parameter `band_rejection`, in [0, 1]. */
+    void setBandRejection(double probability);
+    double getBandRejection() const { return bandRejection_; }
+
     /** Cooperation (ParallelPlan's `share_cost_bound`, as in OMPL's CForest): while solve() runs, the planner
      *  reads `bound` (the best solution cost, m, any cooperating instance has found; +inf when none) and,
      *  with c = min(bound, its own best cost), redraws samples and drops steered states x whose admissible
@@ -261,6 +272,7 @@ private:
     unsigned fallbackThreshold_{10};
     bool informedSampling_{true};
     bool omplKConstant_{true};
+    double bandRejection_{0.9};
 
     // Problem.
     ompl::base::OptimizationObjectivePtr opt_;

@@ -19,20 +19,22 @@ class OctoMapValidityChecker;
  * Safety as part of what a planner optimises: path length plus a penalty for every metre flown closer
  * than the safety clearance to an obstacle. The cost of a straight motion from a to b is
  *
- *     length(a, b) + w * integral over the segment of phi(c(x)) ds,   phi(c) = clamp((s - c) / s, 0, 1),
+ *     length(a, b) + w * integral over the segment of phi(c(x)) ds,   phi(c) = clamp((b - c) / b, 0, 1),
  *
  * where c(x) is the clearance (m) of the vehicle at x (distance from the centre to the nearest obstacle
- * minus the vehicle radius), s the safety clearance (m) and w the weight (dimensionless). A metre flown
- * at s or more costs 1 m, a metre flown in contact costs 1 + w m. The penalty is soft: a door narrower than
+ * minus the vehicle radius), b = bandFactor * s the band (m) over the safety clearance s, and w the weight
+ * (dimensionless). A metre flown at b or more costs 1 m, a metre flown in contact costs 1 + w m. The band
+ * reaches beyond s (by half of it by default) so that paths a planner has not yet converged on, whose
+ * vertices sit anywhere the penalty is low, still keep s. The penalty is soft: a door narrower than
  * radius + 2 s is still passed when it is the way, at a price, where an inflated vehicle could not pass.
  *
  * Every cost is at least the path's length, so the length heuristics of PathLengthOptimizationObjective
  * (costToGo, OMPL's informed samplers, AdaptiveRRTstar's informed rejection) stay admissible; that is why
  * it derives from it.
  *
- * The integral is a midpoint rule on steps of `step` m (default s / 2) where the segment is within the
+ * The integral is a midpoint rule on steps of `step` m (default b / 3) where the segment is within the
  * band, and skips the rest by the clearance bound: clearance is 1-Lipschitz along a segment, so after a
- * sample of clearance c >= s no point within c - s of it is penalised. With a DistanceField the O(1)
+ * sample of clearance c >= b no point within c - b of it is penalised. With a DistanceField the O(1)
  * lower bound skips open space (a few array reads a metre) and the exact bit-grid distance answers only
  * near surfaces; with any other ObstacleDistance (the InstanceMap of the replanning loop) every sample
  * is one distance() query. Positions are the first three coordinates of RealVectorStateSpace states or
@@ -44,9 +46,10 @@ public:
     struct Settings
     {
         double robotRadius{0.3};     ///< m, subtracted from the distance to the nearest obstacle
-        double safetyClearance{0.1}; ///< s (m, > 0): clearance below which flight is penalised
+        double safetyClearance{0.1}; ///< s (m, > 0): the clearance paths are to keep
+        double bandFactor{1.5};      ///< b / s (>= 1): the penalty starts at clearance b
         double weight{10.0};         ///< w (>= 0): extra cost per metre flown in contact
-        double step{0.0};            ///< integration step (m) in the band; 0 means s / 2
+        double step{0.0};            ///< integration step (m) in the band; 0 means b / 3
     };
 
     /** Clearance from a distance field of the map (shared, e.g. FastSphereValidityChecker's). */
@@ -60,11 +63,12 @@ public:
 
     /** The penalty part of a straight motion between two positions (m): w * integral of phi. */
     double penalty(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
-    /** The clearance (m) at p when it is below `limit` (m); otherwise a lower bound of it that is >= limit.
-     */
+    /** The clearance (m) at p when it is below `limit` (m); otherwise a lower bound of it, >= limit. */
     double clearanceUpTo(const Eigen::Vector3d& p, double limit) const;
 
     const Settings& settings() const { return settings_; }
+    /** b (m): the clearance below which flight is penalised. */
+    double band() const { return band_; }
     Eigen::Vector3d position(const ompl::base::State* state) const;
 
 private:
@@ -73,6 +77,7 @@ private:
     std::shared_ptr<const DistanceField> field_;
     std::shared_ptr<const ObstacleDistance> distance_;
     Settings settings_;
+    double band_{0.15};
     double step_{0.05};
     bool se3_{false};
 };

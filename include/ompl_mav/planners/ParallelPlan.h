@@ -55,8 +55,10 @@ namespace ompl_mav
  *   1-Lipschitz along the path), and a sample below `safety_clearance` is confirmed with
  *   isValidInflated(state, safety_clearance). With another checker its clearance() is used.
  * - The selected path is the caller's ProblemDefinition's only solution (earlier solutions are
- *   cleared). If no candidate is safe, the safest is returned as an approximate solution and
- *   selectionSafe() is false.
+ *   cleared). If no candidate that reaches the goal is safe, the safest of them is returned as an
+ *   approximate solution and selectionSafe() is false (a door narrower than the margin: approximately safe
+ *   is better than none); only when none reaches the goal do the approximate candidates compete, safe
+ *   ones first.
  *
  * Progress properties `best cost REAL` (best objective cost reported by any instance) and
  * `iterations INTEGER` (total over instances) are safe to read while solve() runs.
@@ -139,9 +141,10 @@ public:
     int selectedIndex() const { return selected_; }
     /** Whether the selected path keeps the safety clearance (false when the safest unsafe one was taken). */
     bool selectionSafe() const { return selectedSafe_; }
-    /** Marks the selected candidate rejected and selects the next: the lowest-cost safe candidate not
-     *  rejected, else the safest one not rejected. Updates the caller's ProblemDefinition. Returns
-     *  whether a safe candidate is now selected. The next solve() starts again from the lowest cost. */
+    /** Marks the selected candidate rejected and selects the next by the same rule (the lowest-cost safe
+     *  candidate not rejected, else the safest one not rejected; those that reach the goal first). Updates
+     * the caller's ProblemDefinition. Returns whether a safe candidate is now selected. The next solve()
+     * starts again from the lowest cost. */
     bool rejectSelected();
 
     /** The planner instances (valid after setup()). */
