@@ -1,6 +1,7 @@
-#include <ompl_mav/smoothing/ILQRSmoother.h>
 #include <ompl_mav/collision/SphereTracing.h>
+#include <ompl_mav/smoothing/ILQRSmoother.h>
 
+#include <ompl_mav/collision/FastSphereValidityChecker.h>
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 #include <ompl_mav/environment/InstanceMap.h>
 
@@ -13,11 +14,13 @@
 
 #include <algorithm>
 #include <array>
-#include <mutex>
-#include <unordered_map>
 #include <cmath>
+#include <cstdio>
+#include <limits>
+#include <mutex>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 
 namespace ompl_mav
 {
@@ -31,6 +34,17 @@ constexpr double maxJoinAcceleration = 0.5;
 /** Clearance (m, beyond the vehicle radius) the obstacle distances must show along a shortcut before the
  *  motion validator is asked; motion validators check a slightly inflated vehicle (half their step). */
 constexpr double shortcutClearance = 0.05;
+/** How far (m) a window's or a shortcut's clearance may fall below min(safety clearance, its input's). */
+constexpr double clearanceTolerance = 0.01;
+/** Smallest step (m) of the walks that bound the clearance along a segment. */
+constexpr double clearanceStep = 0.002;
+
+std::string metres(double value)
+{
+    char text[32];
+    std::snprintf(text, sizeof text, "%.3f m", value);
+    return text;
+}
 
 /**
  * The initial guess of a window's controls: a closed-loop rollout of the model that tracks the cut corner
@@ -45,8 +59,8 @@ void trackingGuess(const QuadrotorModel& model, const State& x0, const Eigen::Ve
                    int arcSamples, unsigned steps, double dt, ILQRSolver::Controls& guess)
 {
     const auto& prm = model.parameters();
-    constexpr double kp = 4.0, kd = 2.8;     // position loop, ~2 rad/s
-    constexpr double kr = 100.0, kw = 16.0;  // attitude loop, ~10 rad/s
+    constexpr double kp = 4.0, kd = 2.8;    // position loop, ~2 rad/s
+    constexpr double kr = 100.0, kw = 16.0; // attitude loop, ~10 rad/s
     const double total = arcLength[arcSamples];
     const double speed = total / (steps * dt);
     const Eigen::Vector3d second = 2.0 * (a - 2.0 * corner + b);
@@ -79,8 +93,7 @@ void trackingGuess(const QuadrotorModel& model, const State& x0, const Eigen::Ve
         Eigen::Vector3d force = prm.mass * command + prm.dragCoefficient * v;
         force.z() += prm.mass * prm.gravity;
         const double thrust = std::max(0.0, force.dot(r.col(2)));
-        const Eigen::Vector3d torque =
-            prm.inertia * (kr * attitudeError - kw * w) + w.cross(prm.inertia * w);
+        const Eigen::Vector3d torque = prm.inertia * (kr * attitudeError - kw * w) + w.cross(prm.inertia * w);
         const double rho = prm.armLength, km = prm.momentConstant;
         const double s13 = 0.5 * (thrust + torque.z() / km), s24 = 0.5 * (thrust - torque.z() / km);
         Control u;
@@ -151,6 +164,26 @@ void ILQRSmoother::setMaxAttempts(unsigned attempts)
     maxAttempts_ = attempts;
 }
 
+void ILQRSmoother::setSafetyClearance(double clearance)
+{
+    if (!(clearance >= 0.0) || !std::isfinite(clearance))
+        throw std::invalid_argument(
+            "ILQRSmoother::setSafetyClearance: the safety clearance must be finite and >= 0, got " +
+            std::to_string(clearance));
+    safety_ = clearance;
+}
+
+double ILQRSmoother::clearanceAt(const Eigen::Vector3d& p) const
+{
+    if (fastChecker_)
+        return fastChecker_->exactCentreDistance(p) - clearanceRadius_;
+    if (clearanceChecker_)
+        return clearanceChecker_->centreDistance(p) - clearanceRadius_;
+    if (clearanceDistance_)
+        return clearanceDistance_->distance(p) - clearanceRadius_;
+    return std::numeric_limits<double>::infinity();
+}
+
 void ILQRSmoother::setRobotRadius(double radius)
 {
     if (!(radius >= 0.0) || !std::isfinite(radius))
@@ -214,10 +247,7 @@ public:
         boxes_ = 0;
     }
 
-    double distance(const Eigen::Vector3d& p) const override
-    {
-        return std::min(map(p).distance(p), reach_);
-    }
+    double distance(const Eigen::Vector3d& p) const override { return std::min(map(p).distance(p), reach_); }
     std::size_t nearest(const Eigen::Vector3d& p, std::size_t k, ObstacleProximity* out) const override
     {
         if (k == 0)
@@ -241,7 +271,8 @@ private:
     const InstanceMap& map(const Eigen::Vector3d& p) const
     {
         const Eigen::Vector3d c = (p / cellSize).array().floor();
-        const std::array<long, 3> key{static_cast<long>(c.x()), static_cast<long>(c.y()), static_cast<long>(c.z())};
+        const std::array<long, 3> key{static_cast<long>(c.x()), static_cast<long>(c.y()),
+                                      static_cast<long>(c.z())};
         std::lock_guard<std::mutex> lock(mutex_);
         if (last_ && key == lastKey_)
             return *last_;
@@ -293,8 +324,8 @@ const ObstacleDistance* ILQRSmoother::prepareDistance()
         defaultMap_ = std::make_unique<CellDistance>();
     // The reach covers the obstacle term's cutoff from the vehicle's surface, and a voxel's half diagonal
     // (voxels are taken by their centres).
-    defaultMap_->reset(checker->treePtr(),
-                       weights_.obstacleCutoff + getRobotRadius() + checker->tree().getResolution());
+    defaultMap_->reset(checker->treePtr(), std::max(weights_.obstacleCutoff, safety_) + getRobotRadius() +
+                                               checker->tree().getResolution());
     return defaultMap_.get();
 }
 
@@ -392,7 +423,31 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
     std::vector<std::size_t> kept(points.size());
     for (std::size_t i = 0; i < kept.size(); ++i)
         kept[i] = i;
-    activeDistance_ = weights_.obstacle > 0.0 ? prepareDistance() : nullptr;
+    const bool band = safety_ > 0.0 && weights_.safetyBand > 0.0;
+    activeDistance_ = weights_.obstacle > 0.0 || band ? prepareDistance() : nullptr;
+
+    // The clearance source of the safety checks (none without a safety clearance).
+    clearanceChecker_ = nullptr;
+    fastChecker_ = nullptr;
+    clearanceDistance_ = nullptr;
+    if (safety_ > 0.0)
+    {
+        const auto checker =
+            std::dynamic_pointer_cast<const OctoMapValidityChecker>(si_->getStateValidityChecker());
+        if (checker && checker->isSphere())
+        {
+            clearanceChecker_ = checker.get();
+            fastChecker_ = dynamic_cast<const FastSphereValidityChecker*>(checker.get());
+            clearanceRadius_ = checker->robotRadius();
+        }
+        else if (distance_)
+        {
+            clearanceDistance_ = distance_.get();
+            clearanceRadius_ = getRobotRadius();
+        }
+    }
+    const bool keepClearance = clearanceChecker_ || clearanceDistance_;
+    const auto clearance = [this](const Eigen::Vector3d& p) { return clearanceAt(p); };
     if (shortcutFirst_)
     {
         // A straight motion is tried only when the obstacle distances show it clear (sphere tracing: every
@@ -403,8 +458,9 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
         // With the default distances, the pre-screen asks the checker's OcTree directly (an exact
         // branch-and-bound search), so the chords it tries build no maps.
         const auto checker =
-            distance_ ? nullptr
-                      : std::dynamic_pointer_cast<const OctoMapValidityChecker>(si_->getStateValidityChecker());
+            distance_
+                ? nullptr
+                : std::dynamic_pointer_cast<const OctoMapValidityChecker>(si_->getStateValidityChecker());
         auto blocked = [&](const Eigen::Vector3d& from, const Eigen::Vector3d& to)
         {
             if (!activeDistance_)
@@ -413,23 +469,52 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
             { return (checker ? checker->centreDistance(p) : activeDistance_->distance(p)) - radius; };
             return sphereTraceFreeFraction(from, to, shortcutClearance, clearance, clearance) < 1.0;
         };
+        // With a safety clearance, the clearance of each segment of the candidates' polyline (at most the
+        // safety clearance): a shortcut over segments from .. far - 1 must keep min(safety, their least)
+        // minus the tolerance.
+        std::vector<double> segmentClearance;
+        if (keepClearance)
+        {
+            segmentClearance.resize(points.size() - 1);
+            for (std::size_t k = 0; k + 1 < points.size(); ++k)
+                segmentClearance[k] =
+                    segmentClearanceMinimum(points[k], points[k + 1], safety_, clearanceStep, clearance);
+        }
+        double unused = 0.0;
+        auto keeps = [&](std::size_t from, std::size_t to, double least)
+        {
+            return !keepClearance ||
+                   segmentKeepsClearance(points[from], points[to], least - clearanceTolerance, clearanceStep,
+                                         clearance, unused);
+        };
         kept.assign(1, 0);
         while (kept.back() + 1 < points.size())
         {
             const std::size_t from = kept.back();
             std::size_t far = from + 1;
+            // The least clearance (capped at the safety clearance) of the segments from .. far - 1.
+            double least = keepClearance ? segmentClearance[from] : 0.0;
+            const auto extend = [&]()
+            {
+                const double next = keepClearance ? std::min(least, segmentClearance[far]) : 0.0;
+                if (!keeps(from, far + 1, next))
+                    return false;
+                least = next;
+                return true;
+            };
             if (activeDistance_)
             {
                 // The farthest waypoint before the first one the distances show blocked, confirmed by the
                 // motion validator (stepping back while it disagrees): one validator call per shortcut in
                 // the usual case, instead of one per waypoint tried.
-                while (far + 1 < points.size() && !blocked(points[from], points[far + 1]))
+                while (far + 1 < points.size() && !blocked(points[from], points[far + 1]) && extend())
                     ++far;
                 while (far > from + 1 && !si_->checkMotion(input.getState(from), input.getState(far)))
                     --far;
             }
             else
-                while (far + 1 < points.size() && si_->checkMotion(input.getState(from), input.getState(far + 1)))
+                while (far + 1 < points.size() && extend() &&
+                       si_->checkMotion(input.getState(from), input.getState(far + 1)))
                     ++far;
             kept.push_back(far);
         }
@@ -452,7 +537,7 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
         return true;
     }
 
-    cost_.setObstacles(activeDistance_, getRobotRadius());
+    cost_.setObstacles(activeDistance_, getRobotRadius(), safety_);
     const QuadrotorModel& model = solver_.model();
     const double v = cruiseSpeed_;
 
@@ -604,6 +689,13 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
             for (unsigned k = 0; k < steps; ++k)
                 guess[k] = Control::Constant(length * k / steps < h1 ? forceIn : forceOut);
 
+        // The clearance the window must keep: min(safety, its input polyline's) minus the tolerance.
+        const double clearanceBound =
+            keepClearance
+                ? std::min(segmentClearanceMinimum(a, points[i], safety_, clearanceStep, clearance),
+                           segmentClearanceMinimum(points[i], b, safety_, clearanceStep, clearance)) -
+                      clearanceTolerance
+                : 0.0;
         const Control hover = Control::Constant(model.hoverForce());
         SmoothingCost::Weights weights = weights_;
         for (unsigned attempt = 0; attempt < maxAttempts_; ++attempt)
@@ -654,7 +746,8 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
                            trial[k * outputSubsteps_]);
                 for (unsigned j = 1; ok && j < outputSubsteps_; ++j)
                 {
-                    const State xj = model.step(window.states[k], window.controls[k], dt_ * j / outputSubsteps_);
+                    const State xj =
+                        model.step(window.states[k], window.controls[k], dt_ * j / outputSubsteps_);
                     ok = xj.allFinite();
                     writeState(xj.head<3>(), xj.segment<3>(6), trial[k * outputSubsteps_ + j]);
                 }
@@ -673,6 +766,19 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
             {
                 stats.rejection = "invalid motion";
                 continue;
+            }
+            if (keepClearance)
+            {
+                // Every output state and every straight motion between consecutive ones.
+                double lowest = std::numeric_limits<double>::infinity();
+                for (unsigned k = 0; ok && k + 1 < outputs; ++k)
+                    ok = segmentKeepsClearance(position(trial[k]), position(trial[k + 1]), clearanceBound,
+                                               clearanceStep, clearance, lowest);
+                if (!ok)
+                {
+                    stats.rejection = "clearance " + metres(lowest) + " below " + metres(clearanceBound);
+                    continue;
+                }
             }
             stats.accepted = true;
             stats.rejection.clear();

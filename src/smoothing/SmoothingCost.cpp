@@ -33,15 +33,21 @@ void SmoothingCost::setProblem(const ILQRSolver::States& reference, const Contro
     near_.assign(reference.size(), NearObstacles{});
 }
 
-void SmoothingCost::setObstacles(const ObstacleDistance* distance, double robotRadius)
+void SmoothingCost::setObstacles(const ObstacleDistance* distance, double robotRadius, double safetyClearance)
 {
+    if (!(safetyClearance >= 0.0) || !std::isfinite(safetyClearance))
+        throw std::invalid_argument(
+            "SmoothingCost::setObstacles: the safety clearance must be finite and >= 0");
     distance_ = distance;
     radius_ = robotRadius;
+    safety_ = safetyClearance;
 }
 
 void SmoothingCost::setNominal(const ILQRSolver::States& states)
 {
-    const bool active = distance_ && weights_.obstacle > 0.0 && weights_.obstacleCount > 0;
+    const bool band = safety_ > 0.0 && weights_.safetyBand > 0.0;
+    const bool active = distance_ && (weights_.obstacle > 0.0 || band) && weights_.obstacleCount > 0;
+    const double cutoff = std::max(weights_.obstacleCutoff, band ? safety_ : 0.0);
     std::array<ObstacleProximity, maxObstacles> found;
     for (std::size_t k = 0; k < near_.size(); ++k)
     {
@@ -54,7 +60,7 @@ void SmoothingCost::setNominal(const ILQRSolver::States& states)
         const Eigen::Vector3d p = states[k].head<3>();
         const double moved = (p - near.queried).norm();
         // The nearest obstacle was beyond the cutoff by more than the state has moved since: it still is.
-        if (moved < near.nearestDistance - radius_ - weights_.obstacleCutoff)
+        if (moved < near.nearestDistance - radius_ - cutoff)
         {
             near.count = 0;
             continue;
@@ -67,7 +73,7 @@ void SmoothingCost::setNominal(const ILQRSolver::States& states)
         near.queried = p;
         near.nearestDistance = n > 0 ? found[0].distance : std::numeric_limits<double>::infinity();
         for (std::size_t i = 0; i < n; ++i)
-            if (found[i].distance - radius_ <= weights_.obstacleCutoff)
+            if (found[i].distance - radius_ <= cutoff)
                 near.points[near.count++] = found[i].closestPoint;
     }
 }
@@ -76,11 +82,16 @@ double SmoothingCost::obstacleCost(std::size_t k, const Eigen::Vector3d& p) cons
 {
     if (k >= near_.size())
         return 0.0;
-    double c = 0.0;
+    double c = 0.0, band = 0.0;
     const NearObstacles& near = near_[k];
     for (std::size_t i = 0; i < near.count; ++i)
-        c += std::exp(-weights_.obstacleSharpness * ((p - near.points[i]).norm() - radius_));
-    return weights_.obstacle * c;
+    {
+        const double d = (p - near.points[i]).norm() - radius_;
+        c += std::exp(-weights_.obstacleSharpness * d);
+        if (d < safety_)
+            band += (safety_ - d) * (safety_ - d);
+    }
+    return weights_.obstacle * c + 0.5 * weights_.safetyBand * band;
 }
 
 double SmoothingCost::running(std::size_t k, const State& x, const Control& u) const
@@ -122,8 +133,16 @@ void SmoothingCost::runningDerivatives(std::size_t k, const State& x, const Cont
             continue; // inside the obstacle: no direction to push along
         const Eigen::Vector3d normal = delta / dist;
         const double e = weights_.obstacle * std::exp(-a * (dist - radius_));
-        lx.head<3>() -= a * e * normal;
-        lxx.topLeftCorner<3, 3>() += (a * a * e) * normal * normal.transpose();
+        double slope = a * e, curvature = a * a * e;
+        // The safety band, 1/2 B (safety - d)^2 inside it: gradient -B (safety - d) n, Hessian B n n'.
+        const double depth = safety_ - (dist - radius_);
+        if (depth > 0.0)
+        {
+            slope += weights_.safetyBand * depth;
+            curvature += weights_.safetyBand;
+        }
+        lx.head<3>() -= slope * normal;
+        lxx.topLeftCorner<3, 3>() += curvature * normal * normal.transpose();
     }
 }
 

@@ -1,5 +1,9 @@
 #include <ompl_mav/trajectory/BSplineTrajectory.h>
 
+#include <ompl_mav/collision/FastSphereValidityChecker.h>
+#include <ompl_mav/collision/OctoMapValidityChecker.h>
+#include <ompl_mav/collision/SphereTracing.h>
+
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/SE3StateSpace.h>
 #include <ompl/util/Console.h>
@@ -8,6 +12,7 @@
 #include <array>
 #include <cmath>
 #include <exception>
+#include <functional>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -48,6 +53,10 @@ constexpr int kLocalAttempts = 20;
 /** Corners whose arc is shorter than this (m) are treated as sharp: the vehicle stops there. */
 constexpr double kSharpArc = 1e-3;
 constexpr double kPi = 3.14159265358979323846;
+/** How far (m) the curve's clearance may fall below min(safety clearance, the path's). */
+constexpr double kClearanceTolerance = 0.01;
+/** Smallest step (m) of the walks that bound the clearance along a segment (SphereTracing.h). */
+constexpr double kClearanceStep = 0.002;
 
 /** A line or a circular arc of the corner-rounded path. */
 struct Piece
@@ -172,9 +181,7 @@ struct SpeedProfile
             // and brakes after it, the exact bang-bang time 2 sqrt(length / a).
             const auto steps = static_cast<std::size_t>(std::max(2.0, std::ceil(p.length / kGridStep)));
             const auto vPiece = [&](double at)
-            {
-                return std::min(vMax, p.arc ? std::sqrt(kLateralShare * aMax * local(at) * p.radius) : vMax);
-            };
+            { return std::min(vMax, p.arc ? std::sqrt(kLateralShare * aMax * local(at) * p.radius) : vMax); };
             vlim.back() = std::min(vlim.back(), vPiece(p.s0));
             for (std::size_t j = 1; j <= steps; ++j)
             {
@@ -185,7 +192,8 @@ struct SpeedProfile
                 // point applies at it (the local scale is constant over bins much longer than 2 cm).
                 vlim.push_back(std::min({vPiece(sj), vPiece(mid), vPiece(sj + (sj - mid))}));
                 piece.push_back(k);
-                aTan.push_back((p.arc ? aMax * std::sqrt(1.0 - kLateralShare * kLateralShare) : aMax) * local(mid));
+                aTan.push_back((p.arc ? aMax * std::sqrt(1.0 - kLateralShare * kLateralShare) : aMax) *
+                               local(mid));
             }
             if (p.sharpEnd)
                 vlim.back() = 0.0;
@@ -303,10 +311,12 @@ void setState(const ompl::base::SpaceInformation& si, ompl::base::State* state, 
 }
 
 /** Douglas-Peucker reduction of `w` to the waypoints needed to stay within `tolerance` (m) of it; with
- *  `si`, a chord is also kept only when it is a valid motion (else it is split at its farthest waypoint,
- *  down to the input's own segments). The first and last waypoints are always kept. */
+ *  `si`, a chord is also kept only when it is a valid motion and `clear` (if set) accepts it (else it is
+ *  split at its farthest waypoint, down to the input's own segments). The first and last waypoints are
+ *  always kept. */
 std::vector<Vec3> simplifyPolyline(const std::vector<Vec3>& w, double tolerance,
-                                   const ompl::base::SpaceInformationPtr& si)
+                                   const ompl::base::SpaceInformationPtr& si,
+                                   const std::function<bool(const Vec3&, const Vec3&)>& clear)
 {
     const std::size_t n = w.size();
     if (n < 3 || !(tolerance > 0.0))
@@ -341,7 +351,7 @@ std::vector<Vec3> simplifyPolyline(const std::vector<Vec3>& w, double tolerance,
         {
             setState(*si, sa, w[i], 0.0);
             setState(*si, sb, w[j], 0.0);
-            ok = si->checkMotion(sa, sb);
+            ok = si->checkMotion(sa, sb) && (!clear || clear(w[i], w[j]));
         }
         if (ok)
             continue;
@@ -375,8 +385,9 @@ struct StartInfeasible : std::runtime_error
 
 } // namespace
 
-void BSplineTrajectory::buildJoining(const std::vector<Eigen::Vector3d>& w, const ompl::base::SpaceInformationPtr& si,
-                                     const Options& opt, const Eigen::Vector3d& v0, const Eigen::Vector3d& a0)
+void BSplineTrajectory::buildJoining(const std::vector<Eigen::Vector3d>& w,
+                                     const ompl::base::SpaceInformationPtr& si, const Options& opt,
+                                     const Eigen::Vector3d& v0, const Eigen::Vector3d& a0)
 {
     // The first p control points are fixed by the start state, and their derivative points spread its
     // velocity and acceleration over (p - 1) knot intervals around t = 0 (v0 -/+ a0 dt / 2 for the cubic,
@@ -508,7 +519,45 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
     if (!std::isfinite(opt.simplifyTolerance) || opt.simplifyTolerance < 0.0)
         throw std::invalid_argument("BSplineTrajectory: simplifyTolerance must be >= 0 and finite, got " +
                                     std::to_string(opt.simplifyTolerance));
-    w = simplifyPolyline(w, opt.simplifyTolerance, opt.checkCollision ? si : nullptr);
+    if (!std::isfinite(opt.safetyClearance) || opt.safetyClearance < 0.0)
+        throw std::invalid_argument("BSplineTrajectory: safetyClearance must be >= 0 and finite, got " +
+                                    std::to_string(opt.safetyClearance));
+
+    // The clearance to keep (safety clearance): the checker's exact sphere clearance, at least
+    // min(safety, the path's least clearance) - kClearanceTolerance everywhere on the curve.
+    const OctoMapValidityChecker* clearanceChecker = nullptr;
+    const FastSphereValidityChecker* fastChecker = nullptr;
+    if (opt.checkCollision && si && opt.safetyClearance > 0.0)
+    {
+        const auto* checker =
+            dynamic_cast<const OctoMapValidityChecker*>(si->getStateValidityChecker().get());
+        if (checker && checker->isSphere())
+        {
+            clearanceChecker = checker;
+            fastChecker = dynamic_cast<const FastSphereValidityChecker*>(checker);
+        }
+    }
+    const auto clearance = [&](const Vec3& p)
+    {
+        return (fastChecker ? fastChecker->exactCentreDistance(p) : clearanceChecker->centreDistance(p)) -
+               clearanceChecker->robotRadius();
+    };
+    double clearanceBound = -std::numeric_limits<double>::infinity();
+    std::function<bool(const Vec3&, const Vec3&)> keepsClearance;
+    if (clearanceChecker)
+    {
+        double least = opt.safetyClearance;
+        for (std::size_t i = 0; i + 1 < w.size(); ++i)
+            least = segmentClearanceMinimum(w[i], w[i + 1], least, kClearanceStep, clearance);
+        clearanceBound = least - kClearanceTolerance;
+        keepsClearance = [&clearance, clearanceBound](const Vec3& a, const Vec3& b)
+        {
+            double unused = 0.0;
+            return segmentKeepsClearance(a, b, clearanceBound, kClearanceStep, clearance, unused);
+        };
+    }
+
+    w = simplifyPolyline(w, opt.simplifyTolerance, opt.checkCollision ? si : nullptr, keepsClearance);
 
     degree_ = opt.degree;
     const int p = static_cast<int>(degree_);
@@ -600,13 +649,14 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
             return true;
         setState(*si, sa, a, 0.0);
         setState(*si, sb, b, 0.0);
-        return si->isValid(sa) && si->isValid(sb) && si->checkMotion(sa, sb);
+        return si->isValid(sa) && si->isValid(sb) && si->checkMotion(sa, sb) &&
+               (!keepsClearance || keepsClearance(a, b));
     };
 
     // Tangent length of each corner's arc: the radius that lets the corner be taken at vP with aP,
     // limited by the adjacent segments (shared with the neighbouring corners), times the refinement.
-    const auto cornerTangents = [&](const std::vector<Vec3>& g, const std::vector<double>& scale, double vP,
-                                    double aP)
+    const auto cornerTangents =
+        [&](const std::vector<Vec3>& g, const std::vector<double>& scale, double vP, double aP)
     {
         const std::size_t m = g.size();
         std::vector<double> out(m, 0.0);
@@ -622,7 +672,8 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
                 continue; // a reversal: stop and turn back
             const double shareIn = (i == 1) ? 1.0 : 0.5;
             const double shareOut = (i + 2 == m) ? 1.0 : 0.5;
-            out[i] = scale[i] * std::min({fullRadius * std::tan(0.5 * theta), shareIn * inLen, shareOut * outLen});
+            out[i] =
+                scale[i] * std::min({fullRadius * std::tan(0.5 * theta), shareIn * inLen, shareOut * outLen});
         }
         return out;
     };
@@ -648,7 +699,8 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
         // then that and braking.
         const double speed0 = v0.norm();
         const Vec3 lateral = speed0 > 1e-9 ? Vec3(a0 - a0.dot(v0) / (speed0 * speed0) * v0) : Vec3::Zero();
-        const Vec3 circle = speed0 > 1e-9 ? Vec3(-lateral.squaredNorm() / (speed0 * speed0) * v0) : Vec3::Zero();
+        const Vec3 circle =
+            speed0 > 1e-9 ? Vec3(-lateral.squaredNorm() / (speed0 * speed0) * v0) : Vec3::Zero();
         const Vec3 back = speed0 > 1e-9 ? Vec3(-v0 / speed0) : Vec3::Zero();
         const auto startFits = [&]()
         {
@@ -661,7 +713,8 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
                     input[0] + v0 * g + 0.5 * a0 * g * g + js * (g * g * g / 6.0) + smoothing(g);
             }
             for (int k = 0; k + 1 < p; ++k)
-                if ((c[static_cast<std::size_t>(k + 1)] - c[static_cast<std::size_t>(k)]).norm() > opt.vMax * dt_)
+                if ((c[static_cast<std::size_t>(k + 1)] - c[static_cast<std::size_t>(k)]).norm() >
+                    opt.vMax * dt_)
                     return false;
             for (int k = 0; k + 2 < p; ++k)
                 if ((c[static_cast<std::size_t>(k + 2)] - 2.0 * c[static_cast<std::size_t>(k + 1)] +
@@ -756,8 +809,8 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
             }
             if (!feasible)
                 throw StartInfeasible("BSplineTrajectory: cannot follow the path from start speed " +
-                                         std::to_string(startSpeed) +
-                                         " m/s within the limits (too short or too sharp to slow down)");
+                                      std::to_string(startSpeed) +
+                                      " m/s within the limits (too short or too sharp to slow down)");
 
             // Control point k sits at the Greville time g_k = (k - (p - 1) / 2) dt of the spline, so samples
             // of a curve there reproduce it. The first p points sample the start's quadratic, offset by the
@@ -779,7 +832,8 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
             for (std::size_t c = 1; c + 1 < n; ++c)
                 if (pinned[c] && std::isfinite(rounded.cornerS[c]))
                 {
-                    const auto it = std::lower_bound(profile.s.begin(), profile.s.end(), rounded.cornerS[c] - 1e-9);
+                    const auto it =
+                        std::lower_bound(profile.s.begin(), profile.s.end(), rounded.cornerS[c] - 1e-9);
                     const auto k = static_cast<std::size_t>(std::min<std::ptrdiff_t>(
                         it - profile.s.begin(), static_cast<std::ptrdiff_t>(profile.s.size()) - 1));
                     pauses.emplace_back(profile.t[k], w[c]);
@@ -916,16 +970,27 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
         const double step = opt.checkStep / std::max(bounds_.velocity, 1e-6);
         const auto samples = static_cast<std::size_t>(std::ceil(duration_ / step));
         // Every colliding sample is mapped to the corner nearest to it, so one pass refines all of them.
+        // With a safety clearance, a chord between consecutive checked points that comes closer than the
+        // clearance bound counts as a collision too.
         std::vector<bool> refine(n, false);
         bool needFinerKnots = false;
+        bool collided = false;
         double collisionTime = -1.0;
+        double lowestClearance = std::numeric_limits<double>::infinity();
+        Vec3 previous = Vec3::Zero();
         for (std::size_t i = 0; i <= samples; ++i)
         {
             const double t = std::min(duration_, static_cast<double>(i) * step);
             const Vec3 v = velocity(t);
             const Vec3 x = position(t);
             setState(*si, sb, x, std::atan2(v.y(), v.x()));
-            if (!si->isValid(sb) || (i > 0 && !si->checkMotion(sa, sb)))
+            const bool collides = !si->isValid(sb) || (i > 0 && !si->checkMotion(sa, sb));
+            const bool tooClose = !collides && keepsClearance && i > 0 &&
+                                  !segmentKeepsClearance(previous, x, clearanceBound, kClearanceStep,
+                                                         clearance, lowestClearance);
+            previous = x;
+            collided = collided || collides;
+            if (collides || tooClose)
             {
                 if (collisionTime < 0.0)
                     collisionTime = t;
@@ -954,6 +1019,14 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
         // pin every corner once (the curve is then the polyline, whose chords are valid motions, apart
         // from the start's motion), else the knot interval
         const bool exhausted = refinements_ >= opt.maxRefinements || (needFinerKnots && dt_ < 0.02);
+        if (exhausted && allPinned && !collided)
+        {
+            OMPL_WARN(
+                "BSplineTrajectory: the curve keeps a clearance of %.3f m, below the bound %.3f m, near "
+                "t = %.3f s after %u refinements",
+                lowestClearance, clearanceBound, collisionTime, refinements_);
+            break;
+        }
         if (exhausted && allPinned)
             throw std::runtime_error(
                 "BSplineTrajectory: the fitted curve collides at t = " + std::to_string(collisionTime) +

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 namespace ompl_mav
@@ -48,6 +49,51 @@ double sphereTraceFreeFraction(const Eigen::Vector3d& a, const Eigen::Vector3d& 
             return 1.0;
         travelled += c;
     }
+}
+
+/**
+ * min(cap, the least of clearance(p) over the segment a-b) (m, clearance(p) any 1-Lipschitz clearance of
+ * the vehicle at p). A walk from a that jumps, from a point of clearance c, by c - m (m the least
+ * clearance seen so far, at most cap): nothing it jumps over is below m. Where c - m < `minStep` (m) it
+ * steps by minStep, so the result may exceed the true minimum by at most minStep / 2. b is always
+ * sampled. A non-finite segment returns -inf. Allocates nothing.
+ */
+template <class Clearance>
+double segmentClearanceMinimum(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double cap, double minStep,
+                               const Clearance& clearance)
+{
+    const Eigen::Vector3d d = b - a;
+    const double length = d.norm();
+    if (!std::isfinite(length))
+        return -std::numeric_limits<double>::infinity();
+    double m = cap, travelled = 0.0;
+    while (true)
+    {
+        const Eigen::Vector3d p = length > 0.0 ? Eigen::Vector3d(a + (travelled / length) * d) : a;
+        const double c = clearance(p);
+        m = std::min(m, c);
+        if (travelled >= length)
+            return m;
+        travelled = std::min(length, travelled + std::max(c - m, minStep));
+    }
+}
+
+/**
+ * Whether every point of the segment a-b has clearance(p) >= bound (m), proved by sphere tracing on
+ * clearance - bound (false negatives lie within `minStep` m of the bound); `lowest` is lowered to the
+ * least clearance sampled. Allocates nothing.
+ */
+template <class Clearance>
+bool segmentKeepsClearance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double bound, double minStep,
+                           const Clearance& clearance, double& lowest)
+{
+    const auto surplus = [&](const Eigen::Vector3d& p)
+    {
+        const double c = clearance(p);
+        lowest = std::min(lowest, c);
+        return c - bound;
+    };
+    return sphereTraceFreeFraction(a, b, minStep, surplus, surplus) >= 1.0;
 }
 
 /**

@@ -23,6 +23,8 @@ class OcTree;
 namespace ompl_mav
 {
 class CellDistance;
+class FastSphereValidityChecker;
+class OctoMapValidityChecker;
 
 /**
  * Kinodynamic smoothing of a geometric path by iLQR on the quadrotor (the paper's Section III.D), used
@@ -37,7 +39,8 @@ class CellDistance;
  * l being the length of the cut corner (the quadratic Bezier from the window's start through the waypoint
  * to its end), whose cost (SmoothingCost) tracks the input polyline sampled in time over that horizon,
  * keeps the cruise speed, regulates the rotor forces to hover thrust, pins the window's end state and repels
- * obstacles with q * sum_i exp(-d_i) over the nearest obstacles.
+ * obstacles with q * sum_i exp(-d_i) over the nearest obstacles (and, with a safety clearance, pushes the
+ * vehicle out of the band within that clearance of them).
  *
  * Obstacle distances come from any ObstacleDistance set with setObstacleDistance(); by default the
  * smoother builds small InstanceMaps (merged boxes) lazily, per 1 m grid cell where the windows query
@@ -47,11 +50,21 @@ class CellDistance;
  * A window's trajectory replaces the polyline only if every state is valid, every motion between
  * consecutive states is valid (si->checkMotion), every control lies within the rotor bounds and its
  * end is within `snapTolerance` of the window's end point (which replaces the last state, so windows
- * join exactly). Otherwise the window is retried with stiffer tracking (position weight times 10), up
- * to `maxAttempts` solves, and then keeps its input; windows() says which.
+ * join exactly), and, with a safety clearance s > 0 (setSafetyClearance), the clearance along the whole
+ * output (its states and the straight motions between them) is at least min(s, m) - 0.01 m, m the
+ * minimum clearance of the window's input polyline. Otherwise the window is retried with stiffer tracking
+ * (position weight times 10), up to `maxAttempts` solves, and then keeps its input; windows() says which.
  *
  * By default (setShortcutFirst) waypoints that a valid straight motion can skip are dropped first, and the
- * windows are those of the remaining waypoints.
+ * windows are those of the remaining waypoints. With a safety clearance s a shortcut is also taken only
+ * when its clearance is at least min(s, m) - 0.01 m, m the minimum clearance of the part of the path it
+ * replaces. So the smoothed path's minimum clearance is at least min(s, the input's minimum clearance)
+ * - 0.01 m.
+ *
+ * Clearance (m) is the distance from the vehicle's sphere to the nearest obstacle: the exact OcTree
+ * distance of the space's OctoMapValidityChecker (FastSphereValidityChecker's when it is one) minus its
+ * radius for sphere vehicles, else the distance of setObstacleDistance() minus getRobotRadius(); with
+ * neither, the safety clearance only adds the band term to the cost.
  *
  * Works on RealVectorStateSpace(3) and SE3StateSpace paths; in SE3 the new states take the vehicle's
  * attitude as orientation, the waypoints kept from the input keep theirs. Units: metres, seconds.
@@ -160,6 +173,14 @@ public:
     {
         distance_ = std::move(distance);
     }
+    /** Safety clearance (m, finite, >= 0) beyond the vehicle radius that smoothing keeps where the input
+     *  had it: the cost's safety band term (SmoothingCost::Weights::safetyBand) pushes the windows out of
+     *  it, and windows and shortcuts that bring the clearance below min(safety, the clearance of the part
+     *  of the input they replace) - 0.01 m are rejected (rejection "clearance ... below ..."). Default 0:
+     *  no band term, no clearance check. Throws std::invalid_argument otherwise. */
+    void setSafetyClearance(double clearance);
+    double getSafetyClearance() const { return safety_; }
+
     /** Vehicle radius (m) for the obstacle term; by default the OctoMapValidityChecker's, else 0. */
     void setRobotRadius(double radius);
     double getRobotRadius() const;
@@ -177,6 +198,8 @@ public:
 private:
     const ObstacleDistance* prepareDistance();
     Eigen::Vector3d position(const ompl::base::State* state) const;
+    /** Clearance (m) of the vehicle at p from the clearance source chosen by smooth() (see the class). */
+    double clearanceAt(const Eigen::Vector3d& p) const;
     void writeState(const Eigen::Vector3d& p, const Eigen::Vector3d& attitude,
                     ompl::base::State* state) const;
 
@@ -191,6 +214,7 @@ private:
     double snapTolerance_{0.02};
     unsigned maxAttempts_{3};
     double robotRadius_{-1.0};
+    double safety_{0.0};
     bool isSE3_{false};
     bool shortcutFirst_{true};
     unsigned shortcutSubdivisions_{1};
@@ -200,6 +224,11 @@ private:
     std::shared_ptr<const ObstacleDistance> distance_;
     std::unique_ptr<CellDistance> defaultMap_;
     const ObstacleDistance* activeDistance_{nullptr};
+    // The clearance source of the current smooth() call (null: none), and the radius subtracted.
+    const OctoMapValidityChecker* clearanceChecker_{nullptr};
+    const FastSphereValidityChecker* fastChecker_{nullptr};
+    const ObstacleDistance* clearanceDistance_{nullptr};
+    double clearanceRadius_{0.0};
 
     std::vector<Window> windows_;
 };

@@ -28,6 +28,13 @@ struct BSplineTrajectoryOptions
      *  becomes a few corners that the fit rounds at speed, instead of hundreds that each slow the time
      *  allocation. 0 keeps every waypoint. */
     double simplifyTolerance{0.05};
+    /** Safety clearance (m, finite, >= 0) beyond the vehicle radius that the trajectory keeps where the
+     *  path had it: with s > 0, checkCollision and a space whose validity checker is an
+     *  OctoMapValidityChecker of a sphere vehicle, a point of the curve whose clearance (the checker's exact
+     *  distance minus its radius) is below min(s, m) - 0.01 m, m the path's minimum clearance, counts as a
+     *  collision for the refinement, and the waypoint reduction keeps only chords that clear that bound.
+     *  0 (or another checker): collisions only. */
+    double safetyClearance{0.0};
 };
 
 /**
@@ -55,6 +62,13 @@ struct BSplineTrajectoryOptions
  * legs exactly and stops there), and as the last resort every corner is, so the curve is the reduced
  * polyline, whose chords are valid motions. Only if that still collides (the start's own motion, or an
  * invalid path) does the constructor throw std::runtime_error saying where it collides.
+ *
+ * With a safety clearance (BSplineTrajectoryOptions::safetyClearance) the same refinement also removes
+ * every point of the curve whose clearance is below min(safety, the path's minimum clearance) - 0.01 m
+ * (checked along the chords between the checked points, which the curve leaves by at most aMax dt^2 / 8);
+ * the reduced polyline's chords clear that bound, so the pinned last resort does too, apart from the
+ * start's own motion. If even that keeps a point below the bound, but nothing collides, the trajectory
+ * is returned as it is (OMPL_WARN says so), as without the option.
  *
  * Boundary conditions: the trajectory ends at rest at the last waypoint. It starts at the first waypoint
  * at rest, or with a given velocity and acceleration, in which case position, velocity and acceleration
@@ -146,8 +160,9 @@ public:
     static double restToRestLowerBound(double length, double vMax, double aMax);
 
 private:
-    void buildJoining(const std::vector<Eigen::Vector3d>& waypoints, const ompl::base::SpaceInformationPtr& si,
-                      const Options& options, const Eigen::Vector3d& v0, const Eigen::Vector3d& a0);
+    void buildJoining(const std::vector<Eigen::Vector3d>& waypoints,
+                      const ompl::base::SpaceInformationPtr& si, const Options& options,
+                      const Eigen::Vector3d& v0, const Eigen::Vector3d& a0);
     /** localJerk: lower the profile's acceleration only where the proved jerk exceeds jMax (else everywhere);
      *  startJerk: give the start segment a jerk (keep turning, brake) instead of the plain quadratic. */
     void build(std::vector<Eigen::Vector3d> waypoints, const ompl::base::SpaceInformationPtr& si,
