@@ -18,6 +18,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <iostream>
 #include <limits>
 #include <random>
 #include <stdexcept>
@@ -639,4 +640,201 @@ TEST(ILQRSmoother, TrackingGuessReachesTheSameOptimumWithFewerIterations)
         EXPECT_LT(tracked[i].initialCost, 0.1 * trim[i].initialCost) << "window " << i;
         EXPECT_LT(tracked[i].iterations, trim[i].iterations) << "window " << i;
     }
+}
+
+TEST(SmoothingCost, SafetyBandDerivativesMatchFiniteDifferences)
+{
+    // Two point obstacles and a safety clearance wide enough that both are inside the band.
+    struct TwoPoints : ObstacleDistance
+    {
+        Eigen::Vector3d a{0.3, 0.2, 0.0}, b{-0.2, 0.4, 0.1};
+        double distance(const Eigen::Vector3d& p) const override
+        {
+            return std::min((p - a).norm(), (p - b).norm());
+        }
+        std::size_t nearest(const Eigen::Vector3d& p, std::size_t k, ObstacleProximity* out) const override
+        {
+            ObstacleProximity pa{(p - a).norm(), a}, pb{(p - b).norm(), b};
+            if (pb.distance < pa.distance)
+                std::swap(pa, pb);
+            if (k > 0)
+                out[0] = pa;
+            if (k > 1)
+                out[1] = pb;
+            return std::min<std::size_t>(k, 2);
+        }
+    } points;
+    ILQRSolver::States ref(3, QuadrotorModel::State::Zero());
+    SmoothingCost::Weights w;
+    w.obstacle = 0.0; // the band alone
+    w.obstacleCount = 2;
+    w.safetyBand = 50.0;
+    SmoothingCost cost;
+    cost.setProblem(ref, QuadrotorModel::Control::Constant(1.2), w);
+    const double radius = 0.1, safety = 3.0;
+    cost.setObstacles(&points, radius, safety);
+    std::mt19937_64 rng(9);
+    std::uniform_real_distribution<double> uni(-0.5, 0.5);
+    ILQRSolver::States nominal(3);
+    for (auto& x : nominal)
+        for (int i = 0; i < 12; ++i)
+            x(i) = uni(rng);
+    cost.setNominal(nominal);
+    const QuadrotorModel::State x = nominal[1];
+    // The band's value: 1/2 B sum (safety - d_i)^2 over both obstacles (both within the band).
+    double band = 0.0;
+    for (const Eigen::Vector3d& o : {points.a, points.b})
+    {
+        const double d = (x.head<3>() - o).norm() - radius;
+        ASSERT_LT(d, safety);
+        band += 0.5 * w.safetyBand * (safety - d) * (safety - d);
+    }
+    EXPECT_NEAR(cost.obstacleCost(1, x.head<3>()), band, 1e-9 * band);
+    const QuadrotorModel::Control u(1.0, 0.5, 2.0, 1.5);
+    QuadrotorModel::State lx;
+    QuadrotorModel::Control lu;
+    ILQRCost::StateHessian lxx;
+    ILQRCost::ControlHessian luu;
+    cost.runningDerivatives(1, x, u, lx, lu, lxx, luu);
+    const double h = 1e-6;
+    for (int i = 0; i < 12; ++i)
+    {
+        QuadrotorModel::State xp = x, xm = x;
+        xp(i) += h;
+        xm(i) -= h;
+        EXPECT_NEAR(lx(i), (cost.running(1, xp, u) - cost.running(1, xm, u)) / (2 * h),
+                    1e-5 * (1 + std::abs(lx(i))));
+    }
+    EXPECT_LE((lxx - lxx.transpose()).norm(), 1e-12);
+    EXPECT_GE(Eigen::SelfAdjointEigenSolver<ILQRCost::StateHessian>(lxx).eigenvalues().minCoeff(), -1e-12);
+    // Outside the band the term is zero: the same state with no safety clearance.
+    cost.setObstacles(&points, radius, 0.0);
+    cost.setNominal(nominal);
+    EXPECT_EQ(cost.obstacleCost(1, x.head<3>()), 0.0);
+    EXPECT_THROW(cost.setObstacles(&points, radius, -0.1), std::invalid_argument);
+}
+
+TEST(ILQRSmoother, SafetyClearanceIsValidated)
+{
+    auto si = freeSpace();
+    ILQRSmoother smoother(si);
+    EXPECT_EQ(smoother.getSafetyClearance(), 0.0);
+    smoother.setSafetyClearance(0.1);
+    EXPECT_EQ(smoother.getSafetyClearance(), 0.1);
+    for (double bad : {-0.01, std::nan(""), std::numeric_limits<double>::infinity()})
+    {
+        try
+        {
+            smoother.setSafetyClearance(bad);
+            FAIL() << "expected an exception for " << bad;
+        }
+        catch (const std::invalid_argument& e)
+        {
+            EXPECT_NE(std::string(e.what()).find("setSafetyClearance"), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_EQ(smoother.getSafetyClearance(), 0.1);
+    // A space without a clearance source: the setting changes nothing but the (absent) obstacle terms.
+    og::PathGeometric path = makePath(si, {{0, 0, 1}, {3, 0, 1}, {3, 3, 1}});
+    og::PathGeometric plain = path;
+    EXPECT_TRUE(smoother.smooth(path));
+    ILQRSmoother reference(si);
+    EXPECT_TRUE(reference.smooth(plain));
+    ASSERT_EQ(path.getStateCount(), plain.getStateCount());
+    for (std::size_t i = 0; i < path.getStateCount(); ++i)
+        EXPECT_EQ((positions(path)[i] - positions(plain)[i]).norm(), 0.0);
+}
+
+namespace
+{
+constexpr double kSafety = 0.1;
+constexpr double kVehicle = 0.3;
+
+/** Smooths `input` in `world` with the given safety clearance; returns the brute-force minimum clearance
+ *  of the result (true shapes, 1 cm samples) and checks its validity. */
+double smoothedClearance(const World& world, const std::vector<Eigen::Vector3d>& input, double safety,
+                         std::size_t* accepted = nullptr)
+{
+    auto si = makeSpaceInformation(world, kVehicle, 0.05);
+    og::PathGeometric path = makePath(si, input);
+    EXPECT_TRUE(path.check());
+    ILQRSmoother smoother(si);
+    smoother.setSafetyClearance(safety);
+    smoother.smooth(path);
+    EXPECT_TRUE(path.check());
+    if (accepted)
+        *accepted = smoother.acceptedWindows();
+    const auto out = positions(path);
+    EXPECT_LE((out.front() - input.front()).norm(), 1e-12);
+    EXPECT_LE((out.back() - input.back()).norm(), 1e-12);
+    return minClearance(world, out, kVehicle);
+}
+} // namespace
+
+TEST(ILQRSmoother, SafetyClearanceKeptAtACornerTheOldSmootherCuts)
+{
+    // A box inside the corner of an L whose legs pass it at the safety clearance plus `extra`: rounding the
+    // corner approaches the box's edge. The result keeps min(safety, the input's clearance) - 1 cm.
+    // With extra 0 the legs touch the margin: without a safety clearance every solve cuts into the box
+    // (the window keeps its input), with it the band term keeps the rounded corner out of the band.
+    // With extra 0.1 m the old smoother's rounded corner is valid but cuts far into the band.
+    for (const double extra : {0.0, 0.1})
+    {
+        const double face = kVehicle + kSafety + extra;
+        const World world =
+            cornerWorld({{Eigen::Vector3d(1.0, face, -1.0), Eigen::Vector3d(3.0 - face, 3.0, 3.0)}});
+        const std::vector<Eigen::Vector3d> input{{0, 0, 1}, {3, 0, 1}, {3, 3, 1}};
+        const double inputClearance = minClearance(world, input, kVehicle);
+        EXPECT_NEAR(inputClearance, kSafety + extra, 1e-9);
+        const double bound = std::min(kSafety, inputClearance) - 0.01;
+        std::size_t acceptedOld = 0, acceptedNew = 0;
+        const double old = smoothedClearance(world, input, 0.0, &acceptedOld);
+        const double kept = smoothedClearance(world, input, kSafety, &acceptedNew);
+        EXPECT_GE(kept, bound) << "extra " << extra << ", old " << old;
+        EXPECT_EQ(acceptedNew, 1u) << "extra " << extra << ": the corner should still be smoothed";
+        if (extra > 0.0)
+        {
+            EXPECT_EQ(acceptedOld, 1u);
+            EXPECT_LT(old, bound) << "the case needs a corner the old smoother cuts below the bound";
+        }
+        std::cout << "corner, legs at " << inputClearance << " m: safety 0: " << old << " m (" << acceptedOld
+                  << " accepted), safety " << kSafety << ": " << kept << " m (bound " << bound << ")\n";
+    }
+}
+
+TEST(ILQRSmoother, SafetyClearanceInAGapIsTheInputsOwn)
+{
+    // The first leg runs through a gap whose clearance (5 cm) is below the safety clearance, just before
+    // the corner: the bound is then the input's own clearance - 1 cm.
+    const double half = kVehicle + 0.05;
+    const World world = cornerWorld({{Eigen::Vector3d(1.6, half, -1.0), Eigen::Vector3d(2.5, 2.0, 3.0)},
+                                     {Eigen::Vector3d(1.6, -2.0, -1.0), Eigen::Vector3d(2.5, -half, 3.0)}});
+    const std::vector<Eigen::Vector3d> input{{0, 0, 1}, {3, 0, 1}, {3, 3, 1}};
+    const double inputClearance = minClearance(world, input, kVehicle);
+    EXPECT_NEAR(inputClearance, 0.05, 1e-9);
+    const double bound = std::min(kSafety, inputClearance) - 0.01;
+    const double old = smoothedClearance(world, input, 0.0);
+    std::size_t accepted = 0;
+    const double kept = smoothedClearance(world, input, kSafety, &accepted);
+    EXPECT_GE(kept, bound) << "old " << old;
+    EXPECT_EQ(accepted, 1u) << "the corner after the gap should still be smoothed";
+    std::cout << "gap: input " << inputClearance << " m, safety 0: " << old << " m, safety " << kSafety
+              << ": " << kept << " m (bound " << bound << "), " << accepted << " window(s) accepted\n";
+}
+
+TEST(ILQRSmoother, SafetyClearanceBoundsTheShortcut)
+{
+    // A detour around a box the straight line passes 7 cm from: the old shortcut takes the straight line;
+    // with the safety clearance the shortcut may not lower the clearance below the bound.
+    const World world = cornerWorld({{Eigen::Vector3d(2.0, -2.0, -1.0), Eigen::Vector3d(3.0, -0.37, 3.0)}});
+    const std::vector<Eigen::Vector3d> input{{0, 0, 1}, {1.6, 0.25, 1}, {3.4, 0.25, 1}, {5, 0, 1}};
+    const double inputClearance = minClearance(world, input, kVehicle);
+    EXPECT_GE(inputClearance, kSafety);
+    const double bound = std::min(kSafety, inputClearance) - 0.01;
+    const double old = smoothedClearance(world, input, 0.0);
+    const double kept = smoothedClearance(world, input, kSafety);
+    EXPECT_LT(old, bound) << "the case needs a shortcut below the bound";
+    EXPECT_GE(kept, bound) << "old " << old;
+    std::cout << "shortcut: input " << inputClearance << " m, safety 0: " << old << " m, safety " << kSafety
+              << ": " << kept << " m (bound " << bound << ")\n";
 }
