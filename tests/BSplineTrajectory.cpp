@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <limits>
 #include <memory>
 #include <random>
@@ -339,7 +340,8 @@ TEST(BSplineTrajectory, StopsAMillimetreApartTakeFiniteTime)
             const BSplineTrajectory t(w, nullptr, opt, v0);
             double lower = 0.0;
             for (std::size_t i = 1; i < w.size(); ++i)
-                lower += BSplineTrajectory::restToRestLowerBound((w[i] - w[i - 1]).norm(), opt.vMax, opt.aMax);
+                lower +=
+                    BSplineTrajectory::restToRestLowerBound((w[i] - w[i - 1]).norm(), opt.vMax, opt.aMax);
             EXPECT_GE(t.duration(), 0.8 * lower);
             EXPECT_LE(t.duration(), 2.5 * lower) << "degree " << opt.degree << " jerk " << opt.limitJerk;
             EXPECT_LE(t.derivativeBounds().velocity, opt.vMax);
@@ -748,9 +750,10 @@ TEST(BSplineTrajectory, JerkLimitedJoinsOnADensePathAreBuilt)
                     // path from the start speed or fit the limits (its start flies 0.8 s before the profile
                     // takes over; docs/trajectory.md).
                     const std::string what = e.what();
-                    EXPECT_TRUE(opt.degree == 5 && opt.limitJerk) << "degree " << opt.degree
-                        << (opt.limitJerk ? " jerk-limited" : "") << " seed " << seed << " at " << fraction
-                        << " of the flight, |v0| " << v0.norm() << ", |a0| " << a0.norm() << ": " << what;
+                    EXPECT_TRUE(opt.degree == 5 && opt.limitJerk)
+                        << "degree " << opt.degree << (opt.limitJerk ? " jerk-limited" : "") << " seed "
+                        << seed << " at " << fraction << " of the flight, |v0| " << v0.norm() << ", |a0| "
+                        << a0.norm() << ": " << what;
                     EXPECT_TRUE(what.find("cannot follow the path from start speed") != std::string::npos ||
                                 what.find("no fit within the limits") != std::string::npos)
                         << what;
@@ -799,7 +802,8 @@ TEST(BSplineTrajectory, PinnedCornerFollowsTheLegsWhereEveryRoundingCollides)
         {
             EXPECT_LE(b.jerk, opt.jMax);
         }
-        // Every 10 kHz sample is on one of the legs (and so valid), and the vehicle passes the corner at rest.
+        // Every 10 kHz sample is on one of the legs (and so valid), and the vehicle passes the corner at
+        // rest.
         double offLeg = 0.0, speedAtCorner = std::numeric_limits<double>::infinity();
         for (const auto& s : t->sample(10000.0))
         {
@@ -811,6 +815,123 @@ TEST(BSplineTrajectory, PinnedCornerFollowsTheLegsWhereEveryRoundingCollides)
         }
         EXPECT_LT(offLeg, 1e-12);
         EXPECT_LT(speedAtCorner, 1e-3);
-        EXPECT_LT(t->duration(), 2.0 * (BSplineTrajectory::restToRestLowerBound(3.0, opt.vMax, opt.aMax) + 3.0));
+        EXPECT_LT(t->duration(),
+                  2.0 * (BSplineTrajectory::restToRestLowerBound(3.0, opt.vMax, opt.aMax) + 3.0));
+    }
+}
+
+namespace
+{
+ompl_mav::World boxWorld(const std::vector<ompl_mav::Box>& boxes)
+{
+    ompl_mav::World w;
+    w.name = "boxes";
+    w.lower = Vec3(-1.0, -2.0, -1.0);
+    w.upper = Vec3(6.0, 5.0, 3.0);
+    w.boxes = boxes;
+    w.tree = ompl_mav::voxelise(w, 0.05);
+    return w;
+}
+
+/** Minimum clearance (m) against the true shapes: of a polyline at 1 cm, of a trajectory at 100 Hz. */
+double polylineClearance(const ompl_mav::World& world, const std::vector<Vec3>& p)
+{
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 1; i < p.size(); ++i)
+    {
+        const int n = std::max(1, static_cast<int>(std::ceil((p[i] - p[i - 1]).norm() / 0.01)));
+        for (int j = 0; j <= n; ++j)
+            best = std::min(best, world.distanceToObstacles(p[i - 1] + (p[i] - p[i - 1]) * (double(j) / n)) -
+                                      kRadius);
+    }
+    return best;
+}
+
+double trajectoryClearance(const ompl_mav::World& world, const BSplineTrajectory& traj)
+{
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& s : traj.sample(100.0))
+        best = std::min(best, world.distanceToObstacles(s.position) - kRadius);
+    return best;
+}
+} // namespace
+
+TEST(BSplineTrajectory, SafetyClearanceIsKeptWhereThePathHadIt)
+{
+    // An L whose legs pass a box inside its corner at the safety clearance (0.1 m), or 0.45 m away: the
+    // rounded corner cuts towards the box's edge; with the safety clearance the curve keeps min(safety, the
+    // path's clearance) - 1 cm. And a path through a gap of 5 cm clearance just before its corner: the
+    // bound is then the path's own clearance. `cut` lists the option variants (optionVariants) whose fit
+    // without the option falls below the bound: the cubic and quintic (0.070, 0.068 m) at 0.45 m, the
+    // jerk-limited cubic in the gap (0.017 m).
+    constexpr double safety = 0.1;
+    const std::vector<Vec3> path{{0, 0, 1}, {3, 0, 1}, {3, 3, 1}};
+    const double half = kRadius + 0.05;
+    const auto corner = [](double face) {
+        return boxWorld({{Vec3(1.0, face, -1.0), Vec3(3.0 - face, 3.0, 3.0)}});
+    };
+    struct Case
+    {
+        std::string name;
+        ompl_mav::World world;
+        std::vector<std::size_t> cut;
+    };
+    const std::vector<Case> cases{{"corner at the margin", corner(kRadius + safety), {}},
+                                  {"corner 0.45 m away", corner(kRadius + 0.45), {0, 1}},
+                                  {"gap",
+                                   boxWorld({{Vec3(1.6, half, -1.0), Vec3(2.5, 2.0, 3.0)},
+                                             {Vec3(1.6, -2.0, -1.0), Vec3(2.5, -half, 3.0)}}),
+                                   {2}}};
+    for (const auto& [name, world, cut] : cases)
+    {
+        const auto si = ompl_mav::makeSpaceInformation(world, kRadius, 0.05);
+        const double input = polylineClearance(world, path);
+        const double bound = std::min(safety, input) - 0.01;
+        const auto variants = optionVariants();
+        for (std::size_t v = 0; v < variants.size(); ++v)
+        {
+            auto opt = variants[v];
+            const std::string what =
+                name + ", degree " + std::to_string(opt.degree) + (opt.limitJerk ? " jerk-limited" : "");
+            const BSplineTrajectory old(path, si, opt);
+            opt.safetyClearance = safety;
+            std::unique_ptr<BSplineTrajectory> kept;
+            ASSERT_NO_THROW(kept = std::make_unique<BSplineTrajectory>(path, si, opt)) << what;
+            const double before = trajectoryClearance(world, old), after = trajectoryClearance(world, *kept);
+            EXPECT_GE(after, bound) << what << ": old " << before;
+            if (std::find(cut.begin(), cut.end(), v) != cut.end())
+                EXPECT_LT(before, bound) << what << ": the case needs a fit that cuts below the bound";
+            EXPECT_LE(kept->derivativeBounds().velocity, opt.vMax);
+            EXPECT_LE(kept->derivativeBounds().acceleration, opt.aMax);
+            EXPECT_LT((kept->position(kept->duration()) - path.back()).norm(), 1e-9);
+            std::cout << what << ": path " << input << " m, safety 0: " << before << " m, safety " << safety
+                      << ": " << after << " m (bound " << bound << "), duration " << old.duration() << " / "
+                      << kept->duration() << " s\n";
+        }
+    }
+}
+
+TEST(BSplineTrajectory, SafetyClearanceNeedsACheckerWithClearance)
+{
+    // A validity checker without a clearance (a plain function): the option changes nothing.
+    const std::vector<Vec3> w{Vec3(0, 0, 5), Vec3(6, 0, 5), Vec3(6, 6, 5)};
+    const auto si = sphereWorld({{Vec3(5.2, 0.8, 5.0), 0.5}}, -2.0, 12.0);
+    BSplineTrajectory::Options opt;
+    const BSplineTrajectory plain(w, si, opt);
+    opt.safetyClearance = 0.2;
+    const BSplineTrajectory same(w, si, opt);
+    EXPECT_EQ(plain.controlPoints(), same.controlPoints());
+    for (double bad : {-0.1, std::nan(""), std::numeric_limits<double>::infinity()})
+    {
+        opt.safetyClearance = bad;
+        try
+        {
+            BSplineTrajectory t(w, si, opt);
+            FAIL() << "expected an exception for " << bad;
+        }
+        catch (const std::invalid_argument& e)
+        {
+            EXPECT_NE(std::string(e.what()).find("safetyClearance"), std::string::npos) << e.what();
+        }
     }
 }
