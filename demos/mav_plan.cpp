@@ -1,7 +1,8 @@
 // The main demo: the paper's planning pipeline once, on the embedded default world (paper-boxes, seed 0)
 // or on an OctoMap file. MultiRRTstar (N AdaptiveRRTstar on a thread pool) plans, the safest cheapest
 // candidate is selected, ILQRSmoother makes it dynamically feasible for the quadrotor and a B-spline
-// trajectory within velocity and acceleration limits is fitted to it. Prints a summary of every stage.
+// trajectory within velocity and acceleration limits is fitted to it; both keep the safety clearance
+// where the path had it. Prints a summary of every stage.
 //
 //   mav_plan [--world paper-boxes|forest] [--seed N]
 //   mav_plan --map file.bt --start x y z --goal x y z
@@ -28,6 +29,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <optional>
 
 namespace ob = ompl::base;
@@ -70,18 +72,19 @@ Options parse(int argc, char** argv)
 {
     Options o;
     po::options_description desc("mav_plan options");
-    desc.add_options()("help,h", "this help")
-        ("world", po::value(&o.world), "generated world: paper-boxes (default) or forest")
-        ("seed", po::value(&o.seed), "world seed (default 0)")
-        ("map", po::value(&o.map), "OctoMap file (.bt/.ot) instead of a generated world")
-        ("start", po::value<std::vector<double>>()->multitoken(), "start x y z (m)")
-        ("goal", po::value<std::vector<double>>()->multitoken(), "goal x y z (m)")
-        ("time", po::value(&o.time), "planning time (s, default 0.1: one planning cycle)")
-        ("instances", po::value(&o.instances), "RRT* instances (default: hardware threads)")
-        ("safety", po::value(&o.safety), "safety clearance of the selected path (m, default 0.1)")
-        ("radius", po::value(&o.radius), "vehicle radius (m, default 0.3)")
-        ("checker", po::value(&o.checker), "collision checking: fcl (default) or distance-field")
-        ("svg", po::value(&o.svg), "picture to write (default mav_plan.svg; empty for none)");
+    desc.add_options()("help,h", "this help")("world", po::value(&o.world),
+                                              "generated world: paper-boxes (default) or forest")(
+        "seed", po::value(&o.seed), "world seed (default 0)")(
+        "map", po::value(&o.map), "OctoMap file (.bt/.ot) instead of a generated world")(
+        "start", po::value<std::vector<double>>()->multitoken(),
+        "start x y z (m)")("goal", po::value<std::vector<double>>()->multitoken(), "goal x y z (m)")(
+        "time", po::value(&o.time), "planning time (s, default 0.1: one planning cycle)")(
+        "instances", po::value(&o.instances), "RRT* instances (default: hardware threads)")(
+        "safety", po::value(&o.safety),
+        "safety clearance of the selected path, kept by the smoother and the trajectory (m, default 0.1)")(
+        "radius", po::value(&o.radius), "vehicle radius (m, default 0.3)")(
+        "checker", po::value(&o.checker), "collision checking: fcl (default) or distance-field")(
+        "svg", po::value(&o.svg), "picture to write (default mav_plan.svg; empty for none)");
     po::variables_map vm;
     po::store(po::parse_command_line(argc, argv, desc), vm);
     po::notify(vm);
@@ -139,7 +142,8 @@ std::string refusal(const char* what, const Eigen::Vector3d& p, const ompl_mav::
     for (int a = 0; a < 3; ++a)
         s[a] = p[a];
     if (!checker.isValid(s.get()))
-        return std::string(what) + " " + where + " is inside an obstacle (or within the vehicle radius of one)";
+        return std::string(what) + " " + where +
+               " is inside an obstacle (or within the vehicle radius of one)";
     return "";
 }
 
@@ -148,7 +152,8 @@ double seconds(std::chrono::steady_clock::time_point since)
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
-std::vector<Eigen::Vector3d> pointsOf(const og::PathGeometric& path, const ompl_mav::OctoMapValidityChecker& checker)
+std::vector<Eigen::Vector3d> pointsOf(const og::PathGeometric& path,
+                                      const ompl_mav::OctoMapValidityChecker& checker)
 {
     std::vector<Eigen::Vector3d> points;
     for (std::size_t i = 0; i < path.getStateCount(); ++i)
@@ -165,7 +170,23 @@ double minClearance(const og::PathGeometric& path, const ompl_mav::OctoMapValidi
         c = std::min(c, checker.clearance(s));
     return c;
 }
-}  // namespace
+
+/** Least clearance (m) of the trajectory's samples at `rate` Hz. */
+double minClearance(const ompl_mav::BSplineTrajectory& trajectory,
+                    const ompl_mav::OctoMapValidityChecker& checker, const ob::SpaceInformationPtr& si,
+                    double rate)
+{
+    ob::ScopedState<ob::RealVectorStateSpace> s(si->getStateSpace());
+    double c = std::numeric_limits<double>::infinity();
+    for (const auto& sample : trajectory.sample(rate))
+    {
+        for (int a = 0; a < 3; ++a)
+            s[a] = sample.position[a];
+        c = std::min(c, checker.clearance(s.get()));
+    }
+    return c;
+}
+} // namespace
 
 int main(int argc, char** argv)
 {
@@ -185,9 +206,11 @@ int main(int argc, char** argv)
     {
         auto t0 = std::chrono::steady_clock::now();
         const ompl_mav::World world = loadWorld(o);
-        const auto si = ompl_mav::makeSpaceInformation(world, o.radius, 0.05, ompl_mav::parseCollisionBackend(o.checker));
+        const auto si =
+            ompl_mav::makeSpaceInformation(world, o.radius, 0.05, ompl_mav::parseCollisionBackend(o.checker));
         const double setupTime = seconds(t0);
-        const auto& checker = static_cast<const ompl_mav::OctoMapValidityChecker&>(*si->getStateValidityChecker());
+        const auto& checker =
+            static_cast<const ompl_mav::OctoMapValidityChecker&>(*si->getStateValidityChecker());
         for (const auto& [what, p] : {std::pair{"start", world.start}, std::pair{"goal", world.goal}})
         {
             const std::string why = refusal(what, p, world, checker, si);
@@ -200,8 +223,8 @@ int main(int argc, char** argv)
         std::printf("world %s: bounds (%.1f, %.1f, %.1f)-(%.1f, %.1f, %.1f) m, %zu OcTree leaves at %.2f m, "
                     "checker %s (set-up %.3f s)\n",
                     world.name.c_str(), world.lower.x(), world.lower.y(), world.lower.z(), world.upper.x(),
-                    world.upper.y(), world.upper.z(), world.tree->getNumLeafNodes(), world.tree->getResolution(),
-                    o.checker.c_str(), setupTime);
+                    world.upper.y(), world.upper.z(), world.tree->getNumLeafNodes(),
+                    world.tree->getResolution(), o.checker.c_str(), setupTime);
 
         auto pdef = std::make_shared<ob::ProblemDefinition>(si);
         ob::ScopedState<ob::RealVectorStateSpace> start(si->getStateSpace()), goal(si->getStateSpace());
@@ -226,8 +249,9 @@ int main(int argc, char** argv)
         for (std::size_t i = 0; i < candidates.size(); ++i)
         {
             const auto& c = candidates[i];
-            std::printf("  candidate %zu (instance %u): cost %.3f m, %s, clearance %.3f m%s%s\n", i, c.instance, c.cost,
-                        c.exact ? "reaches the goal" : "approximate", c.clearance, c.safe ? ", safe" : ", too close",
+            std::printf("  candidate %zu (instance %u): cost %.3f m, %s, clearance %.3f m%s%s\n", i,
+                        c.instance, c.cost, c.exact ? "reaches the goal" : "approximate", c.clearance,
+                        c.safe ? ", safe" : ", too close",
                         static_cast<int>(i) == planner->selectedIndex() ? "  <- selected" : "");
         }
         if (planner->selectedIndex() < 0 || !pdef->hasSolution())
@@ -247,23 +271,31 @@ int main(int argc, char** argv)
                                 "candidate " + std::to_string(i), 0.7);
         svg.addPolyline(pointsOf(path, checker), "#ff7f0e", 2.0, "selected");
         std::printf("selected: %zu waypoints, length %.3f m (straight line %.3f m), min clearance %.3f m\n",
-                    path.getStateCount(), path.length(), (world.goal - world.start).norm(), minClearance(path, checker));
+                    path.getStateCount(), path.length(), (world.goal - world.start).norm(),
+                    minClearance(path, checker));
 
         t0 = std::chrono::steady_clock::now();
         ompl_mav::ILQRSmoother smoother(si);
+        smoother.setSafetyClearance(o.safety);
         const bool changed = smoother.smooth(path, ob::timedPlannerTerminationCondition(1.0));
         const double smoothTime = seconds(t0);
-        std::printf("smooth: iLQR, %.3f s, %zu of %zu windows accepted, %u iterations; %zu states, length %.3f m, "
-                    "min clearance %.3f m%s\n",
-                    smoothTime, smoother.acceptedWindows(), smoother.windows().size(), smoother.totalIterations(),
-                    path.getStateCount(), path.length(), minClearance(path, checker), changed ? "" : " (unchanged)");
+        std::printf(
+            "smooth: iLQR, %.3f s, %zu of %zu windows accepted, %u iterations; %zu states, length %.3f m, "
+            "min clearance %.3f m%s\n",
+            smoothTime, smoother.acceptedWindows(), smoother.windows().size(), smoother.totalIterations(),
+            path.getStateCount(), path.length(), minClearance(path, checker), changed ? "" : " (unchanged)");
 
         t0 = std::chrono::steady_clock::now();
-        const ompl_mav::BSplineTrajectory trajectory(path);
+        ompl_mav::BSplineTrajectoryOptions trajectoryOptions;
+        trajectoryOptions.safetyClearance = o.safety;
+        const ompl_mav::BSplineTrajectory trajectory(path, trajectoryOptions);
         const double trajectoryTime = seconds(t0);
         const auto bounds = trajectory.derivativeBounds();
-        std::printf("trajectory: B-spline, %.3f s to fit, duration %.2f s, |v| <= %.2f m/s, |a| <= %.2f m/s^2\n",
-                    trajectoryTime, trajectory.duration(), bounds.velocity, bounds.acceleration);
+        std::printf(
+            "trajectory: B-spline, %.3f s to fit, duration %.2f s, |v| <= %.2f m/s, |a| <= %.2f m/s^2, "
+            "min clearance %.3f m (100 Hz samples; smoothed path %.3f m)\n",
+            trajectoryTime, trajectory.duration(), bounds.velocity, bounds.acceleration,
+            minClearance(trajectory, checker, si, 100.0), minClearance(path, checker));
         std::vector<Eigen::Vector3d> flown;
         for (const auto& sample : trajectory.sample(20.0))
             flown.push_back(sample.position);
@@ -276,8 +308,8 @@ int main(int argc, char** argv)
             svg.write(o.svg);
             std::printf("picture: %s\n", o.svg.c_str());
         }
-        std::printf("stage times: set-up %.3f s, plan %.3f s, smooth %.3f s, trajectory %.3f s\n", setupTime, planTime,
-                    smoothTime, trajectoryTime);
+        std::printf("stage times: set-up %.3f s, plan %.3f s, smooth %.3f s, trajectory %.3f s\n", setupTime,
+                    planTime, smoothTime, trajectoryTime);
         return status == ob::PlannerStatus::EXACT_SOLUTION ? 0 : 1;
     }
     catch (const std::exception& e)
