@@ -88,7 +88,7 @@ double SmoothingCost::obstacleCost(std::size_t k, const Eigen::Vector3d& p) cons
     {
         const double d = (p - near.points[i]).norm() - radius_;
         c += std::exp(-weights_.obstacleSharpness * d);
-        if (d < safety_)
+        if (safety_ > 0.0 && d < safety_)
             band += (safety_ - d) * (safety_ - d);
     }
     return weights_.obstacle * c + 0.5 * weights_.safetyBand * band;
@@ -136,7 +136,7 @@ void SmoothingCost::runningDerivatives(std::size_t k, const State& x, const Cont
         double slope = a * e, curvature = a * a * e;
         // The safety band, 1/2 B (safety - d)^2 inside it: gradient -B (safety - d) n, Hessian B n n'.
         const double depth = safety_ - (dist - radius_);
-        if (depth > 0.0)
+        if (safety_ > 0.0 && depth > 0.0)
         {
             slope += weights_.safetyBand * depth;
             curvature += weights_.safetyBand;
