@@ -173,12 +173,13 @@ int main(int argc, char** argv)
     SmoothingCost::Weights weights;
     double speed = 1.0, dt = 0.0; // 0: the smoother's default
     unsigned substeps = 0;        // 0: the smoother's default
-    double maxHalfLength = 0.0; // 0: the smoother's default
+    double maxHalfLength = 0.0;   // 0: the smoother's default
     std::string plannerName = "adaptive";
     std::string pathsFile, dumpFile;
     bool curvedJoins = true, trackingGuess = true;
     unsigned subdivisions = 1;
     bool defaultDistance = false; // the default configuration builds its own obstacle distances (timed)
+    double safety = 0.0;          // m, ILQRSmoother::setSafetyClearance of both configurations
     double tolerance = ILQRSolver::Options{}.relativeTolerance;
     int maxIterations = static_cast<int>(ILQRSolver::Options{}.maxIterations);
     for (int i = 1; i < argc; ++i)
@@ -226,6 +227,10 @@ int main(int argc, char** argv)
             subdivisions = static_cast<unsigned>(std::atoi(argv[++i]));
         else if (a == "--default-distance" && i + 1 < argc)
             defaultDistance = std::atoi(argv[++i]) != 0;
+        else if (a == "--safety" && i + 1 < argc)
+            safety = std::atof(argv[++i]);
+        else if (a == "--safety-band" && i + 1 < argc)
+            weights.safetyBand = std::atof(argv[++i]);
         else if (a == "--paths" && i + 1 < argc)
             pathsFile = argv[++i];
         else if (a == "--dump" && i + 1 < argc)
@@ -246,8 +251,10 @@ int main(int argc, char** argv)
                 "[--position-weight w] "
                 "[--velocity-weight w] [--attitude-weight w] [--rate-weight w] [--control-weight w] "
                 "[--obstacle-weight q] [--obstacle-sharpness a] [--obstacle-cutoff m] [--tolerance t] "
-                "[--max-iterations n] [--speed m/s] [--dt s] [--substeps n] [--max-half-length m] [--curved-joins 0|1] [--tracking-guess 0|1] "
-                "[--subdivisions n] [--default-distance 0|1] [--paths FILE] [--dump FILE]\n",
+                "[--max-iterations n] [--speed m/s] [--dt s] [--substeps n] [--max-half-length m] "
+                "[--curved-joins 0|1] [--tracking-guess 0|1] "
+                "[--subdivisions n] [--default-distance 0|1] [--safety m] [--safety-band B] [--paths FILE] "
+                "[--dump FILE]\n",
                 argv[0]);
             return 2;
         }
@@ -322,7 +329,8 @@ int main(int argc, char** argv)
                     planner = std::make_shared<AdaptiveRRTstar>(si);
                 planner->setProblemDefinition(pdef);
                 planner->setup();
-                const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(planTime));
+                const ob::PlannerStatus status =
+                    planner->solve(ob::timedPlannerTerminationCondition(planTime));
                 if (status != ob::PlannerStatus::EXACT_SOLUTION)
                     continue;
                 input = *pdef->getSolutionPath()->as<og::PathGeometric>();
@@ -385,6 +393,7 @@ int main(int argc, char** argv)
                 smoother.setOutputSubsteps(substeps);
             smoother.setCurvedJoins(curvedJoins);
             smoother.setTrackingGuess(trackingGuess);
+            smoother.setSafetyClearance(safety);
             ILQRSolver::Options options = smoother.getSolverOptions();
             options.relativeTolerance = tolerance;
             options.maxIterations = static_cast<unsigned>(maxIterations);
@@ -461,6 +470,7 @@ int main(int argc, char** argv)
                 second.setTrackingGuess(trackingGuess);
                 second.setSolverOptions(smoother.getSolverOptions());
                 second.setShortcutFirst(true);
+                second.setSafetyClearance(safety);
                 second.setShortcutSubdivisions(subdivisions);
                 const auto s0 = std::chrono::steady_clock::now();
                 const std::clock_t sc0 = std::clock();
@@ -536,20 +546,21 @@ int main(int argc, char** argv)
         row("ILQRSmoother, default (shortcut first)", r.ilqrShortcut);
         row("smoothBSpline", r.bspline);
     }
-    std::printf(
-        "\n| world | configuration | windows | accepted | iterations/window median (p95) | max rotor force (N) | "
-        "forces within [0, 2.5] N | InstanceMap build median (ms) | boxes median |\n"
-        "|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("\n| world | configuration | windows | accepted | iterations/window median (p95) | max rotor "
+                "force (N) | "
+                "forces within [0, 2.5] N | InstanceMap build median (ms) | boxes median |\n"
+                "|---|---|---|---|---|---|---|---|---|\n");
     for (const auto& r : results)
     {
-        std::printf("| %s | no shortcut | %zu | %.1f %% | %.0f (%.0f) | %.3f | %s | %.1f | %.0f |\n", r.kind.c_str(),
-                    r.windows, r.windows ? 100.0 * r.accepted / r.windows : 0.0,
+        std::printf("| %s | no shortcut | %zu | %.1f %% | %.0f (%.0f) | %.3f | %s | %.1f | %.0f |\n",
+                    r.kind.c_str(), r.windows, r.windows ? 100.0 * r.accepted / r.windows : 0.0,
                     quantile(r.iterationsPerWindow, 0.5), quantile(r.iterationsPerWindow, 0.95), r.maxForce,
                     r.forcesWithinBounds ? "yes" : "NO", quantile(r.mapMs, 0.5), quantile(r.mapBoxes, 0.5));
         std::printf("| %s | default (shortcut first) | %zu | %.1f %% | %.0f (%.0f) | (both) | (both) | | |\n",
                     r.kind.c_str(), r.windowsShortcut,
                     r.windowsShortcut ? 100.0 * r.acceptedShortcut / r.windowsShortcut : 0.0,
-                    quantile(r.iterationsPerWindowShortcut, 0.5), quantile(r.iterationsPerWindowShortcut, 0.95));
+                    quantile(r.iterationsPerWindowShortcut, 0.5),
+                    quantile(r.iterationsPerWindowShortcut, 0.95));
     }
 
     std::printf("\niLQR iteration time (paper-boxes world 0, corner window, obstacle term on, default "
