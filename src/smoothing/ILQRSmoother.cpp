@@ -423,6 +423,10 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
     std::vector<std::size_t> kept(points.size());
     for (std::size_t i = 0; i < kept.size(); ++i)
         kept[i] = i;
+    // With a safety clearance and the shortcut: for each kept chord kept[k] -> kept[k + 1], the least
+    // clearance (at most the safety clearance) of the input segments it replaces (-inf: not known, the
+    // chord is an input segment).
+    std::vector<double> chordInputClearance;
     const bool band = safety_ > 0.0 && weights_.safetyBand > 0.0;
     activeDistance_ = weights_.obstacle > 0.0 || band ? prepareDistance() : nullptr;
 
@@ -516,9 +520,17 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
                 while (far + 1 < points.size() && extend() &&
                        si_->checkMotion(input.getState(from), input.getState(far + 1)))
                     ++far;
+            if (keepClearance)
+            {
+                least = segmentClearance[from];
+                for (std::size_t k = from + 1; k < far; ++k)
+                    least = std::min(least, segmentClearance[k]);
+                chordInputClearance.push_back(least);
+            }
             kept.push_back(far);
         }
     }
+    chordInputClearance.resize(kept.size() - 1, -std::numeric_limits<double>::infinity());
     const std::size_t n = kept.size();
     {
         std::vector<Eigen::Vector3d> reduced(n);
@@ -689,11 +701,16 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
             for (unsigned k = 0; k < steps; ++k)
                 guess[k] = Control::Constant(length * k / steps < h1 ? forceIn : forceOut);
 
-        // The clearance the window must keep: min(safety, its input polyline's) minus the tolerance.
+        // The clearance the window must keep: min(safety, its input polyline's) minus the tolerance, where
+        // the shortcut made that polyline, at least the least clearance of the input segments its two
+        // chords replace (the shortcut kept that minus the tolerance), so the bound never falls below
+        // min(safety, the input's least clearance) minus the tolerance, and the input the window keeps
+        // when rejected meets it.
         const double clearanceBound =
             keepClearance
-                ? std::min(segmentClearanceMinimum(a, points[i], safety_, clearanceStep, clearance),
-                           segmentClearanceMinimum(points[i], b, safety_, clearanceStep, clearance)) -
+                ? std::max(std::min(segmentClearanceMinimum(a, points[i], safety_, clearanceStep, clearance),
+                                    segmentClearanceMinimum(points[i], b, safety_, clearanceStep, clearance)),
+                           std::min(chordInputClearance[i - 1], chordInputClearance[i])) -
                       clearanceTolerance
                 : 0.0;
         const Control hover = Control::Constant(model.hoverForce());

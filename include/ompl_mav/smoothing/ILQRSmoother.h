@@ -52,7 +52,8 @@ class OctoMapValidityChecker;
  * end is within `snapTolerance` of the window's end point (which replaces the last state, so windows
  * join exactly), and, with a safety clearance s > 0 (setSafetyClearance), the clearance along the whole
  * output (its states and the straight motions between them) is at least min(s, m) - 0.01 m, m the
- * minimum clearance of the window's input polyline. Otherwise the window is retried with stiffer tracking
+ * minimum clearance of the window's input polyline (where the shortcut made it, at least that of the input
+ * segments its two chords replace). Otherwise the window is retried with stiffer tracking
  * (position weight times 10), up to `maxAttempts` solves, and then keeps its input; windows() says which.
  *
  * By default (setShortcutFirst) waypoints that a valid straight motion can skip are dropped first, and the
