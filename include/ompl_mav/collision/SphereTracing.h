@@ -54,9 +54,9 @@ double sphereTraceFreeFraction(const Eigen::Vector3d& a, const Eigen::Vector3d& 
 /**
  * min(cap, the least of clearance(p) over the segment a-b) (m, clearance(p) any 1-Lipschitz clearance of
  * the vehicle at p). A walk from a that jumps, from a point of clearance c, by c - m (m the least
- * clearance seen so far, at most cap): nothing it jumps over is below m. Where c - m < `minStep` (m) it
- * steps by minStep, so the result may exceed the true minimum by at most minStep / 2. b is always
- * sampled. A non-finite segment returns -inf. Allocates nothing.
+ * clearance seen so far, at most cap): nothing it jumps over is below m, and it ends once such a jump
+ * reaches b. Where c - m < `minStep` (m) it steps by minStep, so the result may exceed the true minimum
+ * by at most minStep / 2. A non-finite segment returns -inf. Allocates nothing.
  */
 template <class Clearance>
 double segmentClearanceMinimum(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double cap, double minStep,
@@ -72,7 +72,7 @@ double segmentClearanceMinimum(const Eigen::Vector3d& a, const Eigen::Vector3d& 
         const Eigen::Vector3d p = length > 0.0 ? Eigen::Vector3d(a + (travelled / length) * d) : a;
         const double c = clearance(p);
         m = std::min(m, c);
-        if (travelled >= length)
+        if (travelled + (c - m) >= length)
             return m;
         travelled = std::min(length, travelled + std::max(c - m, minStep));
     }
