@@ -862,8 +862,8 @@ TEST(BSplineTrajectory, SafetyClearanceIsKeptWhereThePathHadIt)
     // rounded corner cuts towards the box's edge; with the safety clearance the curve keeps min(safety, the
     // path's clearance) - 1 cm. And a path through a gap of 5 cm clearance just before its corner: the
     // bound is then the path's own clearance. `cut` lists the option variants (optionVariants) whose fit
-    // without the option falls below the bound: the cubic and quintic (0.070, 0.068 m) at 0.45 m, the
-    // jerk-limited cubic in the gap (0.017 m).
+    // without the option falls below the bound with the FCL checker: the cubic and quintic (0.070, 0.068 m)
+    // at 0.45 m, the jerk-limited cubic in the gap (0.017 m).
     constexpr double safety = 0.1;
     const std::vector<Vec3> path{{0, 0, 1}, {3, 0, 1}, {3, 3, 1}};
     const double half = kRadius + 0.05;
@@ -882,31 +882,40 @@ TEST(BSplineTrajectory, SafetyClearanceIsKeptWhereThePathHadIt)
                                    boxWorld({{Vec3(1.6, half, -1.0), Vec3(2.5, 2.0, 3.0)},
                                              {Vec3(1.6, -2.0, -1.0), Vec3(2.5, -half, 3.0)}}),
                                    {2}}};
-    for (const auto& [name, world, cut] : cases)
+    // Both checkers: the FCL one (the OcTree's exact distance) and the distance field's.
+    for (const auto backend : {ompl_mav::CollisionBackend::Fcl, ompl_mav::CollisionBackend::DistanceField})
     {
-        const auto si = ompl_mav::makeSpaceInformation(world, kRadius, 0.05);
-        const double input = polylineClearance(world, path);
-        const double bound = std::min(safety, input) - 0.01;
-        const auto variants = optionVariants();
-        for (std::size_t v = 0; v < variants.size(); ++v)
+        for (const auto& [name, world, cut] : cases)
         {
-            auto opt = variants[v];
-            const std::string what =
-                name + ", degree " + std::to_string(opt.degree) + (opt.limitJerk ? " jerk-limited" : "");
-            const BSplineTrajectory old(path, si, opt);
-            opt.safetyClearance = safety;
-            std::unique_ptr<BSplineTrajectory> kept;
-            ASSERT_NO_THROW(kept = std::make_unique<BSplineTrajectory>(path, si, opt)) << what;
-            const double before = trajectoryClearance(world, old), after = trajectoryClearance(world, *kept);
-            EXPECT_GE(after, bound) << what << ": old " << before;
-            if (std::find(cut.begin(), cut.end(), v) != cut.end())
-                EXPECT_LT(before, bound) << what << ": the case needs a fit that cuts below the bound";
-            EXPECT_LE(kept->derivativeBounds().velocity, opt.vMax);
-            EXPECT_LE(kept->derivativeBounds().acceleration, opt.aMax);
-            EXPECT_LT((kept->position(kept->duration()) - path.back()).norm(), 1e-9);
-            std::cout << what << ": path " << input << " m, safety 0: " << before << " m, safety " << safety
-                      << ": " << after << " m (bound " << bound << "), duration " << old.duration() << " / "
-                      << kept->duration() << " s\n";
+            const bool fcl = backend == ompl_mav::CollisionBackend::Fcl;
+            const auto si = ompl_mav::makeSpaceInformation(world, kRadius, 0.05, backend);
+            const double input = polylineClearance(world, path);
+            const double bound = std::min(safety, input) - 0.01;
+            const auto variants = optionVariants();
+            for (std::size_t v = 0; v < variants.size(); ++v)
+            {
+                auto opt = variants[v];
+                const std::string what = name + ", degree " + std::to_string(opt.degree) +
+                                         (opt.limitJerk ? " jerk-limited" : "") +
+                                         (fcl ? "" : ", distance field");
+                const BSplineTrajectory old(path, si, opt);
+                opt.safetyClearance = safety;
+                std::unique_ptr<BSplineTrajectory> kept;
+                ASSERT_NO_THROW(kept = std::make_unique<BSplineTrajectory>(path, si, opt)) << what;
+                const double before = trajectoryClearance(world, old),
+                             after = trajectoryClearance(world, *kept);
+                EXPECT_GE(after, bound) << what << ": old " << before;
+                if (fcl && std::find(cut.begin(), cut.end(), v) != cut.end())
+                {
+                    EXPECT_LT(before, bound) << what << ": the case needs a fit that cuts below the bound";
+                }
+                EXPECT_LE(kept->derivativeBounds().velocity, opt.vMax);
+                EXPECT_LE(kept->derivativeBounds().acceleration, opt.aMax);
+                EXPECT_LT((kept->position(kept->duration()) - path.back()).norm(), 1e-9);
+                std::cout << what << ": path " << input << " m, safety 0: " << before << " m, safety "
+                          << safety << ": " << after << " m (bound " << bound << "), duration "
+                          << old.duration() << " / " << kept->duration() << " s\n";
+            }
         }
     }
 }

@@ -753,9 +753,9 @@ constexpr double kVehicle = 0.3;
 /** Smooths `input` in `world` with the given safety clearance; returns the brute-force minimum clearance
  *  of the result (true shapes, 1 cm samples) and checks its validity. */
 double smoothedClearance(const World& world, const std::vector<Eigen::Vector3d>& input, double safety,
-                         std::size_t* accepted = nullptr)
+                         std::size_t* accepted = nullptr, CollisionBackend backend = CollisionBackend::Fcl)
 {
-    auto si = makeSpaceInformation(world, kVehicle, 0.05);
+    auto si = makeSpaceInformation(world, kVehicle, 0.05, backend);
     og::PathGeometric path = makePath(si, input);
     EXPECT_TRUE(path.check());
     ILQRSmoother smoother(si);
@@ -792,6 +792,12 @@ TEST(ILQRSmoother, SafetyClearanceKeptAtACornerTheOldSmootherCuts)
         const double kept = smoothedClearance(world, input, kSafety, &acceptedNew);
         EXPECT_GE(kept, bound) << "extra " << extra << ", old " << old;
         EXPECT_EQ(acceptedNew, 1u) << "extra " << extra << ": the corner should still be smoothed";
+        // The same with the distance-field checker (FastSphereValidityChecker's clearance).
+        std::size_t acceptedField = 0;
+        const double field =
+            smoothedClearance(world, input, kSafety, &acceptedField, CollisionBackend::DistanceField);
+        EXPECT_GE(field, bound) << "extra " << extra << ", distance field";
+        EXPECT_EQ(acceptedField, 1u) << "extra " << extra << ", distance field";
         if (extra > 0.0)
         {
             EXPECT_EQ(acceptedOld, 1u);
