@@ -337,6 +337,47 @@ TEST(ReplannerSettings, BadSettingsAreRefusedByName)
     s = smallWorld();
     s.upper.x() = s.lower.x();
     EXPECT_THROW(Replanner{s}, std::invalid_argument);
+    s = smallWorld();
+    s.objective = "safest";
+    EXPECT_THROW(Replanner{s}, std::invalid_argument);
+    s.objective = "clearance";
+    s.safetyClearance = 0.0;
+    EXPECT_THROW(Replanner{s}, std::invalid_argument);
+}
+
+// With the clearance objective (over the instance map) the first plan passes a box beside the straight line
+// with the safety clearance beyond the planning margin (less 5 cm for the smoothing); the length objective's
+// plan passes nearer.
+TEST_F(ReplannerTest, TheClearanceObjectiveKeepsItsMarginFromABoxBesideTheWay)
+{
+    addBox(tree, {3.0, -1.0, 0.0}, {4.0, 0.05, 2.0}); // its face 0.05 m from the line y = 0.3 + 0.05
+    double clearance[2] = {0.0, 0.0};
+    for (int k = 0; k < 2; ++k)
+    {
+        ReplannerSettings s = smallWorld();
+        s.objective = k == 0 ? "length" : "clearance";
+        Replanner r(s);
+        r.onOdometry(0.0, at({1.0, 0.4, 1.0}));
+        r.onMap(0.0, tree);
+        ASSERT_TRUE(r.setGoal(0.0, {6.0, 0.4, 1.0}));
+        r.step(0.0);
+        ASSERT_GE(r.transitions().size(), 2u);
+        ASSERT_TRUE(has(r.transitions()[1], ReplannerState::Gen, ReplannerState::Exec, "success"))
+            << r.transitions()[1].reason;
+        // the planned trajectory's clearance from the box, brute force at 5 ms (<= 5 mm at 1 m/s)
+        double c = std::numeric_limits<double>::infinity();
+        for (double t = 0.0; t < 30.0; t += 0.005)
+        {
+            const Eigen::Vector3d p = r.desired(t).odometry.position;
+            const Eigen::Vector3d q =
+                p.cwiseMax(Eigen::Vector3d(3.0, -1.0, 0.0)).cwiseMin(Eigen::Vector3d(4.0, 0.05, 2.0));
+            c = std::min(c, (p - q).norm() - s.robotRadius);
+        }
+        clearance[k] = c;
+    }
+    const ReplannerSettings s = smallWorld();
+    EXPECT_GT(clearance[1], s.planningMargin + s.safetyClearance - 0.05);
+    EXPECT_LT(clearance[0], clearance[1]) << "the length objective stays nearer the box";
 }
 
 TEST_F(ReplannerTest, FromRestTheVehicleFirstTurnsToFaceItsWayOut)
