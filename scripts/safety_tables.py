@@ -4,7 +4,9 @@
     scripts/safety_tables.py results/safety-forest --reference results/reference-forest [--safety 0.1]
 
 Each directory's .log files are loaded with ompl_benchmark_statistics into DIR.db (Planner Arena's format).
-Per checker and planner:
+Worlds whose start or goal is closer than the safety clearance (the experiments' start_clearance and
+goal_clearance, or --skip-worlds for logs without them) have no safe path and are left out. Per checker and
+planner:
 - safe: runs whose selected path reaches the goal (no approximate solution) and keeps the safety clearance
   over its whole length (`solution keeps safety`, the dense check), of all runs;
 - min clearance: the lowest `solution min clearance` over the runs, and its 1st percentile;
@@ -20,14 +22,21 @@ import sys
 from collision_ratios import statistics_db
 
 
-def runs(directory):
+def runs(directory, skip=()):
     con, _ = statistics_db(directory)
+    columns = [r[1] for r in con.execute("PRAGMA table_info(experiments)")]
+    # Worlds whose start or goal is closer than the safety clearance have no safe path (logs that record it).
+    ends = ("e.start_clearance >= e.safety_clearance AND e.goal_clearance >= e.safety_clearance"
+            if "start_clearance" in columns else "1")
     rows = con.execute(
         "SELECT e.checker, p.name, e.world_seed, r.approximate_solution, r.solved, r.solution_length, "
         "r.solution_min_clearance, r.solution_keeps_safety FROM runs r "
-        "JOIN plannerConfigs p ON r.plannerid = p.id JOIN experiments e ON r.experimentid = e.id").fetchall()
+        "JOIN plannerConfigs p ON r.plannerid = p.id JOIN experiments e ON r.experimentid = e.id "
+        "WHERE " + ends).fetchall()
     out = {}
     for checker, planner, world, approximate, solved, length, clearance, keeps in rows:
+        if int(world) in skip:
+            continue
         name = planner.replace("geometric_", "")
         out.setdefault((checker, name), []).append(
             {"world": int(world), "exact": bool(solved) and not approximate, "length": length,
@@ -56,10 +65,14 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("directory")
     parser.add_argument("--reference", required=True, help="directory of the 10 s length-objective runs")
+    parser.add_argument("--skip-worlds", type=int, nargs="*", default=[],
+                        help="world seeds with no safe path (start or goal closer than the safety clearance), "
+                             "for logs that do not record the ends' clearances")
     args = parser.parse_args()
-    data = runs(args.directory)
+    data = runs(args.directory, set(args.skip_worlds))
     cstar = reference(args.reference)
-    print(f"{args.directory}: c* from {args.reference} ({len(cstar)} worlds)")
+    print(f"{args.directory}: c* from {args.reference} ({len(cstar)} worlds)"
+          + (f", worlds {args.skip_worlds} left out" if args.skip_worlds else ""))
     print("| checker | planner | safe exact | min clearance (m) | p1 clearance (m) | length / c* | gap to c* (m) "
           "| gap / single's |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")

@@ -149,12 +149,13 @@ TEST_F(MavBenchmarkLog, RecordsTheSelectedPathsClearance)
     ASSERT_EQ(logs.size(), 1u);
     const std::string rows = query(
         logs,
-        "print(c.execute('select objective, safety_clearance from experiments').fetchone())\n"
+        "print(c.execute('select objective, safety_clearance, start_clearance > 0, goal_clearance > 0 "
+        "from experiments').fetchone())\n"
         "for row in c.execute('select count(*), sum(r.solution_min_clearance <= r.solution_clearance + "
         "1e-9), "
         "sum((r.solution_min_clearance >= 0.1) = r.solution_keeps_safety), sum(r.solved) from runs r'):\n"
         "    print(row)\n");
-    EXPECT_NE(rows.find("('clearance', 0.1)"), std::string::npos) << rows;
+    EXPECT_NE(rows.find("('clearance', 0.1, 1, 1)"), std::string::npos) << rows;
     EXPECT_NE(rows.find("(4, 4, 4, 4)"), std::string::npos) << rows;
 }
 

@@ -379,6 +379,15 @@ std::vector<std::string> runBenchmark(const BenchmarkConfig& file, bool progress
             benchmark.addExperimentParameter("objective", "TEXT", config.objective);
             const double safety = config.safetyClearance.value_or(0.1);
             benchmark.addExperimentParameter("safety_clearance", "REAL", realString(safety));
+            if (checker)
+            {
+                // No path keeps more clearance than its ends have: worlds where the start or the goal is
+                // closer than safety_clearance have no safe path.
+                benchmark.addExperimentParameter("start_clearance", "REAL",
+                                                 realString(checker->clearance(start.get())));
+                benchmark.addExperimentParameter("goal_clearance", "REAL",
+                                                 realString(checker->clearance(goal.get())));
+            }
             if (config.scanNoise > 0.0)  // only then, so that logs without noise keep their columns
                 benchmark.addExperimentParameter("scan_noise", "REAL", realString(config.scanNoise));
             for (const ob::PlannerPtr& planner : makeConfigPlanners(config, si, world))
