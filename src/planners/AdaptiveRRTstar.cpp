@@ -1,5 +1,7 @@
 #include <ompl_mav/planners/AdaptiveRRTstar.h>
 
+#include <ompl_mav/sampling/GuidePath.h>
+
 #include <ompl/base/PlannerData.h>
 #include <ompl/base/goals/GoalRegion.h>
 #include <ompl/base/goals/GoalSampleableRegion.h>
@@ -46,6 +48,13 @@ constexpr unsigned kBoundRedraws = 16;
 constexpr unsigned kFreePathProbes = 64;
 constexpr double kFreePathProbeRanges = 4.0;
 constexpr unsigned kFreePathStartTries = 10;
+// Guide (see the class comment): the search's budget of validity checks per attempt; the share of guide
+// samples drawn around the frontier before the first solution, and how many pieces past the frontier that
+// window reaches; the grid offset is drawn in [0, resolution) per axis.
+constexpr std::size_t kGuideMaxChecks = 400000;
+constexpr double kGuideFrontierShare = 0.5;
+constexpr std::size_t kGuideFrontierAhead = 2;
+constexpr double kGuideProgressFraction = 0.25;
 // Default range as a fraction of the space's maximum extent (1.7 m in paper-boxes, 2.3 m in forest).
 constexpr double kDefaultRangeFraction = 0.05;
 } // namespace
@@ -84,6 +93,14 @@ AdaptiveRRTstar::AdaptiveRRTstar(const ob::SpaceInformationPtr& si) : ob::Planne
                        &AdaptiveRRTstar::getInformedSampling, "0,1");
     declareParam<bool>("ompl_k_constant", this, &AdaptiveRRTstar::setOmplKConstant,
                        &AdaptiveRRTstar::getOmplKConstant, "0,1");
+
+    declareParam<bool>("guide", this, &AdaptiveRRTstar::setGuide, &AdaptiveRRTstar::getGuide, "0,1");
+    declareParam<double>("guide_resolution", this, &AdaptiveRRTstar::setGuideResolution,
+                         &AdaptiveRRTstar::getGuideResolution, "0.05:0.05:10.");
+    declareParam<double>("guide_radius", this, &AdaptiveRRTstar::setGuideRadius,
+                         &AdaptiveRRTstar::getGuideRadius, "0.1:0.1:100.");
+    declareParam<unsigned>("guide_stall_iterations", this, &AdaptiveRRTstar::setGuideStallIterations,
+                           &AdaptiveRRTstar::getGuideStallIterations, "0:1:100000");
 
     addPlannerProgressProperty("iterations INTEGER", [this] { return std::to_string(iterations()); });
     addPlannerProgressProperty("best cost REAL", [this] { return ompl::toString(bestCostValue()); });
@@ -162,6 +179,115 @@ void AdaptiveRRTstar::setNeighbourRadiusFactor(double factor)
         throw std::invalid_argument("AdaptiveRRTstar: neighbour_radius_factor must be finite and >= 0, got " +
                                     std::to_string(factor));
     neighbourRadiusFactor_ = factor;
+}
+
+void AdaptiveRRTstar::setGuideResolution(double resolution)
+{
+    if (!(resolution > 0.0) || !std::isfinite(resolution))
+        throw std::invalid_argument(getName() + ": guide_resolution must be positive and finite, got " +
+                                    std::to_string(resolution));
+    guideResolution_ = resolution;
+}
+
+void AdaptiveRRTstar::setGuideRadius(double radius)
+{
+    if (!(radius > 0.0) || !std::isfinite(radius))
+        throw std::invalid_argument(getName() + ": guide_radius must be positive and finite, got " +
+                                    std::to_string(radius));
+    guideRadius_ = radius;
+}
+
+void AdaptiveRRTstar::resetGuide()
+{
+    guidePath_.clear();
+    guideLattices_.clear();
+    guideTried_ = false;
+    guideFrontier_ = 0;
+    guideStall_ = 0;
+    guideProgress_ = std::numeric_limits<double>::infinity();
+}
+
+void AdaptiveRRTstar::buildGuide(const ob::PlannerTerminationCondition& ptc)
+{
+    guideTried_ = true;
+    const Stage left = enterStage(Stage::Sampling);
+    const auto stop = [&ptc] { return ptc(); };
+    double res = guideResolution_;
+    bool found = false;
+    for (int attempt = 0; attempt < 2 && !found && !ptc(); ++attempt, res *= 0.5)
+    {
+        const Eigen::Vector3d offset(rng_.uniformReal(0.0, res), rng_.uniformReal(0.0, res),
+                                     rng_.uniformReal(0.0, res));
+        GuidePath::Stats stats;
+        found = GuidePath::search(*si_, roots_.front()->state, startPos_, goalPos_, res, offset,
+                                  kGuideMaxChecks, guidePath_, &stats, stop);
+        guideChecks_ += stats.checked;
+    }
+    if (found)
+    {
+        Eigen::Vector3d lower, upper;
+        AdaptiveEllipsoidSampler::positionBounds(si_->getStateSpace().get(), lower, upper);
+        const std::vector<Eigen::Vector3d> pieces = GuidePath::subdivide(guidePath_, 2.0 * guideRadius_);
+        try
+        {
+            for (std::size_t i = 1; i < pieces.size(); ++i)
+            {
+                guideLattices_.push_back(
+                    EllipsoidLattice::between(pieces[i - 1], pieces[i], lower, upper, guideRadius_, order_));
+                if (guideLattices_.back().empty())
+                    guideLattices_.pop_back();
+            }
+        }
+        catch (const std::exception& e)
+        {
+            OMPL_WARN("%s: no guide lattice (%s)", getName().c_str(), e.what());
+            guideLattices_.clear();
+        }
+    }
+    OMPL_DEBUG("%s: guide %s, %zu waypoints, %zu ellipsoids, %llu checks", getName().c_str(),
+               found ? "found" : "not found", guidePath_.size(), guideLattices_.size(),
+               static_cast<unsigned long long>(guideChecks_));
+    enterStage(left);
+}
+
+void AdaptiveRRTstar::noteGuideProgress(const Motion* m)
+{
+    // The frontier: the furthest piece (within a few past the current one) whose ellipsoid holds a vertex.
+    const Eigen::Vector3d p = position(m->state);
+    const std::size_t last = std::min(guideLattices_.size() - 1, guideFrontier_ + 1 + kGuideFrontierAhead);
+    for (std::size_t j = last; j > guideFrontier_; --j)
+        if (guideLattices_[j].insideEllipsoid(p))
+        {
+            guideFrontier_ = j;
+            break;
+        }
+}
+
+void AdaptiveRRTstar::sampleGuide(ob::State* s)
+{
+    const std::size_t count = guideLattices_.size();
+    std::size_t seg;
+    if (!bestGoal_ && rng_.uniform01() < kGuideFrontierShare)
+    {
+        const std::size_t lo = guideFrontier_ > 0 ? guideFrontier_ - 1 : 0;
+        const std::size_t hi = std::min(count - 1, guideFrontier_ + kGuideFrontierAhead);
+        seg = lo + static_cast<std::size_t>(rng_.uniformInt(0, static_cast<int>(hi - lo)));
+    }
+    else
+        seg = static_cast<std::size_t>(rng_.uniformInt(0, static_cast<int>(count) - 1));
+    const EllipsoidLattice& lattice = guideLattices_[seg];
+    const ob::StateSpace* space = si_->getStateSpace().get();
+    if (space->getType() == ob::STATE_SPACE_SE3)
+        uniform_->sampleUniform(s); // the orientation; the position is overwritten below
+    const auto& pts = lattice.points();
+    const Eigen::Vector3d& p =
+        pts[static_cast<std::size_t>(rng_.uniformInt(0, static_cast<int>(pts.size()) - 1))];
+    const double half = 0.5 * lattice.spacing();
+    const Eigen::Vector3d jitter(rng_.uniformReal(-half, half), rng_.uniformReal(-half, half),
+                                 rng_.uniformReal(-half, half));
+    AdaptiveEllipsoidSampler::setPosition(
+        space, s, (p + lattice.rotation() * jitter).cwiseMax(lattice.lower()).cwiseMin(lattice.upper()));
+    ++guideSamples_;
 }
 
 void AdaptiveRRTstar::measureFreePath()
@@ -318,6 +444,9 @@ void AdaptiveRRTstar::clear()
     freePathMeasured_ = false;
     radiusHoldsK_ = false;
     boundRejections_ = 0;
+    resetGuide();
+    guideChecks_ = 0;
+    guideSamples_ = 0;
     stageNs_.fill(0);
 }
 
@@ -341,7 +470,8 @@ bool AdaptiveRRTstar::checkMotion(const ob::State* a, const ob::State* b)
     return valid;
 }
 
-bool AdaptiveRRTstar::checkMotion(const ob::State* a, const ob::State* b, std::pair<ob::State*, double>& lastValid)
+bool AdaptiveRRTstar::checkMotion(const ob::State* a, const ob::State* b,
+                                  std::pair<ob::State*, double>& lastValid)
 {
     ++motionChecks_;
     const Stage left = enterStage(Stage::CollisionChecking);
@@ -512,6 +642,14 @@ void AdaptiveRRTstar::updateBestGoal()
 
 void AdaptiveRRTstar::sample(ob::State* s)
 {
+    if (!guideLattices_.empty())
+    {
+        if (rng_.uniform01() >= kUniformFraction)
+            sampleGuide(s);
+        else
+            uniform_->sampleUniform(s);
+        return;
+    }
     if (adaptive_ && useLattice_ && rng_.uniform01() >= kUniformFraction)
         adaptive_->sampleUniform(s);
     else
@@ -538,6 +676,7 @@ void AdaptiveRRTstar::prepareSampler()
         latticeTarget_.isApprox(target, 0.0))
         return;
     latticeDirty_ = false;
+    resetGuide(); // a new start or target: the guide is searched again when needed
     latticeStart_ = startPos_;
     latticeTarget_ = target;
     if (!useLattice_ || !haveTarget)
@@ -751,11 +890,27 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
     if (informed && goal->hasType(ob::GOAL_REGION))
         goalSlack_ = std::max(0.0, goal->as<ob::GoalRegion>()->getThreshold());
 
+    // The guide (see the class comment): only before the first solution, towards a goal state.
+    const bool guideable =
+        guide_ && useLattice_ && positional_ && !horizonMode_ && !goalStates_.empty() && !roots_.empty();
     while (!ptc())
     {
         iterations_.fetch_add(1, std::memory_order_relaxed);
         if (bestGoal_ && !freePathMeasured_ && neighbourRadiusFactor_ > 0.0)
             measureFreePath();
+        if (guideable && !guideTried_ && !bestGoal_)
+        {
+            // approxValue_: the distance from the goal of the vertex nearest it (no horizon mode).
+            if (guideStallIterations_ == 0)
+                buildGuide(ptc);
+            else if (approxValue_ < guideProgress_ - kGuideProgressFraction * range_)
+            {
+                guideProgress_ = approxValue_;
+                guideStall_ = 0;
+            }
+            else if (++guideStall_ >= guideStallIterations_)
+                buildGuide(ptc);
+        }
 
         // Sample (goal bias towards the goal or the horizon point), steer at most `range`.
         enterStage(Stage::Sampling);
@@ -775,7 +930,8 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
             sample(rstate_);
             // Redraw samples outside the informed ellipsoid of the bound (a bounded number of times; only
             // when informed: boundEstimate reads x, y, z, which a space of fewer dimensions does not have).
-            for (unsigned tries = 0; informed && tries < kBoundRedraws && boundEstimate(rstate_) >= bound; ++tries)
+            for (unsigned tries = 0; informed && tries < kBoundRedraws && boundEstimate(rstate_) >= bound;
+                 ++tries)
             {
                 boundRejections_.fetch_add(1, std::memory_order_relaxed);
                 sample(rstate_);
@@ -903,6 +1059,8 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
             continue; // cannot happen (nmotion is valid); kept for safety against asymmetric validators
         enterStage(Stage::Other);
         Motion* motion = addMotion(dstate, nbh_[best], nbhInc_[best]);
+        if (!guideLattices_.empty() && !bestGoal_)
+            noteGuideProgress(motion);
         enterStage(Stage::Rewiring);
 
         // Rewire the neighbours through the new vertex where that lowers their cost.

@@ -77,6 +77,11 @@ MultiRRTstar::MultiRRTstar(const ob::SpaceInformationPtr& si, unsigned n)
     forward<unsigned>(*this, "fallback_threshold", 10u, "0:1:1000");
     forward<bool>(*this, "informed_sampling", true, "0,1");
     forward<bool>(*this, "ompl_k_constant", true, "0,1");
+    // The guide (each instance draws its own grid offset from its own RNG, so their guides differ).
+    forward<bool>(*this, "guide", true, "0,1");
+    forward<double>(*this, "guide_resolution", 0.4, "0.05:0.05:10.");
+    forward<double>(*this, "guide_radius", 1.0, "0.1:0.1:100.");
+    forward<unsigned>(*this, "guide_stall_iterations", 256u, "0:1:100000");
 }
 
 } // namespace ompl_mav

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <ompl_mav/sampling/AdaptiveEllipsoidSampler.h>
+#include <ompl_mav/sampling/EllipsoidLattice.h>
 
 #include <ompl/base/OptimizationObjective.h>
 #include <ompl/base/Planner.h>
@@ -61,6 +62,22 @@ namespace ompl_mav
  * the goal (every point on it costs |goal - start|), so the end point is chosen among the vertices whose
  * eq. (3) cost is within `horizon_tie_tolerance` (m, default 0.05) of the lowest: the one nearest the goal,
  * i.e. the farthest along. Within the horizon it plans to the goal itself.
+ *
+ * Guide (indoors; `guide`, default on): the ellipsoid between start and goal is the wrong place to sample
+ * when walls stand between them and the way round is a door behind the vehicle. Before the first solution,
+ * when `guide_stall_iterations` iterations in a row have not brought the tree range/4 closer to the goal
+ * (0: at the first iteration), the planner builds once a coarse guide path (GuidePath: weighted A* on a
+ * grid of `guide_resolution` m over the bounds, cells judged by the space's validity checker, the grid
+ * offset drawn from the planner's RNG so that instances and runs differ; when it finds nothing, once more
+ * at half the resolution), splits it into pieces of at most 2 * `guide_radius` and samples a chain of
+ * lattice ellipsoids, EllipsoidLattice::between each piece's ends with smallest semi-axis `guide_radius`
+ * and the lattice order. From then on the non-uniform samples come from the chain instead of the start-goal
+ * ellipsoid: before the first solution half of them from the pieces around the furthest piece the tree has
+ * reached (the frontier, so the tree is pulled along the guide), the rest from a piece drawn uniformly. The
+ * 5 % uniform samples stay, so the planner stays probabilistically complete whatever the guide (a guide
+ * through a wall only wastes samples). On open worlds the tree keeps approaching the goal and the guide is
+ * never built: the draws are the same as without it. Not in horizon mode, not without a goal state, not
+ * with use_lattice off.
  *
  * Works in any space (sampling falls back to the space's sampler outside R^3 and SE(3), with one
  * OMPL_WARN); the ellipsoid and the horizon use the position part of R^3 / SE(3) states.
@@ -123,6 +140,35 @@ public:
     /** Consecutive invalid lattice picks before one uniform sample of the bounds (0 = never). */
     void setFallbackThreshold(unsigned threshold);
     unsigned getFallbackThreshold() const { return fallbackThreshold_; }
+
+    /** Guide path (see the class comment; default on). */
+    void setGuide(bool on) { guide_ = on; }
+    bool getGuide() const { return guide_; }
+    /** Grid spacing (m) of the guide search (default 0.4; > 0). */
+    void setGuideResolution(double resolution);
+    double getGuideResolution() const { return guideResolution_; }
+    /** Smallest semi-axis (m) of the guide's lattice ellipsoids (default 1.0; > 0); pieces are at most twice
+     *  as long. */
+    void setGuideRadius(double radius);
+    double getGuideRadius() const { return guideRadius_; }
+    /** Iterations without approaching the goal by range/4 before the guide is built (default 256; 0 = at
+     *  the first iteration). */
+    void setGuideStallIterations(unsigned iterations) { guideStallIterations_ = iterations; }
+    unsigned getGuideStallIterations() const { return guideStallIterations_; }
+    /** The guide's waypoints (m; start, grid path, goal; empty when no guide was built since clear()). */
+    const std::vector<Eigen::Vector3d>& guidePath() const { return guidePath_; }
+    /** The chain of lattice ellipsoids along the guide (empty when the guide is not in use). */
+    const std::vector<EllipsoidLattice>& guideLattices() const { return guideLattices_; }
+    /** Validity checks the guide search made since clear() (not counted in motionChecks()). */
+    std::uint64_t guideChecks() const { return guideChecks_; }
+    /** Whether the guide search ran since clear() (found a path or not). */
+    bool guideTried() const { return guideTried_; }
+    /** Draws one sample of the search space as solve() does after its goal bias (guide chain, lattice or
+     *  uniform; cost-bound redraws aside), for inspecting the distribution. After setup(); the guide and
+     *  lattice are those of the last solve(). */
+    void sampleSearchSpace(ompl::base::State* s) { sample(s); }
+    /** Samples drawn from the guide's chain since clear(). */
+    std::uint64_t guideSamples() const { return guideSamples_; }
 
     /** Informed sampling (default on): once a solution of cost c exists (m), samples and steered states
      *  x whose admissible estimate |x - start| + |x - goal| is >= c are redrawn or dropped, as in
@@ -239,6 +285,10 @@ private:
         return left;
     }
     void sample(ompl::base::State* s);
+    void sampleGuide(ompl::base::State* s);
+    void buildGuide(const ompl::base::PlannerTerminationCondition& ptc);
+    void resetGuide();
+    void noteGuideProgress(const Motion* m);
     void measureFreePath();
     void reportSampleOutcome(bool valid);
     Eigen::Vector3d position(const ompl::base::State* s) const;
@@ -261,6 +311,10 @@ private:
     unsigned fallbackThreshold_{10};
     bool informedSampling_{true};
     bool omplKConstant_{true};
+    bool guide_{true};
+    double guideResolution_{0.4};
+    double guideRadius_{1.0};
+    unsigned guideStallIterations_{256};
 
     // Problem.
     ompl::base::OptimizationObjectivePtr opt_;
@@ -282,7 +336,7 @@ private:
     std::vector<Motion*> goalMotions_;
     Motion* bestGoal_{nullptr};
     Motion* approx_{nullptr}; // closest to the goal (no horizon) or lowest eq. (3) cost (horizon)
-    double approxValue_{std::numeric_limits<double>::infinity()}; // lowest eq. (3) cost in horizon mode
+    double approxValue_{std::numeric_limits<double>::infinity()};  // lowest eq. (3) cost in horizon mode
     double approxToGoal_{std::numeric_limits<double>::infinity()}; // approx_'s distance to the goal
     Motion* goalNode_{nullptr}; // the vertex at goalStates_[0], once connected
 
@@ -304,6 +358,16 @@ private:
     std::vector<Motion*> stack_;
     std::vector<const ompl::base::State*> reportStates_; // for the intermediate-solution callback
     double reportedCost_{std::numeric_limits<double>::infinity()};
+
+    // Guide (see the class comment).
+    std::vector<Eigen::Vector3d> guidePath_;
+    std::vector<EllipsoidLattice> guideLattices_;
+    bool guideTried_{false};
+    std::size_t guideFrontier_{0};
+    unsigned guideStall_{0};
+    double guideProgress_{std::numeric_limits<double>::infinity()};
+    std::uint64_t guideChecks_{0};
+    std::uint64_t guideSamples_{0};
 
     // Cooperation (see setSharedCostBound).
     const std::atomic<double>* sharedBound_{nullptr};

@@ -12,7 +12,9 @@ namespace ompl_mav
  *
  * Besides ParallelPlan's parameters (`n`, `safety_clearance`, `clearance_step`, `first`) it declares
  * AdaptiveRRTstar's (`range`, `goal_bias`, `rewire_factor`, `delay_collision_checking`, `horizon`,
- * `min_radius`, `lattice_order`, `use_lattice`, `fallback_threshold`, same units and defaults), which
+ * `min_radius`, `lattice_order`, `use_lattice`, `fallback_threshold`, `informed_sampling`,
+ * `ompl_k_constant`, `guide`, `guide_resolution`, `guide_radius`, `guide_stall_iterations`, same units and
+ * defaults), which
  * are forwarded to every instance.
  */
 class MultiRRTstar : public ParallelPlan

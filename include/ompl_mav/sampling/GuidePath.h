@@ -1,0 +1,60 @@
+#pragma once
+
+#include <ompl/base/SpaceInformation.h>
+
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+namespace ompl_mav
+{
+
+/**
+ * A coarse guide path for a sampling planner: weighted A* (f = g + 1.5 h, Euclidean h, 26-connected) on a
+ * voxel grid over the position bounds of an R^3 / SE(3) space, each node's validity judged by the space's
+ * own validity checker (si->isValid of a copy of `templateState` moved to the cell centre), lazily and
+ * once per cell. Edges are checked lazily, as GridAStar does: once a path is found, its edges between cell
+ * centres go through si->checkMotion, the first blocked one is removed from the graph and the search is
+ * repeated (the cells' validity kept), so the guide does not lead through a wall between two free cells
+ * (a diagonal between wall voxels, a ceiling). The result is start, the centres of the cells on the grid path
+ * with collinear runs merged, and goal (all in m, world frame).
+ *
+ * The grid is offset from the lower bound by `offset` (each component in [0, resolution)), so planners
+ * with different offsets see different grids (a door narrower than a cell can be found by one and missed
+ * by another). The start (goal) is joined to the nearest valid cell centre among the 27 around it; when
+ * none is valid the search fails. The search stops, failing, after `maxChecks` validity checks or when
+ * `stop` (may be empty) returns true; it is meant to take milliseconds (docs/adaptive-rrtstar.md).
+ *
+ * Allocates its grid (a few bytes per cell) on every call; call it once per problem, not per iteration.
+ */
+class GuidePath
+{
+public:
+    struct Stats
+    {
+        std::size_t checked{0};    ///< validity checks of cell centres
+        std::size_t expanded{0};   ///< cells expanded
+        std::size_t cells{0};      ///< cells in the grid
+        std::size_t edgeChecks{0}; ///< si->checkMotion calls on edges of found paths
+        std::size_t repairs{0};    ///< searches repeated after a blocked edge
+    };
+
+    /** Returns false (out cleared) when no path was found within the budget. */
+    static bool search(const ompl::base::SpaceInformation& si, const ompl::base::State* templateState,
+                       const Eigen::Vector3d& start, const Eigen::Vector3d& goal, double resolution,
+                       const Eigen::Vector3d& offset, std::size_t maxChecks,
+                       std::vector<Eigen::Vector3d>& out, Stats* stats = nullptr,
+                       const std::function<bool()>& stop = {});
+
+    /** Splits the polyline into pieces of at most `maxLength` (m), equal within each original segment. */
+    static std::vector<Eigen::Vector3d> subdivide(const std::vector<Eigen::Vector3d>& polyline,
+                                                  double maxLength);
+
+    /** Length (m) of a polyline. */
+    static double length(const std::vector<Eigen::Vector3d>& polyline);
+};
+
+} // namespace ompl_mav
