@@ -225,6 +225,39 @@ TEST(GuidePath, FindsAWayThroughTheDoorBehindTheStart)
         EXPECT_LE((pieces[i] - pieces[i - 1]).norm(), 1.0 + 1e-9);
 }
 
+// The OcTree pass judges the cells as the relaxed sphere test does, so both searches find the same way
+// (up to cells right at the radius); the relaxed test finds the door on every grid offset.
+TEST(GuidePath, OccupancyPassAgreesWithTheRelaxedSphereTest)
+{
+    const World w = doorBehind();
+    for (auto backend : {ompl_mav::CollisionBackend::Fcl, ompl_mav::CollisionBackend::DistanceField})
+    {
+        auto si = ompl_mav::makeSpaceInformation(w, kRadius, 0.05, backend);
+        const auto start = stateAt(si, w.start);
+        for (double o : {0.0, 0.1, 0.2})
+        {
+            const Eigen::Vector3d offset = Eigen::Vector3d::Constant(o);
+            const auto test = ompl_mav::GuidePath::relaxedSphereTest(*si, 0.3);
+            const auto occupancy = ompl_mav::GuidePath::relaxedOccupancy(*si, 0.3);
+            ASSERT_TRUE(test);
+            ASSERT_NE(occupancy.tree, nullptr);
+            EXPECT_DOUBLE_EQ(occupancy.radius, kRadius - 0.15);
+            std::vector<Eigen::Vector3d> a, b;
+            ompl_mav::GuidePath::Stats sa, sb;
+            ASSERT_TRUE(ompl_mav::GuidePath::search(*si, start.get(), w.start, w.goal, 0.3, offset, 1000000,
+                                                    a, &sa, {}, test));
+            ASSERT_TRUE(ompl_mav::GuidePath::search(*si, start.get(), w.start, w.goal, 0.3, offset, 1000000,
+                                                    b, &sb, {}, test, &occupancy));
+            // the same cells but for those right at the radius (FCL's sphere against float leaf boxes)
+            EXPECT_NEAR(ompl_mav::GuidePath::length(a), ompl_mav::GuidePath::length(b),
+                        0.05 * ompl_mav::GuidePath::length(a))
+                << "offset " << o;
+            EXPECT_EQ(sb.checked, 0u);
+            EXPECT_GT(sa.checked, 0u);
+        }
+    }
+}
+
 TEST(GuidePath, FailsWhenTheGoalIsEnclosedAndWithinItsBudget)
 {
     World w = twoRooms();

@@ -219,8 +219,12 @@ void AdaptiveRRTstar::buildGuide(const ob::PlannerTerminationCondition& ptc)
         const Eigen::Vector3d offset(rng_.uniformReal(0.0, res), rng_.uniformReal(0.0, res),
                                      rng_.uniformReal(0.0, res));
         GuidePath::Stats stats;
-        found = GuidePath::search(*si_, roots_.front()->state, startPos_, goalPos_, res, offset,
-                                  kGuideMaxChecks, guidePath_, &stats, stop);
+        // Cells from the OcTree up front, edges by the relaxed sphere (see GuidePath) when the checker
+        // allows.
+        const GuidePath::Occupancy occupancy = GuidePath::relaxedOccupancy(*si_, res);
+        found =
+            GuidePath::search(*si_, roots_.front()->state, startPos_, goalPos_, res, offset, kGuideMaxChecks,
+                              guidePath_, &stats, stop, GuidePath::relaxedSphereTest(*si_, res), &occupancy);
         guideChecks_ += stats.checked;
     }
     if (found)

@@ -79,7 +79,7 @@ MultiRRTstar::MultiRRTstar(const ob::SpaceInformationPtr& si, unsigned n)
     forward<bool>(*this, "ompl_k_constant", true, "0,1");
     // The guide (each instance draws its own grid offset from its own RNG, so their guides differ).
     forward<bool>(*this, "guide", true, "0,1");
-    forward<double>(*this, "guide_resolution", 0.4, "0.05:0.05:10.");
+    forward<double>(*this, "guide_resolution", 0.3, "0.05:0.05:10.");
     forward<double>(*this, "guide_radius", 1.0, "0.1:0.1:100.");
     forward<unsigned>(*this, "guide_stall_iterations", 256u, "0:1:100000");
 }

@@ -1,6 +1,9 @@
 #include <ompl_mav/sampling/GuidePath.h>
 
+#include <ompl_mav/collision/OctoMapValidityChecker.h>
 #include <ompl_mav/sampling/AdaptiveEllipsoidSampler.h>
+
+#include <octomap/OcTree.h>
 
 #include <algorithm>
 #include <cmath>
@@ -18,7 +21,7 @@ namespace
 {
 // Weight of the heuristic: the guide only needs to be in the right corridor, not the shortest grid path,
 // and the weight cuts the cells expanded (and checked) in open space by a large factor.
-constexpr double kHeuristicWeight = 1.5;
+constexpr double kHeuristicWeight = 3.0;
 // Grids larger than this many cells are coarsened (resolution doubled) until they fit.
 constexpr std::size_t kMaxCells = 8'000'000;
 // Searches repeated after a blocked edge of the found path, at most.
@@ -53,10 +56,30 @@ std::vector<Eigen::Vector3d> GuidePath::subdivide(const std::vector<Eigen::Vecto
     return out;
 }
 
+GuidePath::PointTest GuidePath::relaxedSphereTest(const ob::SpaceInformation& si, double resolution)
+{
+    const auto checker =
+        std::dynamic_pointer_cast<const OctoMapValidityChecker>(si.getStateValidityChecker());
+    if (!checker || !checker->isSphere())
+        return {};
+    const double radius = std::max(0.0, checker->robotRadius() - 0.5 * resolution);
+    return [checker, radius](const Eigen::Vector3d& p) { return checker->sphereFree(p, radius); };
+}
+
+GuidePath::Occupancy GuidePath::relaxedOccupancy(const ob::SpaceInformation& si, double resolution)
+{
+    const auto checker =
+        std::dynamic_pointer_cast<const OctoMapValidityChecker>(si.getStateValidityChecker());
+    if (!checker || !checker->isSphere() || checker->unknownIsOccupied())
+        return {};
+    return {&checker->tree(), std::max(0.0, checker->robotRadius() - 0.5 * resolution)};
+}
+
 bool GuidePath::search(const ob::SpaceInformation& si, const ob::State* templateState,
                        const Eigen::Vector3d& start, const Eigen::Vector3d& goal, double resolution,
                        const Eigen::Vector3d& offset, std::size_t maxChecks,
-                       std::vector<Eigen::Vector3d>& out, Stats* stats, const std::function<bool()>& stop)
+                       std::vector<Eigen::Vector3d>& out, Stats* stats, const std::function<bool()>& stop,
+                       const PointTest& pointFree, const Occupancy* occupancy)
 {
     out.clear();
     Stats local;
@@ -99,6 +122,44 @@ bool GuidePath::search(const ob::SpaceInformation& si, const ob::State* template
 
     // 0 unknown, 1 free, 2 blocked
     std::vector<std::uint8_t> status(cells, 0);
+    if (occupancy && occupancy->tree)
+    {
+        // Every cell free, then each occupied leaf in the bounds (grown by the radius) blocks the cells whose
+        // centres lie within the radius of its box.
+        std::fill(status.begin(), status.end(), 1);
+        const octomap::OcTree& tree = *occupancy->tree;
+        const double r = occupancy->radius, r2 = r * r;
+        const octomap::point3d lo(static_cast<float>(lower.x() - r), static_cast<float>(lower.y() - r),
+                                  static_cast<float>(lower.z() - r));
+        const octomap::point3d hi(static_cast<float>(upper.x() + r), static_cast<float>(upper.y() + r),
+                                  static_cast<float>(upper.z() + r));
+        for (auto it = tree.begin_leafs_bbx(lo, hi), end = tree.end_leafs_bbx(); it != end; ++it)
+        {
+            if (!tree.isNodeOccupied(*it))
+                continue;
+            const double half = 0.5 * it.getSize();
+            const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
+            const Eigen::Vector3d bmin = c.array() - half, bmax = c.array() + half;
+            Eigen::Vector3i k0, k1;
+            for (int a = 0; a < 3; ++a)
+            {
+                k0[a] = std::max(0, static_cast<int>(std::ceil((bmin[a] - r - origin[a]) / res - 0.5)));
+                k1[a] =
+                    std::min(n[a] - 1, static_cast<int>(std::floor((bmax[a] + r - origin[a]) / res - 0.5)));
+            }
+            for (int z = k0.z(); z <= k1.z(); ++z)
+                for (int y = k0.y(); y <= k1.y(); ++y)
+                    for (int x = k0.x(); x <= k1.x(); ++x)
+                    {
+                        const std::size_t i = index(x, y, z);
+                        if (status[i] == 2)
+                            continue;
+                        const Eigen::Vector3d p = centre(i);
+                        if ((bmin - p).cwiseMax(p - bmax).cwiseMax(0.0).squaredNorm() <= r2)
+                            status[i] = 2;
+                    }
+        }
+    }
     ob::State* probe = si.allocState();
     si.copyState(probe, templateState);
     bool budget = true;
@@ -113,7 +174,9 @@ bool GuidePath::search(const ob::SpaceInformation& si, const ob::State* template
             }
             ++st.checked;
             AdaptiveEllipsoidSampler::setPosition(space, probe, centre(i));
-            status[i] = si.satisfiesBounds(probe) && si.isValid(probe) ? 1 : 2;
+            const bool free =
+                si.satisfiesBounds(probe) && (pointFree ? pointFree(centre(i)) : si.isValid(probe));
+            status[i] = free ? 1 : 2;
         }
         return status[i] == 1;
     };
@@ -203,6 +266,16 @@ bool GuidePath::search(const ob::SpaceInformation& si, const ob::State* template
                                 cost[i] + res * std::sqrt(static_cast<double>(dx * dx + dy * dy + dz * dz));
                             if (c >= cost[j] || !valid(j))
                                 continue;
+                            // No corner cutting: a diagonal move needs the cells it passes beside free too
+                            // (those reached by any part of the move), or it would graze a wall's edge.
+                            const int full = (dx != 0 ? 1 : 0) | (dy != 0 ? 2 : 0) | (dz != 0 ? 4 : 0);
+                            bool corners = true;
+                            for (int m = 1; m < full && corners; ++m)
+                                if ((m & full) == m)
+                                    corners = valid(index(x + ((m & 1) ? dx : 0), y + ((m & 2) ? dy : 0),
+                                                          z + ((m & 4) ? dz : 0)));
+                            if (!corners)
+                                continue;
                             if (!blockedEdges.empty() && blockedEdges.count(i * 27 + direction(dx, dy, dz)))
                                 continue;
                             cost[j] = static_cast<float>(c);
@@ -222,10 +295,23 @@ bool GuidePath::search(const ob::SpaceInformation& si, const ob::State* template
             bool clean = true;
             for (std::size_t k = 1; k < chain.size(); ++k)
             {
-                AdaptiveEllipsoidSampler::setPosition(space, probe, centre(chain[k - 1]));
-                AdaptiveEllipsoidSampler::setPosition(space, other, centre(chain[k]));
+                const Eigen::Vector3d a = centre(chain[k - 1]), b = centre(chain[k]);
                 ++st.edgeChecks;
-                if (si.checkMotion(probe, other))
+                bool edgeFree = true;
+                if (pointFree)
+                {
+                    // the test at points every resolution/6 between the (tested) ends
+                    const int steps = std::max(2, static_cast<int>(std::ceil(6.0 * (b - a).norm() / res)));
+                    for (int q = 1; q < steps && edgeFree; ++q)
+                        edgeFree = pointFree(a + (b - a) * (static_cast<double>(q) / steps));
+                }
+                else
+                {
+                    AdaptiveEllipsoidSampler::setPosition(space, probe, a);
+                    AdaptiveEllipsoidSampler::setPosition(space, other, b);
+                    edgeFree = si.checkMotion(probe, other);
+                }
+                if (edgeFree)
                     continue;
                 clean = false;
                 const auto coords = [&](std::size_t c)

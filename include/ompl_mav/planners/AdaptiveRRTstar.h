@@ -67,9 +67,11 @@ namespace ompl_mav
  * when walls stand between them and the way round is a door behind the vehicle. Before the first solution,
  * when `guide_stall_iterations` iterations in a row have not brought the tree range/4 closer to the goal
  * (0: at the first iteration), the planner builds once a coarse guide path (GuidePath: weighted A* on a
- * grid of `guide_resolution` m over the bounds, cells judged by the space's validity checker, the grid
- * offset drawn from the planner's RNG so that instances and runs differ; when it finds nothing, once more
- * at half the resolution), splits it into pieces of at most 2 * `guide_radius` and samples a chain of
+ * grid of `guide_resolution` m over the bounds; with an OctoMapValidityChecker and a sphere vehicle the
+ * cells are judged up front from the OcTree for a sphere smaller by half a cell, so that doors narrower
+ * than a cell are found, otherwise by the space's validity checker; the grid offset is drawn from the
+ * planner's RNG so that instances and runs differ; when it finds nothing, once more at half the
+ * resolution), splits it into pieces of at most 2 * `guide_radius` and samples a chain of
  * lattice ellipsoids, EllipsoidLattice::between each piece's ends with smallest semi-axis `guide_radius`
  * and the lattice order. From then on the non-uniform samples come from the chain instead of the start-goal
  * ellipsoid: before the first solution half of them from the pieces around the furthest piece the tree has
@@ -144,7 +146,7 @@ public:
     /** Guide path (see the class comment; default on). */
     void setGuide(bool on) { guide_ = on; }
     bool getGuide() const { return guide_; }
-    /** Grid spacing (m) of the guide search (default 0.4; > 0). */
+    /** Grid spacing (m) of the guide search (default 0.3; > 0). */
     void setGuideResolution(double resolution);
     double getGuideResolution() const { return guideResolution_; }
     /** Smallest semi-axis (m) of the guide's lattice ellipsoids (default 1.0; > 0); pieces are at most twice
@@ -312,7 +314,7 @@ private:
     bool informedSampling_{true};
     bool omplKConstant_{true};
     bool guide_{true};
-    double guideResolution_{0.4};
+    double guideResolution_{0.3};
     double guideRadius_{1.0};
     unsigned guideStallIterations_{256};
 

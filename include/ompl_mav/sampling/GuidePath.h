@@ -9,11 +9,16 @@
 #include <functional>
 #include <vector>
 
+namespace octomap
+{
+class OcTree;
+}
+
 namespace ompl_mav
 {
 
 /**
- * A coarse guide path for a sampling planner: weighted A* (f = g + 1.5 h, Euclidean h, 26-connected) on a
+ * A coarse guide path for a sampling planner: weighted A* (f = g + 3 h, Euclidean h, 26-connected) on a
  * voxel grid over the position bounds of an R^3 / SE(3) space, each node's validity judged by the space's
  * own validity checker (si->isValid of a copy of `templateState` moved to the cell centre), lazily and
  * once per cell. Edges are checked lazily, as GridAStar does: once a path is found, its edges between cell
@@ -42,12 +47,39 @@ public:
         std::size_t repairs{0};    ///< searches repeated after a blocked edge
     };
 
-    /** Returns false (out cleared) when no path was found within the budget. */
+    /** Cells judged from an OcTree up front instead of one check each: a cell is blocked when its centre
+     *  lies within `radius` (m) of an occupied leaf's box (unknown space free), by one pass over the occupied
+     *  leaves in the bounds (each marks the cells within radius of its box). The same answer as
+     *  OctoMapValidityChecker::sphereFree(centre, radius) for known space, at a few ms for a whole storey,
+     *  where one FCL check per cell costs ~10 us. Not counted in Stats::checked. */
+    struct Occupancy
+    {
+        const octomap::OcTree* tree{nullptr};
+        double radius{0.0};
+    };
+    /** The Occupancy for relaxedSphereTest's checker and radius (tree nullptr when that test is empty or the
+     *  checker counts unknown space as occupied). */
+    static Occupancy relaxedOccupancy(const ompl::base::SpaceInformation& si, double resolution);
+
+    /** Whether a position (m) is free for the guide's purpose. */
+    using PointTest = std::function<bool(const Eigen::Vector3d&)>;
+
+    /** Returns false (out cleared) when no path was found within the budget. With `pointFree` set, cells
+     *  (inside the bounds) and the lazily checked edges (at points every resolution/6) are judged by it
+     *  instead of si->isValid / si->checkMotion: see relaxedSphereTest. */
     static bool search(const ompl::base::SpaceInformation& si, const ompl::base::State* templateState,
                        const Eigen::Vector3d& start, const Eigen::Vector3d& goal, double resolution,
                        const Eigen::Vector3d& offset, std::size_t maxChecks,
                        std::vector<Eigen::Vector3d>& out, Stats* stats = nullptr,
-                       const std::function<bool()>& stop = {});
+                       const std::function<bool()>& stop = {}, const PointTest& pointFree = {},
+                       const Occupancy* occupancy = nullptr);
+
+    /** For a sphere vehicle on an OctoMapValidityChecker (FCL or distance field): the sphere of radius
+     *  max(0, robot radius - resolution/2) is free (sphereFree). A door whose free window for the centre is
+     *  narrower than a cell is then still found on any grid offset (the window grows by a cell), while an
+     *  axis move still cannot cross a wall (both ends keep resolution/2 from it). Empty for any other
+     *  checker (then search uses si). */
+    static PointTest relaxedSphereTest(const ompl::base::SpaceInformation& si, double resolution);
 
     /** Splits the polyline into pieces of at most `maxLength` (m), equal within each original segment. */
     static std::vector<Eigen::Vector3d> subdivide(const std::vector<Eigen::Vector3d>& polyline,
