@@ -230,9 +230,14 @@ TEST(GuidePath, FindsAWayThroughTheDoorBehindTheStart)
 TEST(GuidePath, OccupancyPassAgreesWithTheRelaxedSphereTest)
 {
     const World w = doorBehind();
-    for (auto backend : {ompl_mav::CollisionBackend::Fcl, ompl_mav::CollisionBackend::DistanceField})
     {
-        auto si = ompl_mav::makeSpaceInformation(w, kRadius, 0.05, backend);
+        auto si = ompl_mav::makeSpaceInformation(w, kRadius, 0.05, ompl_mav::CollisionBackend::Fcl);
+        EXPECT_EQ(
+            ompl_mav::GuidePath::relaxedOccupancy(
+                *ompl_mav::makeSpaceInformation(w, kRadius, 0.05, ompl_mav::CollisionBackend::DistanceField),
+                0.3)
+                .tree,
+            nullptr);
         const auto start = stateAt(si, w.start);
         for (double o : {0.0, 0.1, 0.2})
         {

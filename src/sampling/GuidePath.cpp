@@ -1,5 +1,6 @@
 #include <ompl_mav/sampling/GuidePath.h>
 
+#include <ompl_mav/collision/FastSphereValidityChecker.h>
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 #include <ompl_mav/sampling/AdaptiveEllipsoidSampler.h>
 
@@ -21,7 +22,7 @@ namespace
 {
 // Weight of the heuristic: the guide only needs to be in the right corridor, not the shortest grid path,
 // and the weight cuts the cells expanded (and checked) in open space by a large factor.
-constexpr double kHeuristicWeight = 3.0;
+constexpr double kHeuristicWeight = 2.0;
 // Grids larger than this many cells are coarsened (resolution doubled) until they fit.
 constexpr std::size_t kMaxCells = 8'000'000;
 // Searches repeated after a blocked edge of the found path, at most.
@@ -70,7 +71,10 @@ GuidePath::Occupancy GuidePath::relaxedOccupancy(const ob::SpaceInformation& si,
 {
     const auto checker =
         std::dynamic_pointer_cast<const OctoMapValidityChecker>(si.getStateValidityChecker());
-    if (!checker || !checker->isSphere() || checker->unknownIsOccupied())
+    // The distance field answers one cell in ~0.1 us: there the lazy per-cell test is cheaper than a pass
+    // over every occupied leaf.
+    if (!checker || !checker->isSphere() || checker->unknownIsOccupied() ||
+        dynamic_cast<const FastSphereValidityChecker*>(checker.get()) != nullptr)
         return {};
     return {&checker->tree(), std::max(0.0, checker->robotRadius() - 0.5 * resolution)};
 }

@@ -18,7 +18,7 @@ namespace ompl_mav
 {
 
 /**
- * A coarse guide path for a sampling planner: weighted A* (f = g + 3 h, Euclidean h, 26-connected) on a
+ * A coarse guide path for a sampling planner: weighted A* (f = g + 2 h, Euclidean h, 26-connected) on a
  * voxel grid over the position bounds of an R^3 / SE(3) space, each node's validity judged by the space's
  * own validity checker (si->isValid of a copy of `templateState` moved to the cell centre), lazily and
  * once per cell. Edges are checked lazily, as GridAStar does: once a path is found, its edges between cell
@@ -57,8 +57,9 @@ public:
         const octomap::OcTree* tree{nullptr};
         double radius{0.0};
     };
-    /** The Occupancy for relaxedSphereTest's checker and radius (tree nullptr when that test is empty or the
-     *  checker counts unknown space as occupied). */
+    /** The Occupancy for relaxedSphereTest's checker and radius (tree nullptr when that test is empty, the
+     *  checker counts unknown space as occupied, or it is a FastSphereValidityChecker, whose distance field
+     *  answers each cell faster than the pass). */
     static Occupancy relaxedOccupancy(const ompl::base::SpaceInformation& si, double resolution);
 
     /** Whether a position (m) is free for the guide's purpose. */
