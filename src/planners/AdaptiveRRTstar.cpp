@@ -210,7 +210,9 @@ void AdaptiveRRTstar::resetGuide()
 void AdaptiveRRTstar::buildGuide(const ob::PlannerTerminationCondition& ptc)
 {
     guideTried_ = true;
-    const Stage left = enterStage(Stage::Sampling);
+    // The guide's search is charged to collision checking: its time is mostly the cells' and edges' checks
+    // (which the benchmark's checker wrappers count as collision checking too).
+    const Stage left = enterStage(Stage::CollisionChecking);
     const auto stop = [&ptc] { return ptc(); };
     double res = guideResolution_;
     bool found = false;

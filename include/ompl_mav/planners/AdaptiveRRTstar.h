@@ -222,9 +222,10 @@ public:
 
     /** The stages of solve() that stage timing measures (the paper's Fig. 8). Sampling: drawing the sample
      *  (goal bias, lattice, uniform) and building the lattice; NearestNeighbours: every query and insertion
-     *  of the nearest-neighbour structure; CollisionChecking: the planner's state and motion checks;
-     *  Rewiring: choose-parent and rewiring without their collision checks (costs, ordering, re-parenting,
-     *  cost propagation); Other: the rest (steering, goal bookkeeping, solution reports, the path). */
+     *  of the nearest-neighbour structure; CollisionChecking: the planner's state and motion checks, and the
+     * guide's search; Rewiring: choose-parent and rewiring without their collision checks (costs, ordering,
+     * re-parenting, cost propagation); Other: the rest (steering, goal bookkeeping, solution reports, the
+     * path). */
     enum class Stage
     {
         Sampling,
