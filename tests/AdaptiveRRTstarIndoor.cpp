@@ -442,7 +442,7 @@ TEST(AdaptiveRRTstarIndoor, ParametersAreDeclaredAndForwarded)
     ASSERT_TRUE(planner.params().getParam("guide_resolution", v));
     ASSERT_TRUE(planner.params().getParam("guide_radius", v));
     ASSERT_TRUE(planner.params().getParam("guide_stall_iterations", v));
-    EXPECT_EQ(v, "256");
+    EXPECT_EQ(v, "1024");
     EXPECT_FALSE(planner.params().setParam("guide_resolution", "0"));
     EXPECT_FALSE(planner.params().setParam("guide_radius", "-1"));
     ompl_mav::MultiRRTstar multi(si, 2);

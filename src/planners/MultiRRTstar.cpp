@@ -81,7 +81,7 @@ MultiRRTstar::MultiRRTstar(const ob::SpaceInformationPtr& si, unsigned n)
     forward<bool>(*this, "guide", true, "0,1");
     forward<double>(*this, "guide_resolution", 0.3, "0.05:0.05:10.");
     forward<double>(*this, "guide_radius", 1.0, "0.1:0.1:100.");
-    forward<unsigned>(*this, "guide_stall_iterations", 256u, "0:1:100000");
+    forward<unsigned>(*this, "guide_stall_iterations", 1024u, "0:1:100000");
 }
 
 } // namespace ompl_mav

@@ -153,7 +153,7 @@ public:
      *  as long. */
     void setGuideRadius(double radius);
     double getGuideRadius() const { return guideRadius_; }
-    /** Iterations without approaching the goal by range/4 before the guide is built (default 256; 0 = at
+    /** Iterations without approaching the goal by range/4 before the guide is built (default 1024; 0 = at
      *  the first iteration). */
     void setGuideStallIterations(unsigned iterations) { guideStallIterations_ = iterations; }
     unsigned getGuideStallIterations() const { return guideStallIterations_; }
@@ -317,7 +317,7 @@ private:
     bool guide_{true};
     double guideResolution_{0.3};
     double guideRadius_{1.0};
-    unsigned guideStallIterations_{256};
+    unsigned guideStallIterations_{1024};
 
     // Problem.
     ompl::base::OptimizationObjectivePtr opt_;
