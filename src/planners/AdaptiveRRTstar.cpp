@@ -55,6 +55,8 @@ constexpr std::size_t kGuideMaxChecks = 400000;
 constexpr double kGuideFrontierShare = 0.5;
 constexpr std::size_t kGuideFrontierAhead = 2;
 constexpr double kGuideProgressFraction = 0.25;
+// New vertices without the frontier advancing before it steps back one piece (noteGuideProgress).
+constexpr std::uint64_t kGuideFrontierPatience = 500;
 // Default range as a fraction of the space's maximum extent (1.7 m in paper-boxes, 2.3 m in forest).
 constexpr double kDefaultRangeFraction = 0.05;
 } // namespace
@@ -203,6 +205,7 @@ void AdaptiveRRTstar::resetGuide()
     guideLattices_.clear();
     guideTried_ = false;
     guideFrontier_ = 0;
+    guideSinceAdvance_ = 0;
     guideStall_ = 0;
     guideProgress_ = std::numeric_limits<double>::infinity();
 }
@@ -265,8 +268,17 @@ void AdaptiveRRTstar::noteGuideProgress(const Motion* m)
         if (guideLattices_[j].insideEllipsoid(p))
         {
             guideFrontier_ = j;
-            break;
+            guideSinceAdvance_ = 0;
+            return;
         }
+    // The frontier can run ahead of the tree: an ellipsoid reaches through a thin wall, so a vertex behind
+    // the wall counts as reached. Without an advance for a while it steps back one piece.
+    if (++guideSinceAdvance_ >= kGuideFrontierPatience)
+    {
+        guideSinceAdvance_ = 0;
+        if (guideFrontier_ > 0)
+            --guideFrontier_;
+    }
 }
 
 void AdaptiveRRTstar::sampleGuide(ob::State* s)
