@@ -57,6 +57,8 @@ constexpr std::size_t kGuideFrontierAhead = 2;
 constexpr double kGuideProgressFraction = 0.25;
 // New vertices without the frontier advancing before it steps back one piece (noteGuideProgress).
 constexpr std::uint64_t kGuideFrontierPatience = 500;
+// Back-offs of the frontier before the guide is searched again with the space's own checks (buildGuide).
+constexpr unsigned kGuideBackoffsBeforeStrict = 2;
 // Default range as a fraction of the space's maximum extent (1.7 m in paper-boxes, 2.3 m in forest).
 constexpr double kDefaultRangeFraction = 0.05;
 } // namespace
@@ -206,6 +208,9 @@ void AdaptiveRRTstar::resetGuide()
     guideTried_ = false;
     guideFrontier_ = 0;
     guideSinceAdvance_ = 0;
+    guideBackoffs_ = 0;
+    guideStrict_ = false;
+    guideRebuild_ = false;
     guideStall_ = 0;
     guideProgress_ = std::numeric_limits<double>::infinity();
 }
@@ -219,21 +224,33 @@ void AdaptiveRRTstar::buildGuide(const ob::PlannerTerminationCondition& ptc)
     const auto stop = [&ptc] { return ptc(); };
     double res = guideResolution_;
     bool found = false;
+    std::vector<Eigen::Vector3d> path;
     for (int attempt = 0; attempt < 2 && !found && !ptc(); ++attempt, res *= 0.5)
     {
         const Eigen::Vector3d offset(rng_.uniformReal(0.0, res), rng_.uniformReal(0.0, res),
                                      rng_.uniformReal(0.0, res));
         GuidePath::Stats stats;
-        // Cells from the OcTree up front, edges by the relaxed sphere (see GuidePath) when the checker
-        // allows.
-        const GuidePath::Occupancy occupancy = GuidePath::relaxedOccupancy(*si_, res);
-        found =
-            GuidePath::search(*si_, roots_.front()->state, startPos_, goalPos_, res, offset, kGuideMaxChecks,
-                              guidePath_, &stats, stop, GuidePath::relaxedSphereTest(*si_, res), &occupancy);
+        if (guideStrict_)
+            found = GuidePath::search(*si_, roots_.front()->state, startPos_, goalPos_, res, offset,
+                                      kGuideMaxChecks, path, &stats, stop);
+        else
+        {
+            // Cells from the OcTree up front, edges by the relaxed sphere (see GuidePath) when the checker
+            // allows.
+            const GuidePath::Occupancy occupancy = GuidePath::relaxedOccupancy(*si_, res);
+            found = GuidePath::search(*si_, roots_.front()->state, startPos_, goalPos_, res, offset,
+                                      kGuideMaxChecks, path, &stats, stop,
+                                      GuidePath::relaxedSphereTest(*si_, res), &occupancy);
+        }
         guideChecks_ += stats.checked;
     }
     if (found)
     {
+        // (a strict search that finds nothing keeps the guide there was)
+        guidePath_ = std::move(path);
+        guideLattices_.clear();
+        guideFrontier_ = 0;
+        guideSinceAdvance_ = 0;
         Eigen::Vector3d lower, upper;
         AdaptiveEllipsoidSampler::positionBounds(si_->getStateSpace().get(), lower, upper);
         const std::vector<Eigen::Vector3d> pieces = GuidePath::subdivide(guidePath_, 2.0 * guideRadius_);
@@ -278,6 +295,10 @@ void AdaptiveRRTstar::noteGuideProgress(const Motion* m)
         guideSinceAdvance_ = 0;
         if (guideFrontier_ > 0)
             --guideFrontier_;
+        // Stuck for long: the relaxed sphere may have led through a gap the vehicle cannot pass (a hole in a
+        // scanned wall); search once more with the space's own checks.
+        if (++guideBackoffs_ >= kGuideBackoffsBeforeStrict && !guideStrict_)
+            guideRebuild_ = true;
     }
 }
 
@@ -928,6 +949,12 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
             }
             else if (++guideStall_ >= guideStallIterations_)
                 buildGuide(ptc);
+        }
+        if (guideRebuild_ && !bestGoal_)
+        {
+            guideRebuild_ = false;
+            guideStrict_ = true;
+            buildGuide(ptc);
         }
 
         // Sample (goal bias towards the goal or the horizon point), steer at most `range`.

@@ -76,8 +76,10 @@ namespace ompl_mav
  * and the lattice order. From then on the non-uniform samples come from the chain instead of the start-goal
  * ellipsoid: before the first solution half of them from the pieces around the furthest piece the tree has
  * reached (the frontier, so the tree is pulled along the guide; it steps back one piece after 500 new
- * vertices without an advance, since an ellipsoid can reach through a thin wall), the rest from a piece
- * drawn uniformly. The
+ * vertices without an advance, since an ellipsoid can reach through a thin wall; after two back-offs
+ * the guide is searched once more with the space's own validity checks and motion validator, which a
+ * relaxed sphere may have led through a hole in a scanned wall; a strict search that finds nothing keeps
+ * the old guide), the rest from a piece drawn uniformly. The
  * 5 % uniform samples stay, so the planner stays probabilistically complete whatever the guide (a guide
  * through a wall only wastes samples). On open worlds the tree keeps approaching the goal and the guide is
  * never built: the draws are the same as without it. Not in horizon mode, not without a goal state, not
@@ -370,6 +372,9 @@ private:
     bool guideTried_{false};
     std::size_t guideFrontier_{0};
     std::uint64_t guideSinceAdvance_{0}; // new vertices since the frontier last advanced
+    unsigned guideBackoffs_{0};          // frontier back-offs since the guide was built
+    bool guideStrict_{false};            // the guide was searched with the space's own checks
+    bool guideRebuild_{false};           // search the guide again (strict) at the next iteration
     unsigned guideStall_{0};
     double guideProgress_{std::numeric_limits<double>::infinity()};
     std::uint64_t guideChecks_{0};
