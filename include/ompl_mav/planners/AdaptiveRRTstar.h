@@ -68,12 +68,12 @@ namespace ompl_mav
  * when `guide_stall_iterations` iterations in a row have not brought the tree range/4 closer to the goal
  * (0: at the first iteration), the planner builds once a coarse guide path (GuidePath: weighted A* on a
  * grid of `guide_resolution` m over the bounds; with an OctoMapValidityChecker and a sphere vehicle the
- * cells are judged up front from the OcTree for a sphere smaller by half a cell, so that doors narrower
- * than a cell are found, otherwise by the space's validity checker; the grid offset is drawn from the
- * planner's RNG so that instances and runs differ; when it finds nothing, once more at half the
- * resolution), splits it into pieces of at most 2 * `guide_radius` and samples a chain of
- * lattice ellipsoids, EllipsoidLattice::between each piece's ends with smallest semi-axis `guide_radius`
- * and the lattice order. From then on the non-uniform samples come from the chain instead of the start-goal
+ * cells are judged for a sphere smaller by half a cell, so that doors narrower than a cell are found (FCL:
+ * up front from the OcTree; distance field: lazily), otherwise by the space's validity checker; the grid
+ * offset is drawn from the planner's RNG so that instances and runs differ; when it finds nothing, once more
+ * at half the resolution), splits it into pieces of at most 2 * `guide_radius` and samples a chain of lattice
+ * ellipsoids, EllipsoidLattice::between each piece's ends with smallest semi-axis `guide_radius` and the
+ * lattice order. From then on the non-uniform samples come from the chain instead of the start-goal
  * ellipsoid: before the first solution half of them from the pieces around the furthest piece the tree has
  * reached (the frontier, so the tree is pulled along the guide; it steps back one piece after 500 new
  * vertices without an advance, since an ellipsoid can reach through a thin wall; after two back-offs
@@ -82,7 +82,8 @@ namespace ompl_mav
  * the old guide), the rest from a piece drawn uniformly. The
  * 5 % uniform samples stay, so the planner stays probabilistically complete whatever the guide (a guide
  * through a wall only wastes samples). On open worlds the tree keeps approaching the goal and the guide is
- * never built: the draws are the same as without it. Not in horizon mode, not without a goal state, not
+ * not built (paper-boxes and forest, 100 runs each: the same first paths as without the guide in all but
+ * one): the draws are the same as without it. Not in horizon mode, not without a goal state, not
  * with use_lattice off.
  *
  * Works in any space (sampling falls back to the space's sampler outside R^3 and SE(3), with one
