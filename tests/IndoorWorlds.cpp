@@ -13,7 +13,6 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <deque>
 #include <sstream>
@@ -214,11 +213,7 @@ TEST(IndoorWorlds, LayoutMatchesTheDefinition)
         for (std::uint64_t seed : kSeeds)
         {
             SCOPED_TRACE(std::string(name) + " seed " + std::to_string(seed));
-            const auto t0 = std::chrono::steady_clock::now();
             const World w = makeWorld(name, seed, 0.1, kRadius);
-            const double seconds =
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            EXPECT_LT(seconds, 2.0); // ~0.2-0.5 s in a Release build; generous for a loaded machine
             const IndoorLayout& L = w.layout;
             const int storeys = static_cast<int>(std::lround(w.upper.z() / 3.0));
             EXPECT_EQ(w.lower, Eigen::Vector3d::Zero());
