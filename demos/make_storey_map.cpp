@@ -5,14 +5,16 @@
 // furniture, voxelised at 0.1 m and degraded by 2 % scan noise (applyScanNoise, seed 2026).
 // demos/problems/storey-bt.cfg plans on it.
 //
-//   make_storey_map [output.bt]      (default demos/problems/storey.bt, run from the repository root)
+//   make_storey_map [--out output.bt]      (default demos/problems/storey.bt, run from the repository root)
 #include <ompl_mav/environment/OctoMapIO.h>
 #include <ompl_mav/environment/WorldGenerators.h>
 
+#include <boost/program_options.hpp>
 #include <octomap/OcTree.h>
 
 #include <cstdio>
 #include <exception>
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -132,7 +134,27 @@ ompl_mav::World storey()
 
 int main(int argc, char** argv)
 {
-    const std::string out = argc > 1 ? argv[1] : "demos/problems/storey.bt";
+    namespace po = boost::program_options;
+    std::string out = "demos/problems/storey.bt";
+    po::options_description desc("make_storey_map options");
+    desc.add_options()("help,h", "this help")("out", po::value(&out),
+                                              "map to write (default demos/problems/storey.bt)");
+    try
+    {
+        po::variables_map vm;
+        po::store(po::parse_command_line(argc, argv, desc), vm);
+        po::notify(vm);
+        if (vm.count("help"))
+        {
+            std::cout << desc << '\n';
+            return 0;
+        }
+    }
+    catch (const po::error& e)
+    {
+        std::cerr << "make_storey_map: " << e.what() << " (see --help)\n";
+        return 2;
+    }
     try
     {
         ompl_mav::World w = storey();
