@@ -123,6 +123,16 @@ ob::PlannerTerminationCondition iterationLimit(const AdaptiveRRTstar& planner, s
     return ob::PlannerTerminationCondition([&planner, n] { return planner.iterations() >= n; });
 }
 
+// Solves in steps of `step` iterations until an exact solution, at most 10 steps (each solve() continues the
+// tree). Returns the iteration count reached, 0 when no exact solution came.
+std::uint64_t solveUntilExact(AdaptiveRRTstar& planner, std::uint64_t step)
+{
+    for (std::uint64_t limit = step; limit <= 10 * step; limit += step)
+        if (planner.solve(iterationLimit(planner, limit)) == ob::PlannerStatus::EXACT_SOLUTION)
+            return limit;
+    return 0;
+}
+
 class Quiet : public ::testing::Environment
 {
 public:
@@ -378,8 +388,9 @@ TEST(AdaptiveRRTstar, ClearResetsAndRepeatedSolveContinues)
     auto p = makeProblem("forest", 1, 0.0, ompl_mav::CollisionBackend::DistanceField);
     AdaptiveRRTstar planner(p.si);
     planner.setProblemDefinition(p.pdef);
-    std::uint64_t limit = 5000;
-    ASSERT_EQ(planner.solve(iterationLimit(planner, limit)), ob::PlannerStatus::EXACT_SOLUTION);
+    // The RNG is not seeded: a few runs in a thousand need more than 5000 iterations for the first path.
+    std::uint64_t limit = solveUntilExact(planner, 5000);
+    ASSERT_GT(limit, 0u);
     double cost = planner.bestCostValue();
     std::size_t vertices = planner.numVertices();
     // OMPL's planner-test manner: the cost never increases over repeated solves, and the tree grows.
@@ -400,7 +411,7 @@ TEST(AdaptiveRRTstar, ClearResetsAndRepeatedSolveContinues)
     EXPECT_EQ(planner.bestCostValue(), kInf);
     EXPECT_EQ(planner.motionChecks(), 0u);
     p.pdef->clearSolutionPaths();
-    ASSERT_EQ(planner.solve(iterationLimit(planner, 5000)), ob::PlannerStatus::EXACT_SOLUTION);
+    ASSERT_GT(solveUntilExact(planner, 5000), 0u);
     expectValidPath(p);
 }
 

@@ -56,10 +56,13 @@ constexpr std::size_t kGuideMaxChecks = 400000;
 constexpr double kGuideFrontierShare = 0.5;
 constexpr std::size_t kGuideFrontierAhead = 2;
 constexpr double kGuideProgressFraction = 0.25;
-// New vertices without the frontier advancing before it steps back one piece (noteGuideProgress).
-constexpr std::uint64_t kGuideFrontierPatience = 500;
-// Back-offs of the frontier before the guide is searched again with the space's own checks (buildGuide).
+// Iterations without the frontier advancing before it steps back one piece (tickGuide). Iterations, not
+// new vertices: a tree stuck at an obstacle adds few vertices, and it is then that the guide must give way.
+constexpr std::uint64_t kGuideFrontierPatience = 1000;
+// Back-offs of the frontier before the guide is searched again with the space's own checks (buildGuide),
+// and before the guide is given up for the start-goal ellipsoid (tickGuide).
 constexpr unsigned kGuideBackoffsBeforeStrict = 2;
+constexpr unsigned kGuideBackoffsBeforeDrop = 4;
 // Default range as a fraction of the space's maximum extent (1.7 m in paper-boxes, 2.3 m in forest).
 constexpr double kDefaultRangeFraction = 0.05;
 } // namespace
@@ -299,17 +302,28 @@ void AdaptiveRRTstar::noteGuideProgress(const Motion* m)
             guideSinceAdvance_ = 0;
             return;
         }
+}
+
+void AdaptiveRRTstar::tickGuide()
+{
     // The frontier can run ahead of the tree: an ellipsoid reaches through a thin wall, so a vertex behind
     // the wall counts as reached. Without an advance for a while it steps back one piece.
-    if (++guideSinceAdvance_ >= kGuideFrontierPatience)
+    if (++guideSinceAdvance_ < kGuideFrontierPatience)
+        return;
+    guideSinceAdvance_ = 0;
+    if (guideFrontier_ > 0)
+        --guideFrontier_;
+    ++guideBackoffs_;
+    // Stuck for long: the relaxed sphere may have led through a gap the vehicle cannot pass (a hole in a
+    // scanned wall); search once more with the space's own checks. Stuck after that too (the guide leads
+    // into a pocket the tree cannot leave towards the goal): sample the start-goal ellipsoid again.
+    if (guideBackoffs_ >= kGuideBackoffsBeforeStrict && !guideStrict_)
+        guideRebuild_ = true;
+    else if (guideBackoffs_ >= kGuideBackoffsBeforeStrict + kGuideBackoffsBeforeDrop)
     {
-        guideSinceAdvance_ = 0;
-        if (guideFrontier_ > 0)
-            --guideFrontier_;
-        // Stuck for long: the relaxed sphere may have led through a gap the vehicle cannot pass (a hole in a
-        // scanned wall); search once more with the space's own checks.
-        if (++guideBackoffs_ >= kGuideBackoffsBeforeStrict && !guideStrict_)
-            guideRebuild_ = true;
+        OMPL_DEBUG("%s: the tree does not follow the guide; back to the start-goal ellipsoid",
+                   getName().c_str());
+        guideLattices_.clear();
     }
 }
 
@@ -965,6 +979,8 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
             else if (++guideStall_ >= guideStallIterations_)
                 buildGuide(ptc);
         }
+        if (!guideLattices_.empty() && !bestGoal_)
+            tickGuide();
         if (guideRebuild_ && !bestGoal_)
         {
             guideRebuild_ = false;

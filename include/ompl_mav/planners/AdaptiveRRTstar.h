@@ -75,11 +75,12 @@ namespace ompl_mav
  * ellipsoids, EllipsoidLattice::between each piece's ends with smallest semi-axis `guide_radius` and the
  * lattice order. From then on the non-uniform samples come from the chain instead of the start-goal
  * ellipsoid: before the first solution half of them from the pieces around the furthest piece the tree has
- * reached (the frontier, so the tree is pulled along the guide; it steps back one piece after 500 new
- * vertices without an advance, since an ellipsoid can reach through a thin wall; after two back-offs
+ * reached (the frontier, so the tree is pulled along the guide; it steps back one piece after 1000
+ * iterations without an advance, since an ellipsoid can reach through a thin wall; after two back-offs
  * the guide is searched once more with the space's own validity checks and motion validator, which a
  * relaxed sphere may have led through a hole in a scanned wall; a strict search that finds nothing keeps
- * the old guide), the rest from a piece drawn uniformly. The
+ * the old guide; after four more the guide is given up and the samples come from the start-goal
+ * ellipsoid again), the rest from a piece drawn uniformly. The
  * 5 % uniform samples stay, so the planner stays probabilistically complete whatever the guide (a guide
  * through a wall only wastes samples). On open worlds the tree keeps approaching the goal and the guide is
  * not built (paper-boxes and forest, 100 runs each: the same first paths as without the guide in all but
@@ -308,6 +309,7 @@ private:
     void buildGuide(const ompl::base::PlannerTerminationCondition& ptc);
     void resetGuide();
     void noteGuideProgress(const Motion* m);
+    void tickGuide();
     void measureFreePath();
     void reportSampleOutcome(bool valid);
     Eigen::Vector3d position(const ompl::base::State* s) const;
@@ -384,7 +386,7 @@ private:
     std::vector<EllipsoidLattice> guideLattices_;
     bool guideTried_{false};
     std::size_t guideFrontier_{0};
-    std::uint64_t guideSinceAdvance_{0}; // new vertices since the frontier last advanced
+    std::uint64_t guideSinceAdvance_{0}; // iterations since the frontier last advanced
     unsigned guideBackoffs_{0};          // frontier back-offs since the guide was built
     bool guideStrict_{false};            // the guide was searched with the space's own checks
     bool guideRebuild_{false};           // search the guide again (strict) at the next iteration
