@@ -225,6 +225,11 @@ bool OctoMapValidityChecker::sphereFree(const Eigen::Vector3d& centre, double ra
     return !(unknownIsOccupied_ && touchesUnknown(centre, radius));
 }
 
+const OctoMapValidityChecker* OctoMapValidityChecker::of(const ompl::base::SpaceInformation& si)
+{
+    return dynamic_cast<const OctoMapValidityChecker*>(si.getStateValidityChecker().get());
+}
+
 double OctoMapValidityChecker::centreDistance(const Eigen::Vector3d& p) const
 {
     double best = std::numeric_limits<double>::infinity();

@@ -22,7 +22,7 @@ PathClearance pathClearance(const ompl::geometric::PathGeometric& path, double m
         return result;
     const ob::SpaceInformationPtr& si = path.getSpaceInformation();
     const ob::StateValidityChecker& checker = *si->getStateValidityChecker();
-    const auto* octo = dynamic_cast<const OctoMapValidityChecker*>(&checker);
+    const auto* octo = OctoMapValidityChecker::of(*si);
     const bool lipschitz = octo != nullptr && octo->isSphere();
 
     bool inBelow = false;

@@ -1,6 +1,6 @@
 #include <ompl_mav/planners/ClearanceObjective.h>
 
-#include <ompl_mav/collision/FastSphereValidityChecker.h>
+#include <ompl_mav/collision/DistanceField.h>
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 
 #include <ompl/base/SpaceInformation.h>
@@ -147,10 +147,8 @@ ob::OptimizationObjectivePtr makeObjective(const std::string& name, const ob::Sp
     settings.robotRadius = checker.robotRadius();
     settings.safetyClearance = safetyClearance;
     settings.weight = weight;
-    std::shared_ptr<const DistanceField> field;
-    if (const auto* fast = dynamic_cast<const FastSphereValidityChecker*>(&checker))
-        field = fast->fieldPtr();
-    else
+    std::shared_ptr<const DistanceField> field = checker.distanceField();
+    if (!field)
     {
         const auto& space = si->getStateSpace();
         const ob::RealVectorBounds& b = space->getType() == ob::STATE_SPACE_SE3
@@ -168,7 +166,7 @@ ob::OptimizationObjectivePtr makeObjective(const std::string& name, const ob::Sp
 {
     if (name == "length")
         return std::make_shared<ob::PathLengthOptimizationObjective>(si);
-    const auto* checker = dynamic_cast<const OctoMapValidityChecker*>(si->getStateValidityChecker().get());
+    const auto* checker = OctoMapValidityChecker::of(*si);
     if (!checker)
         throw std::invalid_argument("objective '" + name +
                                     "' needs the space's validity checker to be an OctoMapValidityChecker");

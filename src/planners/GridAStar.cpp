@@ -505,8 +505,7 @@ void GridAStar::setup()
     cell_ = resolution_;
     if (cell_ <= 0.0)
     {
-        if (const auto* checker =
-                dynamic_cast<const OctoMapValidityChecker*>(si_->getStateValidityChecker().get()))
+        if (const auto* checker = OctoMapValidityChecker::of(*si_))
             cell_ = checker->tree().getResolution();
         else
             cell_ = 0.01 * si_->getMaximumExtent();

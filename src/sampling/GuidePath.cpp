@@ -1,6 +1,5 @@
 #include <ompl_mav/sampling/GuidePath.h>
 
-#include <ompl_mav/collision/FastSphereValidityChecker.h>
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 #include <ompl_mav/sampling/AdaptiveEllipsoidSampler.h>
 
@@ -73,8 +72,7 @@ GuidePath::Occupancy GuidePath::relaxedOccupancy(const ob::SpaceInformation& si,
         std::dynamic_pointer_cast<const OctoMapValidityChecker>(si.getStateValidityChecker());
     // The distance field answers one cell in ~0.1 us: there the lazy per-cell test is cheaper than a pass
     // over every occupied leaf.
-    if (!checker || !checker->isSphere() || checker->unknownIsOccupied() ||
-        dynamic_cast<const FastSphereValidityChecker*>(checker.get()) != nullptr)
+    if (!checker || !checker->isSphere() || checker->unknownIsOccupied() || checker->distanceField())
         return {};
     return {&checker->tree(), std::max(0.0, checker->robotRadius() - 0.5 * resolution)};
 }

@@ -1,7 +1,6 @@
 #include <ompl_mav/collision/SphereTracing.h>
 #include <ompl_mav/smoothing/ILQRSmoother.h>
 
-#include <ompl_mav/collision/FastSphereValidityChecker.h>
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 #include <ompl_mav/environment/InstanceMap.h>
 
@@ -175,10 +174,8 @@ void ILQRSmoother::setSafetyClearance(double clearance)
 
 double ILQRSmoother::clearanceAt(const Eigen::Vector3d& p) const
 {
-    if (fastChecker_)
-        return fastChecker_->exactCentreDistance(p) - clearanceRadius_;
     if (clearanceChecker_)
-        return clearanceChecker_->centreDistance(p) - clearanceRadius_;
+        return clearanceChecker_->exactCentreDistance(p) - clearanceRadius_;
     if (clearanceDistance_)
         return clearanceDistance_->distance(p) - clearanceRadius_;
     return std::numeric_limits<double>::infinity();
@@ -432,16 +429,13 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
 
     // The clearance source of the safety checks (none without a safety clearance).
     clearanceChecker_ = nullptr;
-    fastChecker_ = nullptr;
     clearanceDistance_ = nullptr;
     if (safety_ > 0.0)
     {
-        const auto checker =
-            std::dynamic_pointer_cast<const OctoMapValidityChecker>(si_->getStateValidityChecker());
+        const auto* checker = OctoMapValidityChecker::of(*si_);
         if (checker && checker->isSphere())
         {
-            clearanceChecker_ = checker.get();
-            fastChecker_ = dynamic_cast<const FastSphereValidityChecker*>(checker.get());
+            clearanceChecker_ = checker;
             clearanceRadius_ = checker->robotRadius();
         }
         else if (distance_)

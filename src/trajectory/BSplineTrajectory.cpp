@@ -1,6 +1,5 @@
 #include <ompl_mav/trajectory/BSplineTrajectory.h>
 
-#include <ompl_mav/collision/FastSphereValidityChecker.h>
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 #include <ompl_mav/collision/SphereTracing.h>
 
@@ -526,22 +525,14 @@ void BSplineTrajectory::build(std::vector<Eigen::Vector3d> w, const ompl::base::
     // The clearance to keep (safety clearance): the checker's exact sphere clearance, at least
     // min(safety, the path's least clearance) - kClearanceTolerance everywhere on the curve.
     const OctoMapValidityChecker* clearanceChecker = nullptr;
-    const FastSphereValidityChecker* fastChecker = nullptr;
     if (opt.checkCollision && si && opt.safetyClearance > 0.0)
     {
-        const auto* checker =
-            dynamic_cast<const OctoMapValidityChecker*>(si->getStateValidityChecker().get());
+        const auto* checker = OctoMapValidityChecker::of(*si);
         if (checker && checker->isSphere())
-        {
             clearanceChecker = checker;
-            fastChecker = dynamic_cast<const FastSphereValidityChecker*>(checker);
-        }
     }
     const auto clearance = [&](const Vec3& p)
-    {
-        return (fastChecker ? fastChecker->exactCentreDistance(p) : clearanceChecker->centreDistance(p)) -
-               clearanceChecker->robotRadius();
-    };
+    { return clearanceChecker->exactCentreDistance(p) - clearanceChecker->robotRadius(); };
     double clearanceBound = -std::numeric_limits<double>::infinity();
     std::function<bool(const Vec3&, const Vec3&)> keepsClearance;
     if (clearanceChecker)

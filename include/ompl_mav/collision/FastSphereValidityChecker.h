@@ -37,13 +37,13 @@ public:
 
     /** The exact distance (m) from p to the nearest occupied voxel box (0 inside, +inf with none): equal to
      *  OctoMapValidityChecker::centreDistance, faster near obstacles. */
-    double exactCentreDistance(const Eigen::Vector3d& p) const;
+    double exactCentreDistance(const Eigen::Vector3d& p) const override;
 
     /** Clearance (m) of the sphere at p from the field alone: never above the exact clearance. */
     double clearanceLowerBound(const Eigen::Vector3d& p) const { return field_->lowerBound(p) - robotRadius(); }
 
     const DistanceField& field() const { return *field_; }
-    std::shared_ptr<const DistanceField> fieldPtr() const { return field_; }
+    std::shared_ptr<const DistanceField> distanceField() const override { return field_; }
 
 private:
     std::shared_ptr<const DistanceField> field_;

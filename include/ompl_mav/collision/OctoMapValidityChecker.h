@@ -23,6 +23,7 @@ using CollisionGeometryd = CollisionGeometry<double>;
 
 namespace ompl_mav
 {
+class DistanceField;
 
 /**
  * State validity against an OctoMap through FCL: a state is valid when it is inside the space's bounds,
@@ -80,6 +81,17 @@ public:
     /** Exact distance (m) from the vehicle's centre to the nearest occupied voxel box (+inf if none):
      *  an OcTree branch-and-bound search, ~5 us at 0.1 m. */
     double centreDistance(const Eigen::Vector3d& p) const;
+
+    /** The same distance as centreDistance (m), by what is fastest for this checker: the OcTree search
+     *  here, the distance field's bit grid near surfaces in FastSphereValidityChecker. */
+    virtual double exactCentreDistance(const Eigen::Vector3d& p) const { return centreDistance(p); }
+
+    /** The distance field behind the sphere queries, null when the checker has none (this class). Users
+     *  that can work from a field (ClearanceObjective, GuidePath) ask for it instead of the checker's class. */
+    virtual std::shared_ptr<const DistanceField> distanceField() const { return nullptr; }
+
+    /** The space's validity checker as an OctoMapValidityChecker; null when it is another class (or none). */
+    static const OctoMapValidityChecker* of(const ompl::base::SpaceInformation& si);
 
 protected:
     bool inBoundsAndFinite(const ompl::base::State* state) const;

@@ -23,7 +23,6 @@ class OcTree;
 namespace ompl_mav
 {
 class CellDistance;
-class FastSphereValidityChecker;
 class OctoMapValidityChecker;
 
 /**
@@ -227,7 +226,6 @@ private:
     const ObstacleDistance* activeDistance_{nullptr};
     // The clearance source of the current smooth() call (null: none), and the radius subtracted.
     const OctoMapValidityChecker* clearanceChecker_{nullptr};
-    const FastSphereValidityChecker* fastChecker_{nullptr};
     const ObstacleDistance* clearanceDistance_{nullptr};
     double clearanceRadius_{0.0};
 
