@@ -5,8 +5,8 @@
 //   bench_flight [--seeds N] [--first K] [--budget SECONDS] [--csv FILE] [--clock thread_cpu|wall]
 //                [--conditions both|nominal|dropouts] [--json-dir DIR] [--json-all 0|1]
 // --json-dir: write mav_fly's JSON summary (transitions and their reasons) of every flight that failed or
-// collided to DIR/<nominal|dropouts>_seed<N>.json, to diagnose it without flying it again; --json-all 1 writes
-// every flight's.
+// collided to DIR/<nominal|dropouts>_seed<N>.json, to diagnose it without flying it again; --json-all 1
+// writes every flight's.
 // --clock: the clock of the planning budgets and of the planning latency the simulation charges
 // (default thread_cpu, the CPU-time latency model; see LatencyClock.h).
 // Seeds are flown in order, each nominal then with 0.5 s drop-outs every 5 s, until N seeds or the wall-clock
@@ -100,9 +100,11 @@ int main(int argc, char** argv)
             else if (o == "--conditions")
             {
                 conditionsWanted = argv[++i];
-                if (conditionsWanted != "both" && conditionsWanted != "nominal" && conditionsWanted != "dropouts")
-                    throw std::invalid_argument("option --conditions expects both, nominal or dropouts, got '" +
-                                                conditionsWanted + "'");
+                if (conditionsWanted != "both" && conditionsWanted != "nominal" &&
+                    conditionsWanted != "dropouts")
+                    throw std::invalid_argument(
+                        "option --conditions expects both, nominal or dropouts, got '" + conditionsWanted +
+                        "'");
             }
             else
                 throw std::invalid_argument("unknown option '" + o + "'");
@@ -190,8 +192,9 @@ int main(int argc, char** argv)
                          r.failure.c_str());
             if (!jsonDir.empty() && (jsonAll || !r.reached || r.collisions > 0))
             {
-                const std::string file = jsonDir + "/" + (c.faults.dropoutLength > 0.0 ? "dropouts" : "nominal") +
-                                         "_seed" + std::to_string(seed) + ".json";
+                const std::string file = jsonDir + "/" +
+                                         (c.faults.dropoutLength > 0.0 ? "dropouts" : "nominal") + "_seed" +
+                                         std::to_string(seed) + ".json";
                 std::ofstream j(file);
                 if (!j)
                     std::fprintf(stderr, "bench_flight: cannot write '%s'\n", file.c_str());
@@ -223,8 +226,8 @@ int main(int argc, char** argv)
         const DurationStatistics cycWall = DurationStatistics::of(c.cyclesWall);
         const DurationStatistics ft = DurationStatistics::of(c.flightTimes);
         const DurationStatistics rp = DurationStatistics::of(c.replans);
-        std::printf("| %s | %u | %.1f %% | %u (%u) | %.3f | %.1f | %.0f | %.1f | %.1f | %.1f | %.1f |\n", c.name,
-                    c.flights, c.flights ? 100.0 * c.reached / c.flights : 0.0, c.collisions,
+        std::printf("| %s | %u | %.1f %% | %u (%u) | %.3f | %.1f | %.0f | %.1f | %.1f | %.1f | %.1f |\n",
+                    c.name, c.flights, c.flights ? 100.0 * c.reached / c.flights : 0.0, c.collisions,
                     c.collidingFlights, c.minClearance, ft.p50, rp.p50, 1e3 * cyc.p50, 1e3 * cyc.p95,
                     1e3 * cyc.max, 1e3 * cycWall.p95);
     }

@@ -37,7 +37,7 @@ class EmptyPlanner : public ob::Planner
 {
 public:
     EmptyPlanner(const ob::SpaceInformationPtr& si, bool progress)
-      : ob::Planner(si, progress ? "EmptyWithProgress" : "Empty")
+        : ob::Planner(si, progress ? "EmptyWithProgress" : "Empty")
     {
         if (progress)
             addPlannerProgressProperty("iterations INTEGER", [] { return std::string("0"); });

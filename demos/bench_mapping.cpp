@@ -85,11 +85,12 @@ struct Channel
     ompl_mav::OctoMapMapper mapper;
     ompl_mav::OctoMapMapper incrementalMapper;
     ompl_mav::InstanceMap instanceMap{ompl_mav::InstanceMap::BoxMode::Merged}; // the timed map
-    ompl_mav::InstanceMap voxelMap{ompl_mav::InstanceMap::BoxMode::Voxels};   // one box per voxel
+    ompl_mav::InstanceMap voxelMap{ompl_mav::InstanceMap::BoxMode::Voxels};    // one box per voxel
     std::unique_ptr<DynamicEDTOctomap> incrementalEdt;
-    std::vector<double> insertMs, rebuildMs, edtLocalMs, edtIncrementalMs, queryImUs, queryEdtUs, boxes, voxels;
+    std::vector<double> insertMs, rebuildMs, edtLocalMs, edtIncrementalMs, queryImUs, queryEdtUs, boxes,
+        voxels;
     std::vector<double> batchImUs, batchSnapshotUs, batchEdtUs; // per scan: mean over a timed batch
-    std::vector<double> rebuildVoxelMs, batchVoxelUs;             // the same for BoxMode::Voxels
+    std::vector<double> rebuildVoxelMs, batchVoxelUs;           // the same for BoxMode::Voxels
     std::vector<double> distanceGap; // |EDT - InstanceMap| where both are below the EDT's clamp
 };
 } // namespace
@@ -153,9 +154,10 @@ int main(int argc, char** argv)
     std::ofstream csv(out);
     csv << "scan,x,y,z,points,raycast_ms";
     for (const char* r : {"01", "02"})
-        for (const char* c : {"insert_ms", "boxes", "voxels", "instancemap_ms", "edt_local_ms", "edt_incremental_ms",
-                              "query_instancemap_us", "query_edt_us", "batch_instancemap_us",
-                              "batch_snapshot_us", "batch_edt_us", "instancemap_voxels_ms", "batch_voxels_us"})
+        for (const char* c :
+             {"insert_ms", "boxes", "voxels", "instancemap_ms", "edt_local_ms", "edt_incremental_ms",
+              "query_instancemap_us", "query_edt_us", "batch_instancemap_us", "batch_snapshot_us",
+              "batch_edt_us", "instancemap_voxels_ms", "batch_voxels_us"})
             csv << "," << c << "_" << r;
     csv << "\n";
 
@@ -252,11 +254,10 @@ int main(int argc, char** argv)
             ch.queryImUs.insert(ch.queryImUs.end(), scanQueryIm.begin(), scanQueryIm.end());
             ch.queryEdtUs.insert(ch.queryEdtUs.end(), scanQueryEdt.begin(), scanQueryEdt.end());
             csv << "," << ch.insertMs.back() << "," << ch.boxes.back() << "," << ch.voxels.back() << ","
-                << ch.rebuildMs.back() << ","
-                << ch.edtLocalMs.back() << "," << ch.edtIncrementalMs.back() << ","
-                << percentile(scanQueryIm, 0.5) << "," << percentile(scanQueryEdt, 0.5) << ","
-                << ch.batchImUs.back() << "," << ch.batchSnapshotUs.back() << "," << ch.batchEdtUs.back() << ","
-                << ch.rebuildVoxelMs.back() << "," << ch.batchVoxelUs.back();
+                << ch.rebuildMs.back() << "," << ch.edtLocalMs.back() << "," << ch.edtIncrementalMs.back()
+                << "," << percentile(scanQueryIm, 0.5) << "," << percentile(scanQueryEdt, 0.5) << ","
+                << ch.batchImUs.back() << "," << ch.batchSnapshotUs.back() << "," << ch.batchEdtUs.back()
+                << "," << ch.rebuildVoxelMs.back() << "," << ch.batchVoxelUs.back();
         }
         csv << "\n";
         if ((i + 1) % 25 == 0)
@@ -288,14 +289,16 @@ int main(int argc, char** argv)
             ratioIncremental.push_back(ch.rebuildMs[i] / ch.edtIncrementalMs[i]);
             metIncremental += ratioIncremental.back() <= 0.25 ? 1 : 0;
         }
-        std::printf("\n[%s] voxels in range: median %.0f, max %.0f; merged into boxes: median %.0f, max %.0f\n",
-                    names[c], percentile(ch.voxels, 0.5), percentile(ch.voxels, 1.0), percentile(ch.boxes, 0.5),
-                    percentile(ch.boxes, 1.0));
+        std::printf(
+            "\n[%s] voxels in range: median %.0f, max %.0f; merged into boxes: median %.0f, max %.0f\n",
+            names[c], percentile(ch.voxels, 0.5), percentile(ch.voxels, 1.0), percentile(ch.boxes, 0.5),
+            percentile(ch.boxes, 1.0));
         std::printf("  insertPointCloud      ms: median %8.3f  p95 %8.3f\n", percentile(ch.insertMs, 0.5),
                     percentile(ch.insertMs, 0.95));
         std::printf("  InstanceMap rebuild   ms: median %8.3f  p95 %8.3f\n", percentile(ch.rebuildMs, 0.5),
                     percentile(ch.rebuildMs, 0.95));
-        std::printf("  rebuild, BoxMode::Voxels ms: median %8.3f  p95 %8.3f  (one box per voxel; batch query %.3f us)\n",
+        std::printf("  rebuild, BoxMode::Voxels ms: median %8.3f  p95 %8.3f  (one box per voxel; batch query "
+                    "%.3f us)\n",
                     percentile(ch.rebuildVoxelMs, 0.5), percentile(ch.rebuildVoxelMs, 0.95),
                     percentile(ch.batchVoxelUs, 0.5));
         std::printf("  dynamicEDT3D region   ms: median %8.3f  p95 %8.3f\n", percentile(ch.edtLocalMs, 0.5),
@@ -304,8 +307,9 @@ int main(int argc, char** argv)
                     percentile(ch.edtIncrementalMs, 0.5), percentile(ch.edtIncrementalMs, 0.95));
         std::printf("  rebuild / EDT region  per scan: median %.4f   (target <= 0.25)\n",
                     percentile(ratioLocal, 0.5));
-        std::printf("  rebuild / EDT incr.   per scan: median %.4f   (target <= 0.25; <= 0.25 on %zu of %zu scans)\n",
-                    percentile(ratioIncremental, 0.5), metIncremental, ratioIncremental.size());
+        std::printf(
+            "  rebuild / EDT incr.   per scan: median %.4f   (target <= 0.25; <= 0.25 on %zu of %zu scans)\n",
+            percentile(ratioIncremental, 0.5), metIncremental, ratioIncremental.size());
         std::printf("  median rebuild / median EDT incr.: %.4f\n",
                     percentile(ch.rebuildMs, 0.5) / percentile(ch.edtIncrementalMs, 0.5));
         std::printf("  query InstanceMap     us: median %.3f  p95 %.3f   (target median <= 1 us)\n",

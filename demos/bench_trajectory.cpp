@@ -4,18 +4,19 @@
 // same run: the same control points spacing with ONE global knot interval scaled until the derivative
 // control points meet the limits (control points every 0.3 m along the path, EGO-Planner's initial fit).
 //
-//   bench_trajectory [--worlds N] [--plan-time S] [--resolution M] [--repeats R] [--smoothed 1] [--tolerance M]
+//   bench_trajectory [--worlds N] [--plan-time S] [--resolution M] [--repeats R] [--smoothed 1] [--tolerance
+//   M]
 //                    [--joins J] [--save-paths FILE] [--load-paths FILE] [--seeds-from S]
-// --save-paths FILE writes every path (after smoothing) to FILE; --load-paths FILE fits those paths instead of
-// planning (the worlds are rebuilt from kind and seed for the collision check), so fits can be compared on the
-// same paths (with --smooth-loaded 1 they are smoothed by ILQRSmoother first, e.g. raw planner paths);
+// --save-paths FILE writes every path (after smoothing) to FILE; --load-paths FILE fits those paths instead
+// of planning (the worlds are rebuilt from kind and seed for the collision check), so fits can be compared on
+// the same paths (with --smooth-loaded 1 they are smoothed by ILQRSmoother first, e.g. raw planner paths);
 // --seeds-from S starts at world seed S.
-// --joins J (default 3): per path and fit, J replanning joins: the trajectory is flown to a time tj (the first
-// at a knot, the others mid-span), and a new one is built from the state there (p, v, a) along the rest of the
-// path; reported: joins built, refused (by reason), the largest jump in p, v, a at the join, the longest
-// duration (an absurd time allocation would show), how often the knot interval was halved.
-// Paths: OMPL's RRTstar (path length objective), run for --plan-time s on world seeds 0..N-1 of each kind;
-// with --smoothed 1 the pipeline's paths instead: AdaptiveRRTstar, then ILQRSmoother (the input).
+// --joins J (default 3): per path and fit, J replanning joins: the trajectory is flown to a time tj (the
+// first at a knot, the others mid-span), and a new one is built from the state there (p, v, a) along the rest
+// of the path; reported: joins built, refused (by reason), the largest jump in p, v, a at the join, the
+// longest duration (an absurd time allocation would show), how often the knot interval was halved. Paths:
+// OMPL's RRTstar (path length objective), run for --plan-time s on world seeds 0..N-1 of each kind; with
+// --smoothed 1 the pipeline's paths instead: AdaptiveRRTstar, then ILQRSmoother (the input).
 
 #include <ompl_mav/collision/SpaceSetup.h>
 #include <ompl_mav/environment/WorldGenerators.h>
@@ -33,14 +34,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <ctime>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <random>
-#include <cstdlib>
-#include <cstring>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -123,7 +124,8 @@ void joinTrials(const BSplineTrajectory& traj, const og::PathGeometric& path, Va
     {
         double tj = fraction(rng) * traj.duration();
         if (j == 0) // at a knot
-            tj = knots[std::min(knots.size() - 1, static_cast<std::size_t>(std::lround(tj / traj.knotInterval())))];
+            tj = knots[std::min(knots.size() - 1,
+                                static_cast<std::size_t>(std::lround(tj / traj.knotInterval())))];
         const Vec3 p0 = traj.position(tj), v0 = traj.velocity(tj), a0 = traj.acceleration(tj);
         // The rest of the path: from the waypoint after the segment nearest to p0.
         std::size_t next = 1;
@@ -162,8 +164,8 @@ void joinTrials(const BSplineTrajectory& traj, const og::PathGeometric& path, Va
             std::string reason = e.what();
             const auto cut = reason.find_first_of("0123456789(");
             ++var.refusals[reason.substr(0, std::min<std::size_t>(cut, 80))];
-            std::fprintf(stderr, "join refused (%s, tj %.2f s, |v0| %.2f, |a0| %.2f): %s\n", var.name.c_str(), tj,
-                         v0.norm(), a0.norm(), e.what());
+            std::fprintf(stderr, "join refused (%s, tj %.2f s, |v0| %.2f, |a0| %.2f): %s\n", var.name.c_str(),
+                         tj, v0.norm(), a0.norm(), e.what());
         }
     }
 }
@@ -187,11 +189,12 @@ int main(int argc, char** argv)
         const std::string flag = argv[i];
         if (i + 1 >= argc || flag == "--help")
         {
-            std::fprintf(stderr,
-                         "usage: %s [--worlds N] [--plan-time S] [--resolution M] [--repeats R] [--smoothed 0|1] "
-                         "[--tolerance M] [--joins J] [--save-paths FILE] [--load-paths FILE] [--smooth-loaded 0|1] "
-                         "[--seeds-from S]\n",
-                         argv[0]);
+            std::fprintf(
+                stderr,
+                "usage: %s [--worlds N] [--plan-time S] [--resolution M] [--repeats R] [--smoothed 0|1] "
+                "[--tolerance M] [--joins J] [--save-paths FILE] [--load-paths FILE] [--smooth-loaded 0|1] "
+                "[--seeds-from S]\n",
+                argv[0]);
             return flag == "--help" ? 0 : 2;
         }
         if (flag == "--joins")
@@ -249,10 +252,10 @@ int main(int argc, char** argv)
     if (!savePaths.empty())
         save.open(savePaths);
     save.precision(17);
-    std::printf(
-        "# bench_trajectory: %u worlds per kind, %s %.2f s per path, OctoMap %.2f m, vehicle 0.3 m, "
-        "%u builds per path (median), waypoints simplified to %.3f m\n",
-        worlds, smoothed ? "AdaptiveRRTstar + ILQRSmoother" : "RRTstar", planTime, resolution, repeats, tolerance);
+    std::printf("# bench_trajectory: %u worlds per kind, %s %.2f s per path, OctoMap %.2f m, vehicle 0.3 m, "
+                "%u builds per path (median), waypoints simplified to %.3f m\n",
+                worlds, smoothed ? "AdaptiveRRTstar + ILQRSmoother" : "RRTstar", planTime, resolution,
+                repeats, tolerance);
     for (const std::string kind : {"paper-boxes", "forest"})
     {
         std::vector<Variant> variants(4);
@@ -375,9 +378,9 @@ int main(int argc, char** argv)
         }
         std::printf("\n## %s: %zu paths (no RRTstar path in %u worlds), path length median %.2f m\n\n",
                     kind.c_str(), lengths.size(), noPath, quantile(lengths, 0.5));
-        std::printf(
-            "| fit | duration / lower bound: median | p90 | max | build ms: median | p90 | build CPU ms: median | "
-            "refinements: median | max sampled abs v, a, jerk (1 kHz) | failures |\n");
+        std::printf("| fit | duration / lower bound: median | p90 | max | build ms: median | p90 | build CPU "
+                    "ms: median | "
+                    "refinements: median | max sampled abs v, a, jerk (1 kHz) | failures |\n");
         std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
         for (const auto& var : variants)
         {
@@ -397,18 +400,19 @@ int main(int argc, char** argv)
             baseline.empty() ? 0.0 : *std::max_element(baseline.begin(), baseline.end()));
         if (joins > 0)
         {
-            std::printf("\nReplanning joins (%u per path and fit; the first at a knot):\n\n| fit | joins | built | "
-                        "knot interval halved | max jump p (m), v (m/s), a (m/s^2) at t = 0 | longest duration (s) | "
-                        "refused (reason: count) |\n| --- | --- | --- | --- | --- | --- | --- |\n",
-                        joins);
+            std::printf(
+                "\nReplanning joins (%u per path and fit; the first at a knot):\n\n| fit | joins | built | "
+                "knot interval halved | max jump p (m), v (m/s), a (m/s^2) at t = 0 | longest duration (s) | "
+                "refused (reason: count) |\n| --- | --- | --- | --- | --- | --- | --- |\n",
+                joins);
             for (const auto& var : variants)
             {
                 std::string refused;
                 for (const auto& [reason, n] : var.refusals)
                     refused += (refused.empty() ? "" : "; ") + reason + ": " + std::to_string(n);
-                std::printf("| %s | %u | %u | %u | %.1e, %.1e, %.1e | %.1f | %s |\n", var.name.c_str(), var.joins,
-                            var.joinsBuilt, var.joinsHalved, var.jumpP, var.jumpV, var.jumpA, var.longestJoin,
-                            refused.empty() ? "-" : refused.c_str());
+                std::printf("| %s | %u | %u | %u | %.1e, %.1e, %.1e | %.1f | %s |\n", var.name.c_str(),
+                            var.joins, var.joinsBuilt, var.joinsHalved, var.jumpP, var.jumpV, var.jumpA,
+                            var.longestJoin, refused.empty() ? "-" : refused.c_str());
             }
         }
         std::fflush(stdout);

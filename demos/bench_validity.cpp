@@ -1,8 +1,8 @@
 // ns per isValid and clearance call on paper-boxes at 0.1 m, one and two threads, and checkMotion time
 // per metre, for both collision backends (Google Benchmark). States are uniform in the cube, the
 // distribution a planner samples; segments join random pairs of them.
-#include <ompl_mav/collision/OctoMapValidityChecker.h>
 #include <ompl_mav/collision/FastSphereValidityChecker.h>
+#include <ompl_mav/collision/OctoMapValidityChecker.h>
 #include <ompl_mav/collision/SpaceSetup.h>
 #include <ompl_mav/environment/WorldGenerators.h>
 
@@ -19,8 +19,8 @@ namespace
 struct Fixture
 {
     explicit Fixture(ompl_mav::CollisionBackend backend)
-      : si(ompl_mav::makeSpaceInformation(world, 0.3, 0.05, backend))
-      , checker(std::static_pointer_cast<ompl_mav::OctoMapValidityChecker>(si->getStateValidityChecker()))
+        : si(ompl_mav::makeSpaceInformation(world, 0.3, 0.05, backend)),
+          checker(std::static_pointer_cast<ompl_mav::OctoMapValidityChecker>(si->getStateValidityChecker()))
     {
         std::mt19937_64 rng(1);
         std::uniform_real_distribution<double> u(0.0, 20.0);
@@ -80,7 +80,7 @@ void CheckMotionPerMetre(benchmark::State& state)
     state.counters["time_per_metre"] =
         benchmark::Counter(metres, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-}  // namespace
+} // namespace
 
 BENCHMARK(IsValid)->ArgName("distance_field")->Arg(0)->Arg(1)->Threads(1)->Threads(2)->UseRealTime();
 BENCHMARK(Clearance)->ArgName("distance_field")->Arg(0)->Arg(1)->Threads(1)->Threads(2)->UseRealTime();

@@ -165,10 +165,10 @@ TEST(AdaptiveRRTstar, DeclaresItsParametersWithRanges)
 {
     auto p = makeProblem("paper-boxes", 0);
     AdaptiveRRTstar planner(p.si);
-    for (const char* name : {"range", "goal_bias", "rewire_factor", "delay_collision_checking", "horizon",
-                             "min_radius", "lattice_order", "use_lattice", "fallback_threshold",
-                             "informed_sampling", "ompl_k_constant", "neighbour_radius_factor",
-                             "pre_solution_range_factor"})
+    for (const char* name :
+         {"range", "goal_bias", "rewire_factor", "delay_collision_checking", "horizon", "min_radius",
+          "lattice_order", "use_lattice", "fallback_threshold", "informed_sampling", "ompl_k_constant",
+          "neighbour_radius_factor", "pre_solution_range_factor"})
     {
         ASSERT_TRUE(planner.params().hasParam(name)) << name;
         EXPECT_FALSE(planner.params()[name].getRangeSuggestion().empty()) << name;
@@ -244,8 +244,8 @@ TEST(AdaptiveRRTstar, TerminationConditionAlreadyTrueDoesNoWork)
 TEST(AdaptiveRRTstar, StageTimingAddsUpToSolveTime)
 {
     using Stage = AdaptiveRRTstar::Stage;
-    const Stage stages[] = {Stage::Sampling, Stage::NearestNeighbours, Stage::CollisionChecking, Stage::Rewiring,
-                            Stage::Other};
+    const Stage stages[] = {Stage::Sampling, Stage::NearestNeighbours, Stage::CollisionChecking,
+                            Stage::Rewiring, Stage::Other};
     auto p = makeProblem("forest", 1);
     ompl_mav::installStageTiming(p.si);
     AdaptiveRRTstar planner(p.si);
@@ -579,7 +579,7 @@ TEST(AdaptiveRRTstar, HorizonTieGoesToThePointFarthestAlong)
             farthest = std::max(farthest, (q - start).norm());
         }
         ASSERT_NEAR(best, (goal - start).norm(), 1e-9); // the straight line towards the goal is in the tree
-        EXPECT_GE(ties, 3u) << "tol " << tol;            // so the ranking really is tied
+        EXPECT_GE(ties, 3u) << "tol " << tol;           // so the ranking really is tied
         EXPECT_LE(endEq3, best + tol + 1e-9);
         EXPECT_NEAR((end - start).norm(), farthest, 1e-9) << "tol " << tol;
         EXPECT_GT((end - start).norm(), horizon - range - 1e-9) << "tol " << tol;
@@ -696,8 +696,8 @@ TEST(AdaptiveRRTstar, NeighbourRadiusBoundsTheEdgesAfterTheFirstSolution)
             std::vector<unsigned> out;
             data.getEdges(v, out);
             for (unsigned w : out)
-                longest[capped] = std::max(
-                    longest[capped], p.si->distance(data.getVertex(v).getState(), data.getVertex(w).getState()));
+                longest[capped] = std::max(longest[capped], p.si->distance(data.getVertex(v).getState(),
+                                                                           data.getVertex(w).getState()));
         }
         checks[capped] = planner.motionChecks();
     }
@@ -725,7 +725,8 @@ TEST(AdaptiveRRTstar, FreePathLengthMatchesABruteForceEstimate)
             p.pdef->clearSolutionPaths();
             planner.setProblemDefinition(p.pdef);
             EXPECT_EQ(planner.freePathLength(), kInf); // nothing measured yet
-            ASSERT_EQ(planner.solve(ob::timedPlannerTerminationCondition(5.0)), ob::PlannerStatus::EXACT_SOLUTION);
+            ASSERT_EQ(planner.solve(ob::timedPlannerTerminationCondition(5.0)),
+                      ob::PlannerStatus::EXACT_SOLUTION);
             // The cost threshold +inf stops it at the first solution; one more iteration measures.
             const std::uint64_t more = planner.iterations() + 1;
             p.opt->setCostThreshold(ob::Cost(0.0));

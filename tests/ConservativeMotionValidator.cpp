@@ -1,5 +1,5 @@
-#include "support/States.h"
 #include "support/BruteForce.h"
+#include "support/States.h"
 
 #include <ompl_mav/collision/ConservativeMotionValidator.h>
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
@@ -25,7 +25,7 @@ constexpr double kStep = 0.05;
 class MotionWorlds : public ::testing::TestWithParam<const char*>
 {
 };
-}  // namespace
+} // namespace
 
 // 10,000 random segments from valid states, up to 3 m long, against the exact minimum distance from the
 // segment to the voxel boxes: a segment that comes within the radius is never valid, and a segment is
@@ -41,7 +41,8 @@ TEST_P(MotionWorlds, NeverMissesACollision)
     int segments = 0, colliding = 0;
     while (segments < 10000)
     {
-        const Eigen::Vector3d p = w.lower + (w.upper - w.lower).cwiseProduct(Eigen::Vector3d(u(rng), u(rng), u(rng)));
+        const Eigen::Vector3d p =
+            w.lower + (w.upper - w.lower).cwiseProduct(Eigen::Vector3d(u(rng), u(rng), u(rng)));
         Eigen::Vector3d d(dir(rng), dir(rng), dir(rng));
         const Eigen::Vector3d q = (p + 3.0 * u(rng) * d.normalized()).cwiseMax(w.lower).cwiseMin(w.upper);
         setPosition(a, p);
@@ -65,7 +66,8 @@ TEST_P(MotionWorlds, NeverMissesACollision)
             ASSERT_GE(lastValid.second, 0.0);
             ASSERT_LT(lastValid.second, 1.0);
             EXPECT_TRUE(si->isValid(last));
-            EXPECT_GE(test::bruteSegmentDistance(voxels, p, positionOf(last), kRadius + kStep), kRadius - 1e-9);
+            EXPECT_GE(test::bruteSegmentDistance(voxels, p, positionOf(last), kRadius + kStep),
+                      kRadius - 1e-9);
             EXPECT_LE((positionOf(last) - (p + lastValid.second * (q - p))).norm(), 1e-9);
         }
     }
@@ -136,7 +138,8 @@ TEST(ConservativeMotionValidator, BadStepIsAnError)
 {
     const World w = makePaperBoxes(0, 0.4);
     const auto si = makeSpaceInformation(w, kRadius);
-    const auto checker = std::static_pointer_cast<const OctoMapValidityChecker>(si->getStateValidityChecker());
+    const auto checker =
+        std::static_pointer_cast<const OctoMapValidityChecker>(si->getStateValidityChecker());
     EXPECT_THROW(ConservativeMotionValidator(si, checker, 0.0), ompl::Exception);
     EXPECT_THROW(ConservativeMotionValidator(si, nullptr, 0.05), ompl::Exception);
 }

@@ -1,5 +1,5 @@
-#include "support/States.h"
 #include "support/BruteForce.h"
+#include "support/States.h"
 
 #include <ompl_mav/collision/ClearanceMotionValidator.h>
 #include <ompl_mav/collision/DistanceField.h>
@@ -32,7 +32,7 @@ Eigen::Vector3d uniformIn(const World& w, std::mt19937_64& rng)
 class FastWorlds : public ::testing::TestWithParam<const char*>
 {
 };
-}  // namespace
+} // namespace
 
 TEST_P(FastWorlds, DistanceFieldBoundIsBelowTheExactDistanceAndTight)
 {
@@ -59,7 +59,8 @@ TEST_P(FastWorlds, ExactDistanceFromTheBitGridEqualsBruteForce)
 {
     const World w = makeWorld(GetParam(), 35, 0.1, kRadius);
     const auto si = makeSpaceInformation(w, kRadius, kStep, CollisionBackend::DistanceField);
-    const auto checker = std::dynamic_pointer_cast<const FastSphereValidityChecker>(si->getStateValidityChecker());
+    const auto checker =
+        std::dynamic_pointer_cast<const FastSphereValidityChecker>(si->getStateValidityChecker());
     ASSERT_TRUE(checker);
     const auto voxels = test::occupiedBoxes(*w.tree);
     std::mt19937_64 rng(5);
@@ -69,10 +70,12 @@ TEST_P(FastWorlds, ExactDistanceFromTheBitGridEqualsBruteForce)
     for (int i = 0; i < 5000; ++i)
     {
         Eigen::Vector3d p = uniformIn(w, rng);
-        if (i % 2)  // near a voxel: where the band lies
+        if (i % 2) // near a voxel: where the band lies
         {
             const auto& v = voxels[rng() % voxels.size()];
-            p = (0.5 * (v.min + v.max) + Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng))).cwiseMax(w.lower).cwiseMin(w.upper);
+            p = (0.5 * (v.min + v.max) + Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng)))
+                    .cwiseMax(w.lower)
+                    .cwiseMin(w.upper);
         }
         const double exact = test::bruteDistance(voxels, p);
         insideVoxel += exact == 0.0;
@@ -87,7 +90,8 @@ TEST_P(FastWorlds, ExactDistanceFromTheBitGridEqualsBruteForce)
                 EXPECT_NEAR(d, exact, 1e-9) << p.transpose() << " within " << r;
             }
             else
-                EXPECT_TRUE(std::isinf(d)) << p.transpose() << " within " << r << " gave " << d << ", exact " << exact;
+                EXPECT_TRUE(std::isinf(d))
+                    << p.transpose() << " within " << r << " gave " << d << ", exact " << exact;
         }
         EXPECT_NEAR(checker->exactCentreDistance(p), exact, 1e-9) << p.transpose();
     }
@@ -96,7 +100,8 @@ TEST_P(FastWorlds, ExactDistanceFromTheBitGridEqualsBruteForce)
     EXPECT_GT(insideVoxel, 50);
     // outside the grid nothing is known
     double d = 0.0;
-    EXPECT_FALSE(checker->field().exactDistance(checker->field().origin() - Eigen::Vector3d::Constant(0.05), 0.1, d));
+    EXPECT_FALSE(
+        checker->field().exactDistance(checker->field().origin() - Eigen::Vector3d::Constant(0.05), 0.1, d));
 }
 
 // 100,000 random states: the fast checker gives FCL's answer. Only states whose exact voxel distance is
@@ -106,7 +111,8 @@ TEST_P(FastWorlds, AgreesWithTheFclCheckerOnStates)
     const World w = makeWorld(GetParam(), 32, 0.1, kRadius);
     const auto fcl = makeSpaceInformation(w, kRadius, kStep, CollisionBackend::Fcl);
     const auto fast = makeSpaceInformation(w, kRadius, kStep, CollisionBackend::DistanceField);
-    const auto checker = std::dynamic_pointer_cast<const FastSphereValidityChecker>(fast->getStateValidityChecker());
+    const auto checker =
+        std::dynamic_pointer_cast<const FastSphereValidityChecker>(fast->getStateValidityChecker());
     ASSERT_TRUE(checker);
     std::mt19937_64 rng(2);
     std::normal_distribution<double> jitter(0.0, 0.3);
@@ -115,17 +121,21 @@ TEST_P(FastWorlds, AgreesWithTheFclCheckerOnStates)
     for (int i = 0; i < 100000; ++i)
     {
         Eigen::Vector3d p = uniformIn(w, rng);
-        if (i % 2 && !w.boxes.empty())  // half of them near a box corner region, where it matters
+        if (i % 2 && !w.boxes.empty()) // half of them near a box corner region, where it matters
         {
             const Box& b = w.boxes[rng() % w.boxes.size()];
-            p = (0.5 * (b.min + b.max) + 0.5 * (b.max - b.min).cwiseProduct(Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng)) * 3.0))
+            p = (0.5 * (b.min + b.max) +
+                 0.5 * (b.max - b.min)
+                           .cwiseProduct(Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng)) * 3.0))
                     .cwiseMax(w.lower)
                     .cwiseMin(w.upper);
         }
         else if (i % 2)
         {
             const Cylinder& c = w.cylinders[rng() % w.cylinders.size()];
-            p = Eigen::Vector3d(c.centre.x() + jitter(rng), c.centre.y() + jitter(rng), p.z()).cwiseMax(w.lower).cwiseMin(w.upper);
+            p = Eigen::Vector3d(c.centre.x() + jitter(rng), c.centre.y() + jitter(rng), p.z())
+                    .cwiseMax(w.lower)
+                    .cwiseMin(w.upper);
         }
         setPosition(s, p);
         const bool a = fcl->isValid(s), b = fast->isValid(s);
@@ -149,7 +159,8 @@ TEST_P(FastWorlds, ClearanceEqualsBruteForce)
     {
         const Eigen::Vector3d p = uniformIn(w, rng);
         setPosition(s, p);
-        EXPECT_NEAR(si->getStateValidityChecker()->clearance(s), test::bruteDistance(voxels, p) - kRadius, 1e-9);
+        EXPECT_NEAR(si->getStateValidityChecker()->clearance(s), test::bruteDistance(voxels, p) - kRadius,
+                    1e-9);
     }
     si->freeState(s);
 }
@@ -169,7 +180,9 @@ TEST_P(FastWorlds, SphereTracingNeverMissesACollision)
     {
         const Eigen::Vector3d p = uniformIn(w, rng);
         const Eigen::Vector3d q =
-            (p + 4.0 * u(rng) * Eigen::Vector3d(dir(rng), dir(rng), dir(rng)).normalized()).cwiseMax(w.lower).cwiseMin(w.upper);
+            (p + 4.0 * u(rng) * Eigen::Vector3d(dir(rng), dir(rng), dir(rng)).normalized())
+                .cwiseMax(w.lower)
+                .cwiseMin(w.upper);
         setPosition(a, p);
         setPosition(b, q);
         if (!si->isValid(a))
@@ -189,7 +202,8 @@ TEST_P(FastWorlds, SphereTracingNeverMissesACollision)
             EXPECT_FALSE(si->getMotionValidator()->checkMotion(a, b, lastValid));
             ASSERT_GE(lastValid.second, 0.0);
             EXPECT_TRUE(si->isValid(last));
-            EXPECT_GE(test::bruteSegmentDistance(voxels, p, positionOf(last), kRadius + kStep), kRadius - 1e-9);
+            EXPECT_GE(test::bruteSegmentDistance(voxels, p, positionOf(last), kRadius + kStep),
+                      kRadius - 1e-9);
         }
     }
     EXPECT_GT(colliding, 500);
@@ -227,6 +241,7 @@ TEST(ClearanceMotionValidator, LastValidStateAgainstAFineSweep)
 TEST(CollisionBackend, NamesRoundTripAndUnknownIsAnError)
 {
     EXPECT_EQ(parseCollisionBackend(toString(CollisionBackend::Fcl)), CollisionBackend::Fcl);
-    EXPECT_EQ(parseCollisionBackend(toString(CollisionBackend::DistanceField)), CollisionBackend::DistanceField);
+    EXPECT_EQ(parseCollisionBackend(toString(CollisionBackend::DistanceField)),
+              CollisionBackend::DistanceField);
     EXPECT_THROW(parseCollisionBackend("gjk"), std::invalid_argument);
 }

@@ -198,7 +198,8 @@ TEST(FlightSummary, JsonHasEveryFieldWithItsValue)
     for (const char* field :
          {"\"seed\": 4", "\"reached\": true", "\"collisions\": 2", "\"min_clearance\": 0.25",
           "\"flight_time\": 41.5", "\"path_length\": 43.25", "\"replans\": 7", "\"plans\": 8",
-          "\"closest_approach\": {\"time\": 12.5", "\"state\": \"Exec\", \"clearance\": 0.25, \"desired_clearance\": 0.125, \"map_clearance\": 0.375, "
+          "\"closest_approach\": {\"time\": 12.5",
+          "\"state\": \"Exec\", \"clearance\": 0.25, \"desired_clearance\": 0.125, \"map_clearance\": 0.375, "
           "\"in_dropout\": true}",
           "\"gen_cycles\": 20", "\"failed_gen_cycles\": 1", "\"stage_times\"", "\"map_update\"",
           "\"plan\": {\"count\": 20, \"p50_ms\": 5, \"p95_ms\": 9.5",
@@ -226,7 +227,8 @@ TEST(FlightSummary, CsvHasAHeaderAndOneRowPerSample)
     std::ostringstream out;
     writeFlightCsv(r, out);
     const std::string csv = out.str();
-    EXPECT_EQ(csv.rfind("t,x,y,z,vx,vy,vz,yaw,xd,yd,zd,state,clearance,desired_clearance,map_clearance\n", 0), 0u);
+    EXPECT_EQ(csv.rfind("t,x,y,z,vx,vy,vz,yaw,xd,yd,zd,state,clearance,desired_clearance,map_clearance\n", 0),
+              0u);
     EXPECT_EQ(count(csv, "\n"), 4u);
     EXPECT_NE(csv.find("0.100,2.0000,0.0000,1.0000"), std::string::npos) << csv;
 }

@@ -49,7 +49,7 @@ ob::SpaceInformationPtr boxSpace(double side, std::vector<AlignedBox> boxes)
     space->setBounds(0.0, side);
     auto si = std::make_shared<ob::SpaceInformation>(space);
     si->setStateValidityChecker(
-        [space, boxes](const ob::State* s)  // not si: the checker it holds would keep it alive
+        [space, boxes](const ob::State* s) // not si: the checker it holds would keep it alive
         {
             if (!space->satisfiesBounds(s))
                 return false;

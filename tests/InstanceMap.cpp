@@ -241,7 +241,8 @@ TEST(InstanceMap, MergesSolidBlocksAndKeepsIsolatedVoxels)
         for (int j = 0; j < 10; ++j)
             for (int l = 0; l < 3; ++l)
             {
-                const octomap::point3d p(0.05f + 0.1f * float(i), 0.05f + 0.1f * float(j), 0.05f + 0.1f * float(l));
+                const octomap::point3d p(0.05f + 0.1f * float(i), 0.05f + 0.1f * float(j),
+                                         0.05f + 0.1f * float(l));
                 slab.updateNode(p, true);
                 if ((i + j + l) % 2 == 0)
                     checker.updateNode(p, true);

@@ -64,7 +64,8 @@ SphereWorld makeSphereWorld(std::vector<Balls::Ball> balls)
     space->setBounds(bounds);
     SphereWorld s;
     s.si = std::make_shared<ob::SpaceInformation>(space);
-    s.checker = std::make_shared<MapValidityChecker>(s.si, std::make_shared<Balls>(std::move(balls)), kRadius);
+    s.checker =
+        std::make_shared<MapValidityChecker>(s.si, std::make_shared<Balls>(std::move(balls)), kRadius);
     s.si->setStateValidityChecker(s.checker);
     s.si->setMotionValidator(std::make_shared<MapMotionValidator>(s.si, s.checker, kMinStep));
     s.si->setup();
@@ -176,8 +177,9 @@ TEST(MapMotionValidator, TheSlopeLimitRejectsSteeperMotionsOutsideTheVerticalCol
     for (int trial = 0; trial < 500; ++trial)
     {
         const Eigen::Vector3d pa(rng.uniformReal(2, 8), rng.uniformReal(2, 8), rng.uniformReal(2, 8));
-        const Eigen::Vector3d pb = pa + Eigen::Vector3d(rng.uniformReal(-1.5, 1.5), rng.uniformReal(-1.5, 1.5),
-                                                        rng.uniformReal(-1.5, 1.5));
+        const Eigen::Vector3d pb =
+            pa + Eigen::Vector3d(rng.uniformReal(-1.5, 1.5), rng.uniformReal(-1.5, 1.5),
+                                 rng.uniformReal(-1.5, 1.5));
         set(a, pa);
         set(b, pb);
         validator->setMaxSlope(0.0, 0.0);

@@ -53,7 +53,8 @@ protected:
         if (script_.empty())
             GTEST_SKIP() << "ompl_benchmark_statistics is not installed (Debian package ompl-demos)";
         ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
-        dir_ = boost::filesystem::temp_directory_path() / boost::filesystem::unique_path("mav-benchmark-%%%%%%%%");
+        dir_ = boost::filesystem::temp_directory_path() /
+               boost::filesystem::unique_path("mav-benchmark-%%%%%%%%");
         boost::filesystem::create_directories(dir_);
     }
     void TearDown() override
@@ -62,11 +63,13 @@ protected:
             boost::filesystem::remove_all(dir_);
     }
 
-    /** Runs `problem` (its [benchmark] section last but for `output`, which this adds) and returns the logs. */
+    /** Runs `problem` (its [benchmark] section last but for `output`, which this adds) and returns the logs.
+     */
     std::vector<std::string> runProblem(const std::string& problem, const std::string& planners)
     {
         std::istringstream in(problem + "output = " + dir_.string() + "\n[planner]\n" + planners);
-        const ompl_mav::BenchmarkConfig config = ompl_mav::parseBenchmarkConfig(in, (dir_ / "problem.cfg").string());
+        const ompl_mav::BenchmarkConfig config =
+            ompl_mav::parseBenchmarkConfig(in, (dir_ / "problem.cfg").string());
         return ompl_mav::runBenchmark(config, false);
     }
 
@@ -78,7 +81,9 @@ protected:
         for (const auto& log : logs)
             all += " " + log;
         run(script_ + all + " -d " + db + " 2>&1");
-        std::ofstream((dir_ / "query.py").string()) << "import sqlite3, sys\nc = sqlite3.connect(sys.argv[1])\n" << python;
+        std::ofstream((dir_ / "query.py").string())
+            << "import sqlite3, sys\nc = sqlite3.connect(sys.argv[1])\n"
+            << python;
         return run("python3 " + (dir_ / "query.py").string() + " " + db);
     }
 
@@ -89,9 +94,10 @@ protected:
 TEST_F(MavBenchmarkLog, LoadsIntoPlannerArenaDatabase)
 {
     // 30 s: a cap, not a budget (A* with FCL under ASan beside other tests once needed more than 5 s)
-    const auto logs = runProblem("[problem]\nname = smoke\nworld = paper-boxes\nseed = 4\nresolution = 0.2\n"
-                                 "[benchmark]\ntime_limit = 30\nrun_count = 2\nfirst_solution = true\n",
-                                 "rrtstar =\nrrtstar =\nrrtstar.range = 2\nastar =\nastar.heuristic = octile\n");
+    const auto logs =
+        runProblem("[problem]\nname = smoke\nworld = paper-boxes\nseed = 4\nresolution = 0.2\n"
+                   "[benchmark]\ntime_limit = 30\nrun_count = 2\nfirst_solution = true\n",
+                   "rrtstar =\nrrtstar =\nrrtstar.range = 2\nastar =\nastar.heuristic = octile\n");
     ASSERT_EQ(logs.size(), 1u);
     EXPECT_EQ(logs[0], (dir_ / "smoke-seed4.log").string());
 
@@ -129,10 +135,11 @@ TEST_F(MavBenchmarkLog, SeveralCheckersRunInOneBenchmark)
     EXPECT_EQ(logs[1], (dir_ / "both-distance-field-seed4.log").string());
     EXPECT_EQ(logs[3], (dir_ / "both-distance-field-seed5.log").string());
 
-    const std::string rows =
-        query(logs, "for row in c.execute('select e.checker, count(distinct e.world_seed), count(*), sum(r.solved) "
-                    "from runs r join experiments e on r.experimentid = e.id group by e.checker order by e.checker'):\n"
-                    "    print(row)\n");
+    const std::string rows = query(
+        logs,
+        "for row in c.execute('select e.checker, count(distinct e.world_seed), count(*), sum(r.solved) "
+        "from runs r join experiments e on r.experimentid = e.id group by e.checker order by e.checker'):\n"
+        "    print(row)\n");
     EXPECT_NE(rows.find("('distance-field', 2, 4, 4)"), std::string::npos) << rows;
     EXPECT_NE(rows.find("('fcl', 2, 4, 4)"), std::string::npos) << rows;
 }

@@ -53,7 +53,7 @@ std::string leaves(const octomap::OcTree& t)
     t.writeBinaryConst(out);
     return out.str();
 }
-}  // namespace
+} // namespace
 
 TEST_F(OctoMapIOTest, RoundTripsBinaryAndFullFormats)
 {
@@ -78,7 +78,10 @@ TEST_F(OctoMapIOTest, LoadsDebiansRealScan)
     EXPECT_GT(tree->getNumLeafNodes(), 1000u);
 }
 
-TEST_F(OctoMapIOTest, MissingFile) { expectError(path("nothing.bt"), "cannot open"); }
+TEST_F(OctoMapIOTest, MissingFile)
+{
+    expectError(path("nothing.bt"), "cannot open");
+}
 
 TEST_F(OctoMapIOTest, UnknownExtension)
 {

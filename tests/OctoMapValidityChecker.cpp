@@ -1,5 +1,5 @@
-#include "support/States.h"
 #include "support/BruteForce.h"
+#include "support/States.h"
 
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 #include <ompl_mav/collision/SpaceSetup.h>
@@ -36,7 +36,8 @@ std::vector<Eigen::Vector3d> sampleStates(const World& w, std::size_t n, std::ui
     std::vector<Eigen::Vector3d> out;
     while (out.size() < n)
     {
-        Eigen::Vector3d p = w.lower + (w.upper - w.lower).cwiseProduct(Eigen::Vector3d(u(rng), u(rng), u(rng)));
+        Eigen::Vector3d p =
+            w.lower + (w.upper - w.lower).cwiseProduct(Eigen::Vector3d(u(rng), u(rng), u(rng)));
         if (out.size() % 2 == 1)
         {
             if (!w.boxes.empty())
@@ -68,7 +69,7 @@ std::shared_ptr<OctoMapValidityChecker> checkerOf(const ob::SpaceInformationPtr&
 class ValidityWorlds : public ::testing::TestWithParam<const char*>
 {
 };
-}  // namespace
+} // namespace
 
 // isValid against the true shapes and against the voxels, 10,000 states per world. The voxels cover the
 // shapes conservatively, so: a sphere touching a true shape is always invalid, and an invalid sphere is
@@ -103,7 +104,7 @@ TEST_P(ValidityWorlds, IsValidAgreesWithBruteForce)
             EXPECT_EQ(valid, voxelDistance > kRadius) << p.transpose() << " voxel distance " << voxelDistance;
         }
     }
-    EXPECT_GT(invalid, 1000);  // the sample really probes the obstacles
+    EXPECT_GT(invalid, 1000); // the sample really probes the obstacles
     si->freeState(s);
 }
 
@@ -156,7 +157,7 @@ TEST(OctoMapValidityChecker, UnknownSpaceSetting)
         for (double y = -1.0; y <= 1.0; y += 0.05)
             for (double z = -1.0; z <= 1.0; z += 0.05)
                 tree->updateNode(octomap::point3d(x, y, z), false);
-    for (int hit = 0; hit < 10; ++hit)  // enough hits to outweigh the misses above
+    for (int hit = 0; hit < 10; ++hit) // enough hits to outweigh the misses above
         tree->updateNode(octomap::point3d(0.55f, 0.55f, 0.55f), true);
     auto space = std::make_shared<ob::RealVectorStateSpace>(3);
     space->setBounds(-5, 5);
@@ -167,13 +168,13 @@ TEST(OctoMapValidityChecker, UnknownSpaceSetting)
     ob::State* s = si->allocState();
     setPosition(s, Eigen::Vector3d(0, 0, 0));
     EXPECT_TRUE(checker->isValid(s));
-    setPosition(s, Eigen::Vector3d(3, 3, 3));  // never observed
+    setPosition(s, Eigen::Vector3d(3, 3, 3)); // never observed
     EXPECT_TRUE(checker->isValid(s));
     checker->setUnknownIsOccupied(true);
     EXPECT_FALSE(checker->isValid(s));
     setPosition(s, Eigen::Vector3d(0, 0, 0));
     EXPECT_TRUE(checker->isValid(s));
-    setPosition(s, Eigen::Vector3d(1.0, 0, 0));  // sphere reaches past the known region, which ends at x = 1.1
+    setPosition(s, Eigen::Vector3d(1.0, 0, 0)); // sphere reaches past the known region, which ends at x = 1.1
     EXPECT_FALSE(checker->isValid(s));
     setPosition(s, Eigen::Vector3d(0.55, 0.55, 0.55));
     EXPECT_FALSE(checker->isValid(s));
@@ -184,7 +185,7 @@ TEST(OctoMapValidityChecker, UnknownSpaceSetting)
 TEST(OctoMapValidityChecker, SE3OrientationMattersForABox)
 {
     auto tree = std::make_shared<octomap::OcTree>(0.1);
-    for (double z = 0.05; z < 2.0; z += 0.1)  // a thin vertical column at x, y in [1.0, 1.1]
+    for (double z = 0.05; z < 2.0; z += 0.1) // a thin vertical column at x, y in [1.0, 1.1]
         tree->updateNode(octomap::point3d(1.05f, 1.05f, static_cast<float>(z)), true);
     auto space = std::make_shared<ob::SE3StateSpace>();
     ob::RealVectorBounds bounds(3);
@@ -192,15 +193,15 @@ TEST(OctoMapValidityChecker, SE3OrientationMattersForABox)
     bounds.setHigh(5);
     space->setBounds(bounds);
     auto si = std::make_shared<ob::SpaceInformation>(space);
-    auto geometry = std::make_shared<fcl::Boxd>(1.2, 0.1, 0.1);  // a long thin bar along its x axis
+    auto geometry = std::make_shared<fcl::Boxd>(1.2, 0.1, 0.1); // a long thin bar along its x axis
     auto checker = std::make_shared<OctoMapValidityChecker>(si, tree, geometry);
     si->setStateValidityChecker(checker);
     si->setup();
     ob::ScopedState<ob::SE3StateSpace> s(space);
-    s->setXYZ(0.6, 1.05, 1.0);  // bar along x reaches x = 1.2: through the column
+    s->setXYZ(0.6, 1.05, 1.0); // bar along x reaches x = 1.2: through the column
     s->rotation().setIdentity();
     EXPECT_FALSE(checker->isValid(s.get()));
-    s->rotation().setAxisAngle(0, 0, 1, M_PI / 2);  // bar along y at x = 0.6: clear of it
+    s->rotation().setAxisAngle(0, 0, 1, M_PI / 2); // bar along y at x = 0.6: clear of it
     EXPECT_TRUE(checker->isValid(s.get()));
     EXPECT_FALSE(checker->isSphere());
 }
@@ -213,7 +214,8 @@ TEST(OctoMapValidityChecker, FclDistancePathMatchesBruteForceForRoundShapes)
     auto space = std::make_shared<ob::RealVectorStateSpace>(3);
     space->setBounds(0, 20);
     auto si = std::make_shared<ob::SpaceInformation>(space);
-    auto checker = std::make_shared<OctoMapValidityChecker>(si, w.tree, std::make_shared<fcl::Ellipsoidd>(kRadius, kRadius, kRadius));
+    auto checker = std::make_shared<OctoMapValidityChecker>(
+        si, w.tree, std::make_shared<fcl::Ellipsoidd>(kRadius, kRadius, kRadius));
     si->setStateValidityChecker(checker);
     si->setup();
     const auto voxels = test::occupiedBoxes(*w.tree);
@@ -240,7 +242,8 @@ TEST(OctoMapValidityChecker, BadConstructionIsAnError)
     auto si3 = std::make_shared<ob::SpaceInformation>(std::make_shared<ob::RealVectorStateSpace>(3));
     EXPECT_THROW(OctoMapValidityChecker(si3, w.tree, 0.0), ompl::Exception);
     EXPECT_THROW(OctoMapValidityChecker(si3, nullptr, 0.3), ompl::Exception);
-    EXPECT_THROW(OctoMapValidityChecker(si3, w.tree, std::shared_ptr<fcl::CollisionGeometryd>()), ompl::Exception);
+    EXPECT_THROW(OctoMapValidityChecker(si3, w.tree, std::shared_ptr<fcl::CollisionGeometryd>()),
+                 ompl::Exception);
 }
 
 // Many threads at once give exactly the single-threaded answers (and run race-free under TSan).
@@ -266,22 +269,25 @@ TEST(OctoMapValidityCheckerConcurrency, ManyThreadsAgreeWithOne)
     std::uint64_t expectedChecks = 0;
     for (int t = 0; t < kThreads; ++t)
         for (std::size_t i = t; i < points.size(); i += 1 + t)
-            expectedChecks += 2 * 2;  // two repetitions of isValid and isValidInflated
+            expectedChecks += 2 * 2; // two repetitions of isValid and isValidInflated
     std::atomic<int> mismatches{0};
     std::vector<std::thread> threads;
     for (int t = 0; t < kThreads; ++t)
-        threads.emplace_back([&, t] {
-            ob::State* st = si->allocState();
-            for (int rep = 0; rep < 2; ++rep)
-                for (std::size_t i = t; i < points.size(); i += 1 + t)
-                {
-                    setPosition(st, points[i]);
-                    if (checker->isValid(st) != static_cast<bool>(valid[i]) || checker->clearance(st) != clearance[i] ||
-                        checker->isValidInflated(st, 0.0) != static_cast<bool>(valid[i]))
-                        ++mismatches;
-                }
-            si->freeState(st);
-        });
+        threads.emplace_back(
+            [&, t]
+            {
+                ob::State* st = si->allocState();
+                for (int rep = 0; rep < 2; ++rep)
+                    for (std::size_t i = t; i < points.size(); i += 1 + t)
+                    {
+                        setPosition(st, points[i]);
+                        if (checker->isValid(st) != static_cast<bool>(valid[i]) ||
+                            checker->clearance(st) != clearance[i] ||
+                            checker->isValidInflated(st, 0.0) != static_cast<bool>(valid[i]))
+                            ++mismatches;
+                    }
+                si->freeState(st);
+            });
     for (auto& th : threads)
         th.join();
     EXPECT_EQ(mismatches.load(), 0);

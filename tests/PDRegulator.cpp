@@ -12,7 +12,8 @@ namespace
 constexpr double kPi = 3.14159265358979323846;
 
 /** Closed loop of the regulator (no feed-forward: a set-point step) and a vehicle whose velocity follows the
- *  command with a first-order lag tau (tau = 0: the velocity is the command), integrated with a small step. */
+ *  command with a first-order lag tau (tau = 0: the velocity is the command), integrated with a small step.
+ */
 double simulateStep(const PDRegulatorGains& gains, int axis, double step, double tau, double tEnd)
 {
     PDRegulator regulator(gains);
@@ -149,9 +150,9 @@ TEST(PDRegulator, BadGainsAreRefusedByName)
 TEST(PDRegulator, AccelerationLeadEqualToTheLagTracksAnAcceleratingSetPointExactly)
 {
     // A vehicle with a first-order velocity lag tau, starting on the set point p_d(t) = a t^2 / 2 at rest:
-    // with u = v_d + tau a_d + PD terms, v_d - v obeys e' = -e / tau from e(0) = 0, so it stays on it; without
-    // the lead the velocity lags by up to a tau (2 m/s^2 * 0.2 s = 0.4 m/s) and the position falls behind.
-    // (short enough that v_d + tau a_d stays below the 2 m/s speed limit)
+    // with u = v_d + tau a_d + PD terms, v_d - v obeys e' = -e / tau from e(0) = 0, so it stays on it;
+    // without the lead the velocity lags by up to a tau (2 m/s^2 * 0.2 s = 0.4 m/s) and the position falls
+    // behind. (short enough that v_d + tau a_d stays below the 2 m/s speed limit)
     const double tau = 0.2, a = 2.0, dt = 1e-4, tEnd = 0.75;
     for (double lead : {0.0, tau})
     {

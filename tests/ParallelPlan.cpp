@@ -1,5 +1,5 @@
-#include "support/States.h"
 #include "support/BruteForce.h"
+#include "support/States.h"
 
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 #include <ompl_mav/collision/SpaceSetup.h>
@@ -20,11 +20,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <limits>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <set>
 #include <thread>

@@ -465,7 +465,8 @@ TEST_F(ReplannerTest, RetriesWithoutANewScanContinueTheSearchWithinOneBudget)
     ASSERT_TRUE(r.setGoal(0.0, {9.0, 0.0, 1.0}));
     // one scan, then odometry only (the sensors stay live for sensorTimeout = 0.4 s)
     double t = 0.0;
-    for (int k = 0; k < 6 && (r.state() != ReplannerState::Wait || r.transitions().size() < 2); ++k, t += 0.05)
+    for (int k = 0; k < 6 && (r.state() != ReplannerState::Wait || r.transitions().size() < 2);
+         ++k, t += 0.05)
     {
         r.onOdometry(t, at(start));
         r.step(t);
@@ -531,7 +532,12 @@ TEST(LatencyClock, EveryThreadGetsItsOwnBudgetAndTheFirstWaitsForTheOthers)
     const auto ptc = latencyTerminationCondition(LatencyClock::ThreadCpu, 0.02, 5.0, 2);
     const auto start = std::chrono::steady_clock::now();
     double usedA = 0.0, usedB = 0.0, doneA = 0.0, doneB = 0.0;
-    std::thread a([&] { usedA = spinUntil(ptc); doneA = wallSeconds(start); });
+    std::thread a(
+        [&]
+        {
+            usedA = spinUntil(ptc);
+            doneA = wallSeconds(start);
+        });
     std::thread b(
         [&]
         {
@@ -736,7 +742,8 @@ TEST_F(ReplannerTest, DescendingStraightDownDoesNotBrakeForUnobservedSpace)
             r.onMap(t, tree);
             r.step(t);
             for (const auto& tr : r.transitions())
-                braked = braked || has(tr, ReplannerState::Exec, ReplannerState::Gen, "enters unobserved space");
+                braked =
+                    braked || has(tr, ReplannerState::Exec, ReplannerState::Gen, "enters unobserved space");
         }
         EXPECT_FALSE(braked) << r.transitions().back().reason;
         EXPECT_TRUE(r.goalReached()) << r.transitions().back().reason;
@@ -806,7 +813,8 @@ TEST_F(ReplannerTest, ASteepDescentBeyondTheCameraViewBrakesAndAGentleOneDoesNot
             // (a goal as far below but at a slope the limit allows, 0.35: a steeper one is reached too,
             // down a zigzag, but its search takes seconds)
             ASSERT_TRUE(r.setGoal(0.0, {6.5, 0.0, 0.6}));
-            EXPECT_FALSE(flyUntilUnseenBrake(r, tree, 30.0, "unobserved space")) << r.transitions().back().reason;
+            EXPECT_FALSE(flyUntilUnseenBrake(r, tree, 30.0, "unobserved space"))
+                << r.transitions().back().reason;
             EXPECT_TRUE(r.goalReached()) << r.transitions().back().reason;
             EXPECT_LT(steepestPlannedSlope(r, 0.3), 0.5);
             continue;
@@ -850,10 +858,12 @@ TEST_F(ReplannerTest, PassingAMappedWallWhoseSideTheCameraDidNotSeeBrakes)
             for (const auto& tr : r.transitions())
             {
                 gapBrake = gapBrake || has(tr, ReplannerState::Exec, ReplannerState::Gen, "beside the map");
-                otherBrake = otherBrake || has(tr, ReplannerState::Exec, ReplannerState::Gen, "enters unobserved");
+                otherBrake =
+                    otherBrake || has(tr, ReplannerState::Exec, ReplannerState::Gen, "enters unobserved");
             }
         }
-        EXPECT_EQ(gapBrake, brakes) << "gap " << gap << ", yaw " << yaw << ": " << r.transitions().back().reason;
+        EXPECT_EQ(gapBrake, brakes) << "gap " << gap << ", yaw " << yaw << ": "
+                                    << r.transitions().back().reason;
         EXPECT_FALSE(otherBrake) << "gap " << gap << ", yaw " << yaw;
         if (brakes)
         {

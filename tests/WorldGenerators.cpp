@@ -24,7 +24,7 @@ bool voxelOccupied(const octomap::OcTree& tree, const Eigen::Vector3d& p)
     const octomap::OcTreeNode* n = tree.search(p.x(), p.y(), p.z());
     return n && tree.isNodeOccupied(n);
 }
-}  // namespace
+} // namespace
 
 TEST(WorldGenerators, PaperBoxesMatchesTheBenchmarkDefinition)
 {
@@ -124,7 +124,8 @@ TEST(WorldGenerators, VoxelsCoverTheShapesAndOnlyThem)
         int inside = 0;
         for (int i = 0; i < 20000; ++i)
         {
-            const Eigen::Vector3d p = w.lower + (w.upper - w.lower).cwiseProduct(Eigen::Vector3d(u(rng), u(rng), u(rng)));
+            const Eigen::Vector3d p =
+                w.lower + (w.upper - w.lower).cwiseProduct(Eigen::Vector3d(u(rng), u(rng), u(rng)));
             const double d = w.distanceToObstacles(p);
             const bool occupied = voxelOccupied(*w.tree, p);
             if (d == 0.0)
@@ -132,7 +133,7 @@ TEST(WorldGenerators, VoxelsCoverTheShapesAndOnlyThem)
                 ++inside;
                 EXPECT_TRUE(occupied) << name << " point inside a shape, voxel free: " << p.transpose();
             }
-            if (occupied)  // the voxel overlaps a shape, so p is within the voxel's diagonal of one
+            if (occupied) // the voxel overlaps a shape, so p is within the voxel's diagonal of one
             {
                 EXPECT_LE(d, std::sqrt(3.0) * res + 1e-9) << name << " " << p.transpose();
             }

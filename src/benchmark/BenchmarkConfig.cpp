@@ -413,7 +413,8 @@ BenchmarkConfig parseBenchmarkConfig(std::istream& in, const std::string& file)
                     std::istringstream names(word);
                     for (std::string name; names >> name;)
                     {
-                        if (std::find(checkerNames().begin(), checkerNames().end(), name) == checkerNames().end())
+                        if (std::find(checkerNames().begin(), checkerNames().end(), name) ==
+                            checkerNames().end())
                             bad("unknown checker '" + name + "'");
                         if (std::find(listed.begin(), listed.end(), name) != listed.end())
                             bad("checker '" + name + "' listed twice");

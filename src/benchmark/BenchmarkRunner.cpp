@@ -173,9 +173,9 @@ public:
                 }
                 else if (run["time to first solution REAL"].empty())
                     run.erase("time to first solution REAL");
-                // Our clock starts in the pre-run event, OMPL's `time` a moment later, around solve(): a first
-                // solution at the very end of a run can read later than the run's end by that gap (ms under
-                // load). It cannot really come later, so it is capped at the run's time.
+                // Our clock starts in the pre-run event, OMPL's `time` a moment later, around solve(): a
+                // first solution at the very end of a run can read later than the run's end by that gap (ms
+                // under load). It cannot really come later, so it is capped at the run's time.
                 if (run.count("time to first solution REAL") != 0 && !run["time REAL"].empty())
                 {
                     try
@@ -261,7 +261,7 @@ World makeConfigWorld(const BenchmarkConfig& config, unsigned index)
          {std::make_pair("problem.start", world.start), std::make_pair("problem.goal", world.goal)})
         if ((p.array() < world.lower.array()).any() || (p.array() > world.upper.array()).any())
             throw ConfigError(config.file, 0, key, "lies outside the world's bounds");
-    if (config.scanNoise > 0.0)  // after the start and goal are final, so speckle keeps clear of them
+    if (config.scanNoise > 0.0) // after the start and goal are final, so speckle keeps clear of them
         applyScanNoise(world, config.scanNoise, config.seed + index, config.robotRadius);
     return world;
 }
@@ -332,8 +332,8 @@ std::vector<std::string> runBenchmark(const BenchmarkConfig& file, bool progress
     const std::vector<double> costTimes{0.1, 1.0};
     const std::vector<std::string> costKeys{"cost at 100 ms REAL", "cost at 1 s REAL"};
 
-    ProgressBar bar(progress, static_cast<std::size_t>(file.worlds) * file.checkers.size() * file.planners.size() *
-                                  file.runCount);
+    ProgressBar bar(progress, static_cast<std::size_t>(file.worlds) * file.checkers.size() *
+                                  file.planners.size() * file.runCount);
     std::vector<std::string> logs;
     for (unsigned w = 0; w < file.worlds; ++w)
     {
@@ -373,7 +373,8 @@ std::vector<std::string> runBenchmark(const BenchmarkConfig& file, bool progress
             benchmark.addExperimentParameter("world", "TEXT", config.world);
             benchmark.addExperimentParameter("world_seed", "INTEGER", std::to_string(seed));
             benchmark.addExperimentParameter("robot_radius", "REAL", realString(config.robotRadius));
-            benchmark.addExperimentParameter("map_resolution", "REAL", realString(world.tree->getResolution()));
+            benchmark.addExperimentParameter("map_resolution", "REAL",
+                                             realString(world.tree->getResolution()));
             benchmark.addExperimentParameter("first_solution", "BOOLEAN", config.firstSolution ? "1" : "0");
             benchmark.addExperimentParameter("checker", "TEXT", config.checker);
             benchmark.addExperimentParameter("objective", "TEXT", config.objective);
@@ -388,7 +389,7 @@ std::vector<std::string> runBenchmark(const BenchmarkConfig& file, bool progress
                 benchmark.addExperimentParameter("goal_clearance", "REAL",
                                                  realString(checker->clearance(goal.get())));
             }
-            if (config.scanNoise > 0.0)  // only then, so that logs without noise keep their columns
+            if (config.scanNoise > 0.0) // only then, so that logs without noise keep their columns
                 benchmark.addExperimentParameter("scan_noise", "REAL", realString(config.scanNoise));
             for (const ob::PlannerPtr& planner : makeConfigPlanners(config, si, world))
                 benchmark.addPlanner(planner);
@@ -439,7 +440,8 @@ std::vector<std::string> runBenchmark(const BenchmarkConfig& file, bool progress
                     {
                         run["time to first solution REAL"] = realString(solutions.front().first);
                         if (recorder->cpuToFirstSolution() >= 0.0)
-                            run["cpu time to first solution REAL"] = realString(recorder->cpuToFirstSolution());
+                            run["cpu time to first solution REAL"] =
+                                realString(recorder->cpuToFirstSolution());
                         run["first solution cost REAL"] = realString(solutions.front().second);
                     }
                     for (std::size_t k = 0; k < costTimes.size(); ++k)
@@ -454,11 +456,12 @@ std::vector<std::string> runBenchmark(const BenchmarkConfig& file, bool progress
                     }
                     if (config.stageTiming)
                     {
-                        stageSeconds[static_cast<int>(Stage::CollisionChecking)] = std::max(
-                            0.0, stageSeconds[static_cast<int>(Stage::CollisionChecking)] - verificationSeconds);
+                        stageSeconds[static_cast<int>(Stage::CollisionChecking)] =
+                            std::max(0.0, stageSeconds[static_cast<int>(Stage::CollisionChecking)] -
+                                              verificationSeconds);
                         const double planning = std::stod(run["time REAL"]);
-                        // A planner that times its own stages (AdaptiveRRTstar) replaces the wrappers' figures
-                        // and adds rewiring; "other" is the planning time none of the stages took.
+                        // A planner that times its own stages (AdaptiveRRTstar) replaces the wrappers'
+                        // figures and adds rewiring; "other" is the planning time none of the stages took.
                         PlannerStageTimes own;
                         const bool measuredInside = plannerStageTimes(*planner, own);
                         std::vector<std::pair<std::string, double>> stages;
@@ -469,7 +472,8 @@ std::vector<std::string> runBenchmark(const BenchmarkConfig& file, bool progress
                                       {"rewiring", own.rewiring}};
                         else
                         {
-                            stages = {{"collision checking", stageSeconds[static_cast<int>(Stage::CollisionChecking)]},
+                            stages = {{"collision checking",
+                                       stageSeconds[static_cast<int>(Stage::CollisionChecking)]},
                                       {"sampling", stageSeconds[static_cast<int>(Stage::Sampling)]}};
                             if (timedNearest)
                                 stages.emplace_back("nearest neighbours",
@@ -483,7 +487,8 @@ std::vector<std::string> runBenchmark(const BenchmarkConfig& file, bool progress
                             // The planner's own rest, and what OMPL's harness adds around solve() (mostly
                             // joining its termination-condition thread, which sleeps in 1 ms steps).
                             stages.emplace_back("other", own.other);
-                            stages.emplace_back("outside solve", std::max(0.0, planning - measured - own.other));
+                            stages.emplace_back("outside solve",
+                                                std::max(0.0, planning - measured - own.other));
                         }
                         else
                             stages.emplace_back("other", std::max(0.0, planning - measured));

@@ -13,7 +13,7 @@ namespace ompl_mav
 ClearanceMotionValidator::ClearanceMotionValidator(const ompl::base::SpaceInformationPtr& si,
                                                    std::shared_ptr<const FastSphereValidityChecker> checker,
                                                    double minStep)
-  : ompl::base::MotionValidator(si), checker_(std::move(checker)), minStep_(minStep)
+    : ompl::base::MotionValidator(si), checker_(std::move(checker)), minStep_(minStep)
 {
     if (!checker_)
         throw ompl::Exception("ClearanceMotionValidator: null validity checker");
@@ -63,4 +63,4 @@ bool ClearanceMotionValidator::checkMotion(const ompl::base::State* s1, const om
     return motionFromFreeFraction(*si_, s1, s2, freeFraction(s1, s2), &lastValid);
 }
 
-}  // namespace ompl_mav
+} // namespace ompl_mav

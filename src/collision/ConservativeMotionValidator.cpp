@@ -10,10 +10,10 @@
 namespace ompl_mav
 {
 
-ConservativeMotionValidator::ConservativeMotionValidator(const ompl::base::SpaceInformationPtr& si,
-                                                         std::shared_ptr<const OctoMapValidityChecker> checker,
-                                                         double step)
-  : ompl::base::MotionValidator(si), checker_(std::move(checker)), step_(step)
+ConservativeMotionValidator::ConservativeMotionValidator(
+    const ompl::base::SpaceInformationPtr& si, std::shared_ptr<const OctoMapValidityChecker> checker,
+    double step)
+    : ompl::base::MotionValidator(si), checker_(std::move(checker)), step_(step)
 {
     if (!checker_)
         throw ompl::Exception("ConservativeMotionValidator: null validity checker");
@@ -43,7 +43,7 @@ bool ConservativeMotionValidator::checkMotion(const ompl::base::State* s1, const
         length += checker_->robotRadius() * std::max(0.0, si_->distance(s1, s2) - length);
     const unsigned segments = std::max(1u, static_cast<unsigned>(std::ceil(length / step_)));
     bool valid = true;
-    double lastFree = 0.0;  // fraction of the segment known free when a check fails
+    double lastFree = 0.0; // fraction of the segment known free when a check fails
     if (checker_->isSphere())
     {
         // Positions interpolate linearly in R^3 and SE3 and the bounds are a box: with s2 inside them,
@@ -83,4 +83,4 @@ bool ConservativeMotionValidator::checkMotion(const ompl::base::State* s1, const
     return valid;
 }
 
-}  // namespace ompl_mav
+} // namespace ompl_mav

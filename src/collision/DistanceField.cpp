@@ -11,17 +11,17 @@ namespace ompl_mav
 {
 namespace
 {
-constexpr double kFar = 1e30;  // "no site": large enough never to win, finite so the envelope arithmetic holds
+constexpr double kFar = 1e30; // "no site": large enough never to win, finite so the envelope arithmetic holds
 
 // Felzenszwalb-Huttenlocher 1-D squared distance transform of f (n samples, stride apart) in place: the
 // lower envelope of the parabolas (q - v)^2 + f(v). Scratch buffers come from the caller.
-void transform1d(float* f, long n, long stride, std::vector<double>& in, std::vector<long>& v, std::vector<double>& z)
+void transform1d(float* f, long n, long stride, std::vector<double>& in, std::vector<long>& v,
+                 std::vector<double>& z)
 {
     for (long q = 0; q < n; ++q)
         in[q] = f[q * stride];
-    const auto intersection = [&](long q, long p) {
-        return ((in[q] + double(q) * q) - (in[p] + double(p) * p)) / (2.0 * (q - p));
-    };
+    const auto intersection = [&](long q, long p)
+    { return ((in[q] + double(q) * q) - (in[p] + double(p) * p)) / (2.0 * (q - p)); };
     long k = 0;
     v[0] = 0;
     z[0] = -std::numeric_limits<double>::infinity();
@@ -85,7 +85,7 @@ inline double toCell(double g, long i)
 {
     return std::max({0.0, static_cast<double>(i) - g, g - static_cast<double>(i + 1)});
 }
-}  // namespace
+} // namespace
 
 bool DistanceField::exactDistance(const Eigen::Vector3d& p, double maxDistance, double& distance) const
 {
@@ -104,7 +104,7 @@ bool DistanceField::exactDistance(const Eigen::Vector3d& p, double maxDistance, 
     }
     const long cx = static_cast<long>(std::floor(g.x())), cy = static_cast<long>(std::floor(g.y())),
                cz = static_cast<long>(std::floor(g.z()));
-    double best = reach * reach;  // squared, cells; only nearer (or equally near) voxels replace it
+    double best = reach * reach; // squared, cells; only nearer (or equally near) voxels replace it
     bool found = false;
     const auto scanRow = [&](long j, long k, double yz2)
     {
@@ -116,7 +116,8 @@ bool DistanceField::exactDistance(const Eigen::Vector3d& p, double maxDistance, 
         const std::uint64_t* row = &occupied_[static_cast<std::size_t>((k * dims_.y() + j) * rowWords_)];
         // the nearest occupied cell of this row on each side of p's column
         const long candidates[2] = {i0 <= std::min(cx, i1) ? highestSet(row, i0, std::min(cx, i1)) : -1,
-                                    std::max(cx + 1, i0) <= i1 ? lowestSet(row, std::max(cx + 1, i0), i1) : -1};
+                                    std::max(cx + 1, i0) <= i1 ? lowestSet(row, std::max(cx + 1, i0), i1)
+                                                               : -1};
         for (const long i : candidates)
         {
             if (i < 0)
@@ -166,9 +167,10 @@ bool DistanceField::exactDistance(const Eigen::Vector3d& p, double maxDistance, 
     return true;
 }
 
-DistanceField::DistanceField(const octomap::OcTree& tree, const Eigen::Vector3d& lower, const Eigen::Vector3d& upper,
-                             double margin)
-  : resolution_(tree.getResolution()), halfDiagonal_(0.5 * std::sqrt(3.0) * tree.getResolution() + kRounding)
+DistanceField::DistanceField(const octomap::OcTree& tree, const Eigen::Vector3d& lower,
+                             const Eigen::Vector3d& upper, double margin)
+    : resolution_(tree.getResolution()),
+      halfDiagonal_(0.5 * std::sqrt(3.0) * tree.getResolution() + kRounding)
 {
     if (!(upper.array() > lower.array()).all() || !(margin >= 0.0))
         throw std::invalid_argument("DistanceField: empty box or negative margin");
@@ -181,7 +183,8 @@ DistanceField::DistanceField(const octomap::OcTree& tree, const Eigen::Vector3d&
     occupied_.assign(static_cast<std::size_t>(rowWords_ * dims_.y() * dims_.z()), 0);
 
     // sites: every cell inside an occupied leaf (pruned leaves cover several cells)
-    const auto index = [&](long i, long j, long k) { return static_cast<std::size_t>((k * dims_.y() + j) * dims_.x() + i); };
+    const auto index = [&](long i, long j, long k)
+    { return static_cast<std::size_t>((k * dims_.y() + j) * dims_.x() + i); };
     for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it)
     {
         if (!tree.isNodeOccupied(*it))
@@ -221,4 +224,4 @@ DistanceField::DistanceField(const octomap::OcTree& tree, const Eigen::Vector3d&
                                           : std::sqrt(c) * static_cast<float>(resolution_);
 }
 
-}  // namespace ompl_mav
+} // namespace ompl_mav

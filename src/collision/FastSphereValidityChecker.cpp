@@ -13,17 +13,17 @@ namespace
 std::pair<Eigen::Vector3d, Eigen::Vector3d> boundsOf(const ompl::base::SpaceInformationPtr& si)
 {
     const auto& space = si->getStateSpace();
-    const ompl::base::RealVectorBounds& b =
-        space->getType() == ompl::base::STATE_SPACE_SE3 ?
-            space->as<ompl::base::SE3StateSpace>()->getBounds() :
-            space->as<ompl::base::RealVectorStateSpace>()->getBounds();
+    const ompl::base::RealVectorBounds& b = space->getType() == ompl::base::STATE_SPACE_SE3
+                                                ? space->as<ompl::base::SE3StateSpace>()->getBounds()
+                                                : space->as<ompl::base::RealVectorStateSpace>()->getBounds();
     return {Eigen::Vector3d(b.low[0], b.low[1], b.low[2]), Eigen::Vector3d(b.high[0], b.high[1], b.high[2])};
 }
-}  // namespace
+} // namespace
 
 FastSphereValidityChecker::FastSphereValidityChecker(const ompl::base::SpaceInformationPtr& si,
-                                                     std::shared_ptr<const octomap::OcTree> tree, double robotRadius)
-  : OctoMapValidityChecker(si, tree, robotRadius)
+                                                     std::shared_ptr<const octomap::OcTree> tree,
+                                                     double robotRadius)
+    : OctoMapValidityChecker(si, tree, robotRadius)
 {
     const auto [lower, upper] = boundsOf(si);
     field_ = std::make_shared<const DistanceField>(*tree, lower, upper, robotRadius + 1.0);
@@ -49,11 +49,11 @@ double FastSphereValidityChecker::exactCentreDistance(const Eigen::Vector3d& p) 
 {
     // Near obstacles the bit grid within the field's upper bound holds the answer; far from them (a
     // search cube of more than ~1 m) the OcTree's branch and bound is cheaper than scanning the rows.
-    constexpr double kGridSearchLimit = 1.0;  // m
+    constexpr double kGridSearchLimit = 1.0; // m
     const double upper = field_->upperBound(p);
     double d;
     if (upper <= kGridSearchLimit && field_->exactDistance(p, upper, d) && std::isfinite(d))
-        return d;  // (a voxel within the bound always exists; +inf would only mean rounding: ask the OcTree)
+        return d; // (a voxel within the bound always exists; +inf would only mean rounding: ask the OcTree)
     return centreDistance(p);
 }
 
@@ -62,4 +62,4 @@ double FastSphereValidityChecker::clearance(const ompl::base::State* state) cons
     return exactCentreDistance(position(state)) - robotRadius();
 }
 
-}  // namespace ompl_mav
+} // namespace ompl_mav

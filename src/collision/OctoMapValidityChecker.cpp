@@ -28,8 +28,8 @@ double boxDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& centre, doub
 // Branch and bound over the OcTree: a node's cube bounds every voxel below it, and an inner node's
 // occupancy is the maximum of its children's (OctoMap's invariant, which FCL relies on too), so an
 // unoccupied inner node holds no occupied voxel.
-void nearestOccupied(const octomap::OcTree& tree, const octomap::OcTreeNode* node, const Eigen::Vector3d& centre,
-                     double half, const Eigen::Vector3d& p, double& best)
+void nearestOccupied(const octomap::OcTree& tree, const octomap::OcTreeNode* node,
+                     const Eigen::Vector3d& centre, double half, const Eigen::Vector3d& p, double& best)
 {
     if (!tree.isNodeOccupied(node) || boxDistance(p, centre, half) >= best)
         return;
@@ -51,22 +51,23 @@ void nearestOccupied(const octomap::OcTree& tree, const octomap::OcTreeNode* nod
     {
         if (!tree.nodeChildExists(node, i))
             continue;
-        const Eigen::Vector3d c = centre + Eigen::Vector3d((i & 1) ? childHalf : -childHalf,
-                                                           (i & 2) ? childHalf : -childHalf,
-                                                           (i & 4) ? childHalf : -childHalf);
+        const Eigen::Vector3d c =
+            centre + Eigen::Vector3d((i & 1) ? childHalf : -childHalf, (i & 2) ? childHalf : -childHalf,
+                                     (i & 4) ? childHalf : -childHalf);
         children[count++] = {boxDistance(p, c, childHalf), c, tree.getNodeChild(node, i)};
     }
-    for (int i = 1; i < count; ++i)  // insertion sort: at most 8, nearest first for tighter bounds
+    for (int i = 1; i < count; ++i) // insertion sort: at most 8, nearest first for tighter bounds
         for (int j = i; j > 0 && children[j].lowerBound < children[j - 1].lowerBound; --j)
             std::swap(children[j], children[j - 1]);
     for (int i = 0; i < count; ++i)
         nearestOccupied(tree, children[i].node, children[i].centre, childHalf, p, best);
 }
-}  // namespace
+} // namespace
 
 OctoMapValidityChecker::OctoMapValidityChecker(const ompl::base::SpaceInformationPtr& si,
-                                               std::shared_ptr<const octomap::OcTree> tree, double robotRadius)
-  : ompl::base::StateValidityChecker(si), tree_(std::move(tree)), radius_(robotRadius), isSphere_(true)
+                                               std::shared_ptr<const octomap::OcTree> tree,
+                                               double robotRadius)
+    : ompl::base::StateValidityChecker(si), tree_(std::move(tree)), radius_(robotRadius), isSphere_(true)
 {
     if (!(robotRadius > 0.0) || !std::isfinite(robotRadius))
         throw ompl::Exception("OctoMapValidityChecker: robot radius must be positive and finite, got " +
@@ -78,7 +79,7 @@ OctoMapValidityChecker::OctoMapValidityChecker(const ompl::base::SpaceInformatio
 OctoMapValidityChecker::OctoMapValidityChecker(const ompl::base::SpaceInformationPtr& si,
                                                std::shared_ptr<const octomap::OcTree> tree,
                                                std::shared_ptr<fcl::CollisionGeometryd> geometry)
-  : ompl::base::StateValidityChecker(si), tree_(std::move(tree)), geometry_(std::move(geometry))
+    : ompl::base::StateValidityChecker(si), tree_(std::move(tree)), geometry_(std::move(geometry))
 {
     if (!geometry_)
         throw ompl::Exception("OctoMapValidityChecker: null vehicle geometry");
@@ -165,7 +166,8 @@ bool OctoMapValidityChecker::inBoundsAndFinite(const ompl::base::State* state) c
     return si_->satisfiesBounds(state);
 }
 
-bool OctoMapValidityChecker::collides(const fcl::CollisionGeometryd& geometry, const Eigen::Isometry3d& tf) const
+bool OctoMapValidityChecker::collides(const fcl::CollisionGeometryd& geometry,
+                                      const Eigen::Isometry3d& tf) const
 {
     countCheck();
     // The geometry overload of fcl::collide: constructing a CollisionObject would recompute the shared
@@ -235,7 +237,8 @@ double OctoMapValidityChecker::centreDistance(const Eigen::Vector3d& p) const
     double best = std::numeric_limits<double>::infinity();
     if (const octomap::OcTreeNode* root = tree_->getRoot())
     {
-        const double rootHalf = std::ldexp(tree_->getResolution(), static_cast<int>(tree_->getTreeDepth()) - 1);
+        const double rootHalf =
+            std::ldexp(tree_->getResolution(), static_cast<int>(tree_->getTreeDepth()) - 1);
         nearestOccupied(*tree_, root, Eigen::Vector3d::Zero(), rootHalf, p, best);
     }
     return best;
@@ -247,10 +250,11 @@ double OctoMapValidityChecker::clearance(const ompl::base::State* state) const
         return centreDistance(position(state)) - radius_;
     fcl::DistanceRequestd request;
     fcl::DistanceResultd result;
-    fcl::distance(geometry_.get(), pose(state), fclTree_.get(), fcl::Transform3d::Identity(), request, result);
+    fcl::distance(geometry_.get(), pose(state), fclTree_.get(), fcl::Transform3d::Identity(), request,
+                  result);
     if (result.min_distance <= 0.0)
         return 0.0;
     return result.min_distance;
 }
 
-}  // namespace ompl_mav
+} // namespace ompl_mav

@@ -25,8 +25,8 @@ CollisionBackend parseCollisionBackend(const std::string& name)
     throw std::invalid_argument("unknown collision backend '" + name + "' (known: fcl, distance-field)");
 }
 
-ompl::base::SpaceInformationPtr makeSpaceInformation(const World& world, double robotRadius, double motionStep,
-                                                     CollisionBackend backend)
+ompl::base::SpaceInformationPtr makeSpaceInformation(const World& world, double robotRadius,
+                                                     double motionStep, CollisionBackend backend)
 {
     auto space = std::make_shared<ompl::base::RealVectorStateSpace>(3);
     ompl::base::RealVectorBounds bounds(3);
@@ -53,4 +53,4 @@ ompl::base::SpaceInformationPtr makeSpaceInformation(const World& world, double 
     return si;
 }
 
-}  // namespace ompl_mav
+} // namespace ompl_mav

@@ -66,27 +66,21 @@ private:
 };
 
 /** Standard allocator interface over an Arena (the R-tree's nodes and the packing's scratch). */
-template <typename T>
-struct ArenaAllocator
+template <typename T> struct ArenaAllocator
 {
     using value_type = T;
 
     explicit ArenaAllocator(Arena* a) noexcept : arena(a) {}
-    template <typename U>
-    ArenaAllocator(const ArenaAllocator<U>& other) noexcept : arena(other.arena)
-    {
-    }
+    template <typename U> ArenaAllocator(const ArenaAllocator<U>& other) noexcept : arena(other.arena) {}
 
     T* allocate(std::size_t n) { return static_cast<T*>(arena->allocate(n * sizeof(T), alignof(T))); }
     void deallocate(T*, std::size_t) noexcept {}
 
-    template <typename U>
-    bool operator==(const ArenaAllocator<U>& other) const noexcept
+    template <typename U> bool operator==(const ArenaAllocator<U>& other) const noexcept
     {
         return arena == other.arena;
     }
-    template <typename U>
-    bool operator!=(const ArenaAllocator<U>& other) const noexcept
+    template <typename U> bool operator!=(const ArenaAllocator<U>& other) const noexcept
     {
         return arena != other.arena;
     }
@@ -96,8 +90,8 @@ struct ArenaAllocator
 
 // 8 entries per node: measured fastest for both building (packing) and queries on these maps, against
 // quadratic<16>, <32>, linear<4> and rstar<8> (the split algorithm itself is unused by packing).
-using RTree = bgi::rtree<BBox, bgi::quadratic<8, 4>, bgi::indexable<BBox>, bgi::equal_to<BBox>,
-                         ArenaAllocator<BBox>>;
+using RTree =
+    bgi::rtree<BBox, bgi::quadratic<8, 4>, bgi::indexable<BBox>, bgi::equal_to<BBox>, ArenaAllocator<BBox>>;
 
 /** Closest point of box b to p, and the squared distance to it; exact, 0 inside. */
 double closestOnBox(const BBox& b, const Eigen::Vector3d& p, Eigen::Vector3d& closest)
@@ -213,7 +207,8 @@ public:
              const Eigen::Vector3d& centre, double range, double resolution, std::size_t voxels)
         : lease(std::move(pool)),
           tree(boxes.begin(), boxes.end(), bgi::quadratic<8, 4>(), bgi::indexable<BBox>(),
-               bgi::equal_to<BBox>(), ArenaAllocator<BBox>(lease.arena.get()), ArenaAllocator<BBox>(&scratch)),
+               bgi::equal_to<BBox>(), ArenaAllocator<BBox>(lease.arena.get()),
+               ArenaAllocator<BBox>(&scratch)),
           centre(centre), range(range), resolution(resolution), voxels(voxels)
     {
     }

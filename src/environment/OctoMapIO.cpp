@@ -35,7 +35,7 @@ bool hasOccupiedLeaf(const octomap::OcTree& tree)
             return true;
     return false;
 }
-}  // namespace
+} // namespace
 
 std::shared_ptr<octomap::OcTree> loadOctoMap(const std::string& path)
 {
@@ -108,4 +108,4 @@ void saveOctoMap(const octomap::OcTree& tree, const std::string& path)
         fail(path, "write failed");
 }
 
-}  // namespace ompl_mav
+} // namespace ompl_mav

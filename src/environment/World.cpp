@@ -35,4 +35,4 @@ bool World::sphereCollides(const Eigen::Vector3d& p, double radius) const
     return distanceToObstacles(p) <= radius;
 }
 
-}  // namespace ompl_mav
+} // namespace ompl_mav

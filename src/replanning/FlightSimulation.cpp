@@ -353,8 +353,8 @@ std::string flightSummaryJson(const FlightResult& r, const std::string& extra)
       << "], \"yaw\": " << num(c.yaw) << ", \"desired\": [" << num(c.desired.x()) << ", "
       << num(c.desired.y()) << ", " << num(c.desired.z()) << "], \"state\": \"" << toString(c.state)
       << "\", \"clearance\": " << num(c.clearance) << ", \"desired_clearance\": " << num(c.desiredClearance)
-      << ", \"map_clearance\": " << num(c.mapClearance) << ", \"in_dropout\": "
-      << (r.closestInDropout ? "true" : "false") << "}";
+      << ", \"map_clearance\": " << num(c.mapClearance)
+      << ", \"in_dropout\": " << (r.closestInDropout ? "true" : "false") << "}";
     std::vector<double> map, plan, smooth, traj, total, wall;
     for (const auto& c : r.cycles)
     {

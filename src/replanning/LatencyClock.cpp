@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <atomic>
-#include <condition_variable>
-#include <memory>
-#include <mutex>
 #include <cmath>
+#include <condition_variable>
 #include <cstdint>
 #include <ctime>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <stdexcept>
 
 namespace ompl_mav
@@ -78,9 +78,10 @@ ompl::base::PlannerTerminationCondition latencyTerminationCondition(LatencyClock
     shared->id = ids.fetch_add(1, std::memory_order_relaxed) + 1;
     shared->budget = budget;
     shared->threads = std::max(1u, threads);
-    shared->wallEnd = std::isfinite(cap) ? Steady::now() + std::chrono::duration_cast<Steady::duration>(
-                                                               std::chrono::duration<double>(cap))
-                                         : Steady::time_point::max();
+    shared->wallEnd =
+        std::isfinite(cap)
+            ? Steady::now() + std::chrono::duration_cast<Steady::duration>(std::chrono::duration<double>(cap))
+            : Steady::time_point::max();
     return ompl::base::PlannerTerminationCondition(
         [shared]
         {

@@ -1,6 +1,6 @@
+#include <ompl_mav/collision/SphereTracing.h>
 #include <ompl_mav/replanning/MapMotionValidator.h>
 #include <ompl_mav/replanning/MapValidityChecker.h>
-#include <ompl_mav/collision/SphereTracing.h>
 
 #include <ompl/base/SpaceInformation.h>
 
@@ -46,8 +46,8 @@ double MapMotionValidator::freeFraction(const ompl::base::State* s1, const ompl:
         return 0.0;
     // The InstanceMap's distance is exact: it is its own lower bound.
     const auto clearance = [this](const Eigen::Vector3d& p) { return checker_->clearance(p); };
-    return sphereTraceFreeFraction(MapValidityChecker::position(s1), MapValidityChecker::position(s2), minStep_,
-                                   clearance, clearance);
+    return sphereTraceFreeFraction(MapValidityChecker::position(s1), MapValidityChecker::position(s2),
+                                   minStep_, clearance, clearance);
 }
 
 bool MapMotionValidator::checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const

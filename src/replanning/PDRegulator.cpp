@@ -58,8 +58,7 @@ VelocityCommand PDRegulator::compute(const RegulatorOdometry& desired, const Reg
     const Eigen::Vector3d forward = desired.velocity + g.accelerationLead * desired.acceleration;
 
     VelocityCommand cmd;
-    Eigen::Vector2d h =
-        ff * forward.head<2>() + g.horizontalKp * e.head<2>() + g.horizontalKd * de.head<2>();
+    Eigen::Vector2d h = ff * forward.head<2>() + g.horizontalKp * e.head<2>() + g.horizontalKd * de.head<2>();
     const double hn = h.norm();
     if (hn > g.horizontalMaxSpeed)
         h *= g.horizontalMaxSpeed / hn;

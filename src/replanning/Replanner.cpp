@@ -122,7 +122,8 @@ Replanner::Replanner(const ReplannerSettings& settings) : settings_(settings)
     requireNonNegative(s.climbFovFraction, "climbFovFraction");
     if (s.climbFovFraction * s.cameraVerticalFov >= 3.14159265358979323846)
         throw std::invalid_argument("Replanner: setting climbFovFraction times the vertical field of view "
-                                    "must be below 180 deg, got " + std::to_string(s.climbFovFraction));
+                                    "must be below 180 deg, got " +
+                                    std::to_string(s.climbFovFraction));
     requireNonNegative(s.stopTime, "stopTime");
     requireNonNegative(s.alignTolerance, "alignTolerance");
     requireNonNegative(s.alignLookAhead, "alignLookAhead");
@@ -253,7 +254,8 @@ void Replanner::onMap(double time, const octomap::OcTree& tree, const Eigen::Vec
     {
         scans_[scanNext_] = {origin, yaw};
         scanNext_ = (scanNext_ + 1) % scans_.size();
-        scanCount_ = std::min<std::size_t>(scanCount_ + 1, std::min<std::size_t>(scans_.size(), settings_.observedScans));
+        scanCount_ = std::min<std::size_t>(scanCount_ + 1,
+                                           std::min<std::size_t>(scans_.size(), settings_.observedScans));
     }
     tree_ = &tree;
     lastScan_ = time;
@@ -322,7 +324,8 @@ void Replanner::hold(double /*time*/)
     const int n = std::max(1, static_cast<int>(std::ceil(length / 0.05)));
     for (int i = 1; i <= n; ++i)
     {
-        const Eigen::Vector3d q = odometry_.position + (static_cast<double>(i) / n) * (stop - odometry_.position);
+        const Eigen::Vector3d q =
+            odometry_.position + (static_cast<double>(i) / n) * (stop - odometry_.position);
         if (map_->distance(q) <= free || !inPlanningBounds(q))
             break;
         holdPosition_ = q;
@@ -688,9 +691,9 @@ bool Replanner::generate(double time, std::string& why)
     const double budget = s.planningTime * (resume ? 1.0 : 1.0 + attempts_);
     const ob::PlannerStatus status = planner_->solve(budgetCondition(budget, planner_->getInstanceCount()));
     timing.plan = stage.seconds();
-    plannerFailed_ = !(status == ob::PlannerStatus::EXACT_SOLUTION ||
-                       status == ob::PlannerStatus::APPROXIMATE_SOLUTION) ||
-                     planner_->selectedIndex() < 0;
+    plannerFailed_ =
+        !(status == ob::PlannerStatus::EXACT_SOLUTION || status == ob::PlannerStatus::APPROXIMATE_SOLUTION) ||
+        planner_->selectedIndex() < 0;
     if (plannerFailed_)
     {
         why = std::string("MultiRRTstar: ") + status.asString() + " from " + fmt(planStart) + " (clearance " +
@@ -917,8 +920,8 @@ double Replanner::step(double time)
 
     if (state_ == ReplannerState::Wait)
     {
-        // After a failed Gen, retry once waitRetryPeriod has passed; after a sensor stop, as soon as depth and
-        // odometry are live again (the stop itself was the wait: waiting longer only holds the vehicle).
+        // After a failed Gen, retry once waitRetryPeriod has passed; after a sensor stop, as soon as depth
+        // and odometry are live again (the stop itself was the wait: waiting longer only holds the vehicle).
         if (!hasGoal_ || !sensorsLive(time) ||
             (retryAfterWait_ && !sensorStop_ && time - waitSince_ < s.waitRetryPeriod))
             return stepWatch.seconds();
@@ -930,7 +933,7 @@ double Replanner::step(double time)
         attempts_ = 0;
         transition(time, ReplannerState::Gen,
                    retryAfterWait_ ? (sensorStop_ ? "have goal, sensors live again after the interruption"
-                                                   : "have goal, sensors live: retry after waiting")
+                                                  : "have goal, sensors live: retry after waiting")
                                    : "have goal " + fmt(goal_));
         retryAfterWait_ = false;
         sensorStop_ = false;
@@ -1049,13 +1052,14 @@ double Replanner::step(double time)
                 if (ahead < s.brakeDistance)
                     hold(time);
                 attempts_ = 0;
-                transition(time, ReplannerState::Gen,
-                           std::string(aheadGap_      ? "remaining trajectory passes unobserved space beside the map "
-                                       : aheadUnseen_ ? "remaining trajectory enters unobserved space "
-                                                      : "remaining trajectory collides with the updated map ") +
-                               fmt(ahead) + " m ahead at " + fmt(aheadPoint_) + " (vehicle at " +
-                               fmt(odometry_.position) + ", yaw " + fmt(odometry_.yaw) + ")" +
-                               (ahead < s.brakeDistance ? " (holding position)" : ""));
+                transition(
+                    time, ReplannerState::Gen,
+                    std::string(aheadGap_ ? "remaining trajectory passes unobserved space beside the map "
+                                : aheadUnseen_ ? "remaining trajectory enters unobserved space "
+                                               : "remaining trajectory collides with the updated map ") +
+                        fmt(ahead) + " m ahead at " + fmt(aheadPoint_) + " (vehicle at " +
+                        fmt(odometry_.position) + ", yaw " + fmt(odometry_.yaw) + ")" +
+                        (ahead < s.brakeDistance ? " (holding position)" : ""));
                 return stepWatch.seconds();
             }
         }

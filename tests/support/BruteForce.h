@@ -89,4 +89,4 @@ inline double bruteSegmentDistance(const std::vector<VoxelBox>& boxes, const Eig
     return best;
 }
 
-}  // namespace ompl_mav::test
+} // namespace ompl_mav::test

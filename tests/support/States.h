@@ -22,4 +22,4 @@ inline Eigen::Vector3d positionOf(const ompl::base::State* s)
     return {v[0], v[1], v[2]};
 }
 
-}  // namespace ompl_mav::test
+} // namespace ompl_mav::test

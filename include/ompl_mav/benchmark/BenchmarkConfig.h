@@ -46,24 +46,21 @@ struct PlannerConfig
  * [problem]   name, world (paper-boxes | forest | office | storeys | path to a .bt/.ot map, relative to
  *             the file),
  *             seed (first world seed, default 0), worlds (how many seeds, default 1), robot_radius (0.3),
- *             resolution (voxel size of generated worlds, 0.1), motion_step (0.05), checker (fcl | distance-field, or several
- *             separated by spaces or commas: each world then runs once per checker, in one process, its
- *             experiment and log named NAME-CHECKER-seedN),
- *             objective (length | clearance: ClearanceObjective, default length), safety_clearance (m:
- *             the clearance objective's band, 0.1 when not given; when given, also the safety_clearance of
- *             every planner that declares one and does not set it), clearance_weight (10: the clearance
- *             objective's weight),
- *             start.x/y/z and goal.x/y/z (default: the generated world's; required for a map),
- *             volume.min.x/y/z and volume.max.x/y/z (required for a map; not allowed otherwise),
- *             scan_noise (fraction in [0, 1), default 0: applyScanNoise on each world's OcTree, seeded by
- *             the world seed; the start and goal given or the world's are kept clear of speckle).
- * [benchmark] time_limit (required), mem_limit (4096), run_count (required), output (directory of the
- *             logs, relative to the file; default the file's directory), first_solution (false; true = cost threshold +inf),
- *             stage_timing (false; true = time collision checking, sampling, nearest neighbours).
- * [planner]   `rrtstar =` adds an instance; `rrtstar.range = 2` sets a declared parameter of the latest
- *             rrtstar instance; `rrtstar.name = X` renames it. At least one planner.
- * Unknown sections and keys, duplicate keys, missing required keys and malformed or out-of-range values
- * throw ConfigError naming the file, the line and the key.
+ *             resolution (voxel size of generated worlds, 0.1), motion_step (0.05), checker (fcl |
+ * distance-field, or several separated by spaces or commas: each world then runs once per checker, in one
+ * process, its experiment and log named NAME-CHECKER-seedN), objective (length | clearance:
+ * ClearanceObjective, default length), safety_clearance (m: the clearance objective's band, 0.1 when not
+ * given; when given, also the safety_clearance of every planner that declares one and does not set it),
+ * clearance_weight (10: the clearance objective's weight), start.x/y/z and goal.x/y/z (default: the generated
+ * world's; required for a map), volume.min.x/y/z and volume.max.x/y/z (required for a map; not allowed
+ * otherwise), scan_noise (fraction in [0, 1), default 0: applyScanNoise on each world's OcTree, seeded by the
+ * world seed; the start and goal given or the world's are kept clear of speckle). [benchmark] time_limit
+ * (required), mem_limit (4096), run_count (required), output (directory of the logs, relative to the file;
+ * default the file's directory), first_solution (false; true = cost threshold +inf), stage_timing (false;
+ * true = time collision checking, sampling, nearest neighbours). [planner]   `rrtstar =` adds an instance;
+ * `rrtstar.range = 2` sets a declared parameter of the latest rrtstar instance; `rrtstar.name = X` renames
+ * it. At least one planner. Unknown sections and keys, duplicate keys, missing required keys and malformed or
+ * out-of-range values throw ConfigError naming the file, the line and the key.
  */
 struct BenchmarkConfig
 {
@@ -75,16 +72,16 @@ struct BenchmarkConfig
     double robotRadius{0.3};
     double resolution{0.1};
     double motionStep{0.05};
-    std::string checker{"fcl"};                    ///< the checker of this experiment (the first listed)
-    std::vector<std::string> checkers{"fcl"};      ///< every checker listed, in file order
-    std::string objective{"length"};               ///< optimization objective: length | clearance
-    std::optional<double> safetyClearance;         ///< m: the clearance objective's band (0.1 unset)
-    double clearanceWeight{10.0};                  ///< the clearance objective's weight
+    std::string checker{"fcl"};               ///< the checker of this experiment (the first listed)
+    std::vector<std::string> checkers{"fcl"}; ///< every checker listed, in file order
+    std::string objective{"length"};          ///< optimization objective: length | clearance
+    std::optional<double> safetyClearance;    ///< m: the clearance objective's band (0.1 unset)
+    double clearanceWeight{10.0};             ///< the clearance objective's weight
     std::optional<Eigen::Vector3d> start;
     std::optional<Eigen::Vector3d> goal;
     std::optional<Eigen::Vector3d> volumeMin;
     std::optional<Eigen::Vector3d> volumeMax;
-    double scanNoise{0.0};  ///< fraction of surface voxels removed (and speckle added), see applyScanNoise
+    double scanNoise{0.0}; ///< fraction of surface voxels removed (and speckle added), see applyScanNoise
 
     double timeLimit{0.0};
     double memLimit{4096.0};

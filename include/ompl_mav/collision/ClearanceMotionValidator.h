@@ -21,7 +21,8 @@ class ClearanceMotionValidator : public ompl::base::MotionValidator
 {
 public:
     ClearanceMotionValidator(const ompl::base::SpaceInformationPtr& si,
-                             std::shared_ptr<const FastSphereValidityChecker> checker, double minStep = 0.025);
+                             std::shared_ptr<const FastSphereValidityChecker> checker,
+                             double minStep = 0.025);
 
     bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const override;
     bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2,
@@ -37,4 +38,4 @@ private:
     double minStep_;
 };
 
-}  // namespace ompl_mav
+} // namespace ompl_mav

@@ -38,4 +38,4 @@ private:
     double step_;
 };
 
-}  // namespace ompl_mav
+} // namespace ompl_mav

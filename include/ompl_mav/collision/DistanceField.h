@@ -24,8 +24,9 @@ namespace ompl_mav
  * point to the nearest occupied voxel box, never above it. Callers decide with the bound where it is
  * conclusive and ask an exact query only near surfaces: `exactDistance` answers it from an occupancy bit
  * grid of the same cells (rows along x, 64 cells a word), scanning only the rows of a small cube around
- * the point with word-wide bit operations, about 20x faster than the OcTree's branch-and-bound search. Built once per map (for a local map that
- * changes at 6 Hz the InstanceMap R-tree is the better structure: its rebuild is local and cheap).
+ * the point with word-wide bit operations, about 20x faster than the OcTree's branch-and-bound search. Built
+ * once per map (for a local map that changes at 6 Hz the InstanceMap R-tree is the better structure: its
+ * rebuild is local and cheap).
  *
  * Why our own transform and not dynamicEDT3D: dynamicEDT3D answers the same centre-to-centre distance,
  * but its build on these worlds is slower (it propagates a wavefront through a priority queue per
@@ -91,18 +92,19 @@ private:
         offset = resolution_ * (g - cell - Eigen::Vector3d::Constant(0.5)).norm();
         const auto i = static_cast<std::size_t>(cell.x()), j = static_cast<std::size_t>(cell.y()),
                    k = static_cast<std::size_t>(cell.z());
-        return cells_[(k * static_cast<std::size_t>(dims_.y()) + j) * static_cast<std::size_t>(dims_.x()) + i];
+        return cells_[(k * static_cast<std::size_t>(dims_.y()) + j) * static_cast<std::size_t>(dims_.x()) +
+                      i];
     }
 
-    static constexpr double kRounding = 1e-5;  // m: float storage of the distances, with room to spare
+    static constexpr double kRounding = 1e-5; // m: float storage of the distances, with room to spare
 
     Eigen::Vector3d origin_;
     Eigen::Matrix<long, 3, 1> dims_;
     double resolution_;
-    double halfDiagonal_;  // sqrt(3)/2 resolution + rounding: a voxel box's farthest point from its centre
+    double halfDiagonal_; // sqrt(3)/2 resolution + rounding: a voxel box's farthest point from its centre
     std::vector<float> cells_;
-    long rowWords_{0};                   // 64-bit words per row of the occupancy bit grid
-    std::vector<std::uint64_t> occupied_;  // bit i of row (j, k): cell (i, j, k) is in an occupied voxel
+    long rowWords_{0};                    // 64-bit words per row of the occupancy bit grid
+    std::vector<std::uint64_t> occupied_; // bit i of row (j, k): cell (i, j, k) is in an occupied voxel
 };
 
-}  // namespace ompl_mav
+} // namespace ompl_mav

@@ -24,8 +24,8 @@ class FastSphereValidityChecker : public OctoMapValidityChecker
 {
 public:
     /** Builds the distance field over the space's bounds grown by radius + 1 m. */
-    FastSphereValidityChecker(const ompl::base::SpaceInformationPtr& si, std::shared_ptr<const octomap::OcTree> tree,
-                              double robotRadius);
+    FastSphereValidityChecker(const ompl::base::SpaceInformationPtr& si,
+                              std::shared_ptr<const octomap::OcTree> tree, double robotRadius);
 
     /** From the field's bounds, exact in the band where they straddle `radius`; with unknown space
      *  counted as occupied (not in the field) the FCL query answers. */
@@ -40,7 +40,10 @@ public:
     double exactCentreDistance(const Eigen::Vector3d& p) const override;
 
     /** Clearance (m) of the sphere at p from the field alone: never above the exact clearance. */
-    double clearanceLowerBound(const Eigen::Vector3d& p) const { return field_->lowerBound(p) - robotRadius(); }
+    double clearanceLowerBound(const Eigen::Vector3d& p) const
+    {
+        return field_->lowerBound(p) - robotRadius();
+    }
 
     const DistanceField& field() const { return *field_; }
     std::shared_ptr<const DistanceField> distanceField() const override { return field_; }
@@ -49,4 +52,4 @@ private:
     std::shared_ptr<const DistanceField> field_;
 };
 
-}  // namespace ompl_mav
+} // namespace ompl_mav

@@ -16,10 +16,9 @@ class OcTree;
 }
 namespace fcl
 {
-template <typename S>
-class CollisionGeometry;
+template <typename S> class CollisionGeometry;
 using CollisionGeometryd = CollisionGeometry<double>;
-}  // namespace fcl
+} // namespace fcl
 
 namespace ompl_mav
 {
@@ -42,9 +41,10 @@ class DistanceField;
 class OctoMapValidityChecker : public ompl::base::StateValidityChecker
 {
 public:
-    OctoMapValidityChecker(const ompl::base::SpaceInformationPtr& si, std::shared_ptr<const octomap::OcTree> tree,
-                           double robotRadius);
-    OctoMapValidityChecker(const ompl::base::SpaceInformationPtr& si, std::shared_ptr<const octomap::OcTree> tree,
+    OctoMapValidityChecker(const ompl::base::SpaceInformationPtr& si,
+                           std::shared_ptr<const octomap::OcTree> tree, double robotRadius);
+    OctoMapValidityChecker(const ompl::base::SpaceInformationPtr& si,
+                           std::shared_ptr<const octomap::OcTree> tree,
                            std::shared_ptr<fcl::CollisionGeometryd> geometry);
     ~OctoMapValidityChecker() override;
 
@@ -87,7 +87,8 @@ public:
     virtual double exactCentreDistance(const Eigen::Vector3d& p) const { return centreDistance(p); }
 
     /** The distance field behind the sphere queries, null when the checker has none (this class). Users
-     *  that can work from a field (ClearanceObjective, GuidePath) ask for it instead of the checker's class. */
+     *  that can work from a field (ClearanceObjective, GuidePath) ask for it instead of the checker's class.
+     */
     virtual std::shared_ptr<const DistanceField> distanceField() const { return nullptr; }
 
     /** The space's validity checker as an OctoMapValidityChecker; null when it is another class (or none). */
@@ -129,4 +130,4 @@ private:
     mutable std::array<CounterShard, kCounterShards> checks_{};
 };
 
-}  // namespace ompl_mav
+} // namespace ompl_mav

@@ -33,4 +33,4 @@ ompl::base::SpaceInformationPtr makeSpaceInformation(const World& world, double 
                                                      double motionStep = 0.05,
                                                      CollisionBackend backend = CollisionBackend::Fcl);
 
-}  // namespace ompl_mav
+} // namespace ompl_mav

@@ -32,4 +32,4 @@ public:
     virtual std::size_t nearest(const Eigen::Vector3d& p, std::size_t k, ObstacleProximity* out) const = 0;
 };
 
-}  // namespace ompl_mav
+} // namespace ompl_mav

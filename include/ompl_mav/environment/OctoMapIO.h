@@ -22,4 +22,4 @@ std::shared_ptr<octomap::OcTree> loadOctoMap(const std::string& path);
  *  on an unknown extension or a write failure. */
 void saveOctoMap(const octomap::OcTree& tree, const std::string& path);
 
-}  // namespace ompl_mav
+} // namespace ompl_mav

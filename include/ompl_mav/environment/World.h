@@ -25,7 +25,8 @@ struct Box
     double distance(const Eigen::Vector3d& p) const;
 };
 
-/** A vertical cylinder obstacle (a pillar): axis at `centre` (x, y in m), radius (m), from zMin to zMax (m). */
+/** A vertical cylinder obstacle (a pillar): axis at `centre` (x, y in m), radius (m), from zMin to zMax (m).
+ */
 struct Cylinder
 {
     Eigen::Vector2d centre;
@@ -93,4 +94,4 @@ struct World
     bool sphereCollides(const Eigen::Vector3d& p, double radius) const;
 };
 
-}  // namespace ompl_mav
+} // namespace ompl_mav

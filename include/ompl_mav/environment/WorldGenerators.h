@@ -79,9 +79,10 @@ ScanNoiseStats applyScanNoise(World& world, double fraction, std::uint64_t seed,
 
 /** Dispatch by name ("paper-boxes", "forest", "office" or "storeys"); throws std::invalid_argument naming
  *  an unknown world. */
-World makeWorld(const std::string& name, std::uint64_t seed, double resolution = 0.1, double robotRadius = 0.3);
+World makeWorld(const std::string& name, std::uint64_t seed, double resolution = 0.1,
+                double robotRadius = 0.3);
 
 /** Marks every voxel overlapping the world's shapes as occupied in a fresh OcTree of `resolution` (m). */
 std::shared_ptr<octomap::OcTree> voxelise(const World& world, double resolution);
 
-}  // namespace ompl_mav
+} // namespace ompl_mav

@@ -81,7 +81,7 @@ public:
         /** Where the path is closer than safety_clearance: [from, to] in arc length (m) from its start,
          *  to within clearance_step (empty when safe). */
         std::vector<std::pair<double, double>> belowSafety;
-        bool rejected{false};     ///< set by rejectSelected()
+        bool rejected{false};       ///< set by rejectSelected()
         double evaluationTime{0.0}; ///< seconds spent computing cost and clearance (on the instance's thread)
     };
 

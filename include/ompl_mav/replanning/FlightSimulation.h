@@ -52,7 +52,7 @@ struct FlightSettings
      *  of keeping its last command: 1.5 periods of the 20 Hz odometry, i.e. braking at once when the
      *  sensors stop (keeping the last command 0.2 s flew ~0.3 m blind at 1.5 m/s). */
     double hoverTimeout{0.075};
-    std::uint32_t seed{0};         ///< camera and odometry noise
+    std::uint32_t seed{0}; ///< camera and odometry noise
     DepthCameraSettings camera{};
     OctoMapMapperSettings mapper{};
     /** Bounds and robot radius are taken from the world and robotRadius. */
@@ -121,11 +121,12 @@ struct FlightResult
     double minClearance{0.0}; ///< m, over the flight, to the true shapes minus the radius
     /** Where minClearance was reached (to diagnose a collision or a near miss): the vehicle's sample then,
      *  and whether a sensor drop-out was on. */
-    FlightSample closest{0.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0.0, Eigen::Vector3d::Zero(),
-                         ReplannerState::Wait, 0.0};
+    FlightSample closest{0.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                         0.0, Eigen::Vector3d::Zero(), ReplannerState::Wait,
+                         0.0};
     bool closestInDropout{false};
-    double flightTime{0.0};   ///< s of simulated time until the goal was reached (or the end)
-    double pathLength{0.0};   ///< m flown
+    double flightTime{0.0}; ///< s of simulated time until the goal was reached (or the end)
+    double pathLength{0.0}; ///< m flown
     unsigned plans{0};
     unsigned replans{0};
     unsigned scans{0};

@@ -187,7 +187,8 @@ struct DesiredState
  *
  * - Wait: no goal, or the sensor stream was interrupted. Wait -> Gen when a goal inside the map and not
  *   occupied is held and the sensors are live (after a failed Gen once waitRetryPeriod has passed; after
- *   a sensor stop as soon as depth and odometry are live again). A goal outside the bounds or inside a mapped obstacle is refused (logged as Wait -> Wait).
+ *   a sensor stop as soon as depth and odometry are live again). A goal outside the bounds or inside a mapped
+ * obstacle is refused (logged as Wait -> Wait).
  * - Gen: one planning cycle per step(): InstanceMap update around the vehicle -> MultiRRTstar to the goal,
  *   or to the freest point on the horizon towards it (from the point of the current trajectory joinLatency
  * ahead, or from the vehicle at rest) -> safe selection -> ILQRSmoother -> BSplineTrajectory joined C^2 to
