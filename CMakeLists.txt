@@ -32,7 +32,7 @@ if(OMPL_MAV_SANITIZER_FLAGS)
   add_link_options(${OMPL_MAV_SANITIZER_FLAGS})
 endif()
 
-# One library; each stage's sources live in src/<stage>/ (see DESIGN.md).
+# One library; each stage's sources live in src/<stage>/ (docs/architecture.md).
 file(GLOB_RECURSE OMPL_MAV_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
 # Development aid: leave out sources matching a regex (e.g. a stage someone is still writing).
 set(OMPL_MAV_EXCLUDE_SOURCES "" CACHE STRING "Regex of library sources to leave out (development only)")
@@ -56,6 +56,16 @@ endif()
 if(OMPL_MAV_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+# The API reference from the header comments (not part of `all`): cmake --build build --target doc
+# writes build/doc/html/index.html and fails on any Doxygen warning.
+find_package(Doxygen QUIET)
+if(DOXYGEN_FOUND)
+  set(OMPL_MAV_DOC_DIR ${CMAKE_BINARY_DIR}/doc)
+  configure_file(docs/Doxyfile.in ${CMAKE_BINARY_DIR}/Doxyfile @ONLY)
+  add_custom_target(doc COMMAND Doxygen::doxygen ${CMAKE_BINARY_DIR}/Doxyfile
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} COMMENT "API reference in ${OMPL_MAV_DOC_DIR}/html" VERBATIM)
 endif()
 
 # Installation: headers, library and a relocatable package config.

@@ -21,3 +21,9 @@ add_test(NAME ConsumerBuild.FindPackageAndLink
     -DSANITIZER_FLAGS=${OMPL_MAV_SANITIZER_STRING}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.cmake)
 set_tests_properties(ConsumerBuild.FindPackageAndLink PROPERTIES TIMEOUT 900)
+
+# The paths, programs and links README.md and docs/*.md name exist (tests/check_docs.py).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME Docs.ReferencesExist COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/check_docs.py ${PROJECT_SOURCE_DIR})
+endif()

@@ -32,7 +32,7 @@ std::vector<ompl::base::PlannerPtr> makeConfigPlanners(const BenchmarkConfig& co
  *  lists several checkers. */
 std::string experimentName(const BenchmarkConfig& config, unsigned index);
 
-/** Where that experiment's log goes: OUTPUT/<experimentName>.log. */
+/** Where that experiment's log goes: `OUTPUT/EXPERIMENT.log`, EXPERIMENT being experimentName(). */
 std::string benchmarkLogPath(const BenchmarkConfig& config, unsigned index);
 
 /**
