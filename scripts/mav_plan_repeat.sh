@@ -51,7 +51,7 @@ for t in $times; do
   good=0; exits=0; worst=""
   for ((i = 0; i < runs; i++)); do
     rc=0
-    "$binary" --svg "" --time "$t" "$@" > "$work/out" 2>&1 || rc=$?
+    "$binary" --svg "" --plan-time "$t" "$@" > "$work/out" 2>&1 || rc=$?
     [ "$rc" -eq 0 ] && exits=$((exits + 1))
     # selected, smoothed and trajectory clearances (m) from mav_plan's summary
     read -r selected smoothed trajectory < <(awk '

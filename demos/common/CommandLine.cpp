@@ -61,9 +61,10 @@ Integer checkedInteger(const std::string& name, const std::string& text, Integer
 
 // A value that Boost stores as text, converted and checked by `convert` into the bound variable when
 // notify() runs.
-po::typed_value<std::string>* convertedText(std::function<void(const std::string&)> convert)
+po::typed_value<std::string>* convertedText(const char* valueName,
+                                            std::function<void(const std::string&)> convert)
 {
-    return po::value<std::string>()->value_name("ARG")->notifier(std::move(convert));
+    return po::value<std::string>()->value_name(valueName)->notifier(std::move(convert));
 }
 // Boost takes the word after an option that needs a value as that value even when it is another option
 // ("--seed --radius 1"); such a value is missing.
@@ -127,9 +128,9 @@ OptionGroup& OptionGroup::negatedFlag(const char* name, bool& target, const char
     return *this;
 }
 
-OptionGroup& OptionGroup::text(const char* name, std::string& target, const char* help)
+OptionGroup& OptionGroup::text(const char* name, std::string& target, const char* help, const char* valueName)
 {
-    description_.add_options()(name, po::value(&target)->value_name("ARG"), help);
+    description_.add_options()(name, po::value(&target)->value_name(valueName), help);
     return *this;
 }
 
@@ -137,16 +138,17 @@ OptionGroup& OptionGroup::choice(const char* name, std::string& target, std::vec
                                  const char* help)
 {
     const std::string option = name;
-    description_.add_options()(name,
-                               convertedText(
-                                   [&target, option, choices](const std::string& text)
-                                   {
-                                       if (std::find(choices.begin(), choices.end(), text) == choices.end())
-                                           throw UsageError("option " + quoted(option) + " must be one of " +
-                                                            joined(choices, ", ") + ", got '" + text + "'");
-                                       target = text;
-                                   }),
-                               help);
+    description_.add_options()(
+        name,
+        convertedText("NAME",
+                      [&target, option, choices](const std::string& text)
+                      {
+                          if (std::find(choices.begin(), choices.end(), text) == choices.end())
+                              throw UsageError("option " + quoted(option) + " must be one of " +
+                                               joined(choices, ", ") + ", got '" + text + "'");
+                          target = text;
+                      }),
+        help);
     return *this;
 }
 
@@ -154,7 +156,7 @@ OptionGroup& OptionGroup::number(const char* name, double& target, Range range, 
 {
     const std::string option = name;
     description_.add_options()(name,
-                               convertedText([&target, option, range](const std::string& text)
+                               convertedText("X", [&target, option, range](const std::string& text)
                                              { target = checked(option, text, range); }),
                                help);
     return *this;
@@ -165,7 +167,7 @@ OptionGroup& OptionGroup::integer(const char* name, unsigned& target, unsigned l
 {
     const std::string option = name;
     description_.add_options()(name,
-                               convertedText([&target, option, lo, hi](const std::string& text)
+                               convertedText("N", [&target, option, lo, hi](const std::string& text)
                                              { target = checkedInteger<unsigned>(option, text, lo, hi); }),
                                help);
     return *this;
@@ -177,7 +179,7 @@ OptionGroup& OptionGroup::integer(const char* name, std::uint64_t& target, std::
     const std::string option = name;
     description_.add_options()(
         name,
-        convertedText([&target, option, lo, hi](const std::string& text)
+        convertedText("N", [&target, option, lo, hi](const std::string& text)
                       { target = checkedInteger<std::uint64_t>(option, text, lo, hi); }),
         help);
     return *this;

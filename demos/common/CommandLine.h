@@ -74,8 +74,9 @@ public:
     OptionGroup& flag(const char* name, bool& target, const char* help);
     /** `--no-NAME` turns off a default-on `target`. */
     OptionGroup& negatedFlag(const char* name, bool& target, const char* help);
-    /** Any text, the empty text included. */
-    OptionGroup& text(const char* name, std::string& target, const char* help);
+    /** Any text, the empty text included; `valueName` names it in --help. */
+    OptionGroup& text(const char* name, std::string& target, const char* help,
+                      const char* valueName = "FILE");
     /** One of `choices`. */
     OptionGroup& choice(const char* name, std::string& target, std::vector<std::string> choices,
                         const char* help);
