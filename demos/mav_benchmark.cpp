@@ -13,36 +13,49 @@
 #include <unistd.h>
 
 #include <cstdio>
-#include <cstring>
 #include <iostream>
+#include <string>
+#include <vector>
+
+#include "common/CommandLine.h"
 
 namespace
 {
-
-int usage(std::ostream& out, int code)
+void listPlanners()
 {
-    out << "usage: mav_benchmark PROBLEM.cfg\n"
-           "       mav_benchmark --planners   (list the planner names a problem file may use)\n";
-    return code;
+    for (const std::string& name : ompl_mav::PlannerRegistry::defaults().names())
+        std::cout << name << "  " << ompl_mav::PlannerRegistry::defaults().get(name).description << '\n';
 }
-
 } // namespace
 
 int main(int argc, char** argv)
 {
-    if (argc != 2)
-        return usage(std::cerr, 2);
-    if (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)
-        return usage(std::cout, 0);
-    if (std::strcmp(argv[1], "--planners") == 0)
+    namespace cli = ompl_mav::cli;
+    std::vector<std::string> problem;
+    bool planners = false;
+    cli::CommandLine commandLine("mav_benchmark", "usage: mav_benchmark PROBLEM.cfg\n"
+                                                  "       mav_benchmark --planners\n"
+                                                  "Runs the planners of a problem file; writes one OMPL "
+                                                  "benchmark log per world.\n");
+    commandLine.group("Options").flag("planners", planners, "list the planner names a problem file may use");
+    commandLine.positional("problem", problem, 1, "the problem file");
+    commandLine.check(
+        [&]
+        {
+            if (planners == !problem.empty())
+                throw cli::UsageError(planners ? "'--planners' takes no problem file"
+                                               : "a problem file (PROBLEM.cfg) is needed");
+        });
+    if (const auto exit = commandLine.parseOrExit(argc, argv))
+        return *exit;
+    if (planners)
     {
-        for (const std::string& name : ompl_mav::PlannerRegistry::defaults().names())
-            std::cout << name << "  " << ompl_mav::PlannerRegistry::defaults().get(name).description << '\n';
+        listPlanners();
         return 0;
     }
     try
     {
-        const ompl_mav::BenchmarkConfig config = ompl_mav::parseBenchmarkConfig(argv[1]);
+        const ompl_mav::BenchmarkConfig config = ompl_mav::parseBenchmarkConfig(problem.front());
         ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
         // OMPL derives every planner's random stream from this one seed; seed 0 is not allowed there.
         ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(config.seed + 1));

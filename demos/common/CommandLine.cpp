@@ -291,7 +291,7 @@ bool CommandLine::parse(int argc, const char* const argv[])
             if (w.rfind("--", 0) != 0)
                 extra = w;
         throw UsageError(positionalName_.empty() ? "unexpected value '" + extra + "' (no option takes it)"
-                                                 : "too many arguments");
+                                                 : "unexpected argument '" + extra + "'");
     }
     catch (const po::error& e)
     {
@@ -360,8 +360,7 @@ void addWorldOptions(CommandLine& commandLine, WorldOptions& options, const std:
     g.number("radius", options.radius, Range::positive(kMaxRadius),
              "vehicle radius (m, default 0.3; at most 2)");
     if (withChecker)
-        g.choice("checker", options.checker, {"fcl", "distance-field"},
-                 "collision checking: fcl or distance-field (default distance-field)");
+        addChecker(g, options.checker, "collision checking: fcl or distance-field (default distance-field)");
     commandLine.check(
         [&options]
         {
@@ -397,6 +396,11 @@ World loadWorld(const WorldOptions& options, double resolution)
     w.start = *options.start;
     w.goal = *options.goal;
     return w;
+}
+
+OptionGroup& addChecker(OptionGroup& group, std::string& checker, const char* help)
+{
+    return group.choice("checker", checker, {"fcl", "distance-field"}, help);
 }
 
 OptionGroup& addPlanTime(OptionGroup& group, double& seconds, double max, const char* help)

@@ -158,6 +158,8 @@ void addWorldOptions(CommandLine& commandLine, WorldOptions& options, const std:
                      bool withChecker);
 /** --seed N alone (programs whose world kind is fixed). */
 OptionGroup& addSeed(OptionGroup& group, std::uint64_t& seed, const char* help);
+/** --checker fcl|distance-field: the collision backend (ompl_mav::parseCollisionBackend reads it). */
+OptionGroup& addChecker(OptionGroup& group, std::string& checker, const char* help);
 /** The generated world (at `resolution` m, radius from the options) with --start/--goal applied, or the
  *  OctoMap file with its metric bounds. */
 World loadWorld(const WorldOptions& options, double resolution);
