@@ -1,6 +1,6 @@
 // parallel_plan_compare: MultiRRTstar with n = 2 and n = 4 against a single
 // AdaptiveRRTstar and OMPL's CForest on `paper-boxes` and `forest` worlds, through ompl::tools::Benchmark
-// (one OMPL .log per world and experiment in --output), with the ratios to the single instance measured
+// (one OMPL .log per world and experiment in --out), with the ratios to the single instance measured
 // in the same run:
 //   - time to first solution: objective threshold +inf (every planner stops at its first solution),
 //     median over all runs;
