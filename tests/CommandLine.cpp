@@ -157,8 +157,9 @@ TEST(CommandLine, BadWordsNameTheOption)
     EXPECT_EQ(errorOf({"--seed"}), "the required argument for option '--seed' is missing");
     EXPECT_EQ(errorOf({"--seed", "--radius", "1"}), "the required argument for option '--seed' is missing");
     EXPECT_EQ(errorOf({"--seed", "1", "--seed", "2"}), "option '--seed' cannot be specified more than once");
+    EXPECT_EQ(errorOf({"--quiet", "1"}), "unexpected value '1' (no option takes it; flags take no value)");
     EXPECT_EQ(errorOf({"--quiet=1"}), "option '--quiet' does not take any arguments");
-    EXPECT_EQ(errorOf({"stray"}), "unexpected value 'stray' (no option takes it)");
+    EXPECT_EQ(errorOf({"stray"}), "unexpected value 'stray' (no option takes it; flags take no value)");
     EXPECT_EQ(errorOf({"--world", "moon"}),
               "option '--world' must be one of paper-boxes, forest, office, storeys, got 'moon'");
     EXPECT_EQ(errorOf({"--checker", "octree"}),
@@ -216,7 +217,15 @@ TEST(CommandLine, PositionalArguments)
     std::vector<std::string> more;
     d.positional("problem", more, 1, "problem file");
     const char* two[] = {"bench", "a.cfg", "b.cfg"};
-    EXPECT_THROW(d.parse(3, two), UsageError);
+    try
+    {
+        d.parse(3, two);
+        ADD_FAILURE() << "two problem files accepted";
+    }
+    catch (const UsageError& e)
+    {
+        EXPECT_STREQ(e.what(), "unexpected argument 'b.cfg'");
+    }
 }
 
 TEST(Percentile, InterpolatesBetweenOrderStatistics)

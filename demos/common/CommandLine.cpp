@@ -290,8 +290,9 @@ bool CommandLine::parse(int argc, const char* const argv[])
         for (const std::string& w : words)
             if (w.rfind("--", 0) != 0)
                 extra = w;
-        throw UsageError(positionalName_.empty() ? "unexpected value '" + extra + "' (no option takes it)"
-                                                 : "unexpected argument '" + extra + "'");
+        throw UsageError(positionalName_.empty()
+                             ? "unexpected value '" + extra + "' (no option takes it; flags take no value)"
+                             : "unexpected argument '" + extra + "'");
     }
     catch (const po::error& e)
     {
@@ -421,6 +422,11 @@ OptionGroup& addInstances(OptionGroup& group, unsigned& instances, const char* h
 OptionGroup& addWorlds(OptionGroup& group, unsigned& worlds, const char* help)
 {
     return group.integer("worlds", worlds, 1, 100000, help);
+}
+
+OptionGroup& addFirstSeed(OptionGroup& group, unsigned& seed, const char* help)
+{
+    return group.integer("first-seed", seed, 0, std::numeric_limits<unsigned>::max() - 100000u, help);
 }
 
 OptionGroup& addKinds(OptionGroup& group, std::vector<std::string>& kinds, const char* help)

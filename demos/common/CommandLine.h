@@ -172,6 +172,8 @@ OptionGroup& addSmoothTime(OptionGroup& group, double& seconds, double max, cons
 OptionGroup& addInstances(OptionGroup& group, unsigned& instances, const char* help);
 /** --worlds N: how many world seeds of each kind, 1..100000. */
 OptionGroup& addWorlds(OptionGroup& group, unsigned& worlds, const char* help);
+/** --first-seed S: the first world seed of a sweep (the worlds are S..S+N-1). */
+OptionGroup& addFirstSeed(OptionGroup& group, unsigned& seed, const char* help);
 /** --kinds K...: generated world kinds (paper-boxes, forest, office, storeys). */
 OptionGroup& addKinds(OptionGroup& group, std::vector<std::string>& kinds, const char* help);
 /** --resolution M: OctoMap resolution of the generated worlds (m), in [0.02, 1]. */
