@@ -18,16 +18,17 @@
 #include <ompl/util/Console.h>
 #include <ompl/util/Time.h>
 
-#include <algorithm>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "common/CommandLine.h"
+#include "common/Percentile.h"
+
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
+namespace cli = ompl_mav::cli;
 
 namespace
 {
@@ -48,52 +49,16 @@ public:
     }
 };
 
-struct Quantiles
+/** "| NAME | runs | median | p10 | p90 |" of the times `t` (ms), with `digits` decimals. */
+void printRow(const std::string& name, const std::vector<double>& t, int digits)
 {
-    double p10, p50, p90;
-};
-
-Quantiles quantiles(std::vector<double> v)
-{
-    std::sort(v.begin(), v.end());
-    auto at = [&v](double q) { return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))]; };
-    return {at(0.1), at(0.5), at(0.9)};
+    std::printf("| %s | %zu | %.*f | %.*f | %.*f |\n", name.c_str(), t.size(), digits,
+                cli::percentile(t, 0.5), digits, cli::percentile(t, 0.1), digits, cli::percentile(t, 0.9));
 }
-} // namespace
 
-int main(int argc, char** argv)
+/** Both empty planners through ompl::tools::Benchmark, `runs` runs each; prints their rows. */
+void timeInHarness(og::SimpleSetup& ss, unsigned runs)
 {
-    unsigned runs = 1000;
-    for (int i = 1; i < argc; ++i)
-    {
-        if (std::strcmp(argv[i], "--runs") == 0 && i + 1 < argc)
-        {
-            const long n = std::strtol(argv[++i], nullptr, 10);
-            if (n < 10 || n > 1000000)
-            {
-                std::fprintf(stderr, "bench_harness: --runs takes 10..1000000, got '%s'\n", argv[i]);
-                return 2;
-            }
-            runs = static_cast<unsigned>(n);
-        }
-        else
-        {
-            std::fprintf(stderr, "usage: bench_harness [--runs N]\n");
-            return 2;
-        }
-    }
-    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
-
-    auto space = std::make_shared<ob::RealVectorStateSpace>(3);
-    space->setBounds(0.0, 10.0);
-    og::SimpleSetup ss(space);
-    ss.setStateValidityChecker([](const ob::State*) { return true; });
-    ob::ScopedState<> start(space), goal(space);
-    start = std::vector<double>{1.0, 1.0, 1.0};
-    goal = std::vector<double>{9.0, 9.0, 9.0};
-    ss.setStartAndGoalStates(start, goal);
-    ss.setup();
-
     ompl::tools::Benchmark bench(ss, "harness");
     bench.addPlanner(std::make_shared<EmptyPlanner>(ss.getSpaceInformation(), false));
     bench.addPlanner(std::make_shared<EmptyPlanner>(ss.getSpaceInformation(), true));
@@ -106,19 +71,18 @@ int main(int argc, char** argv)
     req.saveConsoleOutput = false;
     req.simplify = false;
     bench.benchmark(req);
-
-    std::printf("| variant | runs | median time (ms) | p10 | p90 |\n| --- | --- | --- | --- | --- |\n");
     for (const auto& planner : bench.getRecordedExperimentData().planners)
     {
         std::vector<double> t;
         for (const auto& run : planner.runs)
             t.push_back(1e3 * std::stod(run.at("time REAL")));
-        const Quantiles q = quantiles(t);
-        std::printf("| %s in ompl::tools::Benchmark | %zu | %.3f | %.3f | %.3f |\n", planner.name.c_str(),
-                    t.size(), q.p50, q.p10, q.p90);
+        printRow(planner.name + " in ompl::tools::Benchmark", t, 3);
     }
+}
 
-    // The same empty solve() called directly with a condition that has no thread.
+/** The same empty solve() called directly with a condition that has no thread. */
+void timeDirect(og::SimpleSetup& ss, unsigned runs)
+{
     EmptyPlanner direct(ss.getSpaceInformation(), false);
     direct.setProblemDefinition(ss.getProblemDefinition());
     direct.setup();
@@ -129,8 +93,33 @@ int main(int argc, char** argv)
         direct.solve(ob::PlannerTerminationCondition([] { return false; }));
         t.push_back(1e3 * ompl::time::seconds(ompl::time::now() - t0));
     }
-    const Quantiles q = quantiles(t);
-    std::printf("| Empty, solve(ptc) called directly | %zu | %.4f | %.4f | %.4f |\n", t.size(), q.p50, q.p10,
-                q.p90);
+    printRow("Empty, solve(ptc) called directly", t, 4);
+}
+} // namespace
+
+int main(int argc, char** argv)
+{
+    unsigned runs = 1000;
+    cli::CommandLine commandLine("bench_harness", "usage: bench_harness [--runs N]\n"
+                                                  "What ompl::tools::Benchmark adds to the time of a run; "
+                                                  "prints the table.\n");
+    commandLine.group("Options").integer("runs", runs, 10, 1000000, "runs of each variant (default 1000)");
+    if (const auto exit = commandLine.parseOrExit(argc, argv))
+        return *exit;
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+
+    auto space = std::make_shared<ob::RealVectorStateSpace>(3);
+    space->setBounds(0.0, 10.0);
+    og::SimpleSetup ss(space);
+    ss.setStateValidityChecker([](const ob::State*) { return true; });
+    ob::ScopedState<> start(space), goal(space);
+    start = std::vector<double>{1.0, 1.0, 1.0};
+    goal = std::vector<double>{9.0, 9.0, 9.0};
+    ss.setStartAndGoalStates(start, goal);
+    ss.setup();
+
+    std::printf("| variant | runs | median time (ms) | p10 | p90 |\n| --- | --- | --- | --- | --- |\n");
+    timeInHarness(ss, runs);
+    timeDirect(ss, runs);
     return 0;
 }

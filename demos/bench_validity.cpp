@@ -10,7 +10,10 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
 #include <random>
+
+#include "common/CommandLine.h"
 
 namespace ob = ompl::base;
 
@@ -85,4 +88,18 @@ void CheckMotionPerMetre(benchmark::State& state)
 BENCHMARK(IsValid)->ArgName("distance_field")->Arg(0)->Arg(1)->Threads(1)->Threads(2)->UseRealTime();
 BENCHMARK(Clearance)->ArgName("distance_field")->Arg(0)->Arg(1)->Threads(1)->Threads(2)->UseRealTime();
 BENCHMARK(CheckMotionPerMetre)->ArgName("distance_field")->Arg(0)->Arg(1)->UseRealTime();
-BENCHMARK_MAIN();
+
+// Google Benchmark's own options (--benchmark_filter=REGEX, --benchmark_min_time=S, --benchmark_format=...,
+// --help) are the only ones; any other word is a bad command line (exit 2).
+int main(int argc, char** argv)
+{
+    benchmark::Initialize(&argc, argv);
+    if (argc > 1)
+    {
+        std::fprintf(stderr, "bench_validity: unrecognised option '%s' (see --help)\n", argv[1]);
+        return ompl_mav::cli::kUsageError;
+    }
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}
