@@ -9,7 +9,6 @@
 #include <ompl_mav/environment/OctoMapIO.h>
 #include <ompl_mav/environment/WorldGenerators.h>
 
-#include <boost/program_options.hpp>
 #include <octomap/OcTree.h>
 
 #include <cstdio>
@@ -17,6 +16,8 @@
 #include <iostream>
 #include <string>
 #include <vector>
+
+#include "common/CommandLine.h"
 
 namespace
 {
@@ -134,27 +135,15 @@ ompl_mav::World storey()
 
 int main(int argc, char** argv)
 {
-    namespace po = boost::program_options;
+    namespace cli = ompl_mav::cli;
     std::string out = "demos/problems/storey.bt";
-    po::options_description desc("make_storey_map options");
-    desc.add_options()("help,h", "this help")("out", po::value(&out),
-                                              "map to write (default demos/problems/storey.bt)");
-    try
-    {
-        po::variables_map vm;
-        po::store(po::parse_command_line(argc, argv, desc), vm);
-        po::notify(vm);
-        if (vm.count("help"))
-        {
-            std::cout << desc << '\n';
-            return 0;
-        }
-    }
-    catch (const po::error& e)
-    {
-        std::cerr << "make_storey_map: " << e.what() << " (see --help)\n";
-        return 2;
-    }
+    cli::CommandLine commandLine("make_storey_map",
+                                 "usage: make_storey_map [--out FILE.bt]\n"
+                                 "Writes the hand-designed office storey as an OctoMap.\n");
+    cli::addOut(commandLine.group("Options"), out,
+                "map to write (default demos/problems/storey.bt, from the repository root)");
+    if (const auto exit = commandLine.parseOrExit(argc, argv))
+        return *exit;
     try
     {
         ompl_mav::World w = storey();
