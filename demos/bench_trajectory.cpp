@@ -1,22 +1,21 @@
-// Benchmark of BSplineTrajectory on planner paths in both benchmark worlds (BENCHMARKS.md):
+// Benchmark of BSplineTrajectory on planner paths in both benchmark worlds (docs/trajectory.md):
 // build time per path, and the duration against the rest-to-rest lower bound of the path's length
 // (L / vMax + vMax / aMax), for the cubic, the quintic and the jerk-limited cubic fits. Baseline in the
 // same run: the same control points spacing with ONE global knot interval scaled until the derivative
 // control points meet the limits (control points every 0.3 m along the path, EGO-Planner's initial fit).
 //
-//   bench_trajectory [--worlds N] [--plan-time S] [--resolution M] [--repeats R] [--smoothed 1] [--tolerance
-//   M]
-//                    [--joins J] [--save-paths FILE] [--load-paths FILE] [--seeds-from S]
+//   bench_trajectory [--worlds N] [--plan-time S] [--resolution M] [--repeats R] [--smoothed] [--tolerance M]
+//                    [--joins J] [--save-paths FILE] [--load-paths FILE] [--smooth-loaded] [--first-seed S]
 // --save-paths FILE writes every path (after smoothing) to FILE; --load-paths FILE fits those paths instead
 // of planning (the worlds are rebuilt from kind and seed for the collision check), so fits can be compared on
-// the same paths (with --smooth-loaded 1 they are smoothed by ILQRSmoother first, e.g. raw planner paths);
-// --seeds-from S starts at world seed S.
+// the same paths (with --smooth-loaded they are smoothed by ILQRSmoother first, e.g. raw planner paths);
+// --first-seed S starts at world seed S.
 // --joins J (default 3): per path and fit, J replanning joins: the trajectory is flown to a time tj (the
 // first at a knot, the others mid-span), and a new one is built from the state there (p, v, a) along the rest
 // of the path; reported: joins built, refused (by reason), the largest jump in p, v, a at the join, the
 // longest duration (an absurd time allocation would show), how often the knot interval was halved. Paths:
 // OMPL's RRTstar (path length objective), run for --plan-time s on world seeds 0..N-1 of each kind; with
-// --smoothed 1 the pipeline's paths instead: AdaptiveRRTstar, then ILQRSmoother (the input).
+// --smoothed the pipeline's paths instead: AdaptiveRRTstar, then ILQRSmoother (the input).
 
 #include <ompl_mav/collision/SpaceSetup.h>
 #include <ompl_mav/environment/WorldGenerators.h>
@@ -35,8 +34,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <ctime>
 #include <fstream>
 #include <limits>
@@ -46,6 +43,9 @@
 #include <string>
 #include <vector>
 
+#include "common/CommandLine.h"
+#include "common/Percentile.h"
+
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
 using ompl_mav::BSplineTrajectory;
@@ -54,15 +54,10 @@ using Vec3 = Eigen::Vector3d;
 namespace
 {
 
-double quantile(std::vector<double> v, double q)
+/** The q-quantile of `v`, 0 for no values (the tables print 0 for an empty column). */
+double quantile(const std::vector<double>& v, double q)
 {
-    if (v.empty())
-        return 0.0;
-    std::sort(v.begin(), v.end());
-    const double pos = q * static_cast<double>(v.size() - 1);
-    const auto i = static_cast<std::size_t>(pos);
-    const double f = pos - static_cast<double>(i);
-    return i + 1 < v.size() ? v[i] * (1.0 - f) + v[i + 1] * f : v[i];
+    return v.empty() ? 0.0 : ompl_mav::cli::percentile(v, q);
 }
 
 std::vector<Vec3> positions(const og::PathGeometric& path)
@@ -170,9 +165,7 @@ void joinTrials(const BSplineTrajectory& traj, const og::PathGeometric& path, Va
     }
 }
 
-} // namespace
-
-int main(int argc, char** argv)
+struct Options
 {
     unsigned worlds = 10;
     double planTime = 1.0;
@@ -181,241 +174,276 @@ int main(int argc, char** argv)
     bool smoothed = false;
     double tolerance = BSplineTrajectory::Options{}.simplifyTolerance;
     unsigned joins = 3;
-    unsigned seedsFrom = 0;
+    unsigned firstSeed = 0;
     bool smoothLoaded = false;
     std::string savePaths, loadPaths;
-    for (int i = 1; i < argc; i += 2)
+};
+
+/** Reads the command line into `o`; an exit status when the program must stop (--help, a bad value). */
+std::optional<int> parse(int argc, char** argv, Options& o)
+{
+    namespace cli = ompl_mav::cli;
+    cli::CommandLine commandLine("bench_trajectory",
+                                 "usage: bench_trajectory [options]\n"
+                                 "BSplineTrajectory fits on planner paths in paper-boxes and "
+                                 "forest worlds; prints the tables.\n");
+    cli::OptionGroup& w = commandLine.group("Paths");
+    cli::addWorlds(w, o.worlds, "world seeds of each kind (default 10)");
+    cli::addFirstSeed(w, o.firstSeed, "first world seed (default 0)");
+    cli::addResolution(w, o.resolution, "OctoMap resolution (m, default 0.1)");
+    cli::addPlanTime(w, o.planTime, cli::kMaxBudget, "planning time per path (s, default 1)");
+    w.flag("smoothed", o.smoothed,
+           "the pipeline's paths: AdaptiveRRTstar, then ILQRSmoother (default RRTstar)");
+    w.text("save-paths", o.savePaths, "write every path (after smoothing) to FILE");
+    w.text("load-paths", o.loadPaths, "fit the paths of FILE instead of planning");
+    w.flag("smooth-loaded", o.smoothLoaded, "smooth the loaded paths with ILQRSmoother first");
+    cli::OptionGroup& f = commandLine.group("Fits");
+    f.integer("repeats", o.repeats, 1, 1000, "builds per path and fit, the median timed (default 3)");
+    f.number("tolerance", o.tolerance, cli::Range::nonNegative(10.0),
+             "waypoint simplification tolerance (m, default 0.05)");
+    f.integer("joins", o.joins, 0, 1000, "replanning joins per path and fit (default 3)");
+    return commandLine.parseOrExit(argc, argv);
+}
+
+using PathCache = std::map<std::pair<std::string, unsigned>, std::vector<Vec3>>;
+
+/** Cached paths: "path KIND SEED N" then N lines "x y z" (an unsolved world has N = 0). */
+PathCache loadPaths(const std::string& file)
+{
+    PathCache cached;
+    std::ifstream in(file);
+    if (!in)
+        throw std::runtime_error("cannot read " + file);
+    std::string tag, kind;
+    unsigned seed = 0;
+    std::size_t count = 0;
+    while (in >> tag >> kind >> seed >> count)
     {
-        const std::string flag = argv[i];
-        if (i + 1 >= argc || flag == "--help")
-        {
-            std::fprintf(
-                stderr,
-                "usage: %s [--worlds N] [--plan-time S] [--resolution M] [--repeats R] [--smoothed 0|1] "
-                "[--tolerance M] [--joins J] [--save-paths FILE] [--load-paths FILE] [--smooth-loaded 0|1] "
-                "[--seeds-from S]\n",
-                argv[0]);
-            return flag == "--help" ? 0 : 2;
-        }
-        if (flag == "--joins")
-            joins = static_cast<unsigned>(std::atoi(argv[i + 1]));
-        else if (flag == "--worlds")
-            worlds = static_cast<unsigned>(std::atoi(argv[i + 1]));
-        else if (flag == "--plan-time")
-            planTime = std::atof(argv[i + 1]);
-        else if (flag == "--resolution")
-            resolution = std::atof(argv[i + 1]);
-        else if (flag == "--repeats")
-            repeats = static_cast<unsigned>(std::max(1, std::atoi(argv[i + 1])));
-        else if (flag == "--smoothed")
-            smoothed = std::atoi(argv[i + 1]) != 0;
-        else if (flag == "--tolerance")
-            tolerance = std::atof(argv[i + 1]);
-        else if (flag == "--save-paths")
-            savePaths = argv[i + 1];
-        else if (flag == "--load-paths")
-            loadPaths = argv[i + 1];
-        else if (flag == "--smooth-loaded")
-            smoothLoaded = std::atoi(argv[i + 1]) != 0;
-        else if (flag == "--seeds-from")
-            seedsFrom = static_cast<unsigned>(std::atoi(argv[i + 1]));
-        else
-        {
-            std::fprintf(stderr, "unknown flag %s\n", flag.c_str());
-            return 2;
-        }
+        std::vector<Vec3> w(count);
+        for (auto& x : w)
+            in >> x.x() >> x.y() >> x.z();
+        cached[{kind, seed}] = w;
     }
-    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
-    ompl::RNG::setSeed(1);
-    // Cached paths: "path KIND SEED N" then N lines "x y z" (an unsolved world has N = 0).
-    std::map<std::pair<std::string, unsigned>, std::vector<Vec3>> cached;
-    if (!loadPaths.empty())
+    return cached;
+}
+
+std::vector<Variant> makeVariants(double tolerance)
+{
+    std::vector<Variant> variants(4);
+    variants[0].name = "cubic";
+    variants[1].name = "quintic";
+    variants[1].options.degree = 5;
+    variants[2].name = "cubic+jerk";
+    variants[2].options.limitJerk = true;
+    variants[3].name = "quintic+jerk";
+    variants[3].options.limitJerk = true;
+    variants[3].options.degree = 5;
+    for (auto& var : variants)
+        var.options.simplifyTolerance = tolerance;
+    return variants;
+}
+
+/** The path of world `seed` of `kind`: loaded (--load-paths) or planned (and saved with --save-paths);
+ *  false when there is none. */
+bool pathOf(const Options& o, const PathCache& cached, const std::string& kind, unsigned seed,
+            const ob::SpaceInformationPtr& si, const ompl_mav::World& world, std::ofstream& save,
+            og::PathGeometric& path)
+{
+    if (!o.loadPaths.empty())
     {
-        std::ifstream in(loadPaths);
-        if (!in)
+        const auto it = cached.find({kind, seed});
+        if (it == cached.end() || it->second.size() < 2)
+            return false;
+        for (const Vec3& x : it->second)
         {
-            std::fprintf(stderr, "cannot read %s\n", loadPaths.c_str());
-            return 2;
-        }
-        std::string tag, kind;
-        unsigned seed = 0;
-        std::size_t count = 0;
-        while (in >> tag >> kind >> seed >> count)
-        {
-            std::vector<Vec3> w(count);
-            for (auto& x : w)
-                in >> x.x() >> x.y() >> x.z();
-            cached[{kind, seed}] = w;
-        }
-    }
-    std::ofstream save;
-    if (!savePaths.empty())
-        save.open(savePaths);
-    save.precision(17);
-    std::printf("# bench_trajectory: %u worlds per kind, %s %.2f s per path, OctoMap %.2f m, vehicle 0.3 m, "
-                "%u builds per path (median), waypoints simplified to %.3f m\n",
-                worlds, smoothed ? "AdaptiveRRTstar + ILQRSmoother" : "RRTstar", planTime, resolution,
-                repeats, tolerance);
-    for (const std::string kind : {"paper-boxes", "forest"})
-    {
-        std::vector<Variant> variants(4);
-        variants[0].name = "cubic";
-        variants[1].name = "quintic";
-        variants[1].options.degree = 5;
-        variants[2].name = "cubic+jerk";
-        variants[2].options.limitJerk = true;
-        variants[3].name = "quintic+jerk";
-        variants[3].options.limitJerk = true;
-        variants[3].options.degree = 5;
-        for (auto& var : variants)
-            var.options.simplifyTolerance = tolerance;
-        std::vector<double> baseline, lengths;
-        unsigned noPath = 0;
-        for (unsigned seed = seedsFrom; seed < seedsFrom + worlds; ++seed)
-        {
-            const auto world = ompl_mav::makeWorld(kind, seed, resolution, 0.3);
-            const auto si = ompl_mav::makeSpaceInformation(world, 0.3);
-            og::SimpleSetup ss(si);
-            ob::ScopedState<> start(si), goal(si);
+            ob::ScopedState<> s(si);
             for (int a = 0; a < 3; ++a)
-            {
-                start[a] = world.start[a];
-                goal[a] = world.goal[a];
-            }
-            og::PathGeometric path(si);
-            if (!loadPaths.empty())
-            {
-                const auto it = cached.find({kind, seed});
-                if (it == cached.end() || it->second.size() < 2)
-                {
-                    ++noPath;
-                    continue;
-                }
-                for (const Vec3& x : it->second)
-                {
-                    ob::ScopedState<> s(si);
-                    for (int a = 0; a < 3; ++a)
-                        s[a] = x[a];
-                    path.append(s.get());
-                }
-                if (smoothLoaded)
-                    ompl_mav::ILQRSmoother(si).smooth(path, ob::timedPlannerTerminationCondition(2.0));
-            }
-            else
-            {
-                ss.setStartAndGoalStates(start, goal);
-                ss.setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
-                if (smoothed)
-                    ss.setPlanner(std::make_shared<ompl_mav::AdaptiveRRTstar>(si));
-                else
-                    ss.setPlanner(std::make_shared<og::RRTstar>(si));
-                if (ss.solve(planTime) != ob::PlannerStatus::EXACT_SOLUTION)
-                {
-                    ++noPath;
-                    if (save.is_open())
-                        save << "path " << kind << " " << seed << " 0\n";
-                    continue;
-                }
-                path = ss.getSolutionPath();
-                if (smoothed)
-                    ompl_mav::ILQRSmoother(si).smooth(path, ob::timedPlannerTerminationCondition(2.0));
-            }
+                s[a] = x[a];
+            path.append(s.get());
+        }
+        if (o.smoothLoaded)
+            ompl_mav::ILQRSmoother(si).smooth(path, ob::timedPlannerTerminationCondition(2.0));
+    }
+    else
+    {
+        og::SimpleSetup ss(si);
+        ob::ScopedState<> start(si), goal(si);
+        for (int a = 0; a < 3; ++a)
+        {
+            start[a] = world.start[a];
+            goal[a] = world.goal[a];
+        }
+        ss.setStartAndGoalStates(start, goal);
+        ss.setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
+        if (o.smoothed)
+            ss.setPlanner(std::make_shared<ompl_mav::AdaptiveRRTstar>(si));
+        else
+            ss.setPlanner(std::make_shared<og::RRTstar>(si));
+        if (ss.solve(o.planTime) != ob::PlannerStatus::EXACT_SOLUTION)
+        {
             if (save.is_open())
-            {
-                const auto w = positions(path);
-                save << "path " << kind << " " << seed << " " << w.size() << "\n";
-                for (const Vec3& x : w)
-                    save << x.x() << " " << x.y() << " " << x.z() << "\n";
-                save.flush();
-            }
-            const double length = path.length();
-            lengths.push_back(length);
-            const double lb = BSplineTrajectory::restToRestLowerBound(length, 2.0, 3.0);
-            baseline.push_back(globalIntervalDuration(positions(path), 0.3, 2.0, 3.0) / lb);
-            for (auto& var : variants)
-            {
-                try
-                {
-                    std::vector<double> times;
-                    double duration = 0.0;
-                    unsigned refinements = 0;
-                    BSplineTrajectory::Bounds sampled{0, 0, 0};
-                    std::vector<double> cpuTimes;
-                    for (unsigned r = 0; r < repeats; ++r)
-                    {
-                        const ompl::time::point t0 = ompl::time::now();
-                        const std::clock_t c0 = std::clock();
-                        const BSplineTrajectory traj(path, var.options);
-                        cpuTimes.push_back(1e3 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
-                        times.push_back(1e3 * ompl::time::seconds(ompl::time::now() - t0));
-                        if (r == 0)
-                            joinTrials(traj, path, var, joins, seed);
-                        duration = traj.duration();
-                        refinements = traj.refinements();
-                        if (r == 0)
-                            for (const auto& s : traj.sample(1000.0))
-                            {
-                                sampled.velocity = std::max(sampled.velocity, s.velocity.norm());
-                                sampled.acceleration = std::max(sampled.acceleration, s.acceleration.norm());
-                                sampled.jerk = std::max(sampled.jerk, s.jerk.norm());
-                            }
-                    }
-                    var.buildMs.push_back(quantile(times, 0.5));
-                    var.buildCpuMs.push_back(quantile(cpuTimes, 0.5));
-                    var.ratio.push_back(duration / lb);
-                    var.refinements.push_back(refinements);
-                    var.maxV.push_back(sampled.velocity);
-                    var.maxA.push_back(sampled.acceleration);
-                    var.maxJ.push_back(sampled.jerk);
-                }
-                catch (const std::exception& e)
-                {
-                    ++var.failures;
-                    std::fprintf(stderr, "%s seed %u %s: %s\n", kind.c_str(), seed, var.name.c_str(),
-                                 e.what());
-                }
-            }
+                save << "path " << kind << " " << seed << " 0\n";
+            return false;
         }
-        std::printf("\n## %s: %zu paths (no RRTstar path in %u worlds), path length median %.2f m\n\n",
-                    kind.c_str(), lengths.size(), noPath, quantile(lengths, 0.5));
-        std::printf("| fit | duration / lower bound: median | p90 | max | build ms: median | p90 | build CPU "
-                    "ms: median | "
-                    "refinements: median | max sampled abs v, a, jerk (1 kHz) | failures |\n");
-        std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
-        for (const auto& var : variants)
+        path = ss.getSolutionPath();
+        if (o.smoothed)
+            ompl_mav::ILQRSmoother(si).smooth(path, ob::timedPlannerTerminationCondition(2.0));
+    }
+    if (save.is_open())
+    {
+        const auto w = positions(path);
+        save << "path " << kind << " " << seed << " " << w.size() << "\n";
+        for (const Vec3& x : w)
+            save << x.x() << " " << x.y() << " " << x.z() << "\n";
+        save.flush();
+    }
+    return true;
+}
+
+/** `repeats` builds of `var`'s fit on `path` (the median timed), its joins and sampled bounds. */
+void fitVariant(const Options& o, const og::PathGeometric& path, double lowerBound, unsigned seed,
+                const std::string& kind, Variant& var)
+{
+    try
+    {
+        std::vector<double> times;
+        double duration = 0.0;
+        unsigned refinements = 0;
+        BSplineTrajectory::Bounds sampled{0, 0, 0};
+        std::vector<double> cpuTimes;
+        for (unsigned r = 0; r < o.repeats; ++r)
         {
-            const double mv = var.maxV.empty() ? 0.0 : *std::max_element(var.maxV.begin(), var.maxV.end());
-            const double ma = var.maxA.empty() ? 0.0 : *std::max_element(var.maxA.begin(), var.maxA.end());
-            const double mj = var.maxJ.empty() ? 0.0 : *std::max_element(var.maxJ.begin(), var.maxJ.end());
-            std::printf("| %s | %.3f | %.3f | %.3f | %.2f | %.2f | %.2f | %.0f | %.3f, %.3f, %.2f | %u |\n",
-                        var.name.c_str(), quantile(var.ratio, 0.5), quantile(var.ratio, 0.9),
-                        var.ratio.empty() ? 0.0 : *std::max_element(var.ratio.begin(), var.ratio.end()),
-                        quantile(var.buildMs, 0.5), quantile(var.buildMs, 0.9), quantile(var.buildCpuMs, 0.5),
-                        quantile(var.refinements, 0.5), mv, ma, mj, var.failures);
+            const ompl::time::point t0 = ompl::time::now();
+            const std::clock_t c0 = std::clock();
+            const BSplineTrajectory traj(path, var.options);
+            cpuTimes.push_back(1e3 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
+            times.push_back(1e3 * ompl::time::seconds(ompl::time::now() - t0));
+            if (r == 0)
+                joinTrials(traj, path, var, o.joins, seed);
+            duration = traj.duration();
+            refinements = traj.refinements();
+            if (r == 0)
+                for (const auto& s : traj.sample(1000.0))
+                {
+                    sampled.velocity = std::max(sampled.velocity, s.velocity.norm());
+                    sampled.acceleration = std::max(sampled.acceleration, s.acceleration.norm());
+                    sampled.jerk = std::max(sampled.jerk, s.jerk.norm());
+                }
         }
-        std::printf(
-            "| baseline: one global knot interval, 0.3 m control points | %.3f | %.3f | %.3f | - | - | - | "
-            "- | - |\n",
-            quantile(baseline, 0.5), quantile(baseline, 0.9),
-            baseline.empty() ? 0.0 : *std::max_element(baseline.begin(), baseline.end()));
-        if (joins > 0)
-        {
-            std::printf(
-                "\nReplanning joins (%u per path and fit; the first at a knot):\n\n| fit | joins | built | "
+        var.buildMs.push_back(quantile(times, 0.5));
+        var.buildCpuMs.push_back(quantile(cpuTimes, 0.5));
+        var.ratio.push_back(duration / lowerBound);
+        var.refinements.push_back(refinements);
+        var.maxV.push_back(sampled.velocity);
+        var.maxA.push_back(sampled.acceleration);
+        var.maxJ.push_back(sampled.jerk);
+    }
+    catch (const std::exception& e)
+    {
+        ++var.failures;
+        std::fprintf(stderr, "%s seed %u %s: %s\n", kind.c_str(), seed, var.name.c_str(), e.what());
+    }
+}
+
+double maxOf(const std::vector<double>& v)
+{
+    return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+}
+
+void printKind(const Options& o, const std::string& kind, const std::vector<Variant>& variants,
+               const std::vector<double>& baseline, const std::vector<double>& lengths, unsigned noPath)
+{
+    std::printf("\n## %s: %zu paths (no RRTstar path in %u worlds), path length median %.2f m\n\n",
+                kind.c_str(), lengths.size(), noPath, quantile(lengths, 0.5));
+    std::printf("| fit | duration / lower bound: median | p90 | max | build ms: median | p90 | build CPU "
+                "ms: median | "
+                "refinements: median | max sampled abs v, a, jerk (1 kHz) | failures |\n");
+    std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+    for (const auto& var : variants)
+        std::printf("| %s | %.3f | %.3f | %.3f | %.2f | %.2f | %.2f | %.0f | %.3f, %.3f, %.2f | %u |\n",
+                    var.name.c_str(), quantile(var.ratio, 0.5), quantile(var.ratio, 0.9), maxOf(var.ratio),
+                    quantile(var.buildMs, 0.5), quantile(var.buildMs, 0.9), quantile(var.buildCpuMs, 0.5),
+                    quantile(var.refinements, 0.5), maxOf(var.maxV), maxOf(var.maxA), maxOf(var.maxJ),
+                    var.failures);
+    std::printf(
+        "| baseline: one global knot interval, 0.3 m control points | %.3f | %.3f | %.3f | - | - | - | "
+        "- | - |\n",
+        quantile(baseline, 0.5), quantile(baseline, 0.9), maxOf(baseline));
+    if (o.joins == 0)
+        return;
+    std::printf("\nReplanning joins (%u per path and fit; the first at a knot):\n\n| fit | joins | built | "
                 "knot interval halved | max jump p (m), v (m/s), a (m/s^2) at t = 0 | longest duration (s) | "
                 "refused (reason: count) |\n| --- | --- | --- | --- | --- | --- | --- |\n",
-                joins);
-            for (const auto& var : variants)
-            {
-                std::string refused;
-                for (const auto& [reason, n] : var.refusals)
-                    refused += (refused.empty() ? "" : "; ") + reason + ": " + std::to_string(n);
-                std::printf("| %s | %u | %u | %u | %.1e, %.1e, %.1e | %.1f | %s |\n", var.name.c_str(),
-                            var.joins, var.joinsBuilt, var.joinsHalved, var.jumpP, var.jumpV, var.jumpA,
-                            var.longestJoin, refused.empty() ? "-" : refused.c_str());
-            }
-        }
-        std::fflush(stdout);
+                o.joins);
+    for (const auto& var : variants)
+    {
+        std::string refused;
+        for (const auto& [reason, n] : var.refusals)
+            refused += (refused.empty() ? "" : "; ") + reason + ": " + std::to_string(n);
+        std::printf("| %s | %u | %u | %u | %.1e, %.1e, %.1e | %.1f | %s |\n", var.name.c_str(), var.joins,
+                    var.joinsBuilt, var.joinsHalved, var.jumpP, var.jumpV, var.jumpA, var.longestJoin,
+                    refused.empty() ? "-" : refused.c_str());
     }
-    return 0;
+}
+
+/** Every world of `kind`: its path and every fit of it; prints the kind's tables. */
+void benchmarkKind(const Options& o, const PathCache& cached, const std::string& kind, std::ofstream& save)
+{
+    std::vector<Variant> variants = makeVariants(o.tolerance);
+    std::vector<double> baseline, lengths;
+    unsigned noPath = 0;
+    for (unsigned seed = o.firstSeed; seed < o.firstSeed + o.worlds; ++seed)
+    {
+        const auto world = ompl_mav::makeWorld(kind, seed, o.resolution, 0.3);
+        const auto si = ompl_mav::makeSpaceInformation(world, 0.3);
+        og::PathGeometric path(si);
+        if (!pathOf(o, cached, kind, seed, si, world, save, path))
+        {
+            ++noPath;
+            continue;
+        }
+        const double length = path.length();
+        lengths.push_back(length);
+        const double lb = BSplineTrajectory::restToRestLowerBound(length, 2.0, 3.0);
+        baseline.push_back(globalIntervalDuration(positions(path), 0.3, 2.0, 3.0) / lb);
+        for (auto& var : variants)
+            fitVariant(o, path, lb, seed, kind, var);
+    }
+    printKind(o, kind, variants, baseline, lengths, noPath);
+    std::fflush(stdout);
+}
+} // namespace
+
+int main(int argc, char** argv)
+{
+    Options o;
+    if (const auto exit = parse(argc, argv, o))
+        return *exit;
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+    ompl::RNG::setSeed(1);
+    try
+    {
+        const PathCache cached = o.loadPaths.empty() ? PathCache{} : loadPaths(o.loadPaths);
+        std::ofstream save;
+        if (!o.savePaths.empty())
+        {
+            save.open(o.savePaths);
+            if (!save)
+                throw std::runtime_error("cannot write " + o.savePaths);
+        }
+        save.precision(17);
+        std::printf(
+            "# bench_trajectory: %u worlds per kind, %s %.2f s per path, OctoMap %.2f m, vehicle 0.3 m, "
+            "%u builds per path (median), waypoints simplified to %.3f m\n",
+            o.worlds, o.smoothed ? "AdaptiveRRTstar + ILQRSmoother" : "RRTstar", o.planTime, o.resolution,
+            o.repeats, o.tolerance);
+        for (const std::string kind : {"paper-boxes", "forest"})
+            benchmarkKind(o, cached, kind, save);
+        return 0;
+    }
+    catch (const std::exception& e)
+    {
+        std::fprintf(stderr, "bench_trajectory: %s\n", e.what());
+        return 1;
+    }
 }
