@@ -15,7 +15,7 @@
 // of the path; reported: joins built, refused (by reason), the largest jump in p, v, a at the join, the
 // longest duration (an absurd time allocation would show), how often the knot interval was halved. Paths:
 // OMPL's RRTstar (path length objective), run for --plan-time s on world seeds 0..N-1 of each kind; with
-// --smoothed the pipeline's paths instead: AdaptiveRRTstar, then ILQRSmoother (the trajectory stage's input in the pipeline).
+// --smoothed the pipeline's paths instead: AdaptiveRRTstar, then ILQRSmoother (the pipeline's input).
 
 #include <ompl_mav/collision/SpaceSetup.h>
 #include <ompl_mav/environment/WorldGenerators.h>
