@@ -28,3 +28,10 @@ add_test(NAME ConsumerBuild.FindPackageAndLink
     -DSANITIZER_FLAGS=${OMPL_MAV_SANITIZER_STRING}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.cmake)
 set_tests_properties(ConsumerBuild.FindPackageAndLink PROPERTIES TIMEOUT 900)
+
+# Every executable's command line: --help, bad values and their exit status (built with the demos).
+if(TARGET mav_plan)
+  add_test(NAME CommandLine.Executables
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/command_line_check.sh $<TARGET_FILE_DIR:mav_plan>)
+  set_tests_properties(CommandLine.Executables PROPERTIES TIMEOUT 300)
+endif()
