@@ -70,7 +70,7 @@ void addFaultAndOutputOptions(cli::CommandLine& commandLine, Options& o)
         .number("dropout-length", f.dropoutLength, cli::Range::nonNegative(cli::kMaxBudget),
                 "sensor drop-out length (s; with --dropout-period)")
         .number("dropout-period", f.dropoutPeriod, cli::Range::nonNegative(cli::kMaxBudget),
-                "one drop-out every S seconds")
+                "time between drop-out starts (s)")
         .number("odom-noise", f.odometryPositionNoise, cli::Range::nonNegative(10.0),
                 "odometry position noise, std dev (m)")
         .number("odom-velocity-noise", f.odometryVelocityNoise, cli::Range::nonNegative(10.0),

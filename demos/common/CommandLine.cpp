@@ -66,6 +66,13 @@ po::typed_value<std::string>* convertedText(const char* valueName,
 {
     return po::value<std::string>()->value_name(valueName)->notifier(std::move(convert));
 }
+std::string withRange(const char* help, std::uint64_t lo, std::uint64_t hi)
+{
+    return std::string(help) + " [" + std::to_string(lo) + ", " +
+           (hi == std::numeric_limits<std::uint64_t>::max() ? std::string("2^64)")
+                                                            : std::to_string(hi) + "]");
+}
+
 // Boost takes the word after an option that needs a value as that value even when it is another option
 // ("--seed --radius 1"); such a value is missing.
 void requireValues(const po::options_description& all, const std::vector<std::string>& words)
@@ -155,10 +162,11 @@ OptionGroup& OptionGroup::choice(const char* name, std::string& target, std::vec
 OptionGroup& OptionGroup::number(const char* name, double& target, Range range, const char* help)
 {
     const std::string option = name;
+    const std::string described = std::string(help) + " " + range.text();
     description_.add_options()(name,
                                convertedText("X", [&target, option, range](const std::string& text)
                                              { target = checked(option, text, range); }),
-                               help);
+                               described.c_str());
     return *this;
 }
 
@@ -169,7 +177,7 @@ OptionGroup& OptionGroup::integer(const char* name, unsigned& target, unsigned l
     description_.add_options()(name,
                                convertedText("N", [&target, option, lo, hi](const std::string& text)
                                              { target = checkedInteger<unsigned>(option, text, lo, hi); }),
-                               help);
+                               withRange(help, lo, hi).c_str());
     return *this;
 }
 
@@ -181,7 +189,7 @@ OptionGroup& OptionGroup::integer(const char* name, std::uint64_t& target, std::
         name,
         convertedText("N", [&target, option, lo, hi](const std::string& text)
                       { target = checkedInteger<std::uint64_t>(option, text, lo, hi); }),
-        help);
+        withRange(help, lo, hi).c_str());
     return *this;
 }
 
@@ -202,7 +210,7 @@ OptionGroup& OptionGroup::point(const char* name, std::optional<Eigen::Vector3d>
                     p[a] = checked(option, words[static_cast<std::size_t>(a)], range);
                 target = p;
             }),
-        help);
+        (std::string(help) + ", each in " + range.text()).c_str());
     return *this;
 }
 
@@ -260,7 +268,9 @@ std::string CommandLine::help() const
     out << usage_;
     for (const OptionGroup& g : groups_)
         out << '\n' << g.description();
-    out << "\nGeneral:\n  --help                 this help\n";
+    po::options_description general("General", kLineLength, kLineLength / 2);
+    general.add_options()("help", "this help (also -h)");
+    out << '\n' << general;
     return out.str();
 }
 
@@ -358,8 +368,7 @@ void addWorldOptions(CommandLine& commandLine, WorldOptions& options, const std:
             "start x y z (m; default: the generated world's)");
     g.point("goal", options.goal, Range::closed(-kMaxCoordinate, kMaxCoordinate),
             "goal x y z (m; default: the generated world's)");
-    g.number("radius", options.radius, Range::positive(kMaxRadius),
-             "vehicle radius (m, default 0.3; at most 2)");
+    g.number("radius", options.radius, Range::positive(kMaxRadius), "vehicle radius (m, default 0.3)");
     if (withChecker)
         addChecker(g, options.checker, "collision checking: fcl or distance-field (default distance-field)");
     commandLine.check(

@@ -30,6 +30,9 @@
 namespace ompl_mav::cli
 {
 
+/** Width of --help (characters). */
+constexpr unsigned kLineLength = 110;
+
 /** Exit status of a bad command line (an unknown option, a missing or bad value). */
 constexpr int kUsageError = 2;
 
@@ -68,7 +71,7 @@ std::uint64_t parseInteger(const std::string& option, const std::string& text);
 class OptionGroup
 {
 public:
-    explicit OptionGroup(const std::string& caption) : description_(caption) {}
+    explicit OptionGroup(const std::string& caption) : description_(caption, kLineLength, kLineLength / 2) {}
 
     /** A bare flag: `target` becomes true when given. */
     OptionGroup& flag(const char* name, bool& target, const char* help);
