@@ -184,7 +184,7 @@ int main(int argc, char** argv)
     ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
     std::ofstream csv;
     if (!openOutputs(o, csv))
-        return 2;
+        return 1;
 
     Condition conditions[2];
     conditions[0].name = "nominal";

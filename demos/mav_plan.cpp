@@ -66,7 +66,7 @@ std::optional<int> parse(int argc, char** argv, Options& o)
     cli::addWorldOptions(commandLine, o.world, cli::worldKinds(), true);
     cli::OptionGroup& g = commandLine.group("Planning");
     cli::addPlanTime(g, o.planTime, cli::kMaxBudget, "planning time (s, default 0.1: one planning cycle)");
-    cli::addInstances(g, o.instances, "RRT* instances, 1-64 (default: one per hardware thread)");
+    cli::addInstances(g, o.instances, "RRT* instances (default: one per hardware thread)");
     g.number(
         "safety", o.safety, cli::Range::nonNegative(10.0),
         "safety clearance of the selected path, kept by the smoother and the trajectory (m, default 0.1)");

@@ -155,7 +155,7 @@ std::optional<int> parse(int argc, char** argv, Options& opt)
     r.integer("runs", opt.runs, 1, 100000, "runs of each planner per world and experiment (default 10)");
     r.number("long-time", opt.longTime, cli::Range::positive(cli::kMaxBudget),
              "budget of the runs whose cost variation is measured (s, default 1)");
-    cli::addOut(r, opt.output, "directory of the OMPL .log files (default parallel_plan_compare)");
+    cli::addOut(r, opt.output, "directory of the OMPL .log files (default parallel_plan_compare)", "DIR");
     const auto exit = commandLine.parseOrExit(argc, argv);
     opt.checker = parseCollisionBackend(opt.checkerName);
     return exit;

@@ -453,9 +453,9 @@ OptionGroup& addClock(OptionGroup& group, std::string& clock, const char* help)
     return group.choice("clock", clock, {"thread_cpu", "cpu", "wall"}, help);
 }
 
-OptionGroup& addOut(OptionGroup& group, std::string& file, const char* help)
+OptionGroup& addOut(OptionGroup& group, std::string& file, const char* help, const char* valueName)
 {
-    return group.text("out", file, help);
+    return group.text("out", file, help, valueName);
 }
 
 } // namespace ompl_mav::cli

@@ -184,7 +184,7 @@ OptionGroup& addResolution(OptionGroup& group, double& resolution, const char* h
 /** --clock thread_cpu|wall: the clock of the flight's planning budgets and latency. */
 OptionGroup& addClock(OptionGroup& group, std::string& clock, const char* help);
 /** --out FILE: the program's single output. */
-OptionGroup& addOut(OptionGroup& group, std::string& file, const char* help);
+OptionGroup& addOut(OptionGroup& group, std::string& file, const char* help, const char* valueName = "FILE");
 
 /** Largest planning or smoothing budget (s) any option accepts. */
 constexpr double kMaxBudget = 3600.0;
