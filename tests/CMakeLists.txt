@@ -2,12 +2,19 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 file(GLOB OMPL_MAV_TESTS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+# The command line of the executables (demos/common) is built with the demos.
+if(NOT TARGET ompl_mav_cli)
+  list(FILTER OMPL_MAV_TESTS EXCLUDE REGEX "/CommandLine\\.cpp$")
+endif()
 foreach(src ${OMPL_MAV_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(test_${name} ${src})
   target_link_libraries(test_${name} PRIVATE ompl_mav GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_${name} PRIVATE OMPL_MAV_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
   ompl_mav_warnings(test_${name})
+  if(name STREQUAL "CommandLine")
+    target_link_libraries(test_${name} PRIVATE ompl_mav_cli)
+  endif()
   gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 
@@ -26,4 +33,11 @@ set_tests_properties(ConsumerBuild.FindPackageAndLink PROPERTIES TIMEOUT 900)
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME Docs.ReferencesExist COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/check_docs.py ${PROJECT_SOURCE_DIR})
+endif()
+
+# Every executable's command line: --help, bad values and their exit status (built with the demos).
+if(TARGET mav_plan)
+  add_test(NAME CommandLine.Executables
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/command_line_check.sh $<TARGET_FILE_DIR:mav_plan>)
+  set_tests_properties(CommandLine.Executables PROPERTIES TIMEOUT 300)
 endif()
