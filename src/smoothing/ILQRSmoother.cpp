@@ -2,7 +2,7 @@
 #include <ompl_mav/smoothing/ILQRSmoother.h>
 
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
-#include <ompl_mav/environment/InstanceMap.h>
+#include <ompl_mav/environment/TiledInstanceMap.h>
 
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/SE3StateSpace.h>
@@ -211,105 +211,6 @@ unsigned ILQRSmoother::totalIterations() const
     return total;
 }
 
-/**
- * The default obstacle distances: a lazily filled grid of small InstanceMaps (BoxMode::Merged) from the
- * checker's OcTree. The first query in a cubic cell of `cellSize` m builds that cell's map, a ball around
- * the cell's centre that holds every voxel within `reach` (m) of any point of the cell; later queries in the
- * cell use it. So only the cells the smoother actually queries are built (the shortcut's chords and the
- * windows), once per smooth() call, instead of one map over the path's whole region (half a million voxels
- * and 0.5 s on a paper-boxes path) or a corridor of balls along the whole path (session 2: 12-30 ms).
- *
- * Within `reach` the answers are exact; farther obstacles may be missing from a cell's map, so distance()
- * returns min(exact distance, reach), a lower bound of the true distance (which keeps sphere tracing on it
- * conservative), and nearest() lists only the obstacles within reach, or, when there are none, a single
- * entry at distance `reach` (a lower bound on the nearest obstacle's distance; its closest point is a
- * point at that distance). Merged boxes give the same exact distance() as one box per voxel, but nearest()
- * counts merged boxes rather than voxels (the obstacle term then sums over fewer, larger obstacles).
- * Thread-safe: a mutex guards the cell table.
- */
-class CellDistance : public ObstacleDistance
-{
-public:
-    static constexpr double cellSize = 1.0;
-
-    /** Forgets every cell (the tree may have changed) and sets the tree and the reach (m) for new ones. */
-    void reset(std::shared_ptr<const octomap::OcTree> tree, double reach)
-    {
-        std::lock_guard<std::mutex> lock(mutex_);
-        for (auto& cell : cells_)
-            pool_.push_back(std::move(cell.second));
-        cells_.clear();
-        tree_ = std::move(tree);
-        reach_ = reach;
-        boxes_ = 0;
-    }
-
-    double distance(const Eigen::Vector3d& p) const override { return std::min(map(p).distance(p), reach_); }
-    std::size_t nearest(const Eigen::Vector3d& p, std::size_t k, ObstacleProximity* out) const override
-    {
-        if (k == 0)
-            return 0;
-        std::size_t n = map(p).nearest(p, k, out);
-        while (n > 0 && out[n - 1].distance > reach_)
-            --n;
-        if (n == 0)
-        {
-            out[0].distance = reach_;
-            out[0].closestPoint = p + Eigen::Vector3d(reach_, 0.0, 0.0);
-            n = 1;
-        }
-        return n;
-    }
-    /** Boxes in the cells built so far. */
-    std::size_t boxes() const { return boxes_; }
-    std::size_t cells() const { return cells_.size(); }
-
-private:
-    const InstanceMap& map(const Eigen::Vector3d& p) const
-    {
-        const Eigen::Vector3d c = (p / cellSize).array().floor();
-        const std::array<long, 3> key{static_cast<long>(c.x()), static_cast<long>(c.y()),
-                                      static_cast<long>(c.z())};
-        std::lock_guard<std::mutex> lock(mutex_);
-        if (last_ && key == lastKey_)
-            return *last_;
-        auto it = cells_.find(key);
-        if (it == cells_.end())
-        {
-            std::unique_ptr<InstanceMap> m;
-            if (!pool_.empty())
-            {
-                m = std::move(pool_.back());
-                pool_.pop_back();
-            }
-            else
-                m = std::make_unique<InstanceMap>(InstanceMap::BoxMode::Merged);
-            const double halfDiagonal = 0.5 * std::sqrt(3.0) * cellSize;
-            boxes_ += m->update(*tree_, (c.array() + 0.5).matrix() * cellSize, halfDiagonal + reach_);
-            it = cells_.emplace(key, std::move(m)).first;
-        }
-        last_ = it->second.get();
-        lastKey_ = key;
-        return *last_;
-    }
-
-    struct KeyHash
-    {
-        std::size_t operator()(const std::array<long, 3>& k) const
-        {
-            return static_cast<std::size_t>(k[0] * 73856093L ^ k[1] * 19349663L ^ k[2] * 83492791L);
-        }
-    };
-    std::shared_ptr<const octomap::OcTree> tree_;
-    double reach_{0.0};
-    mutable std::mutex mutex_;
-    mutable std::unordered_map<std::array<long, 3>, std::unique_ptr<InstanceMap>, KeyHash> cells_;
-    mutable std::vector<std::unique_ptr<InstanceMap>> pool_;
-    mutable const InstanceMap* last_{nullptr};
-    mutable std::array<long, 3> lastKey_{};
-    mutable std::size_t boxes_{0};
-};
-
 const ObstacleDistance* ILQRSmoother::prepareDistance()
 {
     if (distance_)
@@ -318,7 +219,7 @@ const ObstacleDistance* ILQRSmoother::prepareDistance()
     if (!checker)
         return nullptr;
     if (!defaultMap_)
-        defaultMap_ = std::make_unique<CellDistance>();
+        defaultMap_ = std::make_unique<TiledInstanceMap>();
     // The reach covers the obstacle term's cutoff from the vehicle's surface, and a voxel's half diagonal
     // (voxels are taken by their centres).
     defaultMap_->reset(checker->treePtr(), std::max(weights_.obstacleCutoff, safety_) + getRobotRadius() +

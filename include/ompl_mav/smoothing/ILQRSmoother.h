@@ -22,7 +22,7 @@ class OcTree;
 
 namespace ompl_mav
 {
-class CellDistance;
+class TiledInstanceMap;
 class OctoMapValidityChecker;
 
 /**
@@ -42,8 +42,8 @@ class OctoMapValidityChecker;
  * vehicle out of the band within that clearance of them).
  *
  * Obstacle distances come from any ObstacleDistance set with setObstacleDistance(); by default the
- * smoother builds small InstanceMaps (merged boxes) lazily, per 1 m grid cell where the windows query
- * them, from the OcTree of the space's OctoMapValidityChecker, afresh in every smooth() call, and its
+ * smoother uses a TiledInstanceMap of the OcTree of the space's OctoMapValidityChecker (small InstanceMaps
+ * built lazily per 1 m grid cell where the windows query them, afresh in every smooth() call), and its
  * shortcut pre-screen asks the checker's exact OcTree distance. It never calls FCL distance.
  *
  * A window's trajectory replaces the polyline only if every state is valid, every motion between
@@ -166,9 +166,9 @@ public:
     void setSolverOptions(const ILQRSolver::Options& options) { solver_.setOptions(options); }
     const ILQRSolver::Options& getSolverOptions() const { return solver_.options(); }
 
-    /** Distances for the obstacle term and the shortcut's pre-screen; null (the default) means InstanceMaps
-     *  of the checker's tree built lazily per grid cell the windows query (and the checker's exact OcTree
-     *  distance for the pre-screen). */
+    /** Distances for the obstacle term and the shortcut's pre-screen; null (the default) means a
+     *  TiledInstanceMap of the checker's tree (and the checker's exact OcTree distance for the
+     *  pre-screen). */
     void setObstacleDistance(std::shared_ptr<const ObstacleDistance> distance)
     {
         distance_ = std::move(distance);
@@ -222,7 +222,7 @@ private:
     bool trackingGuess_{true};
 
     std::shared_ptr<const ObstacleDistance> distance_;
-    std::unique_ptr<CellDistance> defaultMap_;
+    std::unique_ptr<TiledInstanceMap> defaultMap_;
     const ObstacleDistance* activeDistance_{nullptr};
     // The clearance source of the current smooth() call (null: none), and the radius subtracted.
     const OctoMapValidityChecker* clearanceChecker_{nullptr};
