@@ -265,6 +265,129 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path)
     return smooth(path, ompl::base::plannerNonTerminatingCondition());
 }
 
+namespace
+{
+/** Window geometry: ends a (on the incoming segment) and b (on the outgoing one), and the curvature
+ *  vectors (1/m) of the cut corner, the quadratic Bezier a -> P_i -> b, at both ends. */
+struct Corner
+{
+    bool degenerate{true};
+    Eigen::Vector3d u1, u2, a, b, curvatureIn, curvatureOut;
+    double h1{0.0}, h2{0.0};
+};
+
+/** One window's end states, and the trim states and forces of straight flight along its two segments. */
+struct Ends
+{
+    State x0, goal, trimIn, trimOut;
+    double forceIn{0.0}, forceOut{0.0};
+};
+
+constexpr int arcSamples = 32;
+} // namespace
+
+/** The state one smooth() call shares between its steps. */
+struct ILQRSmoother::Pass
+{
+    explicit Pass(const ompl::base::SpaceInformationPtr& si) : out(si) {}
+
+    /** The path the waypoints index: the input path, or its subdivision when shortcutting. */
+    const ompl::geometric::PathGeometric* input{nullptr};
+    /** The windows' waypoints (positions), and their indices in *input. */
+    std::vector<Eigen::Vector3d> points;
+    std::vector<std::size_t> kept;
+    /** With a safety clearance and the shortcut: for each kept chord kept[k] -> kept[k + 1], the least
+     *  clearance (at most the safety clearance) of the input segments it replaces (-inf: not known, the
+     *  chord is an input segment). */
+    std::vector<double> chordInputClearance;
+    bool keepClearance{false};
+    std::vector<Corner> corners;
+    /** The acceleration (m/s^2) the vehicle has where window i starts (in) and ends (out). */
+    std::vector<Eigen::Vector3d> accelerationIn, accelerationOut;
+    /** The current window's ends, reference, initial guess and the arc-length table of its cut corner. */
+    Ends ends;
+    ILQRSolver::States reference;
+    ILQRSolver::Controls guess;
+    double arcLength[arcSamples + 1];
+    /** The output path, a scratch state and the current window's output states. */
+    ompl::geometric::PathGeometric out;
+    ompl::base::State* scratch{nullptr};
+    std::vector<ompl::base::State*> trial;
+};
+
+namespace
+{
+/** The corner geometry of every interior waypoint (windows at most maxHalfLength m on each side). */
+void cornerGeometry(const std::vector<Eigen::Vector3d>& points, double maxHalfLength,
+                    std::vector<Corner>& corners)
+{
+    const std::size_t n = points.size();
+    corners.assign(n, Corner());
+    for (std::size_t i = 1; i + 1 < n; ++i)
+    {
+        Corner& g = corners[i];
+        const Eigen::Vector3d d1 = points[i] - points[i - 1];
+        const Eigen::Vector3d d2 = points[i + 1] - points[i];
+        const double l1 = d1.norm(), l2 = d2.norm();
+        if (l1 < degenerateLength || l2 < degenerateLength)
+            continue;
+        g.degenerate = false;
+        g.u1 = d1 / l1;
+        g.u2 = d2 / l2;
+        g.h1 = std::min(0.5 * l1, maxHalfLength);
+        g.h2 = std::min(0.5 * l2, maxHalfLength);
+        g.a = points[i] - g.h1 * g.u1;
+        g.b = points[i] + g.h2 * g.u2;
+        const Eigen::Vector3d second = 2.0 * (g.a - 2.0 * points[i] + g.b);
+        g.curvatureIn = (second - second.dot(g.u1) * g.u1) / (4.0 * g.h1 * g.h1);
+        g.curvatureOut = (second - second.dot(g.u2) * g.u2) / (4.0 * g.h2 * g.h2);
+    }
+}
+
+/**
+ * The accelerations at the window ends. Where two windows meet at a segment's midpoint, both use the mean
+ * of their corners' curvatures there (times v^2, at most `limit` m/s^2), so a run of turns the same way
+ * keeps turning through the join instead of straightening out between corners, and an S-bend passes
+ * through zero; elsewhere (next to a straight part) it is zero.
+ */
+void joinAccelerations(const std::vector<Corner>& corners, double v, double limit, bool curved,
+                       std::vector<Eigen::Vector3d>& in, std::vector<Eigen::Vector3d>& out)
+{
+    const std::size_t n = corners.size();
+    in.assign(n, Eigen::Vector3d::Zero());
+    out.assign(n, Eigen::Vector3d::Zero());
+    if (!curved)
+        return;
+    for (std::size_t i = 1; i + 2 < n; ++i)
+    {
+        const Corner& g = corners[i];
+        const Corner& h = corners[i + 1];
+        if (g.degenerate || h.degenerate || (g.b - h.a).norm() > degenerateLength)
+            continue;
+        Eigen::Vector3d acc = 0.5 * v * v * (g.curvatureOut + h.curvatureIn);
+        if (acc.norm() > limit)
+            acc *= limit / acc.norm();
+        out[i] = acc;
+        in[i + 1] = acc;
+    }
+}
+
+/** Arc length at samples j / samples, j = 0 .. samples, of the quadratic Bezier a -> corner -> b. */
+void bezierArcLength(const Eigen::Vector3d& a, const Eigen::Vector3d& corner, const Eigen::Vector3d& b,
+                     int samples, double* arcLength)
+{
+    arcLength[0] = 0.0;
+    Eigen::Vector3d previous = a;
+    for (int j = 1; j <= samples; ++j)
+    {
+        const double t = static_cast<double>(j) / samples;
+        const Eigen::Vector3d q = (1 - t) * (1 - t) * a + 2 * t * (1 - t) * corner + t * t * b;
+        arcLength[j] = arcLength[j - 1] + (q - previous).norm();
+        previous = q;
+    }
+}
+} // namespace
+
 bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
                           const ompl::base::PlannerTerminationCondition& ptc)
 {
@@ -278,6 +401,55 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
     if (path.getStateCount() < 3)
         return false;
 
+    Pass pass(si_);
+    pass.points = waypoints(path);
+    // The waypoints the windows use: all of them, or those left by the greedy shortcut. The shortcut
+    // chooses among the waypoints and the midpoints of the segments between them (OMPL's subdivide()),
+    // so a shortcut may also leave a segment half-way.
+    ompl::geometric::PathGeometric candidates(si_);
+    pass.input = &path;
+    if (shortcutFirst_)
+    {
+        candidates = path;
+        for (unsigned d = 0; d < shortcutSubdivisions_; ++d)
+            candidates.subdivide();
+        pass.input = &candidates;
+        pass.points.resize(candidates.getStateCount());
+        for (std::size_t i = 0; i < pass.points.size(); ++i)
+            pass.points[i] = position(candidates.getState(i));
+    }
+    pass.kept.resize(pass.points.size());
+    for (std::size_t i = 0; i < pass.kept.size(); ++i)
+        pass.kept[i] = i;
+    const bool band = safety_ > 0.0 && weights_.safetyBand > 0.0;
+    activeDistance_ = weights_.obstacle > 0.0 || band ? prepareDistance() : nullptr;
+    selectClearanceSource();
+    pass.keepClearance = clearanceChecker_ || clearanceDistance_;
+    if (shortcutFirst_)
+        shortcut(pass);
+    pass.chordInputClearance.resize(pass.kept.size() - 1, -std::numeric_limits<double>::infinity());
+    const std::size_t n = pass.kept.size();
+    {
+        std::vector<Eigen::Vector3d> reduced(n);
+        for (std::size_t i = 0; i < n; ++i)
+            reduced[i] = pass.points[pass.kept[i]];
+        pass.points.swap(reduced);
+    }
+    if (n < 3)
+    {
+        if (n == path.getStateCount())
+            return false;
+        ompl::geometric::PathGeometric shortcut(si_);
+        for (std::size_t i : pass.kept)
+            shortcut.append(pass.input->getState(i));
+        path = shortcut;
+        return true;
+    }
+    return smoothWindows(pass, path, ptc);
+}
+
+std::vector<Eigen::Vector3d> ILQRSmoother::waypoints(const ompl::geometric::PathGeometric& path) const
+{
     std::vector<Eigen::Vector3d> points(path.getStateCount());
     for (std::size_t i = 0; i < points.size(); ++i)
     {
@@ -301,431 +473,387 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
             throw std::invalid_argument("ILQRSmoother::smooth: state " + std::to_string(i) +
                                         " of the path is not finite");
     }
+    return points;
+}
 
-    // The waypoints the windows use: all of them, or those left by the greedy shortcut. The shortcut
-    // chooses among the waypoints and the midpoints of the segments between them (OMPL's subdivide()),
-    // so a shortcut may also leave a segment half-way.
-    ompl::geometric::PathGeometric candidates(si_);
-    const ompl::geometric::PathGeometric* source = &path;
-    if (shortcutFirst_)
-    {
-        candidates = path;
-        for (unsigned d = 0; d < shortcutSubdivisions_; ++d)
-            candidates.subdivide();
-        source = &candidates;
-        points.resize(candidates.getStateCount());
-        for (std::size_t i = 0; i < points.size(); ++i)
-            points[i] = position(candidates.getState(i));
-    }
-    const ompl::geometric::PathGeometric& input = *source;
-    std::vector<std::size_t> kept(points.size());
-    for (std::size_t i = 0; i < kept.size(); ++i)
-        kept[i] = i;
-    // With a safety clearance and the shortcut: for each kept chord kept[k] -> kept[k + 1], the least
-    // clearance (at most the safety clearance) of the input segments it replaces (-inf: not known, the
-    // chord is an input segment).
-    std::vector<double> chordInputClearance;
-    const bool band = safety_ > 0.0 && weights_.safetyBand > 0.0;
-    activeDistance_ = weights_.obstacle > 0.0 || band ? prepareDistance() : nullptr;
-
+void ILQRSmoother::selectClearanceSource()
+{
     // The clearance source of the safety checks (none without a safety clearance).
     clearanceChecker_ = nullptr;
     clearanceDistance_ = nullptr;
-    if (safety_ > 0.0)
+    if (!(safety_ > 0.0))
+        return;
+    const auto* checker = OctoMapValidityChecker::of(*si_);
+    if (checker && checker->isSphere())
     {
-        const auto* checker = OctoMapValidityChecker::of(*si_);
-        if (checker && checker->isSphere())
-        {
-            clearanceChecker_ = checker;
-            clearanceRadius_ = checker->robotRadius();
-        }
-        else if (distance_)
-        {
-            clearanceDistance_ = distance_.get();
-            clearanceRadius_ = getRobotRadius();
-        }
+        clearanceChecker_ = checker;
+        clearanceRadius_ = checker->robotRadius();
     }
-    const bool keepClearance = clearanceChecker_ || clearanceDistance_;
-    const auto clearance = [this](const Eigen::Vector3d& p) { return clearanceAt(p); };
-    if (shortcutFirst_)
+    else if (distance_)
     {
-        // A straight motion is tried only when the obstacle distances show it clear (sphere tracing: every
-        // point of the segment within the traced distances is clear of the obstacles by the vehicle radius
-        // plus shortcutClearance). The motion validator has the final word on every motion the shortcut
-        // keeps.
-        const double radius = getRobotRadius();
-        // With the default distances, the pre-screen asks the checker's OcTree directly (an exact
-        // branch-and-bound search), so the chords it tries build no maps.
-        const auto checker =
-            distance_
-                ? nullptr
-                : std::dynamic_pointer_cast<const OctoMapValidityChecker>(si_->getStateValidityChecker());
-        auto blocked = [&](const Eigen::Vector3d& from, const Eigen::Vector3d& to)
+        clearanceDistance_ = distance_.get();
+        clearanceRadius_ = getRobotRadius();
+    }
+}
+
+void ILQRSmoother::shortcut(Pass& pass) const
+{
+    const std::vector<Eigen::Vector3d>& points = pass.points;
+    const ompl::geometric::PathGeometric& input = *pass.input;
+    const bool keepClearance = pass.keepClearance;
+    const auto clearance = [this](const Eigen::Vector3d& p) { return clearanceAt(p); };
+    // A straight motion is tried only when the obstacle distances show it clear (sphere tracing: every
+    // point of the segment within the traced distances is clear of the obstacles by the vehicle radius
+    // plus shortcutClearance). The motion validator has the final word on every motion the shortcut
+    // keeps.
+    const double radius = getRobotRadius();
+    // With the default distances, the pre-screen asks the checker's OcTree directly (an exact
+    // branch-and-bound search), so the chords it tries build no maps.
+    const auto checker =
+        distance_ ? nullptr
+                  : std::dynamic_pointer_cast<const OctoMapValidityChecker>(si_->getStateValidityChecker());
+    auto blocked = [&](const Eigen::Vector3d& from, const Eigen::Vector3d& to)
+    {
+        if (!activeDistance_)
+            return false;
+        const auto clearance = [&](const Eigen::Vector3d& p)
+        { return (checker ? checker->centreDistance(p) : activeDistance_->distance(p)) - radius; };
+        return sphereTraceFreeFraction(from, to, shortcutClearance, clearance, clearance) < 1.0;
+    };
+    // With a safety clearance, the clearance of each segment of the candidates' polyline (at most the
+    // safety clearance): a shortcut over segments from .. far - 1 must keep min(safety, their least)
+    // minus the tolerance.
+    std::vector<double> segmentClearance;
+    if (keepClearance)
+    {
+        segmentClearance.resize(points.size() - 1);
+        for (std::size_t k = 0; k + 1 < points.size(); ++k)
+            segmentClearance[k] =
+                segmentClearanceMinimum(points[k], points[k + 1], safety_, clearanceStep, clearance);
+    }
+    double unused = 0.0;
+    auto keeps = [&](std::size_t from, std::size_t to, double least)
+    {
+        return !keepClearance || segmentKeepsClearance(points[from], points[to], least - clearanceTolerance,
+                                                       clearanceStep, clearance, unused);
+    };
+    std::vector<std::size_t>& kept = pass.kept;
+    kept.assign(1, 0);
+    while (kept.back() + 1 < points.size())
+    {
+        const std::size_t from = kept.back();
+        std::size_t far = from + 1;
+        // The least clearance (capped at the safety clearance) of the segments from .. far - 1.
+        double least = keepClearance ? segmentClearance[from] : 0.0;
+        const auto extend = [&]()
         {
-            if (!activeDistance_)
+            const double next = keepClearance ? std::min(least, segmentClearance[far]) : 0.0;
+            if (!keeps(from, far + 1, next))
                 return false;
-            const auto clearance = [&](const Eigen::Vector3d& p)
-            { return (checker ? checker->centreDistance(p) : activeDistance_->distance(p)) - radius; };
-            return sphereTraceFreeFraction(from, to, shortcutClearance, clearance, clearance) < 1.0;
+            least = next;
+            return true;
         };
-        // With a safety clearance, the clearance of each segment of the candidates' polyline (at most the
-        // safety clearance): a shortcut over segments from .. far - 1 must keep min(safety, their least)
-        // minus the tolerance.
-        std::vector<double> segmentClearance;
+        if (activeDistance_)
+        {
+            // The farthest waypoint before the first one the distances show blocked, confirmed by the
+            // motion validator (stepping back while it disagrees): one validator call per shortcut in
+            // the usual case, instead of one per waypoint tried.
+            while (far + 1 < points.size() && !blocked(points[from], points[far + 1]) && extend())
+                ++far;
+            while (far > from + 1 && !si_->checkMotion(input.getState(from), input.getState(far)))
+                --far;
+        }
+        else
+            while (far + 1 < points.size() && extend() &&
+                   si_->checkMotion(input.getState(from), input.getState(far + 1)))
+                ++far;
         if (keepClearance)
         {
-            segmentClearance.resize(points.size() - 1);
-            for (std::size_t k = 0; k + 1 < points.size(); ++k)
-                segmentClearance[k] =
-                    segmentClearanceMinimum(points[k], points[k + 1], safety_, clearanceStep, clearance);
+            least = segmentClearance[from];
+            for (std::size_t k = from + 1; k < far; ++k)
+                least = std::min(least, segmentClearance[k]);
+            pass.chordInputClearance.push_back(least);
         }
-        double unused = 0.0;
-        auto keeps = [&](std::size_t from, std::size_t to, double least)
-        {
-            return !keepClearance ||
-                   segmentKeepsClearance(points[from], points[to], least - clearanceTolerance, clearanceStep,
-                                         clearance, unused);
-        };
-        kept.assign(1, 0);
-        while (kept.back() + 1 < points.size())
-        {
-            const std::size_t from = kept.back();
-            std::size_t far = from + 1;
-            // The least clearance (capped at the safety clearance) of the segments from .. far - 1.
-            double least = keepClearance ? segmentClearance[from] : 0.0;
-            const auto extend = [&]()
-            {
-                const double next = keepClearance ? std::min(least, segmentClearance[far]) : 0.0;
-                if (!keeps(from, far + 1, next))
-                    return false;
-                least = next;
-                return true;
-            };
-            if (activeDistance_)
-            {
-                // The farthest waypoint before the first one the distances show blocked, confirmed by the
-                // motion validator (stepping back while it disagrees): one validator call per shortcut in
-                // the usual case, instead of one per waypoint tried.
-                while (far + 1 < points.size() && !blocked(points[from], points[far + 1]) && extend())
-                    ++far;
-                while (far > from + 1 && !si_->checkMotion(input.getState(from), input.getState(far)))
-                    --far;
-            }
-            else
-                while (far + 1 < points.size() && extend() &&
-                       si_->checkMotion(input.getState(from), input.getState(far + 1)))
-                    ++far;
-            if (keepClearance)
-            {
-                least = segmentClearance[from];
-                for (std::size_t k = from + 1; k < far; ++k)
-                    least = std::min(least, segmentClearance[k]);
-                chordInputClearance.push_back(least);
-            }
-            kept.push_back(far);
-        }
+        kept.push_back(far);
     }
-    chordInputClearance.resize(kept.size() - 1, -std::numeric_limits<double>::infinity());
-    const std::size_t n = kept.size();
-    {
-        std::vector<Eigen::Vector3d> reduced(n);
-        for (std::size_t i = 0; i < n; ++i)
-            reduced[i] = points[kept[i]];
-        points.swap(reduced);
-    }
-    if (n < 3)
-    {
-        if (n == path.getStateCount())
-            return false;
-        ompl::geometric::PathGeometric shortcut(si_);
-        for (std::size_t i : kept)
-            shortcut.append(input.getState(i));
-        path = shortcut;
-        return true;
-    }
+}
 
+bool ILQRSmoother::smoothWindows(Pass& pass, ompl::geometric::PathGeometric& path,
+                                 const ompl::base::PlannerTerminationCondition& ptc)
+{
+    const std::size_t n = pass.kept.size();
     cost_.setObstacles(activeDistance_, getRobotRadius(), safety_);
-    const QuadrotorModel& model = solver_.model();
-    const double v = cruiseSpeed_;
+    cornerGeometry(pass.points, maxHalfLength_, pass.corners);
+    joinAccelerations(pass.corners, cruiseSpeed_, maxJoinAcceleration * solver_.model().parameters().gravity,
+                      curvedJoins_, pass.accelerationIn, pass.accelerationOut);
 
-    ompl::geometric::PathGeometric out(si_);
-    out.append(input.getState(0));
-    ompl::base::State* scratch = si_->allocState();
-    std::vector<ompl::base::State*> trial;
-    auto appendPoint = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& attitude)
-    {
-        writeState(p, attitude, scratch);
-        if (si_->distance(out.getState(out.getStateCount() - 1), scratch) > degenerateLength)
-            out.append(scratch);
-    };
-    auto appendInput = [&](std::size_t i)
-    {
-        const ompl::base::State* state = input.getState(kept[i]);
-        if (si_->distance(out.getState(out.getStateCount() - 1), state) > degenerateLength)
-            out.append(state);
-    };
-
-    // Window geometry: ends a (on the incoming segment) and b (on the outgoing one), and the curvature
-    // vectors (1/m) of the cut corner, the quadratic Bezier a -> P_i -> b, at both ends.
-    struct Geometry
-    {
-        bool degenerate{true};
-        Eigen::Vector3d u1, u2, a, b, curvatureIn, curvatureOut;
-        double h1{0.0}, h2{0.0};
-    };
-    std::vector<Geometry> geometry(n);
-    for (std::size_t i = 1; i + 1 < n; ++i)
-    {
-        Geometry& g = geometry[i];
-        const Eigen::Vector3d d1 = points[i] - points[i - 1];
-        const Eigen::Vector3d d2 = points[i + 1] - points[i];
-        const double l1 = d1.norm(), l2 = d2.norm();
-        if (l1 < degenerateLength || l2 < degenerateLength)
-            continue;
-        g.degenerate = false;
-        g.u1 = d1 / l1;
-        g.u2 = d2 / l2;
-        g.h1 = std::min(0.5 * l1, maxHalfLength_);
-        g.h2 = std::min(0.5 * l2, maxHalfLength_);
-        g.a = points[i] - g.h1 * g.u1;
-        g.b = points[i] + g.h2 * g.u2;
-        const Eigen::Vector3d second = 2.0 * (g.a - 2.0 * points[i] + g.b);
-        g.curvatureIn = (second - second.dot(g.u1) * g.u1) / (4.0 * g.h1 * g.h1);
-        g.curvatureOut = (second - second.dot(g.u2) * g.u2) / (4.0 * g.h2 * g.h2);
-    }
-    // The acceleration (m/s^2) the vehicle has where window i starts (in) and ends (out). Where two windows
-    // meet at a segment's midpoint, both use the mean of their corners' curvatures there (times v^2), so
-    // a run of turns the same way keeps turning through the join instead of straightening out between
-    // corners, and an S-bend passes through zero; elsewhere (next to a straight part) it is zero.
-    std::vector<Eigen::Vector3d> accelerationIn(n, Eigen::Vector3d::Zero()),
-        accelerationOut(n, Eigen::Vector3d::Zero());
-    if (curvedJoins_)
-        for (std::size_t i = 1; i + 2 < n; ++i)
-        {
-            const Geometry& g = geometry[i];
-            const Geometry& h = geometry[i + 1];
-            if (g.degenerate || h.degenerate || (g.b - h.a).norm() > degenerateLength)
-                continue;
-            Eigen::Vector3d acc = 0.5 * v * v * (g.curvatureOut + h.curvatureIn);
-            const double limit = maxJoinAcceleration * model.parameters().gravity;
-            if (acc.norm() > limit)
-                acc *= limit / acc.norm();
-            accelerationOut[i] = acc;
-            accelerationIn[i + 1] = acc;
-        }
-
+    pass.out.append(pass.input->getState(0));
+    pass.scratch = si_->allocState();
     bool changed = false;
-    ILQRSolver::States reference;
     windows_.resize(n - 2);
     for (std::size_t i = 1; i + 1 < n; ++i)
-    {
-        Window& window = windows_[i - 1];
-        WindowStatistics& stats = window.statistics;
-        stats.waypoint = kept[i];
-        const Geometry& g = geometry[i];
-        if (g.degenerate)
-        {
-            stats.rejection = "zero-length segment";
-            appendInput(i);
-            continue;
-        }
-        const Eigen::Vector3d u1 = g.u1, u2 = g.u2;
-        const double h1 = g.h1, h2 = g.h2;
-        const Eigen::Vector3d a = g.a, b = g.b;
-
-        // The reference's attitude is that of straight flight along each segment (the attitude term then
-        // costs the lateral acceleration, i.e. the curvature); the window's end states carry the joins'.
-        double forceIn = 0.0, forceOut = 0.0, unused = 0.0;
-        State trimIn = model.trimState(v * u1, forceIn);
-        trimIn.head<3>() = a;
-        State trimOut = model.trimState(v * u2, forceOut);
-        trimOut.head<3>() = b;
-        State x0 = model.flatState(v * u1, accelerationIn[i], unused);
-        x0.head<3>() = a;
-        State goal = model.flatState(v * u2, accelerationOut[i], unused);
-        goal.head<3>() = b;
-
-        if (ptc())
-        {
-            stats.rejection = "not attempted: termination condition";
-            appendPoint(a, x0.segment<3>(6));
-            appendInput(i);
-            appendPoint(b, goal.segment<3>(6));
-            continue;
-        }
-
-        // The horizon is the time the corner takes at cruise speed once it is cut: the length of the
-        // quadratic Bezier a -> P_i -> b (which has the window's end tangents), not of the polyline; the
-        // reference runs along the polyline in that time.
-        const double length = h1 + h2;
-        constexpr int arcSamples = 32;
-        double arcLength[arcSamples + 1];
-        arcLength[0] = 0.0;
-        Eigen::Vector3d previous = a;
-        for (int j = 1; j <= arcSamples; ++j)
-        {
-            const double t = static_cast<double>(j) / arcSamples;
-            const Eigen::Vector3d q = (1 - t) * (1 - t) * a + 2 * t * (1 - t) * points[i] + t * t * b;
-            arcLength[j] = arcLength[j - 1] + (q - previous).norm();
-            previous = q;
-        }
-        const double cutLength = arcLength[arcSamples];
-        const unsigned steps = std::max(4u, static_cast<unsigned>(std::lround(cutLength / (v * dt_))));
-        stats.steps = steps;
-        reference.resize(steps + 1);
-        ILQRSolver::Controls guess(steps);
-        for (unsigned k = 0; k <= steps; ++k)
-        {
-            const double s = length * k / steps;
-            if (k == steps)
-                reference[k] = goal;
-            else if (s < h1)
-            {
-                reference[k] = trimIn;
-                reference[k].head<3>() = a + s * u1;
-            }
-            else
-            {
-                reference[k] = trimOut;
-                reference[k].head<3>() = points[i] + (s - h1) * u2;
-            }
-        }
-        if (trackingGuess_)
-            trackingGuess(model, x0, a, points[i], b, arcLength, arcSamples, steps, dt_, guess);
-        else
-            for (unsigned k = 0; k < steps; ++k)
-                guess[k] = Control::Constant(length * k / steps < h1 ? forceIn : forceOut);
-
-        // The clearance the window must keep: min(safety, its input polyline's) minus the tolerance, where
-        // the shortcut made that polyline, at least the least clearance of the input segments its two
-        // chords replace (the shortcut kept that minus the tolerance), so the bound never falls below
-        // min(safety, the input's least clearance) minus the tolerance, and the input the window keeps
-        // when rejected meets it.
-        const double clearanceBound =
-            keepClearance
-                ? std::max(std::min(segmentClearanceMinimum(a, points[i], safety_, clearanceStep, clearance),
-                                    segmentClearanceMinimum(points[i], b, safety_, clearanceStep, clearance)),
-                           std::min(chordInputClearance[i - 1], chordInputClearance[i])) -
-                      clearanceTolerance
-                : 0.0;
-        const Control hover = Control::Constant(model.hoverForce());
-        SmoothingCost::Weights weights = weights_;
-        for (unsigned attempt = 0; attempt < maxAttempts_; ++attempt)
-        {
-            if (attempt > 0 && ptc())
-                break;
-            cost_.setProblem(reference, hover, weights);
-            window.controls = guess;
-            const ILQRSolver::Result r = solver_.solve(x0, dt_, cost_, window.controls, window.states, ptc);
-            ++stats.attempts;
-            stats.iterations += r.iterations;
-            if (attempt == 0)
-                stats.initialCost = r.initialCost;
-            stats.finalCost = r.finalCost;
-            stats.converged = r.converged;
-            weights.position *= 10.0;
-
-            // Acceptance: controls within bounds, end snapped, all states and motions valid.
-            bool ok = true;
-            for (const Control& u : window.controls)
-                ok = ok && model.withinBounds(u) && u.allFinite();
-            if (!ok)
-            {
-                stats.rejection = "control out of bounds";
-                continue;
-            }
-            const State& last = window.states.back();
-            if (!last.allFinite() || (last.head<3>() - b).norm() > snapTolerance_)
-            {
-                stats.rejection = "end state not within the snap tolerance";
-                continue;
-            }
-            // The output states: every solver state and, between two of them, the model's own state at
-            // each output substep (the RK4 step of x_k under u_k over j dt / substeps), so the path has a
-            // state every dt / substeps seconds along the trajectory the controls fly.
-            const unsigned outputs = steps * outputSubsteps_ + 1;
-            if (trial.size() < outputs)
-            {
-                si_->freeStates(trial);
-                trial.resize(outputs);
-                si_->allocStates(trial);
-            }
-            for (unsigned k = 0; ok && k <= steps; ++k)
-                ok = window.states[k].allFinite();
-            for (unsigned k = 0; ok && k < steps; ++k)
-            {
-                writeState(window.states[k].head<3>(), window.states[k].segment<3>(6),
-                           trial[k * outputSubsteps_]);
-                for (unsigned j = 1; ok && j < outputSubsteps_; ++j)
-                {
-                    const State xj =
-                        model.step(window.states[k], window.controls[k], dt_ * j / outputSubsteps_);
-                    ok = xj.allFinite();
-                    writeState(xj.head<3>(), xj.segment<3>(6), trial[k * outputSubsteps_ + j]);
-                }
-            }
-            writeState(b, goal.segment<3>(6), trial[outputs - 1]);
-            // The first state is checked here; checkMotion(s1, s2) checks s2 (OMPL's MotionValidator
-            // contract), so the chain of motions checks every other state too.
-            if (!ok || !si_->isValid(trial[0]))
-            {
-                stats.rejection = "invalid state";
-                continue;
-            }
-            for (unsigned k = 0; ok && k + 1 < outputs; ++k)
-                ok = si_->checkMotion(trial[k], trial[k + 1]);
-            if (!ok)
-            {
-                stats.rejection = "invalid motion";
-                continue;
-            }
-            if (keepClearance)
-            {
-                // Every output state and every straight motion between consecutive ones.
-                double lowest = std::numeric_limits<double>::infinity();
-                for (unsigned k = 0; ok && k + 1 < outputs; ++k)
-                    ok = segmentKeepsClearance(position(trial[k]), position(trial[k + 1]), clearanceBound,
-                                               clearanceStep, clearance, lowest);
-                if (!ok)
-                {
-                    stats.rejection = "clearance " + metres(lowest) + " below " + metres(clearanceBound);
-                    continue;
-                }
-            }
-            stats.accepted = true;
-            stats.rejection.clear();
-            break;
-        }
-
-        if (stats.accepted)
-        {
-            changed = true;
-            for (unsigned k = 0; k <= steps * outputSubsteps_; ++k)
-                if (si_->distance(out.getState(out.getStateCount() - 1), trial[k]) > degenerateLength)
-                    out.append(trial[k]);
-        }
-        else
-        {
-            OMPL_DEBUG("ILQRSmoother: window at waypoint %zu keeps its input (%s)", i,
-                       stats.rejection.c_str());
-            appendPoint(a, x0.segment<3>(6));
-            appendInput(i);
-            appendPoint(b, goal.segment<3>(6));
-        }
-    }
-    appendInput(n - 1);
-    si_->freeStates(trial);
-    si_->freeState(scratch);
+        changed = smoothWindow(pass, i, ptc) || changed;
+    appendInput(pass, n - 1);
+    si_->freeStates(pass.trial);
+    si_->freeState(pass.scratch);
 
     const std::size_t rejected = windows_.size() - acceptedWindows();
     if (rejected > 0)
         OMPL_INFORM("ILQRSmoother: %zu of %zu windows kept their input", rejected, windows_.size());
     if (changed || n != path.getStateCount())
     {
-        path = out;
+        path = pass.out;
         return true;
     }
     return false;
+}
+
+void ILQRSmoother::appendPoint(Pass& pass, const Eigen::Vector3d& p, const Eigen::Vector3d& attitude) const
+{
+    writeState(p, attitude, pass.scratch);
+    if (si_->distance(pass.out.getState(pass.out.getStateCount() - 1), pass.scratch) > degenerateLength)
+        pass.out.append(pass.scratch);
+}
+
+void ILQRSmoother::appendInput(Pass& pass, std::size_t i) const
+{
+    const ompl::base::State* state = pass.input->getState(pass.kept[i]);
+    if (si_->distance(pass.out.getState(pass.out.getStateCount() - 1), state) > degenerateLength)
+        pass.out.append(state);
+}
+
+void ILQRSmoother::keepInput(Pass& pass, std::size_t i) const
+{
+    appendPoint(pass, pass.corners[i].a, pass.ends.x0.segment<3>(6));
+    appendInput(pass, i);
+    appendPoint(pass, pass.corners[i].b, pass.ends.goal.segment<3>(6));
+}
+
+bool ILQRSmoother::smoothWindow(Pass& pass, std::size_t i, const ompl::base::PlannerTerminationCondition& ptc)
+{
+    Window& window = windows_[i - 1];
+    WindowStatistics& stats = window.statistics;
+    stats.waypoint = pass.kept[i];
+    const Corner& g = pass.corners[i];
+    if (g.degenerate)
+    {
+        stats.rejection = "zero-length segment";
+        appendInput(pass, i);
+        return false;
+    }
+    windowEnds(pass, i);
+    if (ptc())
+    {
+        stats.rejection = "not attempted: termination condition";
+        keepInput(pass, i);
+        return false;
+    }
+    const unsigned steps = windowProblem(pass, i);
+    stats.steps = steps;
+    solveWindow(pass, i, steps, ptc);
+    if (!stats.accepted)
+    {
+        OMPL_DEBUG("ILQRSmoother: window at waypoint %zu keeps its input (%s)", i, stats.rejection.c_str());
+        keepInput(pass, i);
+        return false;
+    }
+    for (unsigned k = 0; k <= steps * outputSubsteps_; ++k)
+        if (si_->distance(pass.out.getState(pass.out.getStateCount() - 1), pass.trial[k]) > degenerateLength)
+            pass.out.append(pass.trial[k]);
+    return true;
+}
+
+void ILQRSmoother::windowEnds(Pass& pass, std::size_t i) const
+{
+    // The reference's attitude is that of straight flight along each segment (the attitude term then
+    // costs the lateral acceleration, i.e. the curvature); the window's end states carry the joins'.
+    const QuadrotorModel& model = solver_.model();
+    const double v = cruiseSpeed_;
+    const Corner& g = pass.corners[i];
+    Ends& e = pass.ends;
+    double unused = 0.0;
+    e.trimIn = model.trimState(v * g.u1, e.forceIn);
+    e.trimIn.head<3>() = g.a;
+    e.trimOut = model.trimState(v * g.u2, e.forceOut);
+    e.trimOut.head<3>() = g.b;
+    e.x0 = model.flatState(v * g.u1, pass.accelerationIn[i], unused);
+    e.x0.head<3>() = g.a;
+    e.goal = model.flatState(v * g.u2, pass.accelerationOut[i], unused);
+    e.goal.head<3>() = g.b;
+}
+
+unsigned ILQRSmoother::windowProblem(Pass& pass, std::size_t i) const
+{
+    const Ends& ends = pass.ends;
+    // The horizon is the time the corner takes at cruise speed once it is cut: the length of the
+    // quadratic Bezier a -> P_i -> b (which has the window's end tangents), not of the polyline; the
+    // reference runs along the polyline in that time.
+    const Corner& g = pass.corners[i];
+    const Eigen::Vector3d& corner = pass.points[i];
+    const double length = g.h1 + g.h2;
+    bezierArcLength(g.a, corner, g.b, arcSamples, pass.arcLength);
+    const double cutLength = pass.arcLength[arcSamples];
+    const unsigned steps = std::max(4u, static_cast<unsigned>(std::lround(cutLength / (cruiseSpeed_ * dt_))));
+    pass.reference.resize(steps + 1);
+    pass.guess.resize(steps);
+    for (unsigned k = 0; k <= steps; ++k)
+    {
+        const double s = length * k / steps;
+        if (k == steps)
+            pass.reference[k] = ends.goal;
+        else if (s < g.h1)
+        {
+            pass.reference[k] = ends.trimIn;
+            pass.reference[k].head<3>() = g.a + s * g.u1;
+        }
+        else
+        {
+            pass.reference[k] = ends.trimOut;
+            pass.reference[k].head<3>() = corner + (s - g.h1) * g.u2;
+        }
+    }
+    if (trackingGuess_)
+        trackingGuess(solver_.model(), ends.x0, g.a, corner, g.b, pass.arcLength, arcSamples, steps, dt_,
+                      pass.guess);
+    else
+        for (unsigned k = 0; k < steps; ++k)
+            pass.guess[k] = Control::Constant(length * k / steps < g.h1 ? ends.forceIn : ends.forceOut);
+    return steps;
+}
+
+double ILQRSmoother::windowClearanceBound(const Pass& pass, std::size_t i) const
+{
+    // The clearance the window must keep: min(safety, its input polyline's) minus the tolerance, where
+    // the shortcut made that polyline, at least the least clearance of the input segments its two
+    // chords replace (the shortcut kept that minus the tolerance), so the bound never falls below
+    // min(safety, the input's least clearance) minus the tolerance, and the input the window keeps
+    // when rejected meets it.
+    if (!pass.keepClearance)
+        return 0.0;
+    const auto clearance = [this](const Eigen::Vector3d& p) { return clearanceAt(p); };
+    const Corner& g = pass.corners[i];
+    const Eigen::Vector3d& corner = pass.points[i];
+    return std::max(std::min(segmentClearanceMinimum(g.a, corner, safety_, clearanceStep, clearance),
+                             segmentClearanceMinimum(corner, g.b, safety_, clearanceStep, clearance)),
+                    std::min(pass.chordInputClearance[i - 1], pass.chordInputClearance[i])) -
+           clearanceTolerance;
+}
+
+void ILQRSmoother::solveWindow(Pass& pass, std::size_t i, unsigned steps,
+                               const ompl::base::PlannerTerminationCondition& ptc)
+{
+    const Ends& ends = pass.ends;
+    Window& window = windows_[i - 1];
+    WindowStatistics& stats = window.statistics;
+    const double clearanceBound = windowClearanceBound(pass, i);
+    const Control hover = Control::Constant(solver_.model().hoverForce());
+    SmoothingCost::Weights weights = weights_;
+    for (unsigned attempt = 0; attempt < maxAttempts_; ++attempt)
+    {
+        if (attempt > 0 && ptc())
+            break;
+        cost_.setProblem(pass.reference, hover, weights);
+        window.controls = pass.guess;
+        const ILQRSolver::Result r = solver_.solve(ends.x0, dt_, cost_, window.controls, window.states, ptc);
+        ++stats.attempts;
+        stats.iterations += r.iterations;
+        if (attempt == 0)
+            stats.initialCost = r.initialCost;
+        stats.finalCost = r.finalCost;
+        stats.converged = r.converged;
+        weights.position *= 10.0;
+        if (acceptable(pass, window, i, steps, clearanceBound))
+        {
+            stats.accepted = true;
+            stats.rejection.clear();
+            return;
+        }
+    }
+}
+
+bool ILQRSmoother::acceptable(Pass& pass, Window& window, std::size_t i, unsigned steps,
+                              double clearanceBound) const
+{
+    const Eigen::Vector3d& b = pass.corners[i].b;
+    // Acceptance: controls within bounds, end snapped, all states and motions valid.
+    const QuadrotorModel& model = solver_.model();
+    WindowStatistics& stats = window.statistics;
+    bool ok = true;
+    for (const Control& u : window.controls)
+        ok = ok && model.withinBounds(u) && u.allFinite();
+    if (!ok)
+    {
+        stats.rejection = "control out of bounds";
+        return false;
+    }
+    const State& last = window.states.back();
+    if (!last.allFinite() || (last.head<3>() - b).norm() > snapTolerance_)
+    {
+        stats.rejection = "end state not within the snap tolerance";
+        return false;
+    }
+    const unsigned outputs = steps * outputSubsteps_ + 1;
+    // The first state is checked here; checkMotion(s1, s2) checks s2 (OMPL's MotionValidator
+    // contract), so the chain of motions checks every other state too.
+    if (!writeTrial(pass, window, steps) || !si_->isValid(pass.trial[0]))
+    {
+        stats.rejection = "invalid state";
+        return false;
+    }
+    for (unsigned k = 0; ok && k + 1 < outputs; ++k)
+        ok = si_->checkMotion(pass.trial[k], pass.trial[k + 1]);
+    if (!ok)
+    {
+        stats.rejection = "invalid motion";
+        return false;
+    }
+    if (pass.keepClearance)
+    {
+        // Every output state and every straight motion between consecutive ones.
+        const auto clearance = [this](const Eigen::Vector3d& p) { return clearanceAt(p); };
+        double lowest = std::numeric_limits<double>::infinity();
+        for (unsigned k = 0; ok && k + 1 < outputs; ++k)
+            ok = segmentKeepsClearance(position(pass.trial[k]), position(pass.trial[k + 1]), clearanceBound,
+                                       clearanceStep, clearance, lowest);
+        if (!ok)
+        {
+            stats.rejection = "clearance " + metres(lowest) + " below " + metres(clearanceBound);
+            return false;
+        }
+    }
+    return true;
+}
+
+bool ILQRSmoother::writeTrial(Pass& pass, const Window& window, unsigned steps) const
+{
+    const State& goal = pass.ends.goal;
+    // The output states: every solver state and, between two of them, the model's own state at
+    // each output substep (the RK4 step of x_k under u_k over j dt / substeps), so the path has a
+    // state every dt / substeps seconds along the trajectory the controls fly.
+    const QuadrotorModel& model = solver_.model();
+    const unsigned outputs = steps * outputSubsteps_ + 1;
+    std::vector<ompl::base::State*>& trial = pass.trial;
+    if (trial.size() < outputs)
+    {
+        si_->freeStates(trial);
+        trial.resize(outputs);
+        si_->allocStates(trial);
+    }
+    bool ok = true;
+    for (unsigned k = 0; ok && k <= steps; ++k)
+        ok = window.states[k].allFinite();
+    for (unsigned k = 0; ok && k < steps; ++k)
+    {
+        writeState(window.states[k].head<3>(), window.states[k].segment<3>(6), trial[k * outputSubsteps_]);
+        for (unsigned j = 1; ok && j < outputSubsteps_; ++j)
+        {
+            const State xj = model.step(window.states[k], window.controls[k], dt_ * j / outputSubsteps_);
+            ok = xj.allFinite();
+            writeState(xj.head<3>(), xj.segment<3>(6), trial[k * outputSubsteps_ + j]);
+        }
+    }
+    writeState(goal.head<3>(), goal.segment<3>(6), trial[outputs - 1]); // goal's position is the end b
+    return ok;
 }
 
 } // namespace ompl_mav

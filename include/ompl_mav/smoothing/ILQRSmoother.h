@@ -196,7 +196,40 @@ public:
     const ObstacleDistance* obstacleDistance() const { return activeDistance_; }
 
 private:
+    /** The state of one smooth() call (ILQRSmoother.cpp). */
+    struct Pass;
+    using State = QuadrotorModel::State;
+
     const ObstacleDistance* prepareDistance();
+    /** The path's positions; throws std::invalid_argument naming the first non-finite state. */
+    std::vector<Eigen::Vector3d> waypoints(const ompl::geometric::PathGeometric& path) const;
+    /** Chooses the clearance source of the safety checks (none without a safety clearance). */
+    void selectClearanceSource();
+    /** The greedy shortcut: sets pass.kept (and pass.chordInputClearance with a safety clearance). */
+    void shortcut(Pass& pass) const;
+    /** The windows on pass.points; writes the result to path when it changed. */
+    bool smoothWindows(Pass& pass, ompl::geometric::PathGeometric& path,
+                       const ompl::base::PlannerTerminationCondition& ptc);
+    /** Window i (at pass.points[i]): solves it and appends its states, or its input, to pass.out. Returns
+     *  whether it was accepted. */
+    bool smoothWindow(Pass& pass, std::size_t i, const ompl::base::PlannerTerminationCondition& ptc);
+    /** pass.ends for window i. */
+    void windowEnds(Pass& pass, std::size_t i) const;
+    /** pass.reference and pass.guess for window i; returns its steps N. */
+    unsigned windowProblem(Pass& pass, std::size_t i) const;
+    /** The clearance (m) window i's output must keep (with a safety clearance). */
+    double windowClearanceBound(const Pass& pass, std::size_t i) const;
+    /** The attempts of window i, until one is acceptable. */
+    void solveWindow(Pass& pass, std::size_t i, unsigned steps,
+                     const ompl::base::PlannerTerminationCondition& ptc);
+    /** Whether the window's last solve passes the checks (else sets its rejection); fills pass.trial. */
+    bool acceptable(Pass& pass, Window& window, std::size_t i, unsigned steps, double clearanceBound) const;
+    /** Writes the window's output states to pass.trial; false when one is not finite. */
+    bool writeTrial(Pass& pass, const Window& window, unsigned steps) const;
+    void appendPoint(Pass& pass, const Eigen::Vector3d& p, const Eigen::Vector3d& attitude) const;
+    void appendInput(Pass& pass, std::size_t i) const;
+    /** Appends window i's input: its ends and its waypoint. */
+    void keepInput(Pass& pass, std::size_t i) const;
     Eigen::Vector3d position(const ompl::base::State* state) const;
     /** Clearance (m) of the vehicle at p from the clearance source chosen by smooth() (see the class). */
     double clearanceAt(const Eigen::Vector3d& p) const;
