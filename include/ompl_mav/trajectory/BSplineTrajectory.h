@@ -160,6 +160,9 @@ public:
     static double restToRestLowerBound(double length, double vMax, double aMax);
 
 private:
+    /** The state of one build() call (BSplineTrajectory.cpp). */
+    struct Fit;
+
     void buildJoining(const std::vector<Eigen::Vector3d>& waypoints,
                       const ompl::base::SpaceInformationPtr& si, const Options& options,
                       const Eigen::Vector3d& v0, const Eigen::Vector3d& a0);
