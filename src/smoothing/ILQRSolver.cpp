@@ -1,5 +1,7 @@
 #include <ompl_mav/smoothing/ILQRSolver.h>
 
+#include <ompl_mav/util/Arguments.h>
+
 #include <Eigen/Cholesky>
 
 #include <algorithm>
@@ -176,17 +178,8 @@ bool ILQRSolver::backwardPass(const ILQRCost& cost, double regularization, doubl
     return true;
 }
 
-ILQRSolver::Result ILQRSolver::solve(const State& x0, double dt, ILQRCost& cost, Controls& controls,
-                                     States& states, const ompl::base::PlannerTerminationCondition& ptc)
+double ILQRSolver::initialise(const State& x0, double dt, ILQRCost& cost, const Controls& controls)
 {
-    if (controls.empty())
-        throw std::invalid_argument("ILQRSolver::solve: the horizon is empty (no controls)");
-    if (!(dt > 0.0) || !std::isfinite(dt))
-        throw std::invalid_argument("ILQRSolver::solve: dt must be positive and finite, got " +
-                                    std::to_string(dt));
-    if (!x0.allFinite())
-        throw std::invalid_argument("ILQRSolver::solve: the initial state is not finite");
-
     const std::size_t n = controls.size();
     const auto& params = model_.parameters();
     a_.resize(n);
@@ -204,8 +197,59 @@ ILQRSolver::Result ILQRSolver::solve(const State& x0, double dt, ILQRCost& cost,
     for (std::size_t k = 0; k < n; ++k)
         nominalStates_[k + 1] = model_.step(nominalStates_[k], nominalControls_[k], dt);
     cost.setNominal(nominalStates_);
-    double j = rollout(x0, dt, cost, nominalControls_, nominalStates_);
+    return rollout(x0, dt, cost, nominalControls_, nominalStates_);
+}
 
+bool ILQRSolver::lineSearch(const State& x0, double dt, const ILQRCost& cost, double j, double dv1,
+                            double dv2, double& jNew)
+{
+    const std::size_t n = nominalControls_.size();
+    const auto& params = model_.parameters();
+    jNew = j;
+    double alpha = 1.0;
+    for (unsigned ls = 0; ls < options_.maxLineSearchSteps; ++ls, alpha *= 0.5)
+    {
+        trialStates_[0] = x0;
+        jNew = 0.0;
+        for (std::size_t k = 0; k < n; ++k)
+        {
+            Control u = nominalControls_[k] + alpha * feedforward_[k] +
+                        gains_[k] * (trialStates_[k] - nominalStates_[k]);
+            u = u.cwiseMax(params.minRotorForce).cwiseMin(params.maxRotorForce);
+            trialControls_[k] = u;
+            jNew += cost.running(k, trialStates_[k], u);
+            trialStates_[k + 1] = model_.step(trialStates_[k], u, dt);
+        }
+        jNew += cost.terminal(trialStates_[n]);
+        const double expected = -(alpha * dv1 + alpha * alpha * dv2);
+        if (std::isfinite(jNew) && jNew < j && (expected <= 0.0 || (j - jNew) >= options_.armijo * expected))
+            return true;
+    }
+    return false;
+}
+
+double ILQRSolver::nominalCost(ILQRCost& cost)
+{
+    // The cost may depend on the nominal (nearest obstacles): re-evaluate it there before comparing.
+    const std::size_t n = nominalControls_.size();
+    cost.setNominal(nominalStates_);
+    double j = cost.terminal(nominalStates_[n]);
+    for (std::size_t k = 0; k < n; ++k)
+        j += cost.running(k, nominalStates_[k], nominalControls_[k]);
+    return j;
+}
+
+ILQRSolver::Result ILQRSolver::solve(const State& x0, double dt, ILQRCost& cost, Controls& controls,
+                                     States& states, const ompl::base::PlannerTerminationCondition& ptc)
+{
+    if (controls.empty())
+        throw std::invalid_argument("ILQRSolver::solve: the horizon is empty (no controls)");
+    args::requirePositive("ILQRSolver::solve", "dt", dt);
+    if (!x0.allFinite())
+        throw std::invalid_argument("ILQRSolver::solve: the initial state is not finite");
+
+    const std::size_t n = controls.size();
+    double j = initialise(x0, dt, cost, controls);
     Result result;
     result.initialCost = j;
     double mu = options_.initialRegularization;
@@ -234,33 +278,8 @@ ILQRSolver::Result ILQRSolver::solve(const State& x0, double dt, ILQRCost& cost,
             break;
         }
 
-        bool accepted = false;
         double jNew = j;
-        double alpha = 1.0;
-        for (unsigned ls = 0; ls < options_.maxLineSearchSteps; ++ls, alpha *= 0.5)
-        {
-            trialStates_[0] = x0;
-            jNew = 0.0;
-            for (std::size_t k = 0; k < n; ++k)
-            {
-                Control u = nominalControls_[k] + alpha * feedforward_[k] +
-                            gains_[k] * (trialStates_[k] - nominalStates_[k]);
-                u = u.cwiseMax(params.minRotorForce).cwiseMin(params.maxRotorForce);
-                trialControls_[k] = u;
-                jNew += cost.running(k, trialStates_[k], u);
-                trialStates_[k + 1] = model_.step(trialStates_[k], u, dt);
-            }
-            jNew += cost.terminal(trialStates_[n]);
-            const double expected = -(alpha * dv1 + alpha * alpha * dv2);
-            if (std::isfinite(jNew) && jNew < j &&
-                (expected <= 0.0 || (j - jNew) >= options_.armijo * expected))
-            {
-                accepted = true;
-                break;
-            }
-        }
-
-        if (!accepted)
+        if (!lineSearch(x0, dt, cost, j, dv1, dv2, jNew))
         {
             mu = std::max(mu * options_.regularizationFactor, options_.minRegularization);
             if (mu > options_.maxRegularization)
@@ -272,13 +291,8 @@ ILQRSolver::Result ILQRSolver::solve(const State& x0, double dt, ILQRCost& cost,
         mu = mu / options_.regularizationFactor;
         if (mu < options_.minRegularization)
             mu = 0.0;
-        // The cost may depend on the nominal (nearest obstacles): re-evaluate it there before comparing.
-        cost.setNominal(nominalStates_);
-        double jRefreshed = cost.terminal(nominalStates_[n]);
-        for (std::size_t k = 0; k < n; ++k)
-            jRefreshed += cost.running(k, nominalStates_[k], nominalControls_[k]);
         const double decrease = j - jNew;
-        j = jRefreshed;
+        j = nominalCost(cost);
         if (decrease < options_.relativeTolerance * j)
         {
             result.converged = true;

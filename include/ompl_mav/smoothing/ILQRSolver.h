@@ -101,6 +101,14 @@ private:
     double rollout(const State& x0, double dt, const ILQRCost& cost, const Controls& controls,
                    States& states) const;
     bool backwardPass(const ILQRCost& cost, double regularization, double& dv1, double& dv2);
+    /** Resizes the workspace, clamps the controls into the nominal and rolls it out; returns its cost. */
+    double initialise(const State& x0, double dt, ILQRCost& cost, const Controls& controls);
+    /** Backtracking line search along the last backward pass; the accepted trial (true) is in
+     *  trialStates_/trialControls_, its cost in jNew. */
+    bool lineSearch(const State& x0, double dt, const ILQRCost& cost, double j, double dv1, double dv2,
+                    double& jNew);
+    /** The cost of the nominal, the cost's nominal set to it first. */
+    double nominalCost(ILQRCost& cost);
 
     QuadrotorModel model_;
     Options options_;
