@@ -1,6 +1,7 @@
 #include <ompl_mav/collision/SpaceSetup.h>
 #include <ompl_mav/environment/WorldGenerators.h>
 #include <ompl_mav/trajectory/BSplineTrajectory.h>
+#include <ompl_mav/util/Arguments.h>
 
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
@@ -309,7 +310,7 @@ TEST(BSplineTrajectory, ReplanningJoinIsSecondOrderContinuous)
 TEST(BSplineTrajectory, JoinNearTheSpeedLimitShrinksTheKnotInterval)
 {
     // Cruising at 1.95 m/s while braking: the cubic's start derivative points v0 -/+ a0 dt / 2 leave vMax at
-    // 0.1 s knots (session 2 refused this join); the knot interval is halved until they fit.
+    // 0.1 s knots; the knot interval is halved until they fit.
     const Vec3 v0(1.95, 0.0, 0.0), a0(-1.5, 1.0, 0.0);
     ASSERT_GT((v0 - 0.05 * a0).norm(), 2.0);
     for (const auto& opt : optionVariants())
@@ -329,8 +330,9 @@ TEST(BSplineTrajectory, JoinNearTheSpeedLimitShrinksTheKnotInterval)
 TEST(BSplineTrajectory, StopsAMillimetreApartTakeFiniteTime)
 {
     // Two reversals 8 mm apart: the speed profile stops at both. With one grid interval between two stops
-    // the profile never moved (session 2's 1.6e10 s time allocation, 2 * 8 mm / 1e-12); now the vehicle
-    // accelerates to the segment's middle and brakes, within the lower bound of each rest-to-rest piece.
+    // the profile would never move (a 1.6e10 s time allocation, 2 * 8 mm / 1e-12); with at least two the
+    // vehicle accelerates to the segment's middle and brakes, within the lower bound of each rest-to-rest
+    // piece.
     const std::vector<Vec3> w{{0, 0, 0}, {1, 0, 0}, {0.992, 0, 0}, {2, 0, 0}};
     for (auto opt : optionVariants())
     {
@@ -355,15 +357,15 @@ TEST(BSplineTrajectory, YawFacesTravelAndHoldsWhenStopped)
 {
     const std::vector<Vec3> w{Vec3(0, 0, 1), Vec3(0, 5, 1), Vec3(-5, 5, 1)};
     const BSplineTrajectory traj(w, nullptr);
-    EXPECT_NEAR(traj.yaw(0.0), M_PI / 2, 1e-9); // at rest: the first heading ahead
-    EXPECT_NEAR(traj.yaw(0.5), M_PI / 2, 1e-9);
-    EXPECT_NEAR(std::abs(traj.yaw(traj.duration() - 0.3)), M_PI, 1e-6);
-    EXPECT_NEAR(std::abs(traj.yaw(traj.duration())), M_PI, 1e-6); // held at the end
+    EXPECT_NEAR(traj.yaw(0.0), ompl_mav::kPi / 2, 1e-9); // at rest: the first heading ahead
+    EXPECT_NEAR(traj.yaw(0.5), ompl_mav::kPi / 2, 1e-9);
+    EXPECT_NEAR(std::abs(traj.yaw(traj.duration() - 0.3)), ompl_mav::kPi, 1e-6);
+    EXPECT_NEAR(std::abs(traj.yaw(traj.duration())), ompl_mav::kPi, 1e-6); // held at the end
     double prev = traj.yaw(0.0);
     for (double t = 0.001; t <= traj.duration(); t += 0.001)
     {
         const double y = traj.yaw(t);
-        EXPECT_LT(std::abs(std::remainder(y - prev, 2 * M_PI)), 0.05) << "t " << t; // no jumps
+        EXPECT_LT(std::abs(std::remainder(y - prev, 2 * ompl_mav::kPi)), 0.05) << "t " << t; // no jumps
         const Vec3 v = traj.velocity(t);
         if (std::hypot(v.x(), v.y()) > 1e-3)
         {
@@ -569,7 +571,7 @@ std::vector<Vec3> densePolyline()
     w.emplace_back(5.002, 0.0005, 5.0);
     for (int i = 1; i <= 63; ++i)
     {
-        const double phi = 0.5 * M_PI * i / 63.0;
+        const double phi = 0.5 * ompl_mav::kPi * i / 63.0;
         add(Vec3(5.0 + 2.0 * std::sin(phi), 2.0 - 2.0 * std::cos(phi), 5.0),
             Vec3(-std::sin(phi), std::cos(phi), 0.0), i);
     }
@@ -692,15 +694,15 @@ void expectGoodJoin(const BSplineTrajectory& second, const BSplineTrajectory::Op
 
 TEST(BSplineTrajectory, JerkLimitedJoinsOnADensePathAreBuilt)
 {
-    // Session 4. A replanning join on the pipeline's paths: states 5 cm apart, the flown position p0 on the
-    // old curve's rounded corner, off the polyline, and the next state a few centimetres ahead. Session 3
-    // flew the start's quadratic for (p - 1) / 2 knot intervals (0.4 s / 0.8 s with the jerk limit) and
-    // then followed the path from the first state after p0: that state was often already behind, the
-    // first legs centimetres long and sharply turned, and 7-43 % of the jerk-limited joins were refused
-    // ("cannot follow the path from start speed"): session 3's code builds 40, 40, 35 and 3 of these 40
-    // joins (cubic, quintic, jerk-limited cubic, jerk-limited quintic). Now the profile merges onto the
-    // path where it can follow it, the jerk limit lowers the acceleration only where the jerk is high, and
-    // a failing start may keep turning and brake: 40, 40, 40 and 32, each C^2 at t = 0, bounds proved.
+    // A replanning join on the pipeline's paths: states 5 cm apart, the flown position p0 on the old
+    // curve's rounded corner, off the polyline, and the next state a few centimetres ahead. The start's
+    // quadratic is flown for (p - 1) / 2 knot intervals (0.4 s / 0.8 s with the jerk limit); the state right
+    // after p0 is often already behind by then, and following the path from it (first legs centimetres
+    // long and sharply turned) refuses 7-43 % of the jerk-limited joins ("cannot follow the path from start
+    // speed"). The profile merges onto the path where it can follow it, the jerk limit lowers the
+    // acceleration only where the jerk is high, and a failing start may keep turning and brake: 40, 40, 40
+    // and 32 of these 40 joins are built (cubic, quintic, jerk-limited cubic, jerk-limited quintic), each
+    // C^2 at t = 0, bounds proved.
     for (const auto& opt : optionVariants())
     {
         int built = 0;
@@ -764,7 +766,7 @@ TEST(BSplineTrajectory, JerkLimitedJoinsOnADensePathAreBuilt)
                 EXPECT_LT((second->position(second->duration()) - rest.back()).norm(), 1e-12);
             }
         }
-        // Session 4 builds 40, 40, 40 and 32 of 40 (cubic, quintic, jerk-limited cubic, quintic).
+        // 40, 40, 40 and 32 of 40 are built (cubic, quintic, jerk-limited cubic, quintic).
         EXPECT_GE(built, opt.degree == 5 && opt.limitJerk ? 30 : 40)
             << "degree " << opt.degree << (opt.limitJerk ? " jerk-limited" : "");
     }
@@ -772,8 +774,8 @@ TEST(BSplineTrajectory, JerkLimitedJoinsOnADensePathAreBuilt)
 
 TEST(BSplineTrajectory, PinnedCornerFollowsTheLegsWhereEveryRoundingCollides)
 {
-    // Session 4. The corner of an L whose inside is blocked to within 10 micrometres of both legs (the
-    // legs themselves are valid motions): every rounded or sharp curve cuts into it, and session 3 threw
+    // The corner of an L whose inside is blocked to within 10 micrometres of both legs (the legs themselves
+    // are valid motions): every rounded or sharp curve cuts into it, so refining the corners alone ends in
     // "the fitted curve collides ... after N refinements". The last resort pins the corner: p equal control
     // points there, so the curve follows both legs exactly and stops at the corner.
     constexpr double eps = 1e-5;

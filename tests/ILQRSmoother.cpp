@@ -5,6 +5,7 @@
 #include <ompl_mav/smoothing/ILQRSmoother.h>
 #include <ompl_mav/smoothing/ILQRSolver.h>
 #include <ompl_mav/smoothing/SmoothingCost.h>
+#include <ompl_mav/util/Arguments.h>
 
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/SE3StateSpace.h>
@@ -142,30 +143,33 @@ World cornerWorld(const std::vector<Box>& boxes)
     return w;
 }
 
+/** Two point obstacles, so nearest() has exact closest points. */
+struct TwoPoints : ObstacleDistance
+{
+    TwoPoints(const Eigen::Vector3d& first, const Eigen::Vector3d& second) : a(first), b(second) {}
+    double distance(const Eigen::Vector3d& p) const override
+    {
+        return std::min((p - a).norm(), (p - b).norm());
+    }
+    std::size_t nearest(const Eigen::Vector3d& p, std::size_t k, ObstacleProximity* out) const override
+    {
+        ObstacleProximity pa{(p - a).norm(), a}, pb{(p - b).norm(), b};
+        if (pb.distance < pa.distance)
+            std::swap(pa, pb);
+        if (k > 0)
+            out[0] = pa;
+        if (k > 1)
+            out[1] = pb;
+        return std::min<std::size_t>(k, 2);
+    }
+    Eigen::Vector3d a, b;
+};
+
 } // namespace
 
 TEST(SmoothingCost, DerivativesMatchFiniteDifferences)
 {
-    // A distance function with two point obstacles, so nearest() has exact closest points.
-    struct TwoPoints : ObstacleDistance
-    {
-        Eigen::Vector3d a{1.0, 0.5, 0.0}, b{-0.3, 1.2, 0.4};
-        double distance(const Eigen::Vector3d& p) const override
-        {
-            return std::min((p - a).norm(), (p - b).norm());
-        }
-        std::size_t nearest(const Eigen::Vector3d& p, std::size_t k, ObstacleProximity* out) const override
-        {
-            ObstacleProximity pa{(p - a).norm(), a}, pb{(p - b).norm(), b};
-            if (pb.distance < pa.distance)
-                std::swap(pa, pb);
-            if (k > 0)
-                out[0] = pa;
-            if (k > 1)
-                out[1] = pb;
-            return std::min<std::size_t>(k, 2);
-        }
-    } points;
+    const TwoPoints points(Eigen::Vector3d(1.0, 0.5, 0.0), Eigen::Vector3d(-0.3, 1.2, 0.4));
     ILQRSolver::States ref(3, QuadrotorModel::State::Zero());
     ref[1].head<3>() = Eigen::Vector3d(0.2, 0.3, 0.1);
     SmoothingCost::Weights w;
@@ -324,7 +328,7 @@ TEST(ILQRSmoother, RightAngleCornerIsRoundedCollisionFreeAndWithinBounds)
     EXPECT_TRUE(smoother.windows()[0].statistics.accepted) << smoother.windows()[0].statistics.rejection;
     const auto out = positions(path);
     // Rounded: no sharp turn left, and the path no longer passes through the corner.
-    EXPECT_LT(maxTurn(out), 10.0 * M_PI / 180.0);
+    EXPECT_LT(maxTurn(out), 10.0 * ompl_mav::kPi / 180.0);
     double closest = std::numeric_limits<double>::infinity();
     for (const auto& p : out)
         closest = std::min(closest, (p - input[1]).norm());
@@ -418,7 +422,7 @@ TEST(ILQRSmoother, WorksOnSE3Paths)
     EXPECT_TRUE(smoother.smooth(path));
     EXPECT_EQ(smoother.acceptedWindows(), 2u);
     const auto out = positions(path, true);
-    EXPECT_LT(maxTurn(out), 10.0 * M_PI / 180.0);
+    EXPECT_LT(maxTurn(out), 10.0 * ompl_mav::kPi / 180.0);
     for (std::size_t i = 0; i < path.getStateCount(); ++i)
     {
         const auto& r = path.getState(i)->as<ob::SE3StateSpace::StateType>()->rotation();
@@ -645,25 +649,7 @@ TEST(ILQRSmoother, TrackingGuessReachesTheSameOptimumWithFewerIterations)
 TEST(SmoothingCost, SafetyBandDerivativesMatchFiniteDifferences)
 {
     // Two point obstacles and a safety clearance wide enough that both are inside the band.
-    struct TwoPoints : ObstacleDistance
-    {
-        Eigen::Vector3d a{0.3, 0.2, 0.0}, b{-0.2, 0.4, 0.1};
-        double distance(const Eigen::Vector3d& p) const override
-        {
-            return std::min((p - a).norm(), (p - b).norm());
-        }
-        std::size_t nearest(const Eigen::Vector3d& p, std::size_t k, ObstacleProximity* out) const override
-        {
-            ObstacleProximity pa{(p - a).norm(), a}, pb{(p - b).norm(), b};
-            if (pb.distance < pa.distance)
-                std::swap(pa, pb);
-            if (k > 0)
-                out[0] = pa;
-            if (k > 1)
-                out[1] = pb;
-            return std::min<std::size_t>(k, 2);
-        }
-    } points;
+    const TwoPoints points(Eigen::Vector3d(0.3, 0.2, 0.0), Eigen::Vector3d(-0.2, 0.4, 0.1));
     ILQRSolver::States ref(3, QuadrotorModel::State::Zero());
     SmoothingCost::Weights w;
     w.obstacle = 0.0; // the band alone

@@ -3,6 +3,7 @@
 
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 #include <ompl_mav/environment/TiledInstanceMap.h>
+#include <ompl_mav/util/Arguments.h>
 
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/SE3StateSpace.h>
@@ -12,14 +13,11 @@
 #include <octomap/OcTree.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <mutex>
 #include <stdexcept>
 #include <string>
-#include <unordered_map>
 
 namespace ompl_mav
 {
@@ -118,18 +116,12 @@ ILQRSmoother::~ILQRSmoother() = default;
 
 void ILQRSmoother::setCruiseSpeed(double speed)
 {
-    if (!(speed > 0.0) || !std::isfinite(speed))
-        throw std::invalid_argument("ILQRSmoother::setCruiseSpeed: speed must be positive and finite, got " +
-                                    std::to_string(speed));
-    cruiseSpeed_ = speed;
+    cruiseSpeed_ = args::requirePositive("ILQRSmoother::setCruiseSpeed", "speed", speed);
 }
 
 void ILQRSmoother::setTimeStep(double dt)
 {
-    if (!(dt > 0.0) || !std::isfinite(dt))
-        throw std::invalid_argument("ILQRSmoother::setTimeStep: dt must be positive and finite, got " +
-                                    std::to_string(dt));
-    dt_ = dt;
+    dt_ = args::requirePositive("ILQRSmoother::setTimeStep", "dt", dt);
 }
 
 void ILQRSmoother::setOutputSubsteps(unsigned substeps)
@@ -141,19 +133,15 @@ void ILQRSmoother::setOutputSubsteps(unsigned substeps)
 
 void ILQRSmoother::setMaxWindowHalfLength(double length)
 {
+    // +inf is allowed: windows from midpoint to midpoint.
     if (!(length > 0.0))
-        throw std::invalid_argument("ILQRSmoother::setMaxWindowHalfLength: length must be positive, got " +
-                                    std::to_string(length));
+        args::fail("ILQRSmoother::setMaxWindowHalfLength", "length", "> 0", length);
     maxHalfLength_ = length;
 }
 
 void ILQRSmoother::setSnapTolerance(double tolerance)
 {
-    if (!(tolerance >= 0.0) || !std::isfinite(tolerance))
-        throw std::invalid_argument(
-            "ILQRSmoother::setSnapTolerance: tolerance must be finite and >= 0, got " +
-            std::to_string(tolerance));
-    snapTolerance_ = tolerance;
+    snapTolerance_ = args::requireNonNegative("ILQRSmoother::setSnapTolerance", "tolerance", tolerance);
 }
 
 void ILQRSmoother::setMaxAttempts(unsigned attempts)
@@ -165,11 +153,7 @@ void ILQRSmoother::setMaxAttempts(unsigned attempts)
 
 void ILQRSmoother::setSafetyClearance(double clearance)
 {
-    if (!(clearance >= 0.0) || !std::isfinite(clearance))
-        throw std::invalid_argument(
-            "ILQRSmoother::setSafetyClearance: the safety clearance must be finite and >= 0, got " +
-            std::to_string(clearance));
-    safety_ = clearance;
+    safety_ = args::requireNonNegative("ILQRSmoother::setSafetyClearance", "clearance", clearance);
 }
 
 double ILQRSmoother::clearanceAt(const Eigen::Vector3d& p) const
@@ -183,10 +167,7 @@ double ILQRSmoother::clearanceAt(const Eigen::Vector3d& p) const
 
 void ILQRSmoother::setRobotRadius(double radius)
 {
-    if (!(radius >= 0.0) || !std::isfinite(radius))
-        throw std::invalid_argument("ILQRSmoother::setRobotRadius: radius must be finite and >= 0, got " +
-                                    std::to_string(radius));
-    robotRadius_ = radius;
+    robotRadius_ = args::requireNonNegative("ILQRSmoother::setRobotRadius", "radius", radius);
 }
 
 double ILQRSmoother::getRobotRadius() const

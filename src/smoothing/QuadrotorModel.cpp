@@ -1,5 +1,7 @@
 #include <ompl_mav/smoothing/QuadrotorModel.h>
 
+#include <ompl_mav/util/Arguments.h>
+
 #include <Eigen/Cholesky>
 
 #include <cmath>
@@ -74,43 +76,29 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& a)
     return m;
 }
 
-void requireFinite(double value, const char* name)
-{
-    if (!std::isfinite(value))
-        throw std::invalid_argument(std::string("QuadrotorModel: parameter ") + name + " is not finite");
-}
-
 } // namespace
 
 QuadrotorModel::QuadrotorModel() : QuadrotorModel(Parameters{}) {}
 
 QuadrotorModel::QuadrotorModel(const Parameters& parameters) : params_(parameters)
 {
-    requireFinite(params_.mass, "mass");
-    requireFinite(params_.armLength, "armLength");
-    requireFinite(params_.momentConstant, "momentConstant");
-    requireFinite(params_.dragCoefficient, "dragCoefficient");
-    requireFinite(params_.gravity, "gravity");
-    requireFinite(params_.minRotorForce, "minRotorForce");
-    requireFinite(params_.maxRotorForce, "maxRotorForce");
+    args::requireFinite("QuadrotorModel", "mass", params_.mass);
+    args::requireFinite("QuadrotorModel", "armLength", params_.armLength);
+    args::requireFinite("QuadrotorModel", "momentConstant", params_.momentConstant);
+    args::requireFinite("QuadrotorModel", "dragCoefficient", params_.dragCoefficient);
+    args::requireFinite("QuadrotorModel", "gravity", params_.gravity);
+    args::requireFinite("QuadrotorModel", "minRotorForce", params_.minRotorForce);
+    args::requireFinite("QuadrotorModel", "maxRotorForce", params_.maxRotorForce);
     if (!params_.inertia.allFinite())
         throw std::invalid_argument("QuadrotorModel: parameter inertia is not finite");
-    if (!(params_.mass > 0.0))
-        throw std::invalid_argument("QuadrotorModel: mass must be positive, got " +
-                                    std::to_string(params_.mass));
-    if (!(params_.armLength > 0.0))
-        throw std::invalid_argument("QuadrotorModel: armLength must be positive, got " +
-                                    std::to_string(params_.armLength));
-    if (!(params_.gravity > 0.0))
-        throw std::invalid_argument("QuadrotorModel: gravity must be positive, got " +
-                                    std::to_string(params_.gravity));
-    if (params_.dragCoefficient < 0.0)
-        throw std::invalid_argument("QuadrotorModel: dragCoefficient must not be negative, got " +
-                                    std::to_string(params_.dragCoefficient));
+    args::requirePositive("QuadrotorModel", "mass", params_.mass);
+    args::requirePositive("QuadrotorModel", "armLength", params_.armLength);
+    args::requirePositive("QuadrotorModel", "gravity", params_.gravity);
+    args::requireNonNegative("QuadrotorModel", "dragCoefficient", params_.dragCoefficient);
     if (!(params_.minRotorForce < params_.maxRotorForce))
-        throw std::invalid_argument(
-            "QuadrotorModel: minRotorForce (" + std::to_string(params_.minRotorForce) +
-            ") must be below maxRotorForce (" + std::to_string(params_.maxRotorForce) + ")");
+        throw std::invalid_argument("QuadrotorModel: minRotorForce (" + args::text(params_.minRotorForce) +
+                                    ") must be below maxRotorForce (" + args::text(params_.maxRotorForce) +
+                                    ")");
     if (!params_.inertia.isApprox(params_.inertia.transpose(), 1e-12))
         throw std::invalid_argument("QuadrotorModel: inertia must be symmetric");
     Eigen::LLT<Eigen::Matrix3d> llt(params_.inertia);

@@ -1,5 +1,7 @@
 #include <ompl_mav/smoothing/SmoothingCost.h>
 
+#include <ompl_mav/util/Arguments.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -35,9 +37,7 @@ void SmoothingCost::setProblem(const ILQRSolver::States& reference, const Contro
 
 void SmoothingCost::setObstacles(const ObstacleDistance* distance, double robotRadius, double safetyClearance)
 {
-    if (!(safetyClearance >= 0.0) || !std::isfinite(safetyClearance))
-        throw std::invalid_argument(
-            "SmoothingCost::setObstacles: the safety clearance must be finite and >= 0");
+    args::requireNonNegative("SmoothingCost::setObstacles", "safetyClearance", safetyClearance);
     distance_ = distance;
     radius_ = robotRadius;
     safety_ = safetyClearance;

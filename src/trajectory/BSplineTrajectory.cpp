@@ -176,8 +176,8 @@ struct SpeedProfile
             // At least two grid intervals per piece: a piece between two stops (sharp corners, or the start
             // at rest and a sharp corner) that is a single interval would have zero speed at both of its
             // grid points, and v^2 linear in s then never leaves them (infinite time: an 8 mm segment
-            // between two reversals gave a 1.6e10 s profile). With a midpoint the vehicle accelerates to it
-            // and brakes after it, the exact bang-bang time 2 sqrt(length / a).
+            // between two reversals would get a 1.6e10 s profile). With a midpoint the vehicle accelerates to
+            // it and brakes after it, the exact bang-bang time 2 sqrt(length / a).
             const auto steps = static_cast<std::size_t>(std::max(2.0, std::ceil(p.length / kGridStep)));
             const auto vPiece = [&](double at)
             { return std::min(vMax, p.arc ? std::sqrt(kLateralShare * aMax * local(at) * p.radius) : vMax); };
