@@ -490,8 +490,8 @@ TEST(ILQRSmoother, OutputHoldsTheModelsStatesBetweenSolverSteps)
 
 TEST(ILQRSmoother, DefaultDistancesAreExactWithinTheirReach)
 {
-    // The default distances (InstanceMaps built per grid cell on demand) against one map of the whole
-    // world: equal where the obstacle is within the term's reach, never above it elsewhere.
+    // The default distances (a TiledInstanceMap: InstanceMaps built per grid cell on demand) against one map
+    // of the whole world: equal where the obstacle is within the term's reach, never above it elsewhere.
     const World world = cornerWorld({{Eigen::Vector3d(1.9, 0.6, -1.0), Eigen::Vector3d(2.4, 1.2, 3.0)},
                                      {Eigen::Vector3d(3.6, -1.0, -1.0), Eigen::Vector3d(4.5, 4.0, 3.0)}});
     auto si = makeSpaceInformation(world, 0.2, 0.05);

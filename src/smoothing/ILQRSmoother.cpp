@@ -477,6 +477,15 @@ void ILQRSmoother::selectClearanceSource()
     }
 }
 
+std::vector<double> ILQRSmoother::segmentClearances(const std::vector<Eigen::Vector3d>& points) const
+{
+    const auto clearance = [this](const Eigen::Vector3d& p) { return clearanceAt(p); };
+    std::vector<double> out(points.size() - 1);
+    for (std::size_t k = 0; k + 1 < points.size(); ++k)
+        out[k] = segmentClearanceMinimum(points[k], points[k + 1], safety_, clearanceStep, clearance);
+    return out;
+}
+
 void ILQRSmoother::shortcut(Pass& pass) const
 {
     const std::vector<Eigen::Vector3d>& points = pass.points;
@@ -501,17 +510,10 @@ void ILQRSmoother::shortcut(Pass& pass) const
         { return (checker ? checker->centreDistance(p) : activeDistance_->distance(p)) - radius; };
         return sphereTraceFreeFraction(from, to, shortcutClearance, clearance, clearance) < 1.0;
     };
-    // With a safety clearance, the clearance of each segment of the candidates' polyline (at most the
-    // safety clearance): a shortcut over segments from .. far - 1 must keep min(safety, their least)
-    // minus the tolerance.
-    std::vector<double> segmentClearance;
-    if (keepClearance)
-    {
-        segmentClearance.resize(points.size() - 1);
-        for (std::size_t k = 0; k + 1 < points.size(); ++k)
-            segmentClearance[k] =
-                segmentClearanceMinimum(points[k], points[k + 1], safety_, clearanceStep, clearance);
-    }
+    // With a safety clearance, a shortcut over segments from .. far - 1 must keep min(safety, their least
+    // clearance) minus the tolerance.
+    const std::vector<double> segmentClearance =
+        keepClearance ? segmentClearances(points) : std::vector<double>();
     double unused = 0.0;
     auto keeps = [&](std::size_t from, std::size_t to, double least)
     {

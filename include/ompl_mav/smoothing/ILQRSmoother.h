@@ -205,6 +205,8 @@ private:
     std::vector<Eigen::Vector3d> waypoints(const ompl::geometric::PathGeometric& path) const;
     /** Chooses the clearance source of the safety checks (none without a safety clearance). */
     void selectClearanceSource();
+    /** The clearance (m, at most the safety clearance) of each segment of the polyline. */
+    std::vector<double> segmentClearances(const std::vector<Eigen::Vector3d>& points) const;
     /** The greedy shortcut: sets pass.kept (and pass.chordInputClearance with a safety clearance). */
     void shortcut(Pass& pass) const;
     /** The windows on pass.points; writes the result to path when it changed. */
