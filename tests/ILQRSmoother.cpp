@@ -557,7 +557,7 @@ TEST(ILQRSmoother, BadInput)
         flat.append(s);
     si2->freeState(s);
     ILQRSmoother smoother2(si2);
-    EXPECT_THROW(smoother2.smooth(flat), ompl::Exception);
+    EXPECT_THROW(smoother2.smooth(flat), std::invalid_argument);
 }
 
 TEST(ILQRSmoother, TerminationConditionIsHonoured)

@@ -377,8 +377,8 @@ bool ILQRSmoother::smooth(ompl::geometric::PathGeometric& path,
     const auto& space = si_->getStateSpace();
     const bool isR3 = space->getType() == ompl::base::STATE_SPACE_REAL_VECTOR && space->getDimension() == 3;
     if (!isR3 && !isSE3_)
-        throw ompl::Exception("ILQRSmoother: state space '" + space->getName() +
-                              "' is neither RealVectorStateSpace(3) nor SE3StateSpace");
+        throw std::invalid_argument("ILQRSmoother: state space '" + space->getName() +
+                                    "' is neither RealVectorStateSpace(3) nor SE3StateSpace");
     if (path.getStateCount() < 3)
         return false;
 
