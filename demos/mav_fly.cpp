@@ -4,7 +4,7 @@
 #include <ompl_mav/environment/OctoMapIO.h>
 #include <ompl_mav/environment/WorldGenerators.h>
 #include <ompl_mav/replanning/FlightSimulation.h>
-#include <ompl_mav/replanning/SvgWriter.h>
+#include <ompl_mav/visualization/SvgWriter.h>
 
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
@@ -162,13 +162,13 @@ int main(int argc, char** argv)
             else if (o == "--amax")
                 settings.replanner.trajectory.aMax = positive(a, o);
             else if (o == "--horizon")
-                settings.replanner.horizon = positive(a, o);
+                settings.replanner.target.horizon = positive(a, o);
             else if (o == "--planning-time")
-                settings.replanner.planningTime = positive(a, o);
+                settings.replanner.gen.planningTime = positive(a, o);
             else if (o == "--smoothing-time")
-                settings.replanner.smoothingTime = positive(a, o, true);
+                settings.replanner.gen.smoothingTime = positive(a, o, true);
             else if (o == "--instances")
-                settings.replanner.instances = static_cast<unsigned>(positive(a, o));
+                settings.replanner.gen.instances = static_cast<unsigned>(positive(a, o));
             else if (o == "--time-constant")
                 settings.timeConstant = positive(a, o);
             else if (o == "--max-time")

@@ -14,9 +14,9 @@
 #include <ompl_mav/environment/WorldGenerators.h>
 #include <ompl_mav/planners/ClearanceObjective.h>
 #include <ompl_mav/planners/MultiRRTstar.h>
-#include <ompl_mav/replanning/SvgWriter.h>
 #include <ompl_mav/smoothing/ILQRSmoother.h>
 #include <ompl_mav/trajectory/BSplineTrajectory.h>
+#include <ompl_mav/visualization/SvgWriter.h>
 
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>

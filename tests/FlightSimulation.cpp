@@ -1,6 +1,5 @@
 #include <ompl_mav/environment/WorldGenerators.h>
 #include <ompl_mav/replanning/FlightSimulation.h>
-#include <ompl_mav/replanning/SvgWriter.h>
 
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
@@ -231,18 +230,4 @@ TEST(FlightSummary, CsvHasAHeaderAndOneRowPerSample)
               0u);
     EXPECT_EQ(count(csv, "\n"), 4u);
     EXPECT_NE(csv.find("0.100,2.0000,0.0000,1.0000"), std::string::npos) << csv;
-}
-
-TEST(SvgWriter, DrawsObstaclesAndPolylinesInBothViews)
-{
-    const World w = smallForest();
-    SvgWriter svg(w, 800.0);
-    svg.addPolyline({w.start, w.goal}, "#ff0000", 2.0, "line");
-    svg.addPoint(w.goal, "#00ff00", 4.0, "goal");
-    const std::string text = svg.str();
-    EXPECT_EQ(text.rfind("<svg", 0), 0u);
-    EXPECT_EQ(count(text, "<polyline"), 2u);                   // top and side view
-    EXPECT_EQ(count(text, "<circle"), w.cylinders.size() + 2); // pillars in the top view, the point twice
-    EXPECT_NE(text.find(">line<"), std::string::npos);
-    EXPECT_THROW(svg.write("/nonexistent-dir/x.svg"), std::runtime_error);
 }

@@ -1,4 +1,4 @@
-#include <ompl_mav/collision/InstanceMapClearance.h>
+#include <ompl_mav/collision/MapValidityChecker.h>
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 #include <ompl_mav/collision/SpaceSetup.h>
 #include <ompl_mav/environment/InstanceMap.h>
@@ -405,14 +405,14 @@ ompl::geometric::PathGeometric makePath(const ompl::base::SpaceInformationPtr& s
 }
 
 // With every obstacle in range, the adapter's clearance equals the FCL checker's exact sphere clearance.
-TEST(InstanceMapClearance, MatchesTheValidityCheckersClearance)
+TEST(MapValidityChecker, MatchesTheValidityCheckersClearance)
 {
     const ompl_mav::World w = twoBoxWorld();
     const double radius = 0.3;
     const auto si = ompl_mav::makeSpaceInformation(w, radius);
     auto map = std::make_shared<InstanceMap>();
     map->update(*w.tree, Eigen::Vector3d(3, 3, 2), 6.0);
-    ompl_mav::InstanceMapClearance adapter(si, map, radius, si->getStateValidityChecker());
+    ompl_mav::MapValidityChecker adapter(si, map, radius, si->getStateValidityChecker());
     const auto& checker = *si->getStateValidityChecker();
 
     ompl::base::ScopedState<> s(si);
@@ -432,7 +432,7 @@ TEST(InstanceMapClearance, MatchesTheValidityCheckersClearance)
         ASSERT_EQ(adapter.isValid(s.get()), checker.isValid(s.get()));
     }
     // Without a collision checker, validity is bounds plus positive clearance.
-    ompl_mav::InstanceMapClearance alone(si, map, radius);
+    ompl_mav::MapValidityChecker alone(si, map, radius);
     s[0] = 1.5;
     s[1] = 2.5;
     s[2] = 1.0;
@@ -443,14 +443,14 @@ TEST(InstanceMapClearance, MatchesTheValidityCheckersClearance)
     EXPECT_FALSE(alone.isValid(s.get())); // out of bounds
 }
 
-TEST(InstanceMapClearance, MinimumAlongPathIsSampledAtFiveCentimetres)
+TEST(MapValidityChecker, MinimumAlongPathIsSampledAtFiveCentimetres)
 {
     const ompl_mav::World w = twoBoxWorld();
     const double radius = 0.2;
     const auto si = ompl_mav::makeSpaceInformation(w, radius);
     auto map = std::make_shared<InstanceMap>();
     map->update(*w.tree, Eigen::Vector3d(3, 3, 2), 6.0);
-    ompl_mav::InstanceMapClearance adapter(si, map, radius);
+    ompl_mav::MapValidityChecker adapter(si, map, radius);
 
     // A straight pass beside the first box's face x = 2 at 0.8 m, then a leg into the open.
     const auto pass = makePath(
@@ -467,7 +467,7 @@ TEST(InstanceMapClearance, MinimumAlongPathIsSampledAtFiveCentimetres)
     EXPECT_GE(sampled, dense - 1e-12);
     EXPECT_LE(sampled, dense + 0.025 + 1e-9);
     EXPECT_LE(adapter.minimumClearance(diagonal, 0.001), dense + 1e-3);
-    EXPECT_THROW(adapter.minimumClearance(diagonal, 0.0), ompl::Exception);
+    EXPECT_THROW(adapter.minimumClearance(diagonal, 0.0), std::invalid_argument);
     EXPECT_EQ(adapter.minimumClearance(ompl::geometric::PathGeometric(si)),
               std::numeric_limits<double>::infinity());
 }

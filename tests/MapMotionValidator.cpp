@@ -1,7 +1,7 @@
 // MapMotionValidator (sphere tracing against the Replanner's map) against a brute-force sweep of the
 // segment, on an analytic obstacle distance: spheres, whose exact distance is known in closed form.
-#include <ompl_mav/replanning/MapMotionValidator.h>
-#include <ompl_mav/replanning/MapValidityChecker.h>
+#include <ompl_mav/collision/MapMotionValidator.h>
+#include <ompl_mav/collision/MapValidityChecker.h>
 
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
@@ -129,7 +129,7 @@ TEST(MapMotionValidator, AgreesWithABruteForceSweepOnRandomSegments)
             EXPECT_TRUE(s.si->isValid(last)) << "trial " << trial;
             EXPECT_GE(lastValid.second, 0.0);
             EXPECT_LT(lastValid.second, std::min(firstHit, 1.0));
-            const Eigen::Vector3d q = MapValidityChecker::position(last);
+            const Eigen::Vector3d q = s.checker->position(last);
             EXPECT_LT((q - (pa + lastValid.second * (pb - pa))).norm(), 1e-9);
         }
     }
@@ -150,7 +150,7 @@ TEST(MapMotionValidator, StopsWithinTwoStepsOfAWallAndRejectsLeavingTheBounds)
     set(b, Eigen::Vector3d(9, 5, 5));
     std::pair<ob::State*, double> lastValid(last, 0.0);
     EXPECT_FALSE(s.si->getMotionValidator()->checkMotion(a, b, lastValid));
-    const double x = MapValidityChecker::position(last).x();
+    const double x = s.checker->position(last).x();
     EXPECT_LT(x, 3.7);
     EXPECT_GE(x, 3.7 - 2 * kMinStep - 1e-9);
     set(b, Eigen::Vector3d(3.65, 5, 5));
@@ -195,7 +195,7 @@ TEST(MapMotionValidator, TheSlopeLimitRejectsSteeperMotionsOutsideTheVerticalCol
         {
             // nothing of a steep motion is valid: the last valid state is its start
             EXPECT_EQ(lastValid.second, 0.0);
-            EXPECT_LT((MapValidityChecker::position(last) - pa).norm(), 1e-12);
+            EXPECT_LT((s.checker->position(last) - pa).norm(), 1e-12);
         }
     }
     EXPECT_GT(steep, 100);

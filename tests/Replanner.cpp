@@ -25,11 +25,11 @@ ReplannerSettings smallWorld()
     ReplannerSettings s;
     s.lower = Eigen::Vector3d(0.0, -3.0, 0.0);
     s.upper = Eigen::Vector3d(10.0, 3.0, 3.0);
-    s.horizon = 12.0;
+    s.target.horizon = 12.0;
     s.trajectory.vMax = 1.0;
     s.trajectory.aMax = 1.5;
     // The constructed trees hold occupied voxels only (no observed free space): no unseen-space check.
-    s.unseenLookahead = 0.0;
+    s.monitor.unseenLookahead = 0.0;
     return s;
 }
 
@@ -296,7 +296,7 @@ TEST_F(ReplannerTest, NoPathGoesGenGenThenGenWait)
 TEST_F(ReplannerTest, HorizonEndNearGoesExecGen)
 {
     ReplannerSettings s = smallWorld();
-    s.horizon = 3.0;
+    s.target.horizon = 3.0;
     s.replanDistance = 1.5;
     Replanner r(s);
     r.onOdometry(0.0, at({1.0, 0.0, 1.0}));
@@ -306,7 +306,7 @@ TEST_F(ReplannerTest, HorizonEndNearGoesExecGen)
     ASSERT_EQ(r.state(), ReplannerState::Exec);
     // The first trajectory ends on the horizon, short of the goal.
     const Eigen::Vector3d end = r.desired(1e3).odometry.position;
-    EXPECT_LE((end - Eigen::Vector3d(1.0, 0.0, 1.0)).norm(), s.horizon + 1e-6);
+    EXPECT_LE((end - Eigen::Vector3d(1.0, 0.0, 1.0)).norm(), s.target.horizon + 1e-6);
     EXPECT_GT((end - Eigen::Vector3d(9.0, 0.0, 1.0)).norm(), 4.0);
     fly(r, tree, 0.0, 30.0);
     bool sawHorizon = false;
@@ -324,7 +324,7 @@ TEST_F(ReplannerTest, HorizonEndNearGoesExecGen)
 TEST(ReplannerSettings, BadSettingsAreRefusedByName)
 {
     ReplannerSettings s = smallWorld();
-    s.horizon = -1.0;
+    s.target.horizon = -1.0;
     try
     {
         Replanner r(s);
@@ -338,9 +338,9 @@ TEST(ReplannerSettings, BadSettingsAreRefusedByName)
     s.upper.x() = s.lower.x();
     EXPECT_THROW(Replanner{s}, std::invalid_argument);
     s = smallWorld();
-    s.objective = "safest";
+    s.gen.objective = "safest";
     EXPECT_THROW(Replanner{s}, std::invalid_argument);
-    s.objective = "clearance";
+    s.gen.objective = "clearance";
     s.safetyClearance = 0.0;
     EXPECT_THROW(Replanner{s}, std::invalid_argument);
 }
@@ -355,7 +355,7 @@ TEST_F(ReplannerTest, TheClearanceObjectiveKeepsItsMarginFromABoxBesideTheWay)
     for (int k = 0; k < 2; ++k)
     {
         ReplannerSettings s = smallWorld();
-        s.objective = k == 0 ? "length" : "clearance";
+        s.gen.objective = k == 0 ? "length" : "clearance";
         Replanner r(s);
         r.onOdometry(0.0, at({1.0, 0.4, 1.0}));
         r.onMap(0.0, tree);
@@ -481,7 +481,7 @@ TEST_F(ReplannerTest, RetriesWithoutANewScanContinueTheSearchWithinOneBudget)
         EXPECT_TRUE(cycles[k].resumed) << "cycle " << k;
     // a continued search gets one budget (plus scheduling slack), not the (k + 1) of a fresh retry
     for (std::size_t k = 1; k < cycles.size(); ++k)
-        EXPECT_LT(cycles[k].plan, s.planningTime + 0.1) << "cycle " << k;
+        EXPECT_LT(cycles[k].plan, s.gen.planningTime + 0.1) << "cycle " << k;
 }
 
 namespace
@@ -576,7 +576,7 @@ TEST_F(ReplannerTest, WithTheCpuClockAPlanningCycleChargesItsCpuTimeAndUsesItsCp
     // that is planningTime of CPU, charged as the latency, and no more than the wall time it took.
     ReplannerSettings s = smallWorld();
     s.clock = LatencyClock::ThreadCpu;
-    s.budgetWallFactor = 1000.0; // no wall cap, however loaded the machine
+    s.gen.budgetWallFactor = 1000.0; // no wall cap, however loaded the machine
     s.retryBudget = 0;
     addBox(tree, {5.0, -3.0, 0.0}, {5.2, 3.0, 3.0});
     Replanner r(s);
@@ -587,8 +587,8 @@ TEST_F(ReplannerTest, WithTheCpuClockAPlanningCycleChargesItsCpuTimeAndUsesItsCp
     ASSERT_EQ(r.genCycles().size(), 1u);
     const GenCycleTiming& c = r.genCycles()[0];
     EXPECT_FALSE(c.success);
-    EXPECT_GE(c.plan, s.planningTime);
-    EXPECT_LT(c.plan, s.planningTime + 0.02);
+    EXPECT_GE(c.plan, s.gen.planningTime);
+    EXPECT_LT(c.plan, s.gen.planningTime + 0.02);
     EXPECT_GE(latency, c.total);
     EXPECT_LE(c.total, c.wall + 1e-3);
 }
@@ -656,7 +656,7 @@ TEST_F(ReplannerTest, FlyingWhereTheCameraDoesNotLookBrakesAndReplans)
          {std::tuple{1.0, kHalfPi, true}, std::tuple{0.0, kHalfPi, false}, std::tuple{1.0, 0.0, false}})
     {
         ReplannerSettings s = smallWorld();
-        s.unseenLookahead = lookahead;
+        s.monitor.unseenLookahead = lookahead;
         s.alignTimeout = 0.0;
         Replanner r(s);
         RegulatorOdometry o;
@@ -725,8 +725,8 @@ TEST_F(ReplannerTest, DescendingStraightDownDoesNotBrakeForUnobservedSpace)
     for (const bool vertical : {false, true})
     {
         ReplannerSettings s = smallWorld();
-        s.unseenLookahead = 1.0;
-        s.unseenVertical = vertical;
+        s.monitor.unseenLookahead = 1.0;
+        s.observation.vertical = vertical;
         Replanner r(s);
         r.onOdometry(0.0, at({1.0, 0.0, 2.5}));
         r.onMap(0.0, tree);
@@ -800,8 +800,8 @@ TEST_F(ReplannerTest, ASteepDescentBeyondTheCameraViewBrakesAndAGentleOneDoesNot
          {std::tuple{false, true, true}, std::tuple{false, false, false}, std::tuple{true, true, false}})
     {
         ReplannerSettings s = smallWorld();
-        s.unseenLookahead = 1.0;
-        s.unseenVertical = vertical;
+        s.monitor.unseenLookahead = 1.0;
+        s.observation.vertical = vertical;
         if (!slopeLimit)
             s.climbFovFraction = 0.0;
         s.alignTimeout = 0.0;
@@ -839,8 +839,8 @@ TEST_F(ReplannerTest, PassingAMappedWallWhoseSideTheCameraDidNotSeeBrakes)
          {std::tuple{1.0, 0.5, true}, std::tuple{0.0, 0.5, false}, std::tuple{1.0, 0.0, false}})
     {
         ReplannerSettings s = smallWorld();
-        s.unseenLookahead = 1.0;
-        s.unseenGap = gap;
+        s.monitor.unseenLookahead = 1.0;
+        s.observation.gap = gap;
         s.alignTimeout = 0.0;
         Replanner r(s);
         RegulatorOdometry o;

@@ -179,10 +179,7 @@ FlightResult FlightSimulation::run(const std::function<void(const FlightStatus&)
     ReplannerSettings replannerSettings = s.replanner;
     if (s.compensateLag)
         replannerSettings.stopTime = s.timeConstant;
-    replannerSettings.cameraHorizontalFov = s.camera.horizontalFov;
-    replannerSettings.cameraVerticalFov = s.camera.verticalFov;
-    replannerSettings.cameraMinRange = s.camera.minRange;
-    replannerSettings.cameraRange = s.camera.maxRange;
+    replannerSettings.camera = s.camera;
     Replanner replanner(replannerSettings);
     PDRegulatorGains gains = s.gains;
     if (s.compensateLag)

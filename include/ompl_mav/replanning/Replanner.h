@@ -1,16 +1,16 @@
 #pragma once
 
+#include <ompl_mav/environment/DepthCamera.h>
+#include <ompl_mav/replanning/GenPipeline.h>
+#include <ompl_mav/replanning/HorizonTargetSearch.h>
 #include <ompl_mav/replanning/LatencyClock.h>
+#include <ompl_mav/replanning/ObservationHistory.h>
 #include <ompl_mav/replanning/PDRegulator.h>
+#include <ompl_mav/replanning/TrajectoryMonitor.h>
 #include <ompl_mav/trajectory/BSplineTrajectory.h>
-
-#include <ompl/base/OptimizationObjective.h>
-#include <ompl/base/SpaceInformation.h>
 
 #include <Eigen/Core>
 
-#include <array>
-#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,9 +23,6 @@ class OcTree;
 namespace ompl_mav
 {
 class InstanceMap;
-class MapValidityChecker;
-class MultiRRTstar;
-class ILQRSmoother;
 
 /** The three states of the paper's Fig. 2. */
 enum class ReplannerState
@@ -36,7 +33,7 @@ enum class ReplannerState
 };
 const char* toString(ReplannerState state);
 
-/** Settings of the Replanner; lengths in m, times in s. */
+/** Settings of the Replanner; lengths in m, times in s. The parts' own settings are in their structs. */
 struct ReplannerSettings
 {
     /** The map's bounds: goals outside are refused, plans stay inside. */
@@ -46,39 +43,25 @@ struct ReplannerSettings
     /** Added to the radius for planning (hard: a plan never comes closer than radius + margin). */
     double planningMargin{0.15};
     /** MultiRRTstar's safety_clearance beyond radius + margin (soft: the safest path is taken if none
-     *  keeps it). */
+     *  keeps it), and the clearance a horizon target must have. */
     double safetyClearance{0.25};
-    /** What MultiRRTstar's instances optimise: "length" (default; the flights of docs/flight.md) or
-     *  "clearance" (ClearanceObjective over the instance map, band safetyClearance beyond the planning
-     *  radius, weight clearanceWeight). */
-    std::string objective{"length"};
-    double clearanceWeight{10.0};
-    /** The planning horizon: a goal farther away is replaced by the freest point on rings around the
-     *  horizon point towards it (the authors' rule; AdaptiveRRTstar then plans an exact path to it). */
-    double horizon{6.0};
-    /** InstanceMap range around the vehicle; <= 0 means horizon + 2 m. */
-    double mapRange{0.0};
-    /** The clock of the budgets below and of the planning latency step() returns (see LatencyClock):
+    /** The clock of the planning budgets and of the planning latency step() returns (see LatencyClock):
      *  ThreadCpu (default) makes a budget so many CPU seconds of each planning thread and the latency the
      *  CPU time of the calling thread, independent of other load on the machine; Wall uses wall time. */
     LatencyClock clock{LatencyClock::ThreadCpu};
-    /** Whatever the clock, a budgeted stage stops after budgetWallFactor * budget + 0.5 s of wall time
-     *  (a guard against a thread starved by other load; it makes a ThreadCpu flight load-dependent only
-     *  when the machine gives the planner less than about 1 / budgetWallFactor of a core). */
-    double budgetWallFactor{30.0};
-    /** MultiRRTstar instances (0 = one per hardware thread) and budget (s, on `clock`) of one solve. A
-     *  retry continues the search (same start, target and map) with one more budget, or else the k-th
-     *  retry starts afresh with (k + 1) budgets. */
-    unsigned instances{2};
-    /** ParallelPlan's share_cost_bound (instances reject samples outside the informed ellipsoid of the
-     *  best cost any instance found). Off: the Replanner wants diverse candidates for its safe selection,
-     *  and 100-seed forest flights with it on reached the goal less often (see docs/flight.md). */
-    bool shareCostBound{false};
-    double planningTime{0.03};
-    /** Budget (s, on `clock`) of the iLQR smoothing of one path; 0 turns smoothing off. */
-    double smoothingTime{0.03};
-    /** An approximate path (not reaching the target) is used only if it ends this much closer to it. */
-    double minProgress{0.5};
+    /** The depth camera (x forward along the yaw, level): its fields of view and depth range are what the
+     *  ObservationHistory counts as seen; the defaults are DepthCameraSettings' (a D435). */
+    DepthCameraSettings camera{};
+    /** The plan -> smooth -> fit pipeline (planner, budgets, objective). */
+    GenPipelineSettings gen{};
+    /** The planning horizon and the ranking of horizon targets. */
+    HorizonTargetSettings target{};
+    /** Which depth scans count as what the camera has seen. */
+    ObservationSettings observation{};
+    /** The Exec check's look-ahead into unobserved space. */
+    TrajectoryMonitorSettings monitor{};
+    /** InstanceMap range around the vehicle; <= 0 means target.horizon + 2 m. */
+    double mapRange{0.0};
     /** Gen -> Gen retries before Gen -> Wait. */
     unsigned retryBudget{4};
     /** Exec -> Gen when the trajectory ends short of the goal and less than this path length is left. */
@@ -98,41 +81,12 @@ struct ReplannerSettings
     /** When the remaining trajectory collides closer than this (along the trajectory), the vehicle holds
      *  position while it replans instead of flying on. */
     double brakeDistance{2.0};
-    /** The Exec check also counts as a collision a trajectory sample within this length (m) ahead that
-     *  none of the last observedScans depth scans saw (outside each one's field of view, or behind an
-     *  occupied voxel on the line of sight): planning treats unknown space as free, but the vehicle
-     *  brakes rather than fly into space its camera has not seen (e.g. climbing beyond the camera's
-     *  vertical field of view, or turning faster than the yaw follows). 0 turns the check off. */
-    double unseenLookahead{1.0};
-    unsigned observedScans{18};
-    /** Within unseenLookahead, a sample whose sphere comes within unseenGap (m) of the map must also
-     *  have the gap seen: the points of its sphere towards the nearest mapped voxel (and 45 deg either
-     *  side, horizontally) must each have been observed, or the sample counts as unobserved. The centre
-     *  alone being seen does not show that the obstacle ends where the map does: flights passed pillars
-     *  on sides the camera never faced (the map held only the far face, 0.2-0.4 m away) and collided.
-     *  0 turns this off. */
-    double unseenGap{0.3};
-    /** Whether "seen" also requires the camera's vertical field of view (with planned motions kept
-     *  within it by climbFovFraction; the vehicle's own column, horizontal distance below its radius,
-     *  counts as seen either way). Off, a point above or below the camera's view counted as seen, and
-     *  flights collided with the unseen parts of pillars above or below where they had been seen. */
-    bool unseenVertical{true};
     /** Planned motions climb or descend at most at this fraction of the camera's vertical half field of
-     *  view (slope tan(fraction * cameraVerticalFov / 2): 0.8 of 29 deg is 0.43 m per m), except straight
+     *  view (slope tan(fraction * camera.verticalFov / 2): 0.8 of 29 deg is 0.43 m per m), except straight
      *  up or down within the vehicle's own column (MapMotionValidator::setMaxSlope); horizon targets
      *  steeper than that from the start are skipped. 0 = no limit. The camera looks level, so a steeper
      *  path flies into space it never saw. */
     double climbFovFraction{0.8};
-    /** The depth camera (x forward along the yaw, level): full fields of view (rad) and depth range (m);
-     *  the defaults are DepthCameraSettings' (a D435). */
-    double cameraHorizontalFov{85.2 * 3.14159265358979323846 / 180.0};
-    double cameraVerticalFov{58.0 * 3.14159265358979323846 / 180.0};
-    double cameraMinRange{0.2};
-    double cameraRange{4.5};
-    /** Horizon targets: a ring point's score is its clearance (capped at 1 m) minus levelWeight times its
-     *  height above or below the horizon point (the camera sees only +-29 deg vertically, so climbing
-     *  flies into unseen space). */
-    double levelWeight{1.0};
     /** Holding position means stopping where the vehicle comes to rest: p + v * stopTime (s), the
      *  stopping distance of a velocity loop with that first-order lag, or as far towards it as the map
      *  leaves radius + planningMargin. Holding the current position instead overshoots and flies back. */
@@ -163,7 +117,7 @@ struct GenCycleTiming
 {
     double time{0.0};       ///< caller's clock when the cycle ran (s)
     double mapUpdate{0.0};  ///< InstanceMap update around the vehicle
-    double plan{0.0};       ///< MultiRRTstar solve + safe selection
+    double plan{0.0};       ///< horizon target search + MultiRRTstar solve + safe selection
     double smooth{0.0};     ///< ILQRSmoother
     double trajectory{0.0}; ///< BSplineTrajectory fit (and re-selection after a failed fit)
     double total{0.0};      ///< the whole cycle
@@ -183,21 +137,24 @@ struct DesiredState
 /**
  * The replanner of the paper's Fig. 2: a Wait/Gen/Exec state machine that turns odometry, depth-built maps
  * and a goal into the trajectory the PD regulator tracks. Every transition is logged with its time and
- * reason.
+ * reason. Its parts: the InstanceMap around the vehicle, an ObservationHistory (what the camera has seen),
+ * a HorizonTargetSearch (where to plan to), a GenPipeline (plan -> smooth -> fit) and a TrajectoryMonitor
+ * (the Exec check); the Replanner holds the state and the trajectories.
  *
  * - Wait: no goal, or the sensor stream was interrupted. Wait -> Gen when a goal inside the map and not
- *   occupied is held and the sensors are live (after a failed Gen once waitRetryPeriod has passed; after
- *   a sensor stop as soon as depth and odometry are live again). A goal outside the bounds or inside a mapped
- * obstacle is refused (logged as Wait -> Wait).
- * - Gen: one planning cycle per step(): InstanceMap update around the vehicle -> MultiRRTstar to the goal,
- *   or to the freest point on the horizon towards it (from the point of the current trajectory joinLatency
- * ahead, or from the vehicle at rest) -> safe selection -> ILQRSmoother -> BSplineTrajectory joined C^2 to
- * the trajectory being flown; when the smoothed path or its trajectory is unusable the selected path is
- * rejected (ParallelPlan::rejectSelected) and the next candidate is tried. Gen -> Exec on success, Gen -> Gen
- * on failure up to retryBudget, Gen -> Wait when no path can be found.
- * - Exec: after each new map, the remaining trajectory is checked against it: Exec -> Gen when it collides
- *   or when the horizon end is near (less than replanDistance left and the goal not at its end);
- *   Exec -> Wait when the sensors stop or at the goal.
+ *   occupied is held and the sensors are live (after a failed Gen once waitRetryPeriod has passed; after a
+ *   sensor stop as soon as depth and odometry are live again). A goal outside the bounds or inside a
+ *   mapped obstacle is refused (logged as Wait -> Wait).
+ * - Gen: one planning cycle per step(): InstanceMap update around the vehicle -> the start (the point of
+ *   the current trajectory joinLatency ahead, or the vehicle at rest; a start outside the planning bounds
+ *   or too near the map first moves the vehicle) -> the target (the goal, or the horizon target towards
+ *   it) -> GenPipeline, the trajectory joined C^2 to the one being flown. Gen -> Exec on success, Gen ->
+ *   Gen on failure up to retryBudget (braking first when the trajectory being flown collides ahead),
+ *   Gen -> Wait when no path can be found.
+ * - Exec: after each new map, the remaining trajectory is checked (TrajectoryMonitor): Exec -> Gen when it
+ *   is obstructed (braking when that is nearer than brakeDistance) or when the horizon end is near (less
+ *   than replanDistance left and the goal not at its end); Exec -> Wait when the sensors stop or at the
+ *   goal.
  *
  * The caller drives it with onOdometry(), onMap() and step() on one thread, and reads desired(t) for the
  * regulator; times are the caller's (simulated) clock in s, durations are measured on settings.clock
@@ -243,6 +200,7 @@ public:
     const Eigen::Vector3d& goal() const { return goal_; }
     /** Successful Gen cycles (trajectories produced); replans are those after the first. */
     unsigned plans() const { return plans_; }
+    /** The settings, with mapRange resolved. */
     const ReplannerSettings& settings() const { return settings_; }
     /** The InstanceMap the planner sees. */
     const InstanceMap& instanceMap() const { return *map_; }
@@ -261,60 +219,65 @@ private:
         double radius{0.0}; ///< the checker radius (m) it was planned with
         bool aligned{true}; ///< false: starts from rest and waits until the camera faces its way out
     };
+    /** Where a Gen cycle's trajectory starts. */
+    struct GenStart
+    {
+        Eigen::Vector3d start{Eigen::Vector3d::Zero()};     ///< the join point, or where the vehicle rests
+        Eigen::Vector3d planStart{Eigen::Vector3d::Zero()}; ///< the lead point the search starts from
+        Eigen::Vector3d v0{Eigen::Vector3d::Zero()};
+        Eigen::Vector3d a0{Eigen::Vector3d::Zero()};
+        double startTime{0.0}; ///< caller's time of `start`
+        bool joined{false};    ///< joined to the trajectory being flown
+        double radius{0.0};    ///< the checker radius for the cycle (m)
+    };
 
+    /** The settings checked (std::invalid_argument naming a bad one), mapRange resolved. */
+    static ReplannerSettings resolved(const ReplannerSettings& s);
     void transition(double time, ReplannerState to, const std::string& reason);
-    /** Stops after `budget` s on settings_.clock, each of `threads` planning threads counted on its own. */
-    ompl::base::PlannerTerminationCondition budgetCondition(double budget, unsigned threads) const;
-    /** The steepest |dz| / |dxy| of the trajectory's 0.5 s chords that move beyond the own column, and the
-     *  largest a fitted trajectory should have (most of the camera's vertical half field of view). */
-    double steepestChord(const BSplineTrajectory& traj) const;
-    double maxTrajectorySlope() const;
-    /** The objective of a new planning problem (settings' objective, at the checker's current radius). */
-    ompl::base::OptimizationObjectivePtr planningObjective() const;
     /** The yaw (rad) a trajectory leaves its start along. */
     double heading(const Flown& f) const;
-    void updateMap(double time);
-    /** One Gen cycle; returns whether a trajectory was produced; `why` says why not. */
-    bool generate(double time, std::string& why);
-    /** Distance (m) along the remaining trajectory to its first sample in collision (or, within
-     *  unseenLookahead, in unobserved space: aheadUnseen_ says which), or +inf. */
-    double collisionAhead(double time) const;
+    void updateMap();
     bool sensorsLive(double time) const;
-    /** The goal when it is within the horizon (towardsGoal true), else the planning target on it. */
-    Eigen::Vector3d planningTarget(const Eigen::Vector3d& start, bool& towardsGoal) const;
     bool goalOccupied() const;
     const Flown* flownAt(double time) const;
+
+    /** step()'s work before the states: a pending trajectory taking effect, a trajectory from rest held
+     *  at its start while the vehicle turns to it. */
+    void adoptPending(double time);
+    /** The states; stepWait() returns whether it entered Gen (Gen then runs in the same step). */
+    bool stepWait(double time);
+    void stepGen(double time);
+    void stepExec(double time);
+    /** Gen or Exec -> Wait because the sensors stopped, braking. */
+    void stopForSensors(double time, const std::string& reason);
+    /** Exec: the check of the remaining trajectory after a new map; true when it left Exec. */
+    bool checkAhead(double time);
+    /** Braking: holds where the vehicle comes to rest (see stopTime). */
     void hold(double time);
+    /** Holds at `position` (a point the vehicle moves to before it plans). */
+    void holdAt(const Eigen::Vector3d& position);
+
+    /** One Gen cycle; returns whether a trajectory was produced; `why` says why not. */
+    bool generate(double time, std::string& why);
+    /** The start of a Gen cycle; false (why set, the vehicle possibly moved) when it cannot plan yet. */
+    bool genStart(double time, GenStart& g, std::string& why);
+    /** genStart()'s checks of a start against the planning bounds and the map (moving the vehicle away
+     *  first, or planning with a smaller radius). */
+    bool startUsable(double time, GenStart& g, std::string& why);
+    /** Makes a produced trajectory pending (effective after the cycle's latency). */
+    void producePending(double time, double elapsed, const GenStart& g, const GenResult& result);
+    /** The first obstruction of the trajectory flown at `time` (TrajectoryMonitor), or none. */
+    Obstruction obstructionAhead(double time) const;
     /** A point straight away from the map's nearest voxel to `from` (at most 0.6 m), where the distance
      *  to the map has grown to radius + margin + 5 cm, or as far as it kept growing; false if none. */
     bool escapePoint(const Eigen::Vector3d& from, Eigen::Vector3d& escape) const;
-    /** Whether p lies in the planning space's bounds (the map's, shrunk by the radius), and p moved just
-     *  inside them (1 cm). */
-    bool inPlanningBounds(const Eigen::Vector3d& p) const;
-    Eigen::Vector3d intoPlanningBounds(const Eigen::Vector3d& p) const;
-    /** Whether one of the recent scans saw p (in its field of view, nothing occupied in between). */
-    bool observed(const Eigen::Vector3d& p) const;
-    /** Whether the gap between the sphere at p and the map is observed (see unseenGap); `where` is set to
-     *  the first unobserved point. */
-    bool gapObserved(const Eigen::Vector3d& p, Eigen::Vector3d& where) const;
-    struct ScanPose
-    {
-        Eigen::Vector3d origin{Eigen::Vector3d::Zero()};
-        double yaw{0.0};
-    };
-    std::array<ScanPose, 64> scans_{};
-    std::size_t scanNext_{0};
-    std::size_t scanCount_{0};
 
     ReplannerSettings settings_;
     std::shared_ptr<InstanceMap> map_;
-    Eigen::Vector3d planLower_{Eigen::Vector3d::Zero()}; ///< the planning space's bounds (m)
-    Eigen::Vector3d planUpper_{Eigen::Vector3d::Zero()};
-    ompl::base::SpaceInformationPtr si_;
-    std::shared_ptr<MapValidityChecker> checker_;
-    double maxSlope_{0.0}; ///< of planned motions (0: none)
-    std::shared_ptr<MultiRRTstar> planner_;
-    std::unique_ptr<ILQRSmoother> smoother_;
+    ObservationHistory observations_;
+    HorizonTargetSearch targets_;
+    GenPipeline pipeline_;
+    TrajectoryMonitor monitor_;
 
     ReplannerState state_{ReplannerState::Wait};
     std::vector<ReplannerTransition> transitions_;
@@ -341,17 +304,9 @@ private:
     Flown pending_;
     bool hasPending_{false};
     bool holding_{true};
+    bool holdSet_{false};
     Eigen::Vector3d holdPosition_{Eigen::Vector3d::Zero()};
     double holdYaw_{0.0};
-    /** The last Gen cycle's planning problem, and whether the planner found nothing for it. */
-    Eigen::Vector3d lastPlanStart_{Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN())};
-    Eigen::Vector3d lastTarget_{Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN())};
-    double lastRadius_{0.0};
-    bool plannerFailed_{false};
-    bool holdSet_{false};
-    mutable bool aheadUnseen_{false}; ///< the last collisionAhead() stopped at unobserved space
-    mutable bool aheadGap_{false};    ///< ... in the gap between the trajectory's sphere and the map
-    mutable Eigen::Vector3d aheadPoint_{Eigen::Vector3d::Zero()}; ///< where it stopped (m)
 };
 
 } // namespace ompl_mav

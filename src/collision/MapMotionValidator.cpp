@@ -1,6 +1,7 @@
+#include <ompl_mav/collision/MapMotionValidator.h>
+#include <ompl_mav/collision/MapValidityChecker.h>
 #include <ompl_mav/collision/SphereTracing.h>
-#include <ompl_mav/replanning/MapMotionValidator.h>
-#include <ompl_mav/replanning/MapValidityChecker.h>
+#include <ompl_mav/util/Arguments.h>
 
 #include <ompl/base/SpaceInformation.h>
 
@@ -18,15 +19,13 @@ MapMotionValidator::MapMotionValidator(const ompl::base::SpaceInformationPtr& si
     if (!checker_)
         throw std::invalid_argument("MapMotionValidator: null validity checker");
     if (!(minStep > 0.0))
-        throw std::invalid_argument("MapMotionValidator: minStep must be > 0, got " +
-                                    std::to_string(minStep));
+        args::fail("MapMotionValidator", "minStep", "> 0", minStep);
 }
 
 void MapMotionValidator::setMaxSlope(double slope, double column)
 {
-    if (!(slope >= 0.0) || !std::isfinite(slope) || !(column >= 0.0) || !std::isfinite(column))
-        throw std::invalid_argument("MapMotionValidator: slope and column must be finite and >= 0, got " +
-                                    std::to_string(slope) + " and " + std::to_string(column));
+    args::requireNonNegative("MapMotionValidator::setMaxSlope", "slope", slope);
+    args::requireNonNegative("MapMotionValidator::setMaxSlope", "column", column);
     maxSlope_ = slope;
     column_ = column;
 }
@@ -42,12 +41,12 @@ bool MapMotionValidator::slopeValid(const Eigen::Vector3d& p1, const Eigen::Vect
 
 double MapMotionValidator::freeFraction(const ompl::base::State* s1, const ompl::base::State* s2) const
 {
-    if (!slopeValid(MapValidityChecker::position(s1), MapValidityChecker::position(s2)))
+    if (!slopeValid(checker_->position(s1), checker_->position(s2)))
         return 0.0;
     // The InstanceMap's distance is exact: it is its own lower bound.
     const auto clearance = [this](const Eigen::Vector3d& p) { return checker_->clearance(p); };
-    return sphereTraceFreeFraction(MapValidityChecker::position(s1), MapValidityChecker::position(s2),
-                                   minStep_, clearance, clearance);
+    return sphereTraceFreeFraction(checker_->position(s1), checker_->position(s2), minStep_, clearance,
+                                   clearance);
 }
 
 bool MapMotionValidator::checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const

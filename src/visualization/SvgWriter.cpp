@@ -1,4 +1,4 @@
-#include <ompl_mav/replanning/SvgWriter.h>
+#include <ompl_mav/visualization/SvgWriter.h>
 
 #include <octomap/OcTree.h>
 
