@@ -1,4 +1,5 @@
 #include <ompl_mav/replanning/PDRegulator.h>
+#include <ompl_mav/util/Arguments.h>
 
 #include <gtest/gtest.h>
 
@@ -9,7 +10,6 @@ using namespace ompl_mav;
 
 namespace
 {
-constexpr double kPi = 3.14159265358979323846;
 
 /** Closed loop of the regulator (no feed-forward: a set-point step) and a vehicle whose velocity follows the
  *  command with a first-order lag tau (tau = 0: the velocity is the command), integrated with a small step.

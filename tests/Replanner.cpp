@@ -1,5 +1,6 @@
 #include <ompl_mav/environment/InstanceMap.h>
 #include <ompl_mav/replanning/Replanner.h>
+#include <ompl_mav/util/Arguments.h>
 
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
@@ -388,7 +389,7 @@ TEST_F(ReplannerTest, FromRestTheVehicleFirstTurnsToFaceItsWayOut)
     Replanner r(s);
     const Eigen::Vector3d start(1.0, 0.0, 1.0);
     RegulatorOdometry o = at(start);
-    o.yaw = 3.14159265358979323846;
+    o.yaw = kPi;
     double t = 0.0;
     r.onOdometry(t, o);
     r.onMap(t, tree);
@@ -439,7 +440,7 @@ TEST_F(ReplannerTest, FromRestTheVehicleFirstTurnsToFaceItsWayOut)
     quick.alignTimeout = 0.5;
     Replanner q(quick);
     o = at(start);
-    o.yaw = 3.14159265358979323846;
+    o.yaw = kPi;
     t = 0.0;
     q.onOdometry(t, o);
     q.onMap(t, tree);
@@ -651,7 +652,7 @@ TEST_F(ReplannerTest, FlyingWhereTheCameraDoesNotLookBrakesAndReplans)
     // the trajectory ahead is outside every scan's field of view: with the unseen-space check on the Exec
     // check goes to Gen holding position before the vehicle has flown unseenLookahead; without it the
     // flight stays in Exec. Looking along +x, it does not brake.
-    constexpr double kHalfPi = 1.57079632679489661923;
+    constexpr double kHalfPi = 0.5 * kPi;
     for (const auto& [lookahead, yaw, brakes] :
          {std::tuple{1.0, kHalfPi, true}, std::tuple{0.0, kHalfPi, false}, std::tuple{1.0, 0.0, false}})
     {

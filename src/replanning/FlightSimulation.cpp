@@ -2,6 +2,7 @@
 #include <ompl_mav/collision/SpaceSetup.h>
 #include <ompl_mav/environment/InstanceMap.h>
 #include <ompl_mav/replanning/FlightSimulation.h>
+#include <ompl_mav/util/Arguments.h>
 
 #include <ompl/util/RandomNumbers.h>
 
@@ -28,20 +29,6 @@ std::string fmt(const Eigen::Vector3d& p)
     char buf[96];
     std::snprintf(buf, sizeof buf, "(%.3f, %.3f, %.3f)", p.x(), p.y(), p.z());
     return buf;
-}
-
-void requirePositive(double v, const char* name)
-{
-    if (!(v > 0.0) || !std::isfinite(v))
-        throw std::invalid_argument(std::string("FlightSimulation: ") + name +
-                                    " must be finite and > 0, got " + std::to_string(v));
-}
-
-void requireNonNegative(double v, const char* name)
-{
-    if (!(v >= 0.0) || !std::isfinite(v))
-        throw std::invalid_argument(std::string("FlightSimulation: ") + name +
-                                    " must be finite and >= 0, got " + std::to_string(v));
 }
 
 void checkPoint(const World& world, const std::function<double(const Eigen::Vector3d&)>& distance,
@@ -114,18 +101,18 @@ FlightSimulation::FlightSimulation(const World& world, const FlightSettings& set
     : world_(world), settings_(settings)
 {
     const FlightSettings& s = settings_;
-    requirePositive(s.robotRadius, "robotRadius");
-    requirePositive(s.timeConstant, "timeConstant");
-    requirePositive(s.integrationRate, "integrationRate");
-    requirePositive(s.odometryRate, "odometryRate");
-    requirePositive(s.depthRate, "depthRate");
-    requirePositive(s.maxFlightTime, "maxFlightTime");
-    requirePositive(s.recordRate, "recordRate");
-    requirePositive(s.hoverTimeout, "hoverTimeout");
-    requireNonNegative(s.faults.dropoutLength, "dropout length");
-    requireNonNegative(s.faults.dropoutPeriod, "dropout period");
-    requireNonNegative(s.faults.odometryPositionNoise, "odometry position noise");
-    requireNonNegative(s.faults.odometryVelocityNoise, "odometry velocity noise");
+    args::requirePositive("FlightSimulation", "robotRadius", s.robotRadius);
+    args::requirePositive("FlightSimulation", "timeConstant", s.timeConstant);
+    args::requirePositive("FlightSimulation", "integrationRate", s.integrationRate);
+    args::requirePositive("FlightSimulation", "odometryRate", s.odometryRate);
+    args::requirePositive("FlightSimulation", "depthRate", s.depthRate);
+    args::requirePositive("FlightSimulation", "maxFlightTime", s.maxFlightTime);
+    args::requirePositive("FlightSimulation", "recordRate", s.recordRate);
+    args::requirePositive("FlightSimulation", "hoverTimeout", s.hoverTimeout);
+    args::requireNonNegative("FlightSimulation", "dropout length", s.faults.dropoutLength);
+    args::requireNonNegative("FlightSimulation", "dropout period", s.faults.dropoutPeriod);
+    args::requireNonNegative("FlightSimulation", "odometry position noise", s.faults.odometryPositionNoise);
+    args::requireNonNegative("FlightSimulation", "odometry velocity noise", s.faults.odometryVelocityNoise);
     if (s.faults.dropoutLength > 0.0 && s.faults.dropoutPeriod > 0.0 &&
         s.faults.dropoutLength >= s.faults.dropoutPeriod)
         throw std::invalid_argument("FlightSimulation: dropout length must be shorter than its period");
@@ -160,175 +147,247 @@ FlightSettings demoFlightSettings()
     return s;
 }
 
-bool FlightSimulation::inDropout(double t) const
+namespace
 {
-    const FlightFaults& f = settings_.faults;
+/** Whether the sensors are in a drop-out at time t (s). */
+bool inDropout(const FlightFaults& f, double t)
+{
     if (f.dropoutLength <= 0.0 || f.dropoutPeriod <= 0.0 || t < f.dropoutPeriod)
         return false;
     return std::fmod(t, f.dropoutPeriod) < f.dropoutLength;
 }
 
-FlightResult FlightSimulation::run(const std::function<void(const FlightStatus&)>& status)
+ReplannerSettings replannerSettingsOf(const FlightSettings& s)
 {
-    const Clock::time_point wallStart = Clock::now();
-    const FlightSettings& s = settings_;
-    FlightResult result;
-    result.clock = s.replanner.clock;
-    result.minClearance = std::numeric_limits<double>::infinity();
-
-    ReplannerSettings replannerSettings = s.replanner;
+    ReplannerSettings r = s.replanner;
     if (s.compensateLag)
-        replannerSettings.stopTime = s.timeConstant;
-    replannerSettings.camera = s.camera;
-    Replanner replanner(replannerSettings);
+        r.stopTime = s.timeConstant;
+    r.camera = s.camera;
+    return r;
+}
+
+PDRegulatorGains gainsOf(const FlightSettings& s)
+{
     PDRegulatorGains gains = s.gains;
     if (s.compensateLag)
         gains.accelerationLead = s.timeConstant;
-    PDRegulator regulator(gains);
-    DepthCamera camera(s.camera, s.seed);
-    OctoMapMapper mapper(s.mapper);
-    ompl::RNG noise(s.seed + 7919u);
+    return gains;
+}
 
-    const double dt = 1.0 / s.integrationRate;
-    const double lag = 1.0 - std::exp(-dt / s.timeConstant);
-    Eigen::Vector3d p = s.start, v = Eigen::Vector3d::Zero();
-    double yaw = std::atan2(s.goal.y() - s.start.y(), s.goal.x() - s.start.x());
-    double yawRate = 0.0;
-    VelocityCommand cmd;
-    RegulatorOdometry odom;
-    odom.position = p;
-    odom.yaw = yaw;
-    double lastOdometry = -1e300;
-    double nextOdometry = 0.0, nextDepth = 0.0, nextRecord = 0.0, nextStatus = 0.0, busyUntil = 0.0;
-    bool inCollision = false, wasDropped = false;
-    DepthScan scan;
-
-    replanner.setGoal(0.0, s.goal);
-    const auto steps = static_cast<long>(std::ceil(s.maxFlightTime * s.integrationRate));
-    double t = 0.0;
-    // The vehicle now, with `clearance` (m) and the diagnosis columns: the desired position's true
-    // clearance and the vehicle's clearance in the Replanner's map.
-    const auto sample = [&](double clearance)
+/** One flight of FlightSimulation::run(): the loop's state and one function per thing it does in a step. */
+class Flight
+{
+public:
+    Flight(const World& world, const FlightSettings& settings,
+           const std::function<double(const Eigen::Vector3d&)>& distance, bool castIntoTree)
+        : world_(world), s_(settings), distance_(distance), castIntoTree_(castIntoTree),
+          replannerSettings_(replannerSettingsOf(settings)), replanner_(replannerSettings_),
+          regulator_(gainsOf(settings)), camera_(settings.camera, settings.seed), mapper_(settings.mapper),
+          noise_(settings.seed + 7919u), dt_(1.0 / settings.integrationRate),
+          lag_(1.0 - std::exp(-dt_ / settings.timeConstant)), p_(settings.start),
+          yaw_(std::atan2(settings.goal.y() - settings.start.y(), settings.goal.x() - settings.start.x()))
     {
-        const Eigen::Vector3d desired = replanner.desired(t).odometry.position;
-        FlightSample f{t, p, v, yaw, desired, replanner.state(), clearance};
-        f.desiredClearance = distance_(desired) - s.robotRadius;
-        f.mapClearance = replanner.instanceMap().distance(p) - s.robotRadius;
-        return f;
-    };
-    for (long k = 0; k <= steps; ++k)
-    {
-        t = static_cast<double>(k) * dt;
-        const bool dropped = inDropout(t);
-        if (dropped && !wasDropped)
-            ++result.dropouts;
-        wasDropped = dropped;
+        result_.clock = s_.replanner.clock;
+        result_.minClearance = std::numeric_limits<double>::infinity();
+        odom_.position = p_;
+        odom_.yaw = yaw_;
+    }
 
-        if (t + 1e-9 >= nextOdometry)
+    FlightResult fly(const std::function<void(const FlightStatus&)>& status)
+    {
+        replanner_.setGoal(0.0, s_.goal);
+        const auto steps = static_cast<long>(std::ceil(s_.maxFlightTime * s_.integrationRate));
+        for (long k = 0; k <= steps; ++k)
         {
-            nextOdometry += 1.0 / s.odometryRate;
+            t_ = static_cast<double>(k) * dt_;
+            const bool dropped = inDropout(s_.faults, t_);
+            if (dropped && !wasDropped_)
+                ++result_.dropouts;
+            wasDropped_ = dropped;
+            odometry(dropped);
+            depth(dropped);
+            if (!replan(k))
+                break;
+            move();
+            measure(dropped);
+            if (status && t_ + 1e-9 >= nextStatus_)
+            {
+                nextStatus_ += 0.25;
+                status({t_, p_, replanner_.state(), replanner_.plans(), (p_ - s_.goal).norm(),
+                        result_.minClearance});
+            }
+        }
+        return finish();
+    }
+
+private:
+    /** The vehicle now, with `clearance` (m) and the diagnosis columns: the desired position's true
+     *  clearance and the vehicle's clearance in the Replanner's map. */
+    FlightSample sample(double clearance) const
+    {
+        const Eigen::Vector3d desired = replanner_.desired(t_).odometry.position;
+        FlightSample f{t_, p_, v_, yaw_, desired, replanner_.state(), clearance};
+        f.desiredClearance = distance_(desired) - s_.robotRadius;
+        f.mapClearance = replanner_.instanceMap().distance(p_) - s_.robotRadius;
+        return f;
+    }
+
+    /** At the odometry rate: the (noisy) odometry to the Replanner and the regulator's command; a hover
+     *  once odometry is hoverTimeout late. */
+    void odometry(bool dropped)
+    {
+        if (t_ + 1e-9 >= nextOdometry_)
+        {
+            nextOdometry_ += 1.0 / s_.odometryRate;
             if (!dropped)
             {
-                odom.position = p;
-                odom.velocity = v;
+                odom_.position = p_;
+                odom_.velocity = v_;
                 for (int a = 0; a < 3; ++a)
                 {
-                    if (s.faults.odometryPositionNoise > 0.0)
-                        odom.position[a] += noise.gaussian(0.0, s.faults.odometryPositionNoise);
-                    if (s.faults.odometryVelocityNoise > 0.0)
-                        odom.velocity[a] += noise.gaussian(0.0, s.faults.odometryVelocityNoise);
+                    if (s_.faults.odometryPositionNoise > 0.0)
+                        odom_.position[a] += noise_.gaussian(0.0, s_.faults.odometryPositionNoise);
+                    if (s_.faults.odometryVelocityNoise > 0.0)
+                        odom_.velocity[a] += noise_.gaussian(0.0, s_.faults.odometryVelocityNoise);
                 }
-                odom.yaw = yaw;
-                odom.yawRate = yawRate;
-                lastOdometry = t;
-                replanner.onOdometry(t, odom);
-                cmd = regulator.compute(replanner.desired(t).odometry, odom);
+                odom_.yaw = yaw_;
+                odom_.yawRate = yawRate_;
+                lastOdometry_ = t_;
+                replanner_.onOdometry(t_, odom_);
+                cmd_ = regulator_.compute(replanner_.desired(t_).odometry, odom_);
             }
         }
-        if (t - lastOdometry > s.hoverTimeout)
-            cmd = VelocityCommand{};
+        if (t_ - lastOdometry_ > s_.hoverTimeout)
+            cmd_ = VelocityCommand{};
+    }
 
-        if (t + 1e-9 >= nextDepth)
+    /** At the depth rate: a scan, registered with the odometry's position, into the map. */
+    void depth(bool dropped)
+    {
+        if (t_ + 1e-9 < nextDepth_)
+            return;
+        nextDepth_ += 1.0 / s_.depthRate;
+        if (dropped)
+            return;
+        if (castIntoTree_)
+            camera_.scan(*world_.tree, DepthCamera::pose(p_, yaw_), scan_);
+        else
+            camera_.scan(world_, DepthCamera::pose(p_, yaw_), scan_);
+        const Eigen::Vector3d error = odom_.position - p_;
+        scan_.origin += error;
+        for (auto& q : scan_.points)
+            q += error;
+        const LatencyStopwatch insertion(replannerSettings_.clock);
+        mapper_.insert(scan_);
+        result_.mapping.push_back(insertion.seconds());
+        ++result_.scans;
+        replanner_.onMap(t_, mapper_.tree(), scan_.origin, yaw_);
+    }
+
+    /** The Replanner's step once it is no longer busy; false when the flight ends (goal reached or
+     *  dropped). */
+    bool replan(long k)
+    {
+        if (t_ >= busyUntil_)
+            busyUntil_ = t_ + replanner_.step(t_);
+        if (replanner_.goalReached())
         {
-            nextDepth += 1.0 / s.depthRate;
-            if (!dropped)
-            {
-                if (truthChecker_)
-                    camera.scan(*world_.tree, DepthCamera::pose(p, yaw), scan);
-                else
-                    camera.scan(world_, DepthCamera::pose(p, yaw), scan);
-                const Eigen::Vector3d error = odom.position - p;
-                scan.origin += error;
-                for (auto& q : scan.points)
-                    q += error;
-                const LatencyStopwatch insertion(replannerSettings.clock);
-                mapper.insert(scan);
-                result.mapping.push_back(insertion.seconds());
-                ++result.scans;
-                replanner.onMap(t, mapper.tree(), scan.origin, yaw);
-            }
+            result_.reached = true;
+            return false;
         }
-
-        if (t >= busyUntil)
-            busyUntil = t + replanner.step(t);
-        if (replanner.goalReached())
+        if (!replanner_.hasGoal() && replanner_.state() == ReplannerState::Wait && k > 0)
         {
-            result.reached = true;
-            break;
+            result_.failure = "the replanner dropped the goal: " +
+                              (replanner_.transitions().empty() ? std::string("?")
+                                                                : replanner_.transitions().back().reason);
+            return false;
         }
-        if (!replanner.hasGoal() && replanner.state() == ReplannerState::Wait && k > 0)
-        {
-            result.failure =
-                "the replanner dropped the goal: " +
-                (replanner.transitions().empty() ? std::string("?") : replanner.transitions().back().reason);
-            break;
-        }
+        return true;
+    }
 
-        // Vehicle: first-order lag of velocity and yaw rate to the command.
-        const Eigen::Vector3d previous = p;
-        const Eigen::Vector3d vOld = v;
-        v += lag * (cmd.velocity - v);
-        p += 0.5 * (v + vOld) * dt;
-        const double yawRateOld = yawRate;
-        yawRate += lag * (cmd.yawRate - yawRate);
-        yaw = std::remainder(yaw + 0.5 * (yawRate + yawRateOld) * dt, 2.0 * 3.14159265358979323846);
-        result.pathLength += (p - previous).norm();
+    /** The vehicle: first-order lag of velocity and yaw rate to the command. */
+    void move()
+    {
+        const Eigen::Vector3d previous = p_;
+        const Eigen::Vector3d vOld = v_;
+        v_ += lag_ * (cmd_.velocity - v_);
+        p_ += 0.5 * (v_ + vOld) * dt_;
+        const double yawRateOld = yawRate_;
+        yawRate_ += lag_ * (cmd_.yawRate - yawRate_);
+        yaw_ = std::remainder(yaw_ + 0.5 * (yawRate_ + yawRateOld) * dt_, 2.0 * kPi);
+        result_.pathLength += (p_ - previous).norm();
+    }
 
-        const double clearance = distance_(p) - s.robotRadius;
+    /** Clearance to the truth, collisions, and the recorded samples. */
+    void measure(bool dropped)
+    {
+        const double clearance = distance_(p_) - s_.robotRadius;
         const bool outside =
-            (p.array() < world_.lower.array()).any() || (p.array() > world_.upper.array()).any();
-        if (clearance < result.minClearance)
+            (p_.array() < world_.lower.array()).any() || (p_.array() > world_.upper.array()).any();
+        if (clearance < result_.minClearance)
         {
-            result.minClearance = clearance;
-            result.closest = sample(clearance);
-            result.closestInDropout = dropped;
+            result_.minClearance = clearance;
+            result_.closest = sample(clearance);
+            result_.closestInDropout = dropped;
         }
         const bool colliding = clearance < 0.0 || outside;
-        if (colliding && !inCollision)
-            ++result.collisions;
-        inCollision = colliding;
-
-        if (t + 1e-9 >= nextRecord)
+        if (colliding && !inCollision_)
+            ++result_.collisions;
+        inCollision_ = colliding;
+        if (t_ + 1e-9 >= nextRecord_)
         {
-            nextRecord += 1.0 / s.recordRate;
-            result.samples.push_back(sample(clearance));
-        }
-        if (status && t + 1e-9 >= nextStatus)
-        {
-            nextStatus += 0.25;
-            status({t, p, replanner.state(), replanner.plans(), (p - s.goal).norm(), result.minClearance});
+            nextRecord_ += 1.0 / s_.recordRate;
+            result_.samples.push_back(sample(clearance));
         }
     }
-    result.flightTime = t;
-    if (!result.reached && result.failure.empty())
-        result.failure = "goal not reached within " + std::to_string(s.maxFlightTime) + " s";
-    result.samples.push_back(sample(distance_(p) - s.robotRadius));
-    result.plans = replanner.plans();
-    result.replans = result.plans > 0 ? result.plans - 1 : 0;
-    result.transitions = replanner.transitions();
-    result.cycles = replanner.genCycles();
-    result.execChecks = replanner.execChecks();
-    result.planned = replanner.plannedTrajectories();
+
+    FlightResult finish()
+    {
+        result_.flightTime = t_;
+        if (!result_.reached && result_.failure.empty())
+            result_.failure = "goal not reached within " + std::to_string(s_.maxFlightTime) + " s";
+        result_.samples.push_back(sample(distance_(p_) - s_.robotRadius));
+        result_.plans = replanner_.plans();
+        result_.replans = result_.plans > 0 ? result_.plans - 1 : 0;
+        result_.transitions = replanner_.transitions();
+        result_.cycles = replanner_.genCycles();
+        result_.execChecks = replanner_.execChecks();
+        result_.planned = replanner_.plannedTrajectories();
+        return std::move(result_);
+    }
+
+    const World& world_;
+    const FlightSettings& s_;
+    const std::function<double(const Eigen::Vector3d&)>& distance_;
+    const bool castIntoTree_;
+    const ReplannerSettings replannerSettings_;
+    Replanner replanner_;
+    PDRegulator regulator_;
+    DepthCamera camera_;
+    OctoMapMapper mapper_;
+    ompl::RNG noise_;
+    const double dt_;
+    const double lag_;
+    Eigen::Vector3d p_;
+    Eigen::Vector3d v_{Eigen::Vector3d::Zero()};
+    double yaw_;
+    double yawRate_{0.0};
+    VelocityCommand cmd_;
+    RegulatorOdometry odom_;
+    double lastOdometry_{-1e300};
+    double nextOdometry_{0.0}, nextDepth_{0.0}, nextRecord_{0.0}, nextStatus_{0.0}, busyUntil_{0.0};
+    bool inCollision_{false}, wasDropped_{false};
+    DepthScan scan_;
+    double t_{0.0};
+    FlightResult result_;
+};
+} // namespace
+
+FlightResult FlightSimulation::run(const std::function<void(const FlightStatus&)>& status)
+{
+    const Clock::time_point wallStart = Clock::now();
+    Flight flight(world_, settings_, distance_, static_cast<bool>(truthChecker_));
+    FlightResult result = flight.fly(status);
     result.wallTime = std::chrono::duration<double>(Clock::now() - wallStart).count();
     return result;
 }

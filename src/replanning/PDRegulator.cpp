@@ -1,4 +1,5 @@
 #include <ompl_mav/replanning/PDRegulator.h>
+#include <ompl_mav/util/Arguments.h>
 
 #include <algorithm>
 #include <cmath>
@@ -12,15 +13,13 @@ namespace
 {
 void requireNonNegative(double value, const char* name)
 {
-    if (!(value >= 0.0) || !std::isfinite(value))
-        throw std::invalid_argument(std::string("PDRegulator: gain ") + name +
-                                    " must be finite and >= 0, got " + std::to_string(value));
+    args::requireNonNegative("PDRegulator", std::string("gain ") + name, value);
 }
+/** (an infinite limit is no limit) */
 void requirePositive(double value, const char* name)
 {
     if (!(value > 0.0))
-        throw std::invalid_argument(std::string("PDRegulator: limit ") + name + " must be > 0, got " +
-                                    std::to_string(value));
+        args::fail("PDRegulator", std::string("limit ") + name, "> 0", value);
 }
 } // namespace
 
@@ -40,7 +39,7 @@ PDRegulator::PDRegulator(const PDRegulatorGains& gains) : gains_(gains)
 
 double PDRegulator::angleDifference(double a, double b)
 {
-    constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
+    constexpr double kTwoPi = 2.0 * kPi;
     double d = std::fmod(a - b, kTwoPi);
     if (d > 0.5 * kTwoPi)
         d -= kTwoPi;

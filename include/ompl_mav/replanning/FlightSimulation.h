@@ -174,8 +174,6 @@ public:
     const FlightSettings& settings() const { return settings_; }
 
 private:
-    bool inDropout(double t) const;
-
     const World& world_;
     FlightSettings settings_;
     /** Distance (m) from a point to the true obstacles: the shapes, or a loaded map's voxels. */

@@ -1,0 +1,128 @@
+// ObservationHistory against hand-made cases: the camera's wedge (fields of view and depth range), a ball
+// hiding what lies behind it, the number of scans that count, and the gap beside a mapped obstacle.
+#include <ompl_mav/replanning/ObservationHistory.h>
+#include <ompl_mav/util/Arguments.h>
+
+#include "support/Balls.h"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <memory>
+#include <stdexcept>
+
+using namespace ompl_mav;
+using ompl_mav::test::Balls;
+
+namespace
+{
+std::shared_ptr<const ObstacleDistance> empty()
+{
+    return std::make_shared<Balls>();
+}
+} // namespace
+
+TEST(ObservationHistory, SeesTheCamerasWedgeWithinItsDepthRange)
+{
+    // The default camera: 85.2 x 58 deg, 0.2 - 4.5 m, looking along +x from the origin.
+    ObservationHistory h(DepthCameraSettings{}, ObservationSettings{}, empty());
+    EXPECT_FALSE(h.observed({2.0, 0.0, 0.0})) << "no scan yet";
+    h.add({0.0, 0.0, 0.0}, 0.0);
+    EXPECT_EQ(h.size(), 1u);
+    EXPECT_TRUE(h.observed({2.0, 0.0, 0.0}));
+    EXPECT_TRUE(h.observed({2.0, 1.8, 0.0}));  // 42.0 deg to the left, within the 42.6 deg half view
+    EXPECT_FALSE(h.observed({2.0, 1.9, 0.0})); // 43.5 deg
+    EXPECT_TRUE(h.observed({2.0, 0.0, 1.1}));  // 28.8 deg up, within the 29 deg half view
+    EXPECT_FALSE(h.observed({2.0, 0.0, 1.2})); // 31.0 deg
+    EXPECT_FALSE(h.observed({4.6, 0.0, 0.0})); // beyond the depth range
+    EXPECT_FALSE(h.observed({0.1, 0.0, 0.0})); // nearer than its minimum
+    EXPECT_FALSE(h.observed({-2.0, 0.0, 0.0}));
+    // A second scan looking along +y adds its own wedge.
+    h.add({0.0, 0.0, 0.0}, 0.5 * kPi);
+    EXPECT_TRUE(h.observed({0.0, 2.0, 0.0}));
+    EXPECT_TRUE(h.observed({2.0, 0.0, 0.0}));
+    // Non-finite poses are ignored.
+    h.add({0.0, 0.0, 0.0}, std::numeric_limits<double>::quiet_NaN());
+    EXPECT_EQ(h.size(), 2u);
+}
+
+TEST(ObservationHistory, WithoutTheVerticalFieldOfViewAPointAboveCountsAsSeen)
+{
+    ObservationSettings settings;
+    settings.vertical = false;
+    ObservationHistory h(DepthCameraSettings{}, settings, empty());
+    h.add({0.0, 0.0, 0.0}, 0.0);
+    EXPECT_TRUE(h.observed({2.0, 0.0, 1.2}));
+    EXPECT_FALSE(h.observed({2.0, 1.9, 0.0})); // the horizontal view still applies
+}
+
+TEST(ObservationHistory, AnObstacleHidesWhatLiesBehindIt)
+{
+    auto map = std::make_shared<Balls>(std::vector<Balls::Ball>{{Eigen::Vector3d(2.0, 0.0, 0.0), 0.3}});
+    ObservationHistory h(DepthCameraSettings{}, ObservationSettings{}, map);
+    h.add({0.0, 0.0, 0.0}, 0.0);
+    EXPECT_TRUE(h.observed({1.5, 0.0, 0.0}));
+    EXPECT_FALSE(h.observed({3.0, 0.0, 0.0}));
+    EXPECT_TRUE(h.observed({3.0, 1.0, 0.0})); // the line of sight passes 0.63 m from the ball's centre
+}
+
+TEST(ObservationHistory, OnlyTheLatestScansCount)
+{
+    ObservationSettings settings;
+    settings.scans = 2;
+    ObservationHistory h(DepthCameraSettings{}, settings, empty());
+    h.add({0.0, 0.0, 0.0}, 0.0);
+    h.add({0.0, 0.0, 0.0}, 0.5 * kPi);
+    h.add({0.0, 0.0, 0.0}, kPi);
+    EXPECT_EQ(h.size(), 2u);
+    EXPECT_FALSE(h.observed({2.0, 0.0, 0.0})); // only the first scan saw it
+    EXPECT_TRUE(h.observed({0.0, 2.0, 0.0}));
+    EXPECT_TRUE(h.observed({-2.0, 0.0, 0.0}));
+}
+
+TEST(ObservationHistory, TheGapBesideAMappedObstacleMustHaveBeenSeen)
+{
+    // A ball whose surface is 0.45 m from p: within radius 0.3 + gap 0.3, so the sphere's points towards
+    // it, (2, 0.3, 0) and 45 deg either side, must each have been seen.
+    auto map = std::make_shared<Balls>(std::vector<Balls::Ball>{{Eigen::Vector3d(2.0, 0.75, 0.0), 0.3}});
+    const Eigen::Vector3d p(2.0, 0.0, 0.0);
+    Eigen::Vector3d where = Eigen::Vector3d::Zero();
+    {
+        ObservationHistory h(DepthCameraSettings{}, ObservationSettings{}, map);
+        h.add({0.0, 0.0, 0.0}, 0.0);
+        EXPECT_TRUE(h.gapObserved(p, 0.3, where));
+    }
+    {
+        // Looking along +y from the origin, the camera never faced the gap.
+        ObservationHistory h(DepthCameraSettings{}, ObservationSettings{}, map);
+        h.add({0.0, 0.0, 0.0}, 0.5 * kPi);
+        EXPECT_FALSE(h.gapObserved(p, 0.3, where));
+        EXPECT_NEAR((where - Eigen::Vector3d(2.0, 0.3, 0.0)).norm(), 0.0, 1e-9);
+        // Farther from the ball than radius + gap, or with the gap check off, there is nothing to see.
+        EXPECT_TRUE(h.gapObserved({2.0, -0.5, 0.0}, 0.3, where));
+        ObservationSettings off;
+        off.gap = 0.0;
+        ObservationHistory o(DepthCameraSettings{}, off, map);
+        EXPECT_TRUE(o.gapObserved(p, 0.3, where));
+    }
+}
+
+TEST(ObservationHistory, BadSettingsAreRefusedByName)
+{
+    ObservationSettings s;
+    s.scans = 65;
+    try
+    {
+        ObservationHistory h(DepthCameraSettings{}, s, empty());
+        FAIL();
+    }
+    catch (const std::invalid_argument& e)
+    {
+        EXPECT_NE(std::string(e.what()).find("observation.scans"), std::string::npos) << e.what();
+    }
+    DepthCameraSettings camera;
+    camera.verticalFov = 0.0;
+    EXPECT_THROW(ObservationHistory(camera, ObservationSettings{}, empty()), std::invalid_argument);
+    EXPECT_THROW(ObservationHistory(DepthCameraSettings{}, ObservationSettings{}, nullptr),
+                 std::invalid_argument);
+}
