@@ -832,7 +832,7 @@ TEST_F(ReplannerTest, PassingAMappedWallWhoseSideTheCameraDidNotSeeBrakes)
     // A wall along the right of the start (y <= -0.6, x in [0.5, 3]); the vehicle heads along +x. Its
     // camera looks 0.5 rad to the left: the trajectory's centre line ahead is in view, but the gap
     // between its sphere and the wall is not (the points 0.3 m to the right of the samples 0.6-1 m ahead
-    // are 0.3-0.46 rad right of +x, outside the view's -0.24 rad). With the gap check (unseenGap 1 m
+    // are 0.3-0.46 rad right of +x, outside the view's -0.24 rad). With the gap check (observation.gap 1 m
     // here, so that the check applies wherever the planner puts the path) the Exec check brakes for it;
     // without, it flies on; looking along +x it sees the gap and does not brake.
     addBox(tree, {0.5, -1.0, 0.0}, {3.0, -0.65, 3.0});
