@@ -4,7 +4,7 @@
 #include <ompl_mav/environment/OctoMapIO.h>
 #include <ompl_mav/environment/WorldGenerators.h>
 #include <ompl_mav/replanning/FlightSimulation.h>
-#include <ompl_mav/replanning/SvgWriter.h>
+#include <ompl_mav/visualization/SvgWriter.h>
 
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
@@ -45,12 +45,13 @@ void addFlightOptions(cli::CommandLine& commandLine, Options& o)
              "trajectory speed limit (m/s, default 1.5)");
     g.number("amax", s.replanner.trajectory.aMax, cli::Range::positive(50.0),
              "trajectory acceleration limit (m/s^2, default 2)");
-    g.number("horizon", s.replanner.horizon, cli::Range::positive(100.0), "planning horizon (m, default 6)");
-    cli::addPlanTime(g, s.replanner.planningTime, 10.0,
+    g.number("horizon", s.replanner.target.horizon, cli::Range::positive(100.0),
+             "planning horizon (m, default 6)");
+    cli::addPlanTime(g, s.replanner.gen.planningTime, 10.0,
                      "MultiRRTstar budget per Gen cycle (s, default 0.03)");
-    cli::addSmoothTime(g, s.replanner.smoothingTime, 10.0,
+    cli::addSmoothTime(g, s.replanner.gen.smoothingTime, 10.0,
                        "iLQR budget per Gen cycle (s, default 0.03; 0 = off)");
-    cli::addInstances(g, s.replanner.instances, "MultiRRTstar instances (default 2)");
+    cli::addInstances(g, s.replanner.gen.instances, "MultiRRTstar instances (default 2)");
     g.number("time-constant", s.timeConstant, cli::Range::positive(10.0),
              "vehicle velocity lag (s, default 0.2)");
     g.number("max-time", s.maxFlightTime, cli::Range::positive(cli::kMaxBudget),
