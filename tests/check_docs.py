@@ -21,17 +21,6 @@ import sys
 
 README_MAX_LINES = 160
 
-# Created by the refactor that runs beside this branch: named by the docs already, not yet on every branch.
-# Missing ones are not reported. The integrator removes this list once the branches are merged.
-CREATED_BY_THE_REFACTOR = {
-    "docs/flight.md",
-    "docs/command-line.md",
-    "include/ompl_mav/visualization/SvgWriter.h",
-    "include/ompl_mav/collision/MapValidityChecker.h",
-    "include/ompl_mav/collision/MapMotionValidator.h",
-    "include/ompl_mav/environment/TiledInstanceMap.h",
-}
-
 PATH_PREFIXES = ("docs", "demos", "scripts", "include", "src", "tests", "cmake")
 # A path token: one of the prefixes, then path characters (braces and * for alternatives and patterns).
 PATH_RE = re.compile(
@@ -54,8 +43,6 @@ def expand_braces(pattern):
 
 
 def exists(root, path):
-    if path in CREATED_BY_THE_REFACTOR:
-        return True
     full = os.path.join(root, path)
     if "*" in path:
         return bool(glob.glob(full))
