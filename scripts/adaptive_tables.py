@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Issue 3's tables from mav_benchmark output directories (docs/adaptive-rrtstar.md).
+"""AdaptiveRRTstar's tables from mav_benchmark output directories (docs/adaptive-rrtstar.md).
 
     scripts/adaptive_tables.py first  results/adaptive-first-paper-boxes
     scripts/adaptive_tables.py anytime results/adaptive-anytime-paper-boxes [results/adaptive-anytime-100ms-paper-boxes]
@@ -7,7 +7,7 @@
 
 Each directory's .log files are loaded with ompl_benchmark_statistics into DIR.db (Planner Arena's
 format). Medians are over all runs, an unsolved run counting as +inf; ratios are to RRTstar in the same
-logs. "first": OMPL's `time` of a run with cost threshold +inf (the issue's definition of the time to the
+logs. "first": OMPL's `time` of a run with cost threshold +inf (the definition of the time to the
 first solution), the planner-reported time_to_first_solution column, collision checks and the first
 solution's length, plus the median over worlds of the per-world ratio of medians. "anytime": cost after
 0.1 s and 1 s (the best length reported by then, +inf without one) and the coefficient of variation of the

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Issue 7's table: planning time with the distance-field backend over planning time with FCL, per
+"""The collision-backend table: planning time with the distance-field backend over planning time with FCL, per
 planner, from one mav_benchmark output directory that ran both checkers (`checker = fcl, distance-field`,
 demos/problems/collision-*.cfg), or from two directories with the same planners and seeds (FCL first).
 

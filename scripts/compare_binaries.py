@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""AdaptiveRRTstar built from two commits on the same problems (docs/adaptive-rrtstar.md, issue 17's
+"""AdaptiveRRTstar built from two commits on the same problems (docs/adaptive-rrtstar.md, the indoor
 no-regression check): REGDIR=DIR scripts/compare_binaries.py first|anytime WORLD reads the .log files in
 DIR/out-KIND-WORLD-base and DIR/out-KIND-WORLD-new (converted with ompl_benchmark_statistics) and prints
 runs, exact solutions and medians (unsolved = +inf): `time`, cpu_time_to_first_solution and the first

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Issue 17's tables (docs/adaptive-rrtstar.md, "Indoors: the guide path") from ompl_benchmark_statistics
+"""The indoor tables (docs/adaptive-rrtstar.md, "Indoors: the guide path") from ompl_benchmark_statistics
 databases of mav_benchmark runs with `checker = fcl, distance-field`:
 
     scripts/indoor_tables.py first   DB...   exact solutions within 1 s, median `time` and

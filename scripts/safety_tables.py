@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Issue 18's tables from mav_benchmark output directories (docs/parallel-plan.md, "Safety").
+"""The safety tables (clearance objective) from mav_benchmark output directories (docs/parallel-plan.md, "Safety").
 
     scripts/safety_tables.py results/safety-forest --reference results/reference-forest [--safety 0.1]
 
@@ -13,7 +13,7 @@ planner:
 - length / c*: the median over worlds of the per-world median of `solution length` over c*, the shortest
   length any run of the reference directory reached in that world (10 s, length objective);
 - gap: the median over worlds of (median length - c*), and for MultiRRTstar the ratio of that per-world gap
-  to the single AdaptiveRRTstar's in the same world (median over worlds; the issue's target is 0.6).
+  to the single AdaptiveRRTstar's in the same world (median over worlds; the target is 0.6).
 """
 import argparse
 import statistics
