@@ -343,14 +343,8 @@ void AdaptiveRRTstar::sampleGuide(ob::State* s)
     const ob::StateSpace* space = si_->getStateSpace().get();
     if (space->getType() == ob::STATE_SPACE_SE3)
         uniform_->sampleUniform(s); // the orientation; the position is overwritten below
-    const auto& pts = lattice.points();
-    const Eigen::Vector3d& p =
-        pts[static_cast<std::size_t>(rng_.uniformInt(0, static_cast<int>(pts.size()) - 1))];
-    const double half = 0.5 * lattice.spacing();
-    const Eigen::Vector3d jitter(rng_.uniformReal(-half, half), rng_.uniformReal(-half, half),
-                                 rng_.uniformReal(-half, half));
-    AdaptiveEllipsoidSampler::setPosition(
-        space, s, (p + lattice.rotation() * jitter).cwiseMax(lattice.lower()).cwiseMin(lattice.upper()));
+    AdaptiveEllipsoidSampler::setPosition(space, s,
+                                          lattice.jitteredPoint(rng_, lattice.lower(), lattice.upper()));
     ++guideSamples_;
 }
 
@@ -763,21 +757,8 @@ void AdaptiveRRTstar::prepareSampler()
     enterStage(left);
 }
 
-bool AdaptiveRRTstar::prepareProblem(ob::PlannerStatus& status)
+bool AdaptiveRRTstar::validStarts(std::vector<const ob::State*>& starts, ob::PlannerStatus& status)
 {
-    if (!pdef_)
-    {
-        OMPL_ERROR("%s: no problem definition", getName().c_str());
-        status = ob::PlannerStatus::ABORT;
-        return false;
-    }
-    if (!setup_)
-        setup();
-    if (pdef_->hasOptimizationObjective())
-        opt_ = pdef_->getOptimizationObjective();
-
-    // Starts: the valid ones. A different set of starts than the tree's roots is a new problem.
-    std::vector<const ob::State*> starts;
     for (unsigned i = 0; i < pdef_->getStartStateCount(); ++i)
     {
         const ob::State* s = pdef_->getStartState(i);
@@ -792,34 +773,31 @@ bool AdaptiveRRTstar::prepareProblem(ob::PlannerStatus& status)
         status = ob::PlannerStatus::INVALID_START;
         return false;
     }
-    const ob::GoalPtr& goal = pdef_->getGoal();
-    if (!goal)
-    {
-        OMPL_ERROR("%s: no goal", getName().c_str());
-        status = ob::PlannerStatus::INVALID_GOAL;
-        return false;
-    }
+    return true;
+}
 
-    // Goal states: for goal bias, the lattice, the direct connection and the horizon.
-    std::vector<ob::State*> goals;
+bool AdaptiveRRTstar::validGoalStates(const ob::Goal& goal, std::vector<ob::State*>& goals,
+                                      ob::PlannerStatus& status)
+{
     auto invalidGoal = [&]
     {
         for (auto* g : goals)
             si_->freeState(g);
+        goals.clear();
         OMPL_ERROR("%s: the goal is invalid (in collision or out of bounds)", getName().c_str());
         status = ob::PlannerStatus::INVALID_GOAL;
         return false;
     };
-    if (goal->hasType(ob::GOAL_STATE))
+    if (goal.hasType(ob::GOAL_STATE))
     {
-        const ob::State* g = goal->as<ob::GoalState>()->getState();
+        const ob::State* g = goal.as<ob::GoalState>()->getState();
         if (!g || !si_->satisfiesBounds(g) || !checkState(g))
             return invalidGoal();
         goals.push_back(si_->cloneState(g));
     }
-    else if (goal->hasType(ob::GOAL_SAMPLEABLE_REGION))
+    else if (goal.hasType(ob::GOAL_SAMPLEABLE_REGION))
     {
-        const auto* gsr = goal->as<ob::GoalSampleableRegion>();
+        const auto* gsr = goal.as<ob::GoalSampleableRegion>();
         if (gsr->canSample())
         {
             const unsigned tries = std::min(50u, gsr->maxSampleCount());
@@ -838,46 +816,51 @@ bool AdaptiveRRTstar::prepareProblem(ob::PlannerStatus& status)
                 return invalidGoal();
         }
     }
+    return true;
+}
 
-    bool sameRoots = roots_.size() == starts.size();
-    for (std::size_t i = 0; sameRoots && i < starts.size(); ++i)
-        sameRoots = si_->equalStates(roots_[i]->state, starts[i]);
-    bool sameGoal = goals.size() == goalStates_.size();
-    for (std::size_t i = 0; sameGoal && i < goals.size(); ++i)
-        sameGoal = si_->equalStates(goals[i], goalStates_[i]);
+void AdaptiveRRTstar::resetGoalBookkeeping()
+{
+    goalMotions_.clear();
+    bestGoal_ = nullptr;
+    approx_ = nullptr;
+    approxValue_ = std::numeric_limits<double>::infinity();
+    approxToGoal_ = std::numeric_limits<double>::infinity();
+    goalNode_ = nullptr;
+    bestCost_ = std::numeric_limits<double>::infinity();
+    reportedCost_ = std::numeric_limits<double>::infinity();
+}
 
-    if (!sameRoots)
+void AdaptiveRRTstar::resetTree()
+{
+    for (auto& m : motions_)
+        si_->freeState(m.state);
+    motions_.clear();
+    nn_->clear();
+    roots_.clear();
+    resetGoalBookkeeping();
+    freePath_ = std::numeric_limits<double>::infinity();
+    freePathMeasured_ = false;
+}
+
+void AdaptiveRRTstar::renoteGoals()
+{
+    resetGoalBookkeeping();
+    for (auto& m : motions_)
     {
-        // A new start: the old tree grew from somewhere else; start afresh (keeping the statistics' meaning).
-        for (auto& m : motions_)
-            si_->freeState(m.state);
-        motions_.clear();
-        nn_->clear();
-        roots_.clear();
-        goalMotions_.clear();
-        bestGoal_ = nullptr;
-        approx_ = nullptr;
-        approxValue_ = std::numeric_limits<double>::infinity();
-        approxToGoal_ = std::numeric_limits<double>::infinity();
-        goalNode_ = nullptr;
-        bestCost_ = std::numeric_limits<double>::infinity();
-        reportedCost_ = std::numeric_limits<double>::infinity();
-        freePath_ = std::numeric_limits<double>::infinity();
-        freePathMeasured_ = false;
+        m.inGoal = false;
+        noteGoal(&m);
+        noteCostChanged(&m);
+        if (!goalStates_.empty() && si_->equalStates(m.state, goalStates_.front()))
+            goalNode_ = &m;
     }
-    if (!sameGoal || !sameRoots)
-    {
-        for (auto* g : goalStates_)
-            si_->freeState(g);
-        goalStates_ = goals;
-        goals.clear();
-    }
-    for (auto* g : goals)
-        si_->freeState(g);
+    updateBestGoal();
+}
 
-    startPos_ = positional_ ? position(starts.front()) : Eigen::Vector3d::Zero();
+void AdaptiveRRTstar::setPositions(const ob::State* start)
+{
+    startPos_ = positional_ ? position(start) : Eigen::Vector3d::Zero();
     goalPos_ = positional_ && !goalStates_.empty() ? position(goalStates_.front()) : startPos_;
-    const bool wasHorizon = horizonMode_;
     horizonMode_ =
         positional_ && horizon_ > 0.0 && !goalStates_.empty() && (goalPos_ - startPos_).norm() > horizon_;
     if (horizonMode_)
@@ -888,34 +871,342 @@ bool AdaptiveRRTstar::prepareProblem(ob::PlannerStatus& status)
         AdaptiveEllipsoidSampler::setPosition(si_->getStateSpace().get(), horizonState_,
                                               startPos_ + horizon_ * (goalPos_ - startPos_).normalized());
     }
+}
 
-    if (!sameGoal || wasHorizon != horizonMode_)
+bool AdaptiveRRTstar::prepareProblem(ob::PlannerStatus& status)
+{
+    if (!pdef_)
     {
-        // The tree stays (it is still a tree of paths from the start); goal bookkeeping starts again.
-        goalMotions_.clear();
-        bestGoal_ = nullptr;
-        approx_ = nullptr;
-        approxValue_ = std::numeric_limits<double>::infinity();
-        approxToGoal_ = std::numeric_limits<double>::infinity();
-        goalNode_ = nullptr;
-        bestCost_ = std::numeric_limits<double>::infinity();
-        reportedCost_ = std::numeric_limits<double>::infinity();
-        for (auto& m : motions_)
-        {
-            m.inGoal = false;
-            noteGoal(&m);
-            noteCostChanged(&m);
-            if (!goalStates_.empty() && si_->equalStates(m.state, goalStates_.front()))
-                goalNode_ = &m;
-        }
-        updateBestGoal();
+        OMPL_ERROR("%s: no problem definition", getName().c_str());
+        status = ob::PlannerStatus::ABORT;
+        return false;
     }
+    if (!setup_)
+        setup();
+    if (pdef_->hasOptimizationObjective())
+        opt_ = pdef_->getOptimizationObjective();
+
+    // Starts: the valid ones. A different set of starts than the tree's roots is a new problem.
+    std::vector<const ob::State*> starts;
+    if (!validStarts(starts, status))
+        return false;
+    const ob::GoalPtr& goal = pdef_->getGoal();
+    if (!goal)
+    {
+        OMPL_ERROR("%s: no goal", getName().c_str());
+        status = ob::PlannerStatus::INVALID_GOAL;
+        return false;
+    }
+    // Goal states: for goal bias, the lattice, the direct connection and the horizon.
+    std::vector<ob::State*> goals;
+    if (!validGoalStates(*goal, goals, status))
+        return false;
+
+    bool sameRoots = roots_.size() == starts.size();
+    for (std::size_t i = 0; sameRoots && i < starts.size(); ++i)
+        sameRoots = si_->equalStates(roots_[i]->state, starts[i]);
+    bool sameGoal = goals.size() == goalStates_.size();
+    for (std::size_t i = 0; sameGoal && i < goals.size(); ++i)
+        sameGoal = si_->equalStates(goals[i], goalStates_[i]);
+
+    // A new start: the old tree grew from somewhere else; start afresh (keeping the statistics' meaning).
+    if (!sameRoots)
+        resetTree();
+    if (!sameGoal || !sameRoots)
+    {
+        for (auto* g : goalStates_)
+            si_->freeState(g);
+        goalStates_ = goals;
+        goals.clear();
+    }
+    for (auto* g : goals)
+        si_->freeState(g);
+
+    const bool wasHorizon = horizonMode_;
+    setPositions(starts.front());
+    // The tree stays (it is still a tree of paths from the start); goal bookkeeping starts again.
+    if (!sameGoal || wasHorizon != horizonMode_)
+        renoteGoals();
     if (roots_.empty())
         for (const ob::State* s : starts)
             roots_.push_back(addMotion(s, nullptr, opt_->identityCost()));
     updateBestGoal();
     prepareSampler();
     return true;
+}
+
+AdaptiveRRTstar::IterationContext AdaptiveRRTstar::iterationContext()
+{
+    IterationContext ctx;
+    const ob::GoalPtr& goal = pdef_->getGoal();
+    // After the first solution, the k-nearest RRT* constant as OMPL's RRTstar computes it, k_RRT =
+    // 2^(d+1) e (1 + 1/d) (times rewire_factor), unless ompl_k_constant is off. Karaman and Frazzoli's
+    // e (1 + 1/d), 16x fewer neighbours in R^3, converges much more slowly per second with the distance
+    // field (docs/adaptive-rrtstar.md); it still bounds the neighbours before the first solution, where cost
+    // does not matter yet and each one may cost a collision check.
+    const double dd = static_cast<double>(si_->getStateDimension());
+    ctx.kPreSolution = rewireFactor_ * std::exp(1.0) * (1.0 + 1.0 / dd);
+    ctx.kRRT = omplKConstant_ ? std::pow(2.0, dd + 1.0) * ctx.kPreSolution : ctx.kPreSolution;
+    ctx.symmetric = opt_->isSymmetric();
+    ctx.biasTarget = horizonMode_ ? horizonState_ : (goalStates_.empty() ? nullptr : goalStates_[0]);
+    ctx.horizon2 = horizon_ * horizon_;
+    ctx.informed = (sharedBound_ != nullptr || informedSampling_) && positional_ && !horizonMode_ &&
+                   goalStates_.size() == 1 && roots_.size() == 1 &&
+                   dynamic_cast<const ob::PathLengthOptimizationObjective*>(opt_.get()) != nullptr;
+    // With a clearance objective, steered states inside its band are mostly dropped (setBandRejection).
+    ctx.band =
+        positional_ && bandRejection_ > 0.0 ? dynamic_cast<const ClearanceObjective*>(opt_.get()) : nullptr;
+    ctx.bandWidth = ctx.band ? ctx.band->band() : 0.0;
+    // A path ends anywhere within the goal region's threshold of the goal state.
+    goalSlack_ = 0.0;
+    if (ctx.informed && goal->hasType(ob::GOAL_REGION))
+        goalSlack_ = std::max(0.0, goal->as<ob::GoalRegion>()->getThreshold());
+    // The guide (see the class comment): only before the first solution, towards a goal state.
+    ctx.guideable =
+        guide_ && useLattice_ && positional_ && !horizonMode_ && !goalStates_.empty() && !roots_.empty();
+    return ctx;
+}
+
+void AdaptiveRRTstar::stepGuide(const ob::PlannerTerminationCondition& ptc, bool guideable)
+{
+    if (guideable && !guideTried_ && !bestGoal_)
+    {
+        // approxValue_: the distance from the goal of the vertex nearest it (no horizon mode).
+        if (guideStallIterations_ == 0)
+            buildGuide(ptc);
+        else if (approxValue_ < guideProgress_ - kGuideProgressFraction * range_)
+        {
+            guideProgress_ = approxValue_;
+            guideStall_ = 0;
+        }
+        else if (++guideStall_ >= guideStallIterations_)
+            buildGuide(ptc);
+    }
+    if (!guideLattices_.empty() && !bestGoal_)
+        tickGuide();
+    if (guideRebuild_ && !bestGoal_)
+    {
+        guideRebuild_ = false;
+        guideStrict_ = true;
+        buildGuide(ptc);
+    }
+}
+
+double AdaptiveRRTstar::costBound(const IterationContext& ctx) const
+{
+    // The cooperating instances' cost bound (see setSharedCostBound): c = min(shared, own best).
+    double bound = std::numeric_limits<double>::infinity();
+    if (ctx.informed)
+    {
+        if (sharedBound_)
+            bound = sharedBound_->load(std::memory_order_relaxed);
+        if (bestGoal_)
+            bound = std::min(bound, bestGoal_->cost.value());
+    }
+    return bound;
+}
+
+void AdaptiveRRTstar::drawSample(const IterationContext& ctx, double bound)
+{
+    if (ctx.biasTarget && rng_.uniform01() < goalBias_)
+    {
+        si_->copyState(rstate_, ctx.biasTarget);
+        return;
+    }
+    sample(rstate_);
+    // Redraw samples outside the informed ellipsoid of the bound (a bounded number of times; only when
+    // informed: boundEstimate reads x, y, z, which a space of fewer dimensions does not have).
+    for (unsigned tries = 0; ctx.informed && tries < kBoundRedraws && boundEstimate(rstate_) >= bound;
+         ++tries)
+    {
+        boundRejections_.fetch_add(1, std::memory_order_relaxed);
+        sample(rstate_);
+    }
+}
+
+ob::State* AdaptiveRRTstar::steer(const IterationContext& ctx, const Motion* from, double bound)
+{
+    // Before the first solution extensions are longer (see the class comment), after it `range`.
+    const double step = bestGoal_ ? range_ : preSolutionRangeFactor_ * range_;
+    const double d = si_->distance(from->state, rstate_);
+    ob::State* dstate = rstate_;
+    if (d > step)
+    {
+        si_->getStateSpace()->interpolate(from->state, rstate_, step / d, xstate_);
+        dstate = xstate_;
+    }
+    si_->enforceBounds(dstate);
+    if (horizonMode_ && (position(dstate) - startPos_).squaredNorm() > ctx.horizon2)
+        return nullptr;
+    if (si_->equalStates(from->state, dstate))
+        return nullptr;
+    if (ctx.informed && boundEstimate(dstate) >= bound)
+    {
+        // No path through it can improve on the bound; not worth a collision check or a vertex.
+        boundRejections_.fetch_add(1, std::memory_order_relaxed);
+        return nullptr;
+    }
+    if (ctx.band && ctx.band->clearanceUpTo(position(dstate), ctx.bandWidth) < ctx.bandWidth &&
+        rng_.uniform01() < bandRejection_)
+        return nullptr;
+    return dstate;
+}
+
+ob::State* AdaptiveRRTstar::extend(const Motion* from, ob::State* dstate)
+{
+    if (!bestGoal_ && preSolutionRangeFactor_ > 1.0)
+    {
+        // A blocked long extension keeps its free part, backed off from the obstacle, if enough is left.
+        std::pair<ob::State*, double> lastValid(lvstate_, 0.0);
+        if (!checkMotion(from->state, dstate, lastValid))
+        {
+            const double length = si_->distance(from->state, dstate);
+            const double keep = lastValid.second * length - kBlockedBackOff * range_;
+            if (!(keep >= kBlockedMinKeep * range_))
+            {
+                reportSampleOutcome(false);
+                return nullptr;
+            }
+            si_->getStateSpace()->interpolate(from->state, dstate, keep / length, lvstate_);
+            si_->copyState(xstate_, lvstate_);
+            dstate = xstate_;
+        }
+    }
+    else if (!checkMotion(from->state, dstate))
+    {
+        reportSampleOutcome(false);
+        return nullptr;
+    }
+    reportSampleOutcome(true);
+    return dstate;
+}
+
+void AdaptiveRRTstar::gatherNeighbours(const IterationContext& ctx, const Motion* nmotion, ob::State* dstate)
+{
+    query_.state = dstate;
+    enterStage(Stage::NearestNeighbours);
+    const std::size_t k = static_cast<std::size_t>(std::ceil((bestGoal_ ? ctx.kRRT : ctx.kPreSolution) *
+                                                             std::log(static_cast<double>(nn_->size() + 1))));
+    // Neighbours: the k nearest within a radius. Before the first solution range/2 (see the class comment: a
+    // long edge costs many collision checks and is rarely free, and cost does not matter yet); after it
+    // neighbourRadius() (infinite: the plain k nearest).
+    const double radius = bestGoal_ ? neighbourRadius() : kPreSolutionRadiusFactor * range_;
+    const bool bounded = std::isfinite(radius);
+    const bool sorted = nn_->reportsSortedResults();
+    if (bounded && sorted && !radiusHoldsK_)
+    {
+        // The k nearest within the radius are the first k of the (sorted) neighbours within it.
+        nn_->nearestR(&query_, radius, nbh_);
+        radiusHoldsK_ = nbh_.size() > k;
+        if (nbh_.size() > k)
+            nbh_.resize(k);
+        return;
+    }
+    // Where the radius holds more than k vertices the k-nearest query is the cheaper one (a radius query
+    // gathers and sorts them all); the same set, after dropping those beyond the radius.
+    nn_->nearestK(&query_, k, nbh_);
+    if (bounded)
+    {
+        const std::size_t found = nbh_.size();
+        nbh_.erase(std::remove_if(nbh_.begin(), nbh_.end(),
+                                  [&](const Motion* m)
+                                  { return m != nmotion && si_->distance(m->state, dstate) > radius; }),
+                   nbh_.end());
+        radiusHoldsK_ = sorted && found == k && nbh_.size() == k;
+    }
+}
+
+std::size_t AdaptiveRRTstar::chooseParent(Motion* nmotion, const ob::State* dstate)
+{
+    if (std::find(nbh_.begin(), nbh_.end(), nmotion) == nbh_.end())
+        nbh_.push_back(nmotion);
+    const std::size_t n = nbh_.size();
+    nbhCost_.resize(n);
+    nbhInc_.resize(n);
+    nbhValid_.assign(n, 0);
+    orderIdx_.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+        nbhInc_[i] = opt_->motionCost(nbh_[i]->state, dstate);
+        nbhCost_[i] = opt_->combineCosts(nbh_[i]->cost, nbhInc_[i]);
+        if (nbh_[i] == nmotion)
+            nbhValid_[i] = 1;
+    }
+    std::iota(orderIdx_.begin(), orderIdx_.end(), std::size_t{0});
+    std::sort(orderIdx_.begin(), orderIdx_.end(),
+              [this](std::size_t a, std::size_t b)
+              { return opt_->isCostBetterThan(nbhCost_[a], nbhCost_[b]); });
+    std::size_t best = n;
+    for (std::size_t idx : orderIdx_)
+    {
+        if (nbhValid_[idx] == 0)
+            nbhValid_[idx] = checkMotion(nbh_[idx]->state, dstate) ? 1 : -1;
+        if (nbhValid_[idx] == 1)
+        {
+            if (best == n || opt_->isCostBetterThan(nbhCost_[idx], nbhCost_[best]))
+                best = idx;
+            if (delayCC_)
+                break;
+        }
+    }
+    return best;
+}
+
+void AdaptiveRRTstar::rewire(const IterationContext& ctx, Motion* motion, std::size_t parentIndex)
+{
+    for (std::size_t i = 0; i < nbh_.size(); ++i)
+    {
+        Motion* nb = nbh_[i];
+        if (i == parentIndex || !nb->parent)
+            continue;
+        const ob::Cost inc = ctx.symmetric ? nbhInc_[i] : opt_->motionCost(motion->state, nb->state);
+        const ob::Cost c = opt_->combineCosts(motion->cost, inc);
+        if (!opt_->isCostBetterThan(c, nb->cost))
+            continue;
+        const bool valid =
+            (ctx.symmetric && nbhValid_[i] != 0) ? nbhValid_[i] == 1 : checkMotion(motion->state, nb->state);
+        if (!valid)
+            continue;
+        setParent(nb, motion, inc);
+        noteCostChanged(nb);
+        propagateCosts(nb);
+    }
+}
+
+void AdaptiveRRTstar::connectGoal(Motion* motion)
+{
+    if (!horizonMode_ && !goalStates_.empty() && !motion->inGoal && motion != goalNode_)
+    {
+        const ob::State* g = goalStates_.front();
+        if (si_->distance(motion->state, g) <= range_)
+        {
+            const ob::Cost inc = opt_->motionCost(motion->state, g);
+            const ob::Cost c = opt_->combineCosts(motion->cost, inc);
+            const Motion* current = goalNode_ ? goalNode_ : bestGoal_;
+            if ((!current || opt_->isCostBetterThan(c, current->cost)) && checkMotion(motion->state, g))
+            {
+                if (goalNode_)
+                {
+                    setParent(goalNode_, motion, inc);
+                    noteCostChanged(goalNode_);
+                    propagateCosts(goalNode_);
+                }
+                else
+                    goalNode_ = addMotion(g, motion, inc);
+            }
+        }
+    }
+    if (!goalNode_ && motion->inGoal && !goalStates_.empty() &&
+        si_->equalStates(motion->state, goalStates_[0]))
+        goalNode_ = motion;
+}
+
+bool AdaptiveRRTstar::objectiveSatisfied() const
+{
+    if (bestGoal_ && opt_->isSatisfied(bestGoal_->cost))
+        return true;
+    return horizonMode_ && approx_ && opt_->isSatisfied(approx_->cost) &&
+           (position(approx_->state) - startPos_).norm() >= 0.9 * horizon_;
 }
 
 ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& ptc)
@@ -931,268 +1222,44 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
         enterStage(Stage::Other);
         return status;
     }
-
-    const ob::GoalPtr goal = pdef_->getGoal();
-    const unsigned dim = si_->getStateDimension();
-    // After the first solution, the k-nearest RRT* constant as OMPL's RRTstar computes it, k_RRT =
-    // 2^(d+1) e (1 + 1/d) (times rewire_factor), unless ompl_k_constant is off. Karaman and Frazzoli's
-    // e (1 + 1/d), 16x fewer neighbours in R^3, converged much more slowly per second with the distance
-    // field (docs/adaptive-rrtstar.md, session 4); it still bounds the neighbours before the first
-    // solution, where cost does not matter yet and each one may cost a collision check.
-    const double dd = static_cast<double>(dim);
-    const double kPreSolution = rewireFactor_ * std::exp(1.0) * (1.0 + 1.0 / dd);
-    const double kRRT = omplKConstant_ ? std::pow(2.0, dd + 1.0) * kPreSolution : kPreSolution;
-    const bool symmetric = opt_->isSymmetric();
-    const ob::State* biasTarget =
-        horizonMode_ ? horizonState_ : (goalStates_.empty() ? nullptr : goalStates_[0]);
-    const double horizon2 = horizon_ * horizon_;
-    const bool informed = (sharedBound_ != nullptr || informedSampling_) && positional_ && !horizonMode_ &&
-                          goalStates_.size() == 1 && roots_.size() == 1 &&
-                          dynamic_cast<const ob::PathLengthOptimizationObjective*>(opt_.get()) != nullptr;
-    // With a clearance objective, steered states inside its band are mostly dropped (setBandRejection).
-    const auto* band =
-        positional_ && bandRejection_ > 0.0 ? dynamic_cast<const ClearanceObjective*>(opt_.get()) : nullptr;
-    const double bandWidth = band ? band->band() : 0.0;
-    // A path ends anywhere within the goal region's threshold of the goal state.
-    goalSlack_ = 0.0;
-    if (informed && goal->hasType(ob::GOAL_REGION))
-        goalSlack_ = std::max(0.0, goal->as<ob::GoalRegion>()->getThreshold());
-
-    // The guide (see the class comment): only before the first solution, towards a goal state.
-    const bool guideable =
-        guide_ && useLattice_ && positional_ && !horizonMode_ && !goalStates_.empty() && !roots_.empty();
+    const IterationContext ctx = iterationContext();
     while (!ptc())
     {
         iterations_.fetch_add(1, std::memory_order_relaxed);
         if (bestGoal_ && !freePathMeasured_ && neighbourRadiusFactor_ > 0.0)
             measureFreePath();
-        if (guideable && !guideTried_ && !bestGoal_)
-        {
-            // approxValue_: the distance from the goal of the vertex nearest it (no horizon mode).
-            if (guideStallIterations_ == 0)
-                buildGuide(ptc);
-            else if (approxValue_ < guideProgress_ - kGuideProgressFraction * range_)
-            {
-                guideProgress_ = approxValue_;
-                guideStall_ = 0;
-            }
-            else if (++guideStall_ >= guideStallIterations_)
-                buildGuide(ptc);
-        }
-        if (!guideLattices_.empty() && !bestGoal_)
-            tickGuide();
-        if (guideRebuild_ && !bestGoal_)
-        {
-            guideRebuild_ = false;
-            guideStrict_ = true;
-            buildGuide(ptc);
-        }
+        stepGuide(ptc, ctx.guideable);
 
-        // Sample (goal bias towards the goal or the horizon point), steer at most `range`.
+        // Sample (goal bias towards the goal or the horizon point), steer, check the motion.
         enterStage(Stage::Sampling);
-        // The cooperating instances' cost bound (see setSharedCostBound): c = min(shared, own best).
-        double bound = std::numeric_limits<double>::infinity();
-        if (informed)
-        {
-            if (sharedBound_)
-                bound = sharedBound_->load(std::memory_order_relaxed);
-            if (bestGoal_)
-                bound = std::min(bound, bestGoal_->cost.value());
-        }
-        if (biasTarget && rng_.uniform01() < goalBias_)
-            si_->copyState(rstate_, biasTarget);
-        else
-        {
-            sample(rstate_);
-            // Redraw samples outside the informed ellipsoid of the bound (a bounded number of times; only
-            // when informed: boundEstimate reads x, y, z, which a space of fewer dimensions does not have).
-            for (unsigned tries = 0; informed && tries < kBoundRedraws && boundEstimate(rstate_) >= bound;
-                 ++tries)
-            {
-                boundRejections_.fetch_add(1, std::memory_order_relaxed);
-                sample(rstate_);
-            }
-        }
+        const double bound = costBound(ctx);
+        drawSample(ctx, bound);
         query_.state = rstate_;
         enterStage(Stage::NearestNeighbours);
         Motion* nmotion = nn_->nearest(&query_);
         enterStage(Stage::Other);
-        // Before the first solution extensions are longer (see the class comment), after it `range`.
-        const bool searching = !bestGoal_;
-        const double step = searching ? preSolutionRangeFactor_ * range_ : range_;
-        const double d = si_->distance(nmotion->state, rstate_);
-        ob::State* dstate = rstate_;
-        if (d > step)
-        {
-            si_->getStateSpace()->interpolate(nmotion->state, rstate_, step / d, xstate_);
-            dstate = xstate_;
-        }
-        si_->enforceBounds(dstate);
-        if (horizonMode_ && (position(dstate) - startPos_).squaredNorm() > horizon2)
-            continue;
-        if (si_->equalStates(nmotion->state, dstate))
-            continue;
-        if (informed && boundEstimate(dstate) >= bound)
-        {
-            // No path through it can improve on the bound; not worth a collision check or a vertex.
-            boundRejections_.fetch_add(1, std::memory_order_relaxed);
-            continue;
-        }
-        if (band && band->clearanceUpTo(position(dstate), bandWidth) < bandWidth &&
-            rng_.uniform01() < bandRejection_)
+        ob::State* dstate = steer(ctx, nmotion, bound);
+        if (!dstate || !(dstate = extend(nmotion, dstate)))
             continue;
 
-        if (searching && preSolutionRangeFactor_ > 1.0)
-        {
-            // A blocked long extension keeps its free part, backed off from the obstacle, if enough is left.
-            std::pair<ob::State*, double> lastValid(lvstate_, 0.0);
-            if (!checkMotion(nmotion->state, dstate, lastValid))
-            {
-                const double length = si_->distance(nmotion->state, dstate);
-                const double keep = lastValid.second * length - kBlockedBackOff * range_;
-                if (!(keep >= kBlockedMinKeep * range_))
-                {
-                    reportSampleOutcome(false);
-                    continue;
-                }
-                si_->getStateSpace()->interpolate(nmotion->state, dstate, keep / length, lvstate_);
-                si_->copyState(xstate_, lvstate_);
-                dstate = xstate_;
-            }
-        }
-        else if (!checkMotion(nmotion->state, dstate))
-        {
-            reportSampleOutcome(false);
-            continue;
-        }
-        reportSampleOutcome(true);
-
-        // Choose the parent among the k nearest (and the vertex we steered from).
-        query_.state = dstate;
-        enterStage(Stage::NearestNeighbours);
-        const std::size_t k = static_cast<std::size_t>(
-            std::ceil((bestGoal_ ? kRRT : kPreSolution) * std::log(static_cast<double>(nn_->size() + 1))));
-        // Neighbours: the k nearest within a radius. Before the first solution range/2 (see the class
-        // comment: a long edge costs many collision checks and is rarely free, and cost does not matter
-        // yet); after it neighbourRadius() (infinite: the plain k nearest).
-        const double radius = bestGoal_ ? neighbourRadius() : kPreSolutionRadiusFactor * range_;
-        const bool bounded = std::isfinite(radius);
-        const bool sorted = nn_->reportsSortedResults();
-        if (bounded && sorted && !radiusHoldsK_)
-        {
-            // The k nearest within the radius are the first k of the (sorted) neighbours within it.
-            nn_->nearestR(&query_, radius, nbh_);
-            radiusHoldsK_ = nbh_.size() > k;
-            if (nbh_.size() > k)
-                nbh_.resize(k);
-        }
-        else
-        {
-            // Where the radius holds more than k vertices the k-nearest query is the cheaper one (a radius
-            // query gathers and sorts them all); the same set, after dropping those beyond the radius.
-            nn_->nearestK(&query_, k, nbh_);
-            if (bounded)
-            {
-                const std::size_t found = nbh_.size();
-                nbh_.erase(std::remove_if(nbh_.begin(), nbh_.end(),
-                                          [&](const Motion* m) {
-                                              return m != nmotion && si_->distance(m->state, dstate) > radius;
-                                          }),
-                           nbh_.end());
-                radiusHoldsK_ = sorted && found == k && nbh_.size() == k;
-            }
-        }
+        // Choose the parent among the k nearest (and the vertex steered from), add the vertex, rewire.
+        gatherNeighbours(ctx, nmotion, dstate);
         enterStage(Stage::Rewiring);
-        if (std::find(nbh_.begin(), nbh_.end(), nmotion) == nbh_.end())
-            nbh_.push_back(nmotion);
-        const std::size_t n = nbh_.size();
-        nbhCost_.resize(n);
-        nbhInc_.resize(n);
-        nbhValid_.assign(n, 0);
-        orderIdx_.resize(n);
-        for (std::size_t i = 0; i < n; ++i)
-        {
-            nbhInc_[i] = opt_->motionCost(nbh_[i]->state, dstate);
-            nbhCost_[i] = opt_->combineCosts(nbh_[i]->cost, nbhInc_[i]);
-            if (nbh_[i] == nmotion)
-                nbhValid_[i] = 1;
-        }
-        std::iota(orderIdx_.begin(), orderIdx_.end(), std::size_t{0});
-        std::sort(orderIdx_.begin(), orderIdx_.end(),
-                  [this](std::size_t a, std::size_t b)
-                  { return opt_->isCostBetterThan(nbhCost_[a], nbhCost_[b]); });
-        std::size_t best = n;
-        for (std::size_t idx : orderIdx_)
-        {
-            if (nbhValid_[idx] == 0)
-                nbhValid_[idx] = checkMotion(nbh_[idx]->state, dstate) ? 1 : -1;
-            if (nbhValid_[idx] == 1)
-            {
-                if (best == n || opt_->isCostBetterThan(nbhCost_[idx], nbhCost_[best]))
-                    best = idx;
-                if (delayCC_)
-                    break;
-            }
-        }
-        if (best == n)
+        const std::size_t best = chooseParent(nmotion, dstate);
+        if (best == nbh_.size())
             continue; // cannot happen (nmotion is valid); kept for safety against asymmetric validators
         enterStage(Stage::Other);
         Motion* motion = addMotion(dstate, nbh_[best], nbhInc_[best]);
         if (!guideLattices_.empty() && !bestGoal_)
             noteGuideProgress(motion);
         enterStage(Stage::Rewiring);
+        rewire(ctx, motion, best);
 
-        // Rewire the neighbours through the new vertex where that lowers their cost.
-        for (std::size_t i = 0; i < n; ++i)
-        {
-            Motion* nb = nbh_[i];
-            if (i == best || !nb->parent)
-                continue;
-            const ob::Cost inc = symmetric ? nbhInc_[i] : opt_->motionCost(motion->state, nb->state);
-            const ob::Cost c = opt_->combineCosts(motion->cost, inc);
-            if (!opt_->isCostBetterThan(c, nb->cost))
-                continue;
-            const bool valid =
-                (symmetric && nbhValid_[i] != 0) ? nbhValid_[i] == 1 : checkMotion(motion->state, nb->state);
-            if (!valid)
-                continue;
-            setParent(nb, motion, inc);
-            noteCostChanged(nb);
-            propagateCosts(nb);
-        }
-
-        // Try the straight connection to the goal when it is in range and would improve the best cost.
+        // The straight connection to the goal when it is in range and would improve the best cost.
         enterStage(Stage::Other);
-        if (!horizonMode_ && !goalStates_.empty() && !motion->inGoal && motion != goalNode_)
-        {
-            const ob::State* g = goalStates_.front();
-            if (si_->distance(motion->state, g) <= range_)
-            {
-                const ob::Cost inc = opt_->motionCost(motion->state, g);
-                const ob::Cost c = opt_->combineCosts(motion->cost, inc);
-                const Motion* current = goalNode_ ? goalNode_ : bestGoal_;
-                if ((!current || opt_->isCostBetterThan(c, current->cost)) && checkMotion(motion->state, g))
-                {
-                    if (goalNode_)
-                    {
-                        setParent(goalNode_, motion, inc);
-                        noteCostChanged(goalNode_);
-                        propagateCosts(goalNode_);
-                    }
-                    else
-                        goalNode_ = addMotion(g, motion, inc);
-                }
-            }
-        }
-        if (!goalNode_ && motion->inGoal && !goalStates_.empty() &&
-            si_->equalStates(motion->state, goalStates_[0]))
-            goalNode_ = motion;
-
+        connectGoal(motion);
         updateBestGoal();
-        if (bestGoal_ && opt_->isSatisfied(bestGoal_->cost))
-            break;
-        if (horizonMode_ && approx_ && opt_->isSatisfied(approx_->cost) &&
-            (position(approx_->state) - startPos_).norm() >= 0.9 * horizon_)
+        if (objectiveSatisfied())
             break;
     }
     const ob::PlannerStatus result = finish();

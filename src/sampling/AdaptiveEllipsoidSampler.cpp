@@ -91,13 +91,7 @@ void AdaptiveEllipsoidSampler::sampleLattice(ob::State* state)
 {
     if (se3_)
         default_->sampleUniform(state); // the orientation; the position is overwritten below
-    const auto& pts = lattice_.points();
-    const Eigen::Vector3d& p =
-        pts[static_cast<std::size_t>(rng_.uniformInt(0, static_cast<int>(pts.size()) - 1))];
-    const double half = 0.5 * lattice_.spacing();
-    const Eigen::Vector3d jitter(rng_.uniformReal(-half, half), rng_.uniformReal(-half, half),
-                                 rng_.uniformReal(-half, half));
-    setPosition(space_, state, (p + lattice_.rotation() * jitter).cwiseMax(lower_).cwiseMin(upper_));
+    setPosition(space_, state, lattice_.jitteredPoint(rng_, lower_, upper_));
     ++latticeSamples_;
 }
 

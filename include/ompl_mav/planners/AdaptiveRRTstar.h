@@ -21,6 +21,8 @@
 namespace ompl_mav
 {
 
+class ClearanceObjective;
+
 /**
  * The paper's improved RRT* (Section III.B) as an OMPL planner: asymptotically optimal RRT* with
  * k-nearest choose-parent and rewiring (k = rewire_factor * 2^(d+1) e (1 + 1/d) log n, OMPL's RRTstar
@@ -277,6 +279,42 @@ private:
         bool inGoal{false};
     };
 
+    /** What stays fixed during one solve(): the k-nearest constants, the goal-bias target, the cost-bound
+     *  and band-rejection conditions, whether the guide may be used. */
+    struct IterationContext
+    {
+        double kPreSolution{0.0};
+        double kRRT{0.0};
+        bool symmetric{true};
+        const ompl::base::State* biasTarget{nullptr};
+        double horizon2{0.0};
+        bool informed{false};
+        const ClearanceObjective* band{nullptr};
+        double bandWidth{0.0};
+        bool guideable{false};
+    };
+
+    // The steps of one solve() iteration, in order.
+    IterationContext iterationContext();
+    void stepGuide(const ompl::base::PlannerTerminationCondition& ptc, bool guideable);
+    double costBound(const IterationContext& ctx) const;
+    /** Draws the sample into rstate_ (goal bias, then the search space with cost-bound redraws). */
+    void drawSample(const IterationContext& ctx, double bound);
+    /** Steers from `from` towards rstate_; the steered state (rstate_ or xstate_), or nullptr when it is
+     *  outside the horizon, equal to `from`, beyond the cost bound or rejected in the band. */
+    ompl::base::State* steer(const IterationContext& ctx, const Motion* from, double bound);
+    /** Checks the motion to `dstate`; the state to add (the free part of a blocked long extension) or
+     *  nullptr. */
+    ompl::base::State* extend(const Motion* from, ompl::base::State* dstate);
+    /** Fills nbh_ with the k nearest of `dstate` within the neighbourhood radius. */
+    void gatherNeighbours(const IterationContext& ctx, const Motion* nmotion, ompl::base::State* dstate);
+    /** Adds `nmotion` to nbh_ and returns the index of the cheapest valid parent (nbh_.size() if none). */
+    std::size_t chooseParent(Motion* nmotion, const ompl::base::State* dstate);
+    void rewire(const IterationContext& ctx, Motion* motion, std::size_t parentIndex);
+    /** The straight connection of `motion` to the goal state, when in range and cheaper. */
+    void connectGoal(Motion* motion);
+    bool objectiveSatisfied() const;
+
     void freeMemory();
     Motion* addMotion(const ompl::base::State* state, Motion* parent, ompl::base::Cost incCost);
     void setParent(Motion* m, Motion* parent, ompl::base::Cost incCost);
@@ -314,6 +352,17 @@ private:
     void reportSampleOutcome(bool valid);
     Eigen::Vector3d position(const ompl::base::State* s) const;
     bool prepareProblem(ompl::base::PlannerStatus& status);
+    bool validStarts(std::vector<const ompl::base::State*>& starts, ompl::base::PlannerStatus& status);
+    /** Copies of the goal's valid states (one state, or one sample of a sampleable region). */
+    bool validGoalStates(const ompl::base::Goal& goal, std::vector<ompl::base::State*>& goals,
+                         ompl::base::PlannerStatus& status);
+    void resetGoalBookkeeping();
+    /** Drops the tree (a new start). */
+    void resetTree();
+    /** Goal bookkeeping from scratch over the kept tree (a new goal, or horizon mode switched). */
+    void renoteGoals();
+    /** startPos_, goalPos_, horizon mode and the horizon point. */
+    void setPositions(const ompl::base::State* start);
     void prepareSampler();
     ompl::base::PlannerStatus finish();
 

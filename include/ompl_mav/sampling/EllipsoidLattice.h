@@ -1,5 +1,7 @@
 #pragma once
 
+#include <ompl/util/RandomNumbers.h>
+
 #include <Eigen/Core>
 
 #include <cstddef>
@@ -74,6 +76,20 @@ public:
     const Eigen::Vector3d& centre() const { return c_; }
     const Eigen::Vector3d& lower() const { return lower_; }
     const Eigen::Vector3d& upper() const { return upper_; }
+
+    /** A jittered lattice pick (m, world frame): a point drawn uniformly, plus a jitter uniform in
+     *  [-h/2, h/2] along each axis of the ellipsoid's frame, clamped to [lower, upper]. Draws from `rng`
+     *  the index, then the jitter's three components. Not for an empty lattice. */
+    Eigen::Vector3d jitteredPoint(ompl::RNG& rng, const Eigen::Vector3d& lower,
+                                  const Eigen::Vector3d& upper) const
+    {
+        const Eigen::Vector3d& p =
+            points_[static_cast<std::size_t>(rng.uniformInt(0, static_cast<int>(points_.size()) - 1))];
+        const double half = 0.5 * h_;
+        const Eigen::Vector3d jitter(rng.uniformReal(-half, half), rng.uniformReal(-half, half),
+                                     rng.uniformReal(-half, half));
+        return (p + R_ * jitter).cwiseMax(lower).cwiseMin(upper);
+    }
 
     /** A world point in the ellipsoid's frame: R^T (p - c). */
     Eigen::Vector3d toLocal(const Eigen::Vector3d& p) const { return R_.transpose() * (p - c_); }
