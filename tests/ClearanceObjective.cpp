@@ -1,5 +1,6 @@
 #include "support/BruteForce.h"
 #include "support/States.h"
+#include "support/Throws.h"
 
 #include <ompl_mav/collision/DistanceField.h>
 #include <ompl_mav/collision/PathClearance.h>
@@ -227,15 +228,7 @@ TEST(ClearanceObjective, RejectsBadSettings)
     EXPECT_THROW(makeObjective("clearance", si, 0.0), std::invalid_argument);
     EXPECT_THROW(makeObjective("clearance", si, kSafety, -1.0), std::invalid_argument);
     EXPECT_THROW(makeObjective("clearance", si, std::nan("")), std::invalid_argument);
-    try
-    {
-        makeObjective("safest", si, kSafety);
-        FAIL() << "an unknown objective was accepted";
-    }
-    catch (const std::invalid_argument& e)
-    {
-        EXPECT_NE(std::string(e.what()).find("'safest'"), std::string::npos) << e.what();
-    }
+    EXPECT_THROW_MESSAGE(makeObjective("safest", si, kSafety), std::invalid_argument, "'safest'");
 }
 
 // The length objective takes the gap (0.05 m from the posts); the clearance objective goes round a post,

@@ -5,6 +5,7 @@
 #include <ompl_mav/environment/WorldGenerators.h>
 
 #include "support/BruteForce.h"
+#include "support/Throws.h"
 
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
@@ -521,25 +522,9 @@ TEST(IndoorWorlds, BadArgumentsAreErrors)
 {
     EXPECT_THROW(makeOffice(0, 0.1, 0.5), std::invalid_argument);
     EXPECT_THROW(makeStoreys(0, 0.1, 0.0), std::invalid_argument);
-    try
-    {
-        makeWorld("office", 0, 0.1, 0.4);
-        ADD_FAILURE() << "no error";
-    }
-    catch (const std::invalid_argument& e)
-    {
-        EXPECT_NE(std::string(e.what()).find("robotRadius"), std::string::npos) << e.what();
-    }
+    EXPECT_THROW_MESSAGE(makeWorld("office", 0, 0.1, 0.4), std::invalid_argument, "robotRadius");
     EXPECT_THROW(makeOffice(0, 0.0), std::invalid_argument);
-    try
-    {
-        makeWorld("moon", 0);
-        ADD_FAILURE() << "no error";
-    }
-    catch (const std::invalid_argument& e)
-    {
-        EXPECT_NE(std::string(e.what()).find("office, storeys"), std::string::npos) << e.what();
-    }
+    EXPECT_THROW_MESSAGE(makeWorld("moon", 0), std::invalid_argument, "office, storeys");
     World w = makeOffice(0);
     EXPECT_THROW(applyScanNoise(w, 1.0, 0), std::invalid_argument);
     EXPECT_THROW(applyScanNoise(w, -0.1, 0), std::invalid_argument);

@@ -1,5 +1,7 @@
 #include <ompl_mav/environment/WorldGenerators.h>
 
+#include "support/Throws.h"
+
 #include <octomap/OcTree.h>
 
 #include <gtest/gtest.h>
@@ -144,15 +146,7 @@ TEST(WorldGenerators, VoxelsCoverTheShapesAndOnlyThem)
 
 TEST(WorldGenerators, UnknownWorldAndBadResolutionAreErrors)
 {
-    EXPECT_THROW(makeWorld("moon", 0), std::invalid_argument);
-    try
-    {
-        makeWorld("moon", 0);
-    }
-    catch (const std::invalid_argument& e)
-    {
-        EXPECT_NE(std::string(e.what()).find("moon"), std::string::npos);
-    }
+    EXPECT_THROW_MESSAGE(makeWorld("moon", 0), std::invalid_argument, "moon");
     EXPECT_THROW(makePaperBoxes(0, 0.0), std::invalid_argument);
     EXPECT_THROW(makeForest(0, -1.0), std::invalid_argument);
 }

@@ -63,11 +63,29 @@ constexpr std::uint64_t kGuideFrontierPatience = 1000;
 // and before the guide is given up for the start-goal ellipsoid (tickGuide).
 constexpr unsigned kGuideBackoffsBeforeStrict = 2;
 constexpr unsigned kGuideBackoffsBeforeDrop = 4;
+// The fixed RNG seed of a parameter prototype (it never plans; any value would do).
+constexpr std::uint_fast32_t kPrototypeSeed = 1;
 // Default range as a fraction of the space's maximum extent (1.7 m in paper-boxes, 2.3 m in forest).
 constexpr double kDefaultRangeFraction = 0.05;
 } // namespace
 
 AdaptiveRRTstar::AdaptiveRRTstar(const ob::SpaceInformationPtr& si) : ob::Planner(si, "AdaptiveRRTstar")
+{
+    declareParameters();
+}
+
+AdaptiveRRTstar::AdaptiveRRTstar(const ob::SpaceInformationPtr& si, std::uint_fast32_t seed)
+    : ob::Planner(si, "AdaptiveRRTstar"), rng_(seed)
+{
+    declareParameters();
+}
+
+std::shared_ptr<AdaptiveRRTstar> AdaptiveRRTstar::parameterPrototype(const ob::SpaceInformationPtr& si)
+{
+    return std::shared_ptr<AdaptiveRRTstar>(new AdaptiveRRTstar(si, kPrototypeSeed));
+}
+
+void AdaptiveRRTstar::declareParameters()
 {
     specs_.approximateSolutions = true;
     specs_.optimizingPaths = true;

@@ -100,6 +100,11 @@ public:
     explicit AdaptiveRRTstar(const ompl::base::SpaceInformationPtr& si);
     ~AdaptiveRRTstar() override;
 
+    /** A planner for reading the parameter set (names, ranges, defaults, checks), not for planning: its RNG
+     *  has a fixed seed instead of one drawn from OMPL's seed generator, so making it leaves the seeds of
+     *  the planners made after it unchanged (MultiRRTstar declares its instances' parameters from one). */
+    static std::shared_ptr<AdaptiveRRTstar> parameterPrototype(const ompl::base::SpaceInformationPtr& si);
+
     ompl::base::PlannerStatus solve(const ompl::base::PlannerTerminationCondition& ptc) override;
     void clear() override;
     void setup() override;
@@ -267,6 +272,9 @@ public:
     }
 
 private:
+    AdaptiveRRTstar(const ompl::base::SpaceInformationPtr& si, std::uint_fast32_t seed);
+    void declareParameters();
+
     struct Motion
     {
         ompl::base::State* state{nullptr};
