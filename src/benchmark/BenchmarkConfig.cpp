@@ -214,6 +214,320 @@ BenchmarkConfig parseBenchmarkConfig(const std::string& path)
     return parseBenchmarkConfig(in, path);
 }
 
+namespace
+{
+
+/** The values of one problem file, key by key (options in file order), then the checks across keys. */
+class Parser
+{
+public:
+    Parser(const std::string& file, const Scan& scanned) : file_(file), scanned_(scanned)
+    {
+        config_.file = file;
+    }
+
+    void option(const po::options_description& desc, const po::option& option, const Entry& entry);
+    BenchmarkConfig finish();
+
+private:
+    [[noreturn]] void bad(int line, const std::string& key, const std::string& why) const
+    {
+        throw ConfigError(file_, line, key, why);
+    }
+    int sectionLine(const std::string& key) const
+    {
+        const auto it = scanned_.sectionLines.find(key.substr(0, key.find('.')));
+        return it == scanned_.sectionLines.end() ? 0 : it->second;
+    }
+    std::optional<Eigen::Vector3d> point(const std::string& stem) const
+    {
+        const auto it = points_.find("problem." + stem);
+        return it == points_.end() ? std::nullopt : std::optional<Eigen::Vector3d>(it->second);
+    }
+
+    void plannerLine(const std::string& key, const std::string& value, int line);
+    void real(const std::string& key, double x, const std::string& value, int line);
+    void text(const std::string& key, const std::string& s, int line);
+    void checkers(const std::string& key, const std::string& s, int line);
+    void checkPoints();
+    void checkWorld();
+    void checkVolume();
+
+    const std::string& file_;
+    const Scan& scanned_;
+    BenchmarkConfig config_;
+    std::map<std::string, int> seen_;
+    std::map<std::string, Eigen::Vector3d> points_;
+    std::map<std::string, int> pointAxes_;
+    std::map<std::string, int> pointLines_;
+};
+
+void Parser::plannerLine(const std::string& key, const std::string& value, int line)
+{
+    const std::string rest = key.substr(8);
+    const auto dot = rest.find('.');
+    const std::string type = rest.substr(0, dot);
+    if (!PlannerRegistry::defaults().has(type))
+    {
+        std::string known;
+        for (const std::string& name : PlannerRegistry::defaults().names())
+            known += (known.empty() ? "" : ", ") + name;
+        bad(line, key, "unknown planner '" + type + "' (known: " + known + ")");
+    }
+    if (dot == std::string::npos)
+    {
+        if (!value.empty())
+            bad(line, key,
+                "a planner line takes no value (write '" + type + " =' and set parameters as '" + type +
+                    ".parameter = value')");
+        config_.planners.push_back({type, line, {}});
+        return;
+    }
+    const std::string parameter = rest.substr(dot + 1);
+    auto instance = std::find_if(config_.planners.rbegin(), config_.planners.rend(),
+                                 [&](const PlannerConfig& p) { return p.type == type; });
+    if (instance == config_.planners.rend())
+        bad(line, key, "parameter of planner '" + type + "' before any '" + type + " =' line");
+    if (value.empty())
+        bad(line, key, "empty value");
+    instance->parameters.push_back({parameter, value, file_, line});
+}
+
+void Parser::real(const std::string& key, double x, const std::string& value, int line)
+{
+    if (!std::isfinite(x))
+        bad(line, key, "value must be finite, got '" + value + "'");
+    const auto axisDot = key.rfind('.');
+    const std::string stem = key.substr(0, axisDot);
+    if (stem == "problem.start" || stem == "problem.goal" || stem == "problem.volume.min" ||
+        stem == "problem.volume.max")
+    {
+        const int axis = key.back() - 'x';
+        points_.try_emplace(stem, Eigen::Vector3d::Zero());
+        points_[stem][axis] = x;
+        pointAxes_[stem] |= 1 << axis;
+        pointLines_.try_emplace(stem, line);
+    }
+    else if (key == "problem.scan_noise")
+    {
+        if (!(x >= 0.0 && x < 1.0))
+            bad(line, key, "value must be a fraction in [0, 1), got '" + value + "'");
+        config_.scanNoise = x;
+    }
+    else if (key == "problem.robot_radius" || key == "problem.resolution" || key == "problem.motion_step" ||
+             key == "benchmark.time_limit" || key == "benchmark.mem_limit")
+    {
+        if (!(x > 0.0))
+            bad(line, key, "value must be positive, got '" + value + "'");
+        if (key == "problem.robot_radius")
+            config_.robotRadius = x;
+        else if (key == "problem.resolution")
+            config_.resolution = x;
+        else if (key == "problem.motion_step")
+            config_.motionStep = x;
+        else if (key == "benchmark.time_limit")
+            config_.timeLimit = x;
+        else
+            config_.memLimit = x;
+    }
+    else if (key == "problem.safety_clearance")
+    {
+        if (!(x > 0.0))
+            bad(line, key, "value must be positive, got '" + value + "'");
+        config_.safetyClearance = x;
+    }
+    else if (key == "problem.clearance_weight")
+    {
+        if (x < 0.0)
+            bad(line, key, "value must not be negative, got '" + value + "'");
+        config_.clearanceWeight = x;
+    }
+}
+
+void Parser::checkers(const std::string& key, const std::string& s, int line)
+{
+    std::vector<std::string> listed;
+    std::istringstream words(s);
+    for (std::string word; std::getline(words, word, ',');)
+    {
+        std::istringstream names(word);
+        for (std::string name; names >> name;)
+        {
+            if (std::find(checkerNames().begin(), checkerNames().end(), name) == checkerNames().end())
+                bad(line, key, "unknown checker '" + name + "'");
+            if (std::find(listed.begin(), listed.end(), name) != listed.end())
+                bad(line, key, "checker '" + name + "' listed twice");
+            listed.push_back(name);
+        }
+    }
+    if (listed.empty())
+        bad(line, key, "empty value");
+    config_.checkers = listed;
+    config_.checker = listed.front();
+}
+
+void Parser::text(const std::string& key, const std::string& s, int line)
+{
+    if (s.empty())
+        bad(line, key, "empty value");
+    if (key == "problem.name")
+        config_.name = s;
+    else if (key == "problem.world")
+        config_.world = s;
+    else if (key == "problem.objective")
+    {
+        if (std::find(objectiveNames().begin(), objectiveNames().end(), s) == objectiveNames().end())
+            bad(line, key, "unknown objective '" + s + "' (known: length, clearance)");
+        config_.objective = s;
+    }
+    else if (key == "problem.checker")
+        checkers(key, s, line);
+    else
+        config_.output = s;
+}
+
+void Parser::option(const po::options_description& desc, const po::option& option, const Entry& entry)
+{
+    const std::string& key = entry.key;
+    const int line = entry.line;
+    if (option.string_key != key)
+        bad(line, key, "internal error: parser read '" + option.string_key + "'");
+    const std::string value = option.value.empty() ? std::string() : option.value.front();
+    if (key.rfind("planner.", 0) == 0)
+    {
+        plannerLine(key, value, line);
+        return;
+    }
+
+    const auto kind = keyKinds().find(key);
+    if (option.unregistered || kind == keyKinds().end())
+        bad(line, key, "unknown key");
+    if (seen_.count(key) != 0)
+        bad(line, key, "duplicate key (first at line " + std::to_string(seen_[key]) + ")");
+    seen_[key] = line;
+
+    po::parsed_options single(&desc);
+    single.options.push_back(option);
+    po::variables_map vm;
+    try
+    {
+        po::store(single, vm);
+    }
+    catch (const po::error&)
+    {
+        bad(line, key, "malformed value '" + value + "' (expected " + describe(kind->second) + ")");
+    }
+    const po::variable_value& v = vm[key];
+    switch (kind->second)
+    {
+    case Kind::Real:
+        real(key, v.as<double>(), value, line);
+        break;
+    case Kind::Count:
+    {
+        const long long x = v.as<long long>();
+        if (x < 1 || x > 1000000)
+            bad(line, key, "value must be an integer in [1, 1000000], got '" + value + "'");
+        (key == "problem.worlds" ? config_.worlds : config_.runCount) = static_cast<unsigned>(x);
+        break;
+    }
+    case Kind::Seed:
+    {
+        const long long x = v.as<long long>();
+        if (x < 0)
+            bad(line, key, "value must be a non-negative integer, got '" + value + "'");
+        config_.seed = static_cast<std::uint64_t>(x);
+        break;
+    }
+    case Kind::Flag:
+        (key == "benchmark.first_solution" ? config_.firstSolution : config_.stageTiming) = v.as<bool>();
+        break;
+    case Kind::Text:
+        text(key, v.as<std::string>(), line);
+        break;
+    }
+}
+
+void Parser::checkPoints()
+{
+    for (const auto& [stem, axes] : pointAxes_)
+        for (int axis = 0; axis < 3; ++axis)
+            if ((axes & (1 << axis)) == 0)
+                bad(pointLines_[stem], stem + "." + static_cast<char>('x' + axis),
+                    "missing required key (" + stem.substr(8) + " needs x, y and z)");
+    config_.start = point("start");
+    config_.goal = point("goal");
+    config_.volumeMin = point("volume.min");
+    config_.volumeMax = point("volume.max");
+}
+
+void Parser::checkWorld()
+{
+    const int worldLine = seen_["problem.world"];
+    if (config_.name.empty())
+        config_.name = config_.world;
+    if (config_.isMapFile())
+    {
+        const std::string& w = config_.world;
+        const bool octomapFile = w.size() > 3 && (w.compare(w.size() - 3, 3, ".bt") == 0 ||
+                                                  w.compare(w.size() - 3, 3, ".ot") == 0);
+        if (!octomapFile)
+            bad(worldLine, "problem.world",
+                "unknown world '" + w +
+                    "' (expected paper-boxes, forest, office, storeys or a .bt/.ot map file)");
+        if (boost::filesystem::path(w).is_relative())
+            config_.world = (boost::filesystem::path(directoryOf(file_)) / w).string();
+        for (const char* stem : {"volume.min", "volume.max", "start", "goal"})
+            if (!point(stem))
+                bad(worldLine, std::string("problem.") + stem + ".x",
+                    std::string("missing required key (a map file needs ") + stem + ".x/y/z)");
+        if (config_.worlds != 1)
+            bad(seen_["problem.worlds"], "problem.worlds",
+                "a map file is one world: worlds must be 1 (use run_count for repetitions)");
+    }
+    else if (config_.volumeMin || config_.volumeMax)
+    {
+        const std::string key = config_.volumeMin ? "problem.volume.min" : "problem.volume.max";
+        bad(pointLines_[key], key,
+            "volume is set by the generated world '" + config_.world + "' (only maps take a volume)");
+    }
+}
+
+void Parser::checkVolume()
+{
+    if (!config_.volumeMin || !config_.volumeMax)
+        return;
+    if (!((config_.volumeMin->array() < config_.volumeMax->array()).all()))
+        bad(pointLines_["problem.volume.max"], "problem.volume.max",
+            "volume.max must exceed volume.min on every axis");
+    for (const char* stem : {"start", "goal"})
+    {
+        const Eigen::Vector3d p = *point(stem);
+        if ((p.array() < config_.volumeMin->array()).any() || (p.array() > config_.volumeMax->array()).any())
+            bad(pointLines_[std::string("problem.") + stem], std::string("problem.") + stem,
+                std::string(stem) + " lies outside the volume");
+    }
+}
+
+BenchmarkConfig Parser::finish()
+{
+    for (const char* required : {"problem.world", "benchmark.time_limit", "benchmark.run_count"})
+        if (seen_.count(required) == 0)
+            bad(sectionLine(required), required, "missing required key");
+    if (config_.planners.empty())
+        bad(sectionLine("planner."), "planner", "no planner listed in [planner]");
+    checkPoints();
+    checkWorld();
+    checkVolume();
+    if (config_.output.empty())
+        config_.output = directoryOf(file_);
+    else if (boost::filesystem::path(config_.output).is_relative())
+        config_.output = (boost::filesystem::path(directoryOf(file_)) / config_.output).string();
+    return config_;
+}
+
+} // namespace
+
 BenchmarkConfig parseBenchmarkConfig(std::istream& in, const std::string& file)
 {
     std::ostringstream buffer;
@@ -235,272 +549,10 @@ BenchmarkConfig parseBenchmarkConfig(std::istream& in, const std::string& file)
     if (parsed.options.size() != scanned.entries.size())
         throw ConfigError(file, 0, "", "internal error: scan and parser disagree on the number of keys");
 
-    BenchmarkConfig config;
-    config.file = file;
-    std::map<std::string, int> seen;
-    std::map<std::string, Eigen::Vector3d> points;
-    std::map<std::string, int> pointAxes;
-    std::map<std::string, int> pointLines;
-
-    const auto sectionLine = [&](const std::string& key)
-    {
-        const auto it = scanned.sectionLines.find(key.substr(0, key.find('.')));
-        return it == scanned.sectionLines.end() ? 0 : it->second;
-    };
-
+    Parser parser(file, scanned);
     for (std::size_t n = 0; n < parsed.options.size(); ++n)
-    {
-        const po::option& option = parsed.options[n];
-        const Entry& entry = scanned.entries[n];
-        if (option.string_key != entry.key)
-            throw ConfigError(file, entry.line, entry.key,
-                              "internal error: parser read '" + option.string_key + "'");
-        const std::string value = option.value.empty() ? std::string() : option.value.front();
-        const int line = entry.line;
-        const std::string& key = entry.key;
-
-        if (key.rfind("planner.", 0) == 0)
-        {
-            const std::string rest = key.substr(8);
-            const auto dot = rest.find('.');
-            const std::string type = rest.substr(0, dot);
-            if (!PlannerRegistry::defaults().has(type))
-            {
-                std::string known;
-                for (const std::string& name : PlannerRegistry::defaults().names())
-                    known += (known.empty() ? "" : ", ") + name;
-                throw ConfigError(file, line, key, "unknown planner '" + type + "' (known: " + known + ")");
-            }
-            if (dot == std::string::npos)
-            {
-                if (!value.empty())
-                    throw ConfigError(file, line, key,
-                                      "a planner line takes no value (write '" + type +
-                                          " =' and set parameters as '" + type + ".parameter = value')");
-                config.planners.push_back({type, line, {}});
-                continue;
-            }
-            const std::string parameter = rest.substr(dot + 1);
-            auto instance = std::find_if(config.planners.rbegin(), config.planners.rend(),
-                                         [&](const PlannerConfig& p) { return p.type == type; });
-            if (instance == config.planners.rend())
-                throw ConfigError(file, line, key,
-                                  "parameter of planner '" + type + "' before any '" + type + " =' line");
-            if (value.empty())
-                throw ConfigError(file, line, key, "empty value");
-            instance->parameters.push_back({parameter, value, file, line});
-            continue;
-        }
-
-        const auto kind = keyKinds().find(key);
-        if (option.unregistered || kind == keyKinds().end())
-            throw ConfigError(file, line, key, "unknown key");
-        if (seen.count(key) != 0)
-            throw ConfigError(file, line, key,
-                              "duplicate key (first at line " + std::to_string(seen[key]) + ")");
-        seen[key] = line;
-
-        po::parsed_options single(&desc);
-        single.options.push_back(option);
-        po::variables_map vm;
-        try
-        {
-            po::store(single, vm);
-        }
-        catch (const po::error&)
-        {
-            throw ConfigError(file, line, key,
-                              "malformed value '" + value + "' (expected " + describe(kind->second) + ")");
-        }
-        const po::variable_value& v = vm[key];
-        const auto bad = [&](const std::string& why) { throw ConfigError(file, line, key, why); };
-
-        switch (kind->second)
-        {
-        case Kind::Real:
-        {
-            const double x = v.as<double>();
-            if (!std::isfinite(x))
-                bad("value must be finite, got '" + value + "'");
-            const auto axisDot = key.rfind('.');
-            const std::string stem = key.substr(0, axisDot);
-            if (stem == "problem.start" || stem == "problem.goal" || stem == "problem.volume.min" ||
-                stem == "problem.volume.max")
-            {
-                const int axis = key.back() - 'x';
-                points.try_emplace(stem, Eigen::Vector3d::Zero());
-                points[stem][axis] = x;
-                pointAxes[stem] |= 1 << axis;
-                pointLines.try_emplace(stem, line);
-            }
-            else if (key == "problem.scan_noise")
-            {
-                if (!(x >= 0.0 && x < 1.0))
-                    bad("value must be a fraction in [0, 1), got '" + value + "'");
-                config.scanNoise = x;
-            }
-            else if (key == "problem.robot_radius" || key == "problem.resolution" ||
-                     key == "problem.motion_step" || key == "benchmark.time_limit" ||
-                     key == "benchmark.mem_limit")
-            {
-                if (!(x > 0.0))
-                    bad("value must be positive, got '" + value + "'");
-                if (key == "problem.robot_radius")
-                    config.robotRadius = x;
-                else if (key == "problem.resolution")
-                    config.resolution = x;
-                else if (key == "problem.motion_step")
-                    config.motionStep = x;
-                else if (key == "benchmark.time_limit")
-                    config.timeLimit = x;
-                else
-                    config.memLimit = x;
-            }
-            else if (key == "problem.safety_clearance")
-            {
-                if (!(x > 0.0))
-                    bad("value must be positive, got '" + value + "'");
-                config.safetyClearance = x;
-            }
-            else if (key == "problem.clearance_weight")
-            {
-                if (x < 0.0)
-                    bad("value must not be negative, got '" + value + "'");
-                config.clearanceWeight = x;
-            }
-            break;
-        }
-        case Kind::Count:
-        {
-            const long long x = v.as<long long>();
-            if (x < 1 || x > 1000000)
-                bad("value must be an integer in [1, 1000000], got '" + value + "'");
-            (key == "problem.worlds" ? config.worlds : config.runCount) = static_cast<unsigned>(x);
-            break;
-        }
-        case Kind::Seed:
-        {
-            const long long x = v.as<long long>();
-            if (x < 0)
-                bad("value must be a non-negative integer, got '" + value + "'");
-            config.seed = static_cast<std::uint64_t>(x);
-            break;
-        }
-        case Kind::Flag:
-            (key == "benchmark.first_solution" ? config.firstSolution : config.stageTiming) = v.as<bool>();
-            break;
-        case Kind::Text:
-        {
-            const std::string& s = v.as<std::string>();
-            if (s.empty())
-                bad("empty value");
-            if (key == "problem.name")
-                config.name = s;
-            else if (key == "problem.world")
-                config.world = s;
-            else if (key == "problem.objective")
-            {
-                if (std::find(objectiveNames().begin(), objectiveNames().end(), s) == objectiveNames().end())
-                    bad("unknown objective '" + s + "' (known: length, clearance)");
-                config.objective = s;
-            }
-            else if (key == "problem.checker")
-            {
-                std::vector<std::string> listed;
-                std::istringstream words(s);
-                for (std::string word; std::getline(words, word, ',');)
-                {
-                    std::istringstream names(word);
-                    for (std::string name; names >> name;)
-                    {
-                        if (std::find(checkerNames().begin(), checkerNames().end(), name) ==
-                            checkerNames().end())
-                            bad("unknown checker '" + name + "'");
-                        if (std::find(listed.begin(), listed.end(), name) != listed.end())
-                            bad("checker '" + name + "' listed twice");
-                        listed.push_back(name);
-                    }
-                }
-                if (listed.empty())
-                    bad("empty value");
-                config.checkers = listed;
-                config.checker = listed.front();
-            }
-            else
-                config.output = s;
-            break;
-        }
-        }
-    }
-
-    for (const char* required : {"problem.world", "benchmark.time_limit", "benchmark.run_count"})
-        if (seen.count(required) == 0)
-            throw ConfigError(file, sectionLine(required), required, "missing required key");
-    if (config.planners.empty())
-        throw ConfigError(file, sectionLine("planner."), "planner", "no planner listed in [planner]");
-
-    for (const auto& [stem, axes] : pointAxes)
-        for (int axis = 0; axis < 3; ++axis)
-            if ((axes & (1 << axis)) == 0)
-                throw ConfigError(file, pointLines[stem], stem + "." + static_cast<char>('x' + axis),
-                                  "missing required key (" + stem.substr(8) + " needs x, y and z)");
-    const auto point = [&](const std::string& stem) -> std::optional<Eigen::Vector3d>
-    {
-        const auto it = points.find("problem." + stem);
-        return it == points.end() ? std::nullopt : std::optional<Eigen::Vector3d>(it->second);
-    };
-    config.start = point("start");
-    config.goal = point("goal");
-    config.volumeMin = point("volume.min");
-    config.volumeMax = point("volume.max");
-
-    const int worldLine = seen["problem.world"];
-    if (config.name.empty())
-        config.name = config.world;
-    if (config.isMapFile())
-    {
-        const std::string& w = config.world;
-        const bool octomapFile = w.size() > 3 && (w.compare(w.size() - 3, 3, ".bt") == 0 ||
-                                                  w.compare(w.size() - 3, 3, ".ot") == 0);
-        if (!octomapFile)
-            throw ConfigError(file, worldLine, "problem.world",
-                              "unknown world '" + w +
-                                  "' (expected paper-boxes, forest, office, storeys or a .bt/.ot map file)");
-        if (boost::filesystem::path(w).is_relative())
-            config.world = (boost::filesystem::path(directoryOf(file)) / w).string();
-        for (const char* stem : {"volume.min", "volume.max", "start", "goal"})
-            if (!point(stem))
-                throw ConfigError(file, worldLine, std::string("problem.") + stem + ".x",
-                                  std::string("missing required key (a map file needs ") + stem + ".x/y/z)");
-        if (config.worlds != 1)
-            throw ConfigError(file, seen["problem.worlds"], "problem.worlds",
-                              "a map file is one world: worlds must be 1 (use run_count for repetitions)");
-    }
-    else if (config.volumeMin || config.volumeMax)
-        throw ConfigError(file, pointLines[config.volumeMin ? "problem.volume.min" : "problem.volume.max"],
-                          config.volumeMin ? "problem.volume.min" : "problem.volume.max",
-                          "volume is set by the generated world '" + config.world +
-                              "' (only maps take a volume)");
-    if (config.volumeMin && config.volumeMax)
-    {
-        if (!((config.volumeMin->array() < config.volumeMax->array()).all()))
-            throw ConfigError(file, pointLines["problem.volume.max"], "problem.volume.max",
-                              "volume.max must exceed volume.min on every axis");
-        for (const char* stem : {"start", "goal"})
-        {
-            const Eigen::Vector3d p = *point(stem);
-            if ((p.array() < config.volumeMin->array()).any() ||
-                (p.array() > config.volumeMax->array()).any())
-                throw ConfigError(file, pointLines[std::string("problem.") + stem],
-                                  std::string("problem.") + stem,
-                                  std::string(stem) + " lies outside the volume");
-        }
-    }
-    if (config.output.empty())
-        config.output = directoryOf(file);
-    else if (boost::filesystem::path(config.output).is_relative())
-        config.output = (boost::filesystem::path(directoryOf(file)) / config.output).string();
-    return config;
+        parser.option(desc, parsed.options[n], scanned.entries[n]);
+    return parser.finish();
 }
 
 } // namespace ompl_mav
