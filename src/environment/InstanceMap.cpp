@@ -235,13 +235,251 @@ struct InstanceMap::Builder
         std::array<int, 3> minKey;
         int size;
     };
+
+    /** Starts an update: clears the staging storage and takes the tree, the ball and the key frame. */
+    void begin(const octomap::OcTree& octree, const Eigen::Vector3d& ballCentre, double range);
+    /** 1. The occupied voxels in range, as cubes (pruned leaves wholly in range stay whole). */
+    void collectCubes();
+    /** 2. The boxes of the cubes, as `mode` asks. */
+    void makeBoxes(BoxMode mode);
+
+    // Staging storage, reused from one update to the next.
     std::vector<Frame> level, candidates, nextLevel;
     std::vector<Cube> cubes;
     std::vector<std::uint64_t> grid;
     std::vector<BBox> boxes;
     Arena scratch;
     std::shared_ptr<ArenaPool> pool = std::make_shared<ArenaPool>();
+
+    // The update in progress.
+    const octomap::OcTree* tree{nullptr};
+    Eigen::Vector3d centre{Eigen::Vector3d::Zero()};
+    double res{0.0};
+    double range2{0.0};
+    unsigned maxDepth{0};
+    double maxVal{0.0}; // the key of the voxel [0, res)
+    std::array<int, 3> kmin{}, kmax{};
+    std::size_t voxels{0};
+
+private:
+    /** Lower corner (m) of the voxel with key index k on one axis; every box corner is one of these. */
+    double lowerCorner(int k) const { return (double(k) - maxVal) * res; }
+    Eigen::Vector3d nodeCorner(const std::array<int, 3>& key) const
+    {
+        return Eigen::Vector3d(lowerCorner(key[0]), lowerCorner(key[1]), lowerCorner(key[2]));
+    }
+    /** Whether the box of a node (lowest key, edge in voxels) reaches into the range ball. */
+    bool overlaps(const std::array<int, 3>& key, int size) const
+    {
+        const Eigen::Vector3d lo = nodeCorner(key);
+        const Eigen::Vector3d hi = lo.array() + size * res;
+        return (centre.cwiseMax(lo).cwiseMin(hi) - centre).squaredNorm() <= range2;
+    }
+    void addCube(const std::array<int, 3>& k, int size)
+    {
+        cubes.push_back({k, size});
+        voxels += std::size_t(size) * std::size_t(size) * std::size_t(size);
+        for (int a = 0; a < 3; ++a)
+        {
+            kmin[a] = std::min(kmin[a], k[a]);
+            kmax[a] = std::max(kmax[a], k[a] + size - 1);
+        }
+    }
+    void emitLeaf(const std::array<int, 3>& key, int size);
+    /** One level of the breadth-first walk: level -> nextLevel, leaves emitted. */
+    void walkLevel(int childSize);
+    void pushBox(int x0, int y0, int z0, int x1, int y1, int z1)
+    {
+        boxes.emplace_back(BPoint(lowerCorner(x0), lowerCorner(y0), lowerCorner(z0)),
+                           BPoint(lowerCorner(x1), lowerCorner(y1), lowerCorner(z1)));
+    }
+    void mergedBoxes(int ny, int nz, int words, std::size_t gridWords);
 };
+
+void InstanceMap::Builder::begin(const octomap::OcTree& octree, const Eigen::Vector3d& ballCentre,
+                                 double range)
+{
+    cubes.clear();
+    boxes.clear();
+    scratch.reset();
+    tree = &octree;
+    centre = ballCentre;
+    res = octree.getResolution();
+    range2 = range * range;
+    maxDepth = octree.getTreeDepth();
+    maxVal = double(octree.coordToKey(0.0));
+    kmin = {std::numeric_limits<int>::max(), std::numeric_limits<int>::max(),
+            std::numeric_limits<int>::max()};
+    kmax = {std::numeric_limits<int>::min(), std::numeric_limits<int>::min(),
+            std::numeric_limits<int>::min()};
+    voxels = 0;
+}
+
+// An occupied leaf: whole if its farthest voxel centre is in range, else the voxels whose centre is.
+void InstanceMap::Builder::emitLeaf(const std::array<int, 3>& key, int size)
+{
+    const Eigen::Vector3d cLo = nodeCorner(key).array() + 0.5 * res;
+    const Eigen::Vector3d cHi = cLo.array() + (size - 1) * res;
+    if ((cLo - centre).cwiseAbs().cwiseMax((cHi - centre).cwiseAbs()).squaredNorm() <= range2)
+    {
+        addCube(key, size);
+        return;
+    }
+    Eigen::Vector3d c;
+    for (int dx = 0; dx < size; ++dx)
+    {
+        c.x() = cLo.x() + dx * res;
+        for (int dy = 0; dy < size; ++dy)
+        {
+            c.y() = cLo.y() + dy * res;
+            for (int dz = 0; dz < size; ++dz)
+            {
+                c.z() = cLo.z() + dz * res;
+                if ((c - centre).squaredNorm() <= range2)
+                    addCube({key[0] + dx, key[1] + dy, key[2] + dz}, 1);
+            }
+        }
+    }
+}
+
+// The walk only enters nodes that reach into the ball and are occupied: an inner node's occupancy is the
+// maximum of its children's (OctoMap keeps it so on every non-lazy update), so a free or unknown subtree
+// holds no occupied voxel and is skipped whole, and the free space the rays carve is never visited. It goes
+// breadth-first, one tree level at a time, because it is bound by memory latency: the children arrays of a
+// whole level are prefetched, then the children that reach into the ball, then those are tested, so that
+// many loads are in flight at once.
+void InstanceMap::Builder::collectCubes()
+{
+    level.clear();
+    const octomap::OcTreeNode* root = tree->getRoot();
+    if (root != nullptr && tree->isNodeOccupied(root) && overlaps({0, 0, 0}, 1 << maxDepth))
+    {
+        if (childrenOf(root) != nullptr)
+            level.push_back({root, {0, 0, 0}});
+        else
+            emitLeaf({0, 0, 0}, 1 << maxDepth);
+    }
+    for (unsigned depth = 0; !level.empty(); ++depth)
+    {
+        walkLevel(1 << (maxDepth - depth - 1));
+        level.swap(nextLevel);
+    }
+}
+
+void InstanceMap::Builder::walkLevel(int childSize)
+{
+    for (const Frame& f : level)
+    {
+        // Eight pointers, 16-byte aligned by new[]: usually on two cache lines.
+        const auto* children = reinterpret_cast<const char*>(childrenOf(f.node));
+        __builtin_prefetch(children);
+        __builtin_prefetch(children + 8 * sizeof(void*) - 1);
+    }
+    candidates.clear();
+    for (const Frame& f : level)
+    {
+        octomap::AbstractOcTreeNode* const* children = childrenOf(f.node);
+        bool anyChild = false;
+        for (unsigned i = 0; i < 8; ++i)
+        {
+            const auto* child = static_cast<const octomap::OcTreeNode*>(children[i]);
+            if (child == nullptr)
+                continue;
+            anyChild = true;
+            const std::array<int, 3> key{f.minKey[0] + ((i & 1) ? childSize : 0),
+                                         f.minKey[1] + ((i & 2) ? childSize : 0),
+                                         f.minKey[2] + ((i & 4) ? childSize : 0)};
+            if (!overlaps(key, childSize))
+                continue;
+            __builtin_prefetch(child);
+            candidates.push_back({child, key});
+        }
+        if (!anyChild) // an emptied children array: the node is a leaf
+            emitLeaf(f.minKey, 2 * childSize);
+    }
+    nextLevel.clear();
+    for (const Frame& c : candidates)
+    {
+        if (!tree->isNodeOccupied(c.node))
+            continue;
+        if (childrenOf(c.node) != nullptr)
+            nextLevel.push_back(c);
+        else
+            emitLeaf(c.minKey, childSize);
+    }
+}
+
+// Merged: the cubes are drawn into a bit grid over their bounding box (one bit per voxel, rows along x),
+// which is then covered greedily by disjoint boxes: from the first set voxel, a run along x, grown along y
+// while the next row holds the whole run, then along z while the next layer holds the whole rectangle. The
+// boxes cover exactly the voxels in range, so distance() is exact.
+void InstanceMap::Builder::mergedBoxes(int ny, int nz, int words, std::size_t gridWords)
+{
+    grid.assign(gridWords, 0);
+    std::uint64_t* bits = grid.data();
+    const auto row = [&](int y, int z) { return bits + (std::size_t(z) * std::size_t(ny) + y) * words; };
+    for (const Cube& c : cubes)
+    {
+        const int x0 = c.minKey[0] - kmin[0], y0 = c.minKey[1] - kmin[1], z0 = c.minKey[2] - kmin[2];
+        for (int z = z0; z < z0 + c.size; ++z)
+            for (int y = y0; y < y0 + c.size; ++y)
+                setBits(row(y, z), x0, x0 + c.size);
+    }
+    for (int z = 0; z < nz; ++z)
+        for (int y = 0; y < ny; ++y)
+        {
+            std::uint64_t* r = row(y, z);
+            for (int w = 0; w < words; ++w)
+                while (r[w] != 0)
+                {
+                    const int x0 = 64 * w + __builtin_ctzll(r[w]);
+                    const int x1 = runEnd(r, x0, words);
+                    int y1 = y + 1;
+                    while (y1 < ny && allSet(row(y1, z), x0, x1))
+                        ++y1;
+                    int z1 = z + 1;
+                    for (bool full = true; z1 < nz; ++z1)
+                    {
+                        for (int yy = y; yy < y1 && full; ++yy)
+                            full = allSet(row(yy, z1), x0, x1);
+                        if (!full)
+                            break;
+                    }
+                    for (int zz = z; zz < z1; ++zz)
+                        for (int yy = y; yy < y1; ++yy)
+                            clearBits(row(yy, zz), x0, x1);
+                    pushBox(kmin[0] + x0, kmin[1] + y, kmin[2] + z, kmin[0] + x1, kmin[1] + y1, kmin[2] + z1);
+                }
+        }
+}
+
+void InstanceMap::Builder::makeBoxes(BoxMode mode)
+{
+    const int nx = cubes.empty() ? 0 : kmax[0] - kmin[0] + 1;
+    const int ny = cubes.empty() ? 0 : kmax[1] - kmin[1] + 1;
+    const int nz = cubes.empty() ? 0 : kmax[2] - kmin[2] + 1;
+    const int words = (nx + 63) / 64;
+    const std::size_t gridWords = std::size_t(words) * std::size_t(ny) * std::size_t(nz);
+    // Beyond 32 MB of grid (a range of hundreds of metres), the cubes are stored as they are.
+    const bool merge = mode == BoxMode::Merged && gridWords <= (std::size_t(1) << 22);
+    if (mode == BoxMode::Voxels)
+    {
+        for (const Cube& c : cubes)
+            for (int dx = 0; dx < c.size; ++dx)
+                for (int dy = 0; dy < c.size; ++dy)
+                    for (int dz = 0; dz < c.size; ++dz)
+                        pushBox(c.minKey[0] + dx, c.minKey[1] + dy, c.minKey[2] + dz, c.minKey[0] + dx + 1,
+                                c.minKey[1] + dy + 1, c.minKey[2] + dz + 1);
+    }
+    else if (!merge)
+    {
+        for (const Cube& c : cubes)
+            pushBox(c.minKey[0], c.minKey[1], c.minKey[2], c.minKey[0] + c.size, c.minKey[1] + c.size,
+                    c.minKey[2] + c.size);
+    }
+    else
+        mergedBoxes(ny, nz, words, gridWords);
+}
 
 InstanceMap::InstanceMap(BoxMode mode) : mode_(mode), builder_(std::make_unique<Builder>()) {}
 
@@ -259,203 +497,12 @@ std::size_t InstanceMap::update(const octomap::OcTree& tree, const Eigen::Vector
 
     std::lock_guard<std::mutex> lock(updateMutex_);
     Builder& b = *builder_;
-    b.cubes.clear();
-    b.boxes.clear();
-    b.scratch.reset();
-
-    const double res = tree.getResolution();
-    const double range2 = range * range;
-    const unsigned maxDepth = tree.getTreeDepth();
-    const double maxVal = double(tree.coordToKey(0.0)); // the key of the voxel [0, res)
-    // Lower corner (m) of the voxel with key index k on one axis; every box corner is one of these.
-    const auto lowerCorner = [&](int k) { return (double(k) - maxVal) * res; };
-
-    // 1. The occupied voxels in range, as cubes (pruned leaves wholly in range stay whole).
-    std::array<int, 3> kmin{std::numeric_limits<int>::max(), std::numeric_limits<int>::max(),
-                            std::numeric_limits<int>::max()};
-    std::array<int, 3> kmax{std::numeric_limits<int>::min(), std::numeric_limits<int>::min(),
-                            std::numeric_limits<int>::min()};
-    std::size_t voxels = 0;
-    const auto addCube = [&](const std::array<int, 3>& k, int size)
-    {
-        b.cubes.push_back({k, size});
-        voxels += std::size_t(size) * std::size_t(size) * std::size_t(size);
-        for (int a = 0; a < 3; ++a)
-        {
-            kmin[a] = std::min(kmin[a], k[a]);
-            kmax[a] = std::max(kmax[a], k[a] + size - 1);
-        }
-    };
-    const auto nodeCorner = [&](const std::array<int, 3>& key)
-    { return Eigen::Vector3d(lowerCorner(key[0]), lowerCorner(key[1]), lowerCorner(key[2])); };
-    // Whether the box of a node (lowest key, edge in voxels) reaches into the range ball.
-    const auto overlaps = [&](const std::array<int, 3>& key, int size)
-    {
-        const Eigen::Vector3d lo = nodeCorner(key);
-        const Eigen::Vector3d hi = lo.array() + size * res;
-        return (centre.cwiseMax(lo).cwiseMin(hi) - centre).squaredNorm() <= range2;
-    };
-    // An occupied leaf: whole if its farthest voxel centre is in range, else the voxels whose centre is.
-    const auto emitLeaf = [&](const std::array<int, 3>& key, int size)
-    {
-        const Eigen::Vector3d cLo = nodeCorner(key).array() + 0.5 * res;
-        const Eigen::Vector3d cHi = cLo.array() + (size - 1) * res;
-        if ((cLo - centre).cwiseAbs().cwiseMax((cHi - centre).cwiseAbs()).squaredNorm() <= range2)
-        {
-            addCube(key, size);
-            return;
-        }
-        Eigen::Vector3d c;
-        for (int dx = 0; dx < size; ++dx)
-        {
-            c.x() = cLo.x() + dx * res;
-            for (int dy = 0; dy < size; ++dy)
-            {
-                c.y() = cLo.y() + dy * res;
-                for (int dz = 0; dz < size; ++dz)
-                {
-                    c.z() = cLo.z() + dz * res;
-                    if ((c - centre).squaredNorm() <= range2)
-                        addCube({key[0] + dx, key[1] + dy, key[2] + dz}, 1);
-                }
-            }
-        }
-    };
-
-    // The walk only enters nodes that reach into the ball and are occupied: an inner node's occupancy
-    // is the maximum of its children's (OctoMap keeps it so on every non-lazy update), so a free or
-    // unknown subtree holds no occupied voxel and is skipped whole, and the free space the rays carve is
-    // never visited. It goes breadth-first, one tree level at a time, because it is bound by memory
-    // latency: the children arrays of a whole level are prefetched, then the children that reach into
-    // the ball, then those are tested, so that many loads are in flight at once.
-    b.level.clear();
-    const octomap::OcTreeNode* root = tree.getRoot();
-    if (root != nullptr && tree.isNodeOccupied(root) && overlaps({0, 0, 0}, 1 << maxDepth))
-    {
-        if (childrenOf(root) != nullptr)
-            b.level.push_back({root, {0, 0, 0}});
-        else
-            emitLeaf({0, 0, 0}, 1 << maxDepth);
-    }
-    for (unsigned depth = 0; !b.level.empty(); ++depth)
-    {
-        const int childSize = 1 << (maxDepth - depth - 1);
-        for (const Builder::Frame& f : b.level)
-        {
-            // Eight pointers, 16-byte aligned by new[]: usually on two cache lines.
-            const auto* children = reinterpret_cast<const char*>(childrenOf(f.node));
-            __builtin_prefetch(children);
-            __builtin_prefetch(children + 8 * sizeof(void*) - 1);
-        }
-        b.candidates.clear();
-        for (const Builder::Frame& f : b.level)
-        {
-            octomap::AbstractOcTreeNode* const* children = childrenOf(f.node);
-            bool anyChild = false;
-            for (unsigned i = 0; i < 8; ++i)
-            {
-                const auto* child = static_cast<const octomap::OcTreeNode*>(children[i]);
-                if (child == nullptr)
-                    continue;
-                anyChild = true;
-                const std::array<int, 3> key{f.minKey[0] + ((i & 1) ? childSize : 0),
-                                             f.minKey[1] + ((i & 2) ? childSize : 0),
-                                             f.minKey[2] + ((i & 4) ? childSize : 0)};
-                if (!overlaps(key, childSize))
-                    continue;
-                __builtin_prefetch(child);
-                b.candidates.push_back({child, key});
-            }
-            if (!anyChild) // an emptied children array: the node is a leaf
-                emitLeaf(f.minKey, 2 * childSize);
-        }
-        b.nextLevel.clear();
-        for (const Builder::Frame& c : b.candidates)
-        {
-            if (!tree.isNodeOccupied(c.node))
-                continue;
-            if (childrenOf(c.node) != nullptr)
-                b.nextLevel.push_back(c);
-            else
-                emitLeaf(c.minKey, childSize);
-        }
-        b.level.swap(b.nextLevel);
-    }
-
-    // 2. The boxes. Merged: the cubes are drawn into a bit grid over their bounding box (one bit per
-    // voxel, rows along x), which is then covered greedily by disjoint boxes: from the first set voxel, a
-    // run along x, grown along y while the next row holds the whole run, then along z while the next layer
-    // holds the whole rectangle. The boxes cover exactly the voxels in range, so distance() is exact.
-    const auto pushBox = [&](int x0, int y0, int z0, int x1, int y1, int z1)
-    {
-        b.boxes.emplace_back(BPoint(lowerCorner(x0), lowerCorner(y0), lowerCorner(z0)),
-                             BPoint(lowerCorner(x1), lowerCorner(y1), lowerCorner(z1)));
-    };
-    const int nx = b.cubes.empty() ? 0 : kmax[0] - kmin[0] + 1;
-    const int ny = b.cubes.empty() ? 0 : kmax[1] - kmin[1] + 1;
-    const int nz = b.cubes.empty() ? 0 : kmax[2] - kmin[2] + 1;
-    const int words = (nx + 63) / 64;
-    const std::size_t gridWords = std::size_t(words) * std::size_t(ny) * std::size_t(nz);
-    // Beyond 32 MB of grid (a range of hundreds of metres), the cubes are stored as they are.
-    const bool merge = mode_ == BoxMode::Merged && gridWords <= (std::size_t(1) << 22);
-    if (mode_ == BoxMode::Voxels)
-    {
-        for (const Builder::Cube& c : b.cubes)
-            for (int dx = 0; dx < c.size; ++dx)
-                for (int dy = 0; dy < c.size; ++dy)
-                    for (int dz = 0; dz < c.size; ++dz)
-                        pushBox(c.minKey[0] + dx, c.minKey[1] + dy, c.minKey[2] + dz, c.minKey[0] + dx + 1,
-                                c.minKey[1] + dy + 1, c.minKey[2] + dz + 1);
-    }
-    else if (!merge)
-    {
-        for (const Builder::Cube& c : b.cubes)
-            pushBox(c.minKey[0], c.minKey[1], c.minKey[2], c.minKey[0] + c.size, c.minKey[1] + c.size,
-                    c.minKey[2] + c.size);
-    }
-    else
-    {
-        b.grid.assign(gridWords, 0);
-        std::uint64_t* grid = b.grid.data();
-        const auto row = [&](int y, int z) { return grid + (std::size_t(z) * std::size_t(ny) + y) * words; };
-        for (const Builder::Cube& c : b.cubes)
-        {
-            const int x0 = c.minKey[0] - kmin[0], y0 = c.minKey[1] - kmin[1], z0 = c.minKey[2] - kmin[2];
-            for (int z = z0; z < z0 + c.size; ++z)
-                for (int y = y0; y < y0 + c.size; ++y)
-                    setBits(row(y, z), x0, x0 + c.size);
-        }
-        for (int z = 0; z < nz; ++z)
-            for (int y = 0; y < ny; ++y)
-            {
-                std::uint64_t* r = row(y, z);
-                for (int w = 0; w < words; ++w)
-                    while (r[w] != 0)
-                    {
-                        const int x0 = 64 * w + __builtin_ctzll(r[w]);
-                        const int x1 = runEnd(r, x0, words);
-                        int y1 = y + 1;
-                        while (y1 < ny && allSet(row(y1, z), x0, x1))
-                            ++y1;
-                        int z1 = z + 1;
-                        for (bool full = true; z1 < nz; ++z1)
-                        {
-                            for (int yy = y; yy < y1 && full; ++yy)
-                                full = allSet(row(yy, z1), x0, x1);
-                            if (!full)
-                                break;
-                        }
-                        for (int zz = z; zz < z1; ++zz)
-                            for (int yy = y; yy < y1; ++yy)
-                                clearBits(row(yy, zz), x0, x1);
-                        pushBox(kmin[0] + x0, kmin[1] + y, kmin[2] + z, kmin[0] + x1, kmin[1] + y1,
-                                kmin[2] + z1);
-                    }
-            }
-    }
+    b.begin(tree, centre, range);
+    b.collectCubes();
+    b.makeBoxes(mode_);
 
     // 3. Bulk-load (packing constructor) the new tree into a spare arena, then publish it.
-    auto next = std::make_shared<const Snapshot>(b.boxes, b.scratch, b.pool, centre, range, res, voxels);
+    auto next = std::make_shared<const Snapshot>(b.boxes, b.scratch, b.pool, centre, range, b.res, b.voxels);
     const std::size_t n = next->tree.size();
     std::atomic_store(&front_, std::shared_ptr<const Snapshot>(std::move(next)));
     return n;
