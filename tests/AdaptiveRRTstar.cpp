@@ -57,8 +57,8 @@ ob::ScopedState<> stateAt(const ob::SpaceInformationPtr& si, const Eigen::Vector
 }
 
 // The FCL checker by default; tests that run thousands of iterations after the first solution (each with
-// k_RRT log n rewiring candidates) use the distance-field checker, whose answers agree (issue 7's tests)
-// at a fraction of the cost.
+// k_RRT log n rewiring candidates) use the distance-field checker, whose answers agree
+// (FastSphereValidityChecker's tests) at a fraction of the cost.
 Problem makeProblem(const std::string& name, std::uint64_t seed, double threshold = kInf,
                     ompl_mav::CollisionBackend backend = ompl_mav::CollisionBackend::Fcl)
 {

@@ -1,4 +1,4 @@
-// AdaptiveRRTstar's guide (issue 17): small indoor worlds built from boxes, where the ellipsoid between
+// AdaptiveRRTstar's guide: small indoor worlds built from boxes, where the ellipsoid between
 // start and goal is blocked by walls. Success within generous iteration budgets (not timing), paths
 // checked by brute force against the true boxes at 1 cm, completeness with the guide off or broken, and
 // the distribution of the guide's samples counted by brute force.

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <stdexcept>
 
 using namespace ompl_mav;
 namespace ob = ompl::base;
@@ -140,6 +141,6 @@ TEST(ConservativeMotionValidator, BadStepIsAnError)
     const auto si = makeSpaceInformation(w, kRadius);
     const auto checker =
         std::static_pointer_cast<const OctoMapValidityChecker>(si->getStateValidityChecker());
-    EXPECT_THROW(ConservativeMotionValidator(si, checker, 0.0), ompl::Exception);
-    EXPECT_THROW(ConservativeMotionValidator(si, nullptr, 0.05), ompl::Exception);
+    EXPECT_THROW(ConservativeMotionValidator(si, checker, 0.0), std::invalid_argument);
+    EXPECT_THROW(ConservativeMotionValidator(si, nullptr, 0.05), std::invalid_argument);
 }

@@ -16,6 +16,7 @@ using ompl_mav::Cylinder;
 using ompl_mav::DepthCamera;
 using ompl_mav::DepthCameraSettings;
 using ompl_mav::DepthScan;
+using ompl_mav::kPi;
 using ompl_mav::World;
 
 World wallAt(double x, double thickness = 0.5)
@@ -38,7 +39,7 @@ TEST(DepthCamera, RayPatternCoversTheFieldOfView)
     DepthCamera cam;
     const auto& rays = cam.rayDirections();
     ASSERT_EQ(rays.size(), 212u * 120u);
-    const double tu = std::tan(0.5 * 85.2 * M_PI / 180.0), tv = std::tan(0.5 * 58.0 * M_PI / 180.0);
+    const double tu = std::tan(0.5 * 85.2 * kPi / 180.0), tv = std::tan(0.5 * 58.0 * kPi / 180.0);
     // Top-left pixel centre looks left and up, bottom-right looks right and down, all unit and forward.
     EXPECT_NEAR(rays.front().y() / rays.front().x(), tu * (1.0 - 1.0 / 212), 1e-12);
     EXPECT_NEAR(rays.front().z() / rays.front().x(), tv * (1.0 - 1.0 / 120), 1e-12);
@@ -70,14 +71,14 @@ TEST(DepthCamera, RotatedPoseLooksAlongYaw)
     DepthCamera cam;
     World w;
     w.boxes.push_back(Box{Eigen::Vector3d(-20, 3.0, -20), Eigen::Vector3d(20, 3.5, 20)}); // wall at y = 3
-    const DepthScan s = cam.scan(w, DepthCamera::pose(Eigen::Vector3d::Zero(), M_PI / 2));
+    const DepthScan s = cam.scan(w, DepthCamera::pose(Eigen::Vector3d::Zero(), kPi / 2));
     ASSERT_EQ(s.points.size(), cam.rayDirections().size());
     for (const auto& p : s.points)
         EXPECT_NEAR(p.y(), 3.0, 1e-9);
     // Pitching down by 90 degrees looks at a floor below.
     World floor;
     floor.boxes.push_back(Box{Eigen::Vector3d(-20, -20, -1), Eigen::Vector3d(20, 20, 0)});
-    const DepthScan f = cam.scan(floor, DepthCamera::pose(Eigen::Vector3d(0, 0, 2), 0.3, M_PI / 2));
+    const DepthScan f = cam.scan(floor, DepthCamera::pose(Eigen::Vector3d(0, 0, 2), 0.3, kPi / 2));
     ASSERT_EQ(f.points.size(), cam.rayDirections().size());
     for (const auto& p : f.points)
         EXPECT_NEAR(p.z(), 0.0, 1e-9);
@@ -239,7 +240,7 @@ TEST(DepthCamera, RejectsBadSettings)
     s.width = 0;
     EXPECT_THROW(DepthCamera{s}, std::invalid_argument);
     s = DepthCameraSettings();
-    s.horizontalFov = M_PI;
+    s.horizontalFov = kPi;
     EXPECT_THROW(DepthCamera{s}, std::invalid_argument);
     s = DepthCameraSettings();
     s.minRange = 5.0;

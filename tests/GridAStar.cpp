@@ -18,6 +18,7 @@
 #include <limits>
 #include <memory>
 #include <queue>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -252,8 +253,8 @@ TEST_F(GridAStarTest, RejectsUnknownHeuristic)
 {
     auto si = boxSpace(1.2, {});
     ompl_mav::GridAStar planner(si);
-    EXPECT_THROW(planner.setHeuristic("manhattan"), ompl::Exception);
-    EXPECT_THROW(planner.params().setParam("heuristic", "manhattan"), ompl::Exception);
+    EXPECT_THROW(planner.setHeuristic("manhattan"), std::invalid_argument);
+    EXPECT_FALSE(planner.params().setParam("heuristic", "manhattan"));
     EXPECT_EQ(planner.getHeuristic(), "euclidean");
     EXPECT_TRUE(planner.params().setParam("heuristic", "octile"));
     EXPECT_EQ(planner.getHeuristic(), "octile");

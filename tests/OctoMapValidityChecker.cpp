@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <stdexcept>
 #include <thread>
 
 using namespace ompl_mav;
@@ -238,12 +239,12 @@ TEST(OctoMapValidityChecker, BadConstructionIsAnError)
 {
     const World w = makePaperBoxes(0, 0.4);
     auto si = std::make_shared<ob::SpaceInformation>(std::make_shared<ob::RealVectorStateSpace>(2));
-    EXPECT_THROW(OctoMapValidityChecker(si, w.tree, 0.3), ompl::Exception);
+    EXPECT_THROW(OctoMapValidityChecker(si, w.tree, 0.3), std::invalid_argument);
     auto si3 = std::make_shared<ob::SpaceInformation>(std::make_shared<ob::RealVectorStateSpace>(3));
-    EXPECT_THROW(OctoMapValidityChecker(si3, w.tree, 0.0), ompl::Exception);
-    EXPECT_THROW(OctoMapValidityChecker(si3, nullptr, 0.3), ompl::Exception);
+    EXPECT_THROW(OctoMapValidityChecker(si3, w.tree, 0.0), std::invalid_argument);
+    EXPECT_THROW(OctoMapValidityChecker(si3, nullptr, 0.3), std::invalid_argument);
     EXPECT_THROW(OctoMapValidityChecker(si3, w.tree, std::shared_ptr<fcl::CollisionGeometryd>()),
-                 ompl::Exception);
+                 std::invalid_argument);
 }
 
 // Many threads at once give exactly the single-threaded answers (and run race-free under TSan).

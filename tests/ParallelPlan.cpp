@@ -27,6 +27,7 @@
 #include <limits>
 #include <map>
 #include <set>
+#include <stdexcept>
 #include <thread>
 
 using namespace ompl_mav;
@@ -649,7 +650,7 @@ TEST(MultiRRTstar, ForwardedParametersMatchAdaptiveRRTstarDefaults)
         EXPECT_DOUBLE_EQ(inst->as<AdaptiveRRTstar>()->getRange(), 1.5);
         EXPECT_DOUBLE_EQ(inst->as<AdaptiveRRTstar>()->getGoalBias(), 0.2);
     }
-    EXPECT_THROW(multi.setInstanceParameter("no_such_parameter", "1"), ompl::Exception);
+    EXPECT_THROW(multi.setInstanceParameter("no_such_parameter", "1"), std::invalid_argument);
 }
 
 TEST(MultiRRTstar, SingleInstanceBehavesLikeAdaptiveRRTstar)

@@ -3,9 +3,9 @@
 #include <ompl_mav/collision/SphereTracing.h>
 
 #include <ompl/base/SpaceInformation.h>
-#include <ompl/util/Exception.h>
 
 #include <cmath>
+#include <stdexcept>
 
 namespace ompl_mav
 {
@@ -16,10 +16,11 @@ ClearanceMotionValidator::ClearanceMotionValidator(const ompl::base::SpaceInform
     : ompl::base::MotionValidator(si), checker_(std::move(checker)), minStep_(minStep)
 {
     if (!checker_)
-        throw ompl::Exception("ClearanceMotionValidator: null validity checker");
+        throw std::invalid_argument("ClearanceMotionValidator: null validity checker");
     if (!(minStep > 0.0) || !std::isfinite(minStep))
-        throw ompl::Exception("ClearanceMotionValidator: minimum step must be positive and finite, got " +
-                              std::to_string(minStep));
+        throw std::invalid_argument(
+            "ClearanceMotionValidator: minimum step must be positive and finite, got " +
+            std::to_string(minStep));
 }
 
 double ClearanceMotionValidator::freeFraction(const ompl::base::State* s1, const ompl::base::State* s2) const

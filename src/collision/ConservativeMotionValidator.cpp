@@ -2,10 +2,10 @@
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 
 #include <ompl/base/SpaceInformation.h>
-#include <ompl/util/Exception.h>
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace ompl_mav
 {
@@ -16,10 +16,10 @@ ConservativeMotionValidator::ConservativeMotionValidator(
     : ompl::base::MotionValidator(si), checker_(std::move(checker)), step_(step)
 {
     if (!checker_)
-        throw ompl::Exception("ConservativeMotionValidator: null validity checker");
+        throw std::invalid_argument("ConservativeMotionValidator: null validity checker");
     if (!(step > 0.0) || !std::isfinite(step))
-        throw ompl::Exception("ConservativeMotionValidator: step must be positive and finite, got " +
-                              std::to_string(step));
+        throw std::invalid_argument("ConservativeMotionValidator: step must be positive and finite, got " +
+                                    std::to_string(step));
 }
 
 bool ConservativeMotionValidator::checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const

@@ -3,7 +3,6 @@
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/SE3StateSpace.h>
-#include <ompl/util/Exception.h>
 
 #include <fcl/geometry/octree/octree.h>
 #include <fcl/geometry/shape/sphere.h>
@@ -14,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace ompl_mav
 {
@@ -70,8 +70,8 @@ OctoMapValidityChecker::OctoMapValidityChecker(const ompl::base::SpaceInformatio
     : ompl::base::StateValidityChecker(si), tree_(std::move(tree)), radius_(robotRadius), isSphere_(true)
 {
     if (!(robotRadius > 0.0) || !std::isfinite(robotRadius))
-        throw ompl::Exception("OctoMapValidityChecker: robot radius must be positive and finite, got " +
-                              std::to_string(robotRadius));
+        throw std::invalid_argument("OctoMapValidityChecker: robot radius must be positive and finite, got " +
+                                    std::to_string(robotRadius));
     geometry_ = std::make_shared<fcl::Sphered>(robotRadius);
     init();
 }
@@ -82,7 +82,7 @@ OctoMapValidityChecker::OctoMapValidityChecker(const ompl::base::SpaceInformatio
     : ompl::base::StateValidityChecker(si), tree_(std::move(tree)), geometry_(std::move(geometry))
 {
     if (!geometry_)
-        throw ompl::Exception("OctoMapValidityChecker: null vehicle geometry");
+        throw std::invalid_argument("OctoMapValidityChecker: null vehicle geometry");
     geometry_->computeLocalAABB();
     radius_ = geometry_->aabb_radius;
     if (auto* sphere = dynamic_cast<const fcl::Sphered*>(geometry_.get()))
@@ -112,13 +112,13 @@ void OctoMapValidityChecker::resetCounters()
 void OctoMapValidityChecker::init()
 {
     if (!tree_)
-        throw ompl::Exception("OctoMapValidityChecker: null OcTree");
+        throw std::invalid_argument("OctoMapValidityChecker: null OcTree");
     const auto& space = si_->getStateSpace();
     const bool isR3 = space->getType() == ompl::base::STATE_SPACE_REAL_VECTOR && space->getDimension() == 3;
     isSE3_ = space->getType() == ompl::base::STATE_SPACE_SE3;
     if (!isR3 && !isSE3_)
-        throw ompl::Exception("OctoMapValidityChecker: state space '" + space->getName() +
-                              "' is neither RealVectorStateSpace(3) nor SE3StateSpace");
+        throw std::invalid_argument("OctoMapValidityChecker: state space '" + space->getName() +
+                                    "' is neither RealVectorStateSpace(3) nor SE3StateSpace");
     fclTree_ = std::make_shared<fcl::OcTreed>(tree_);
     fclTree_->computeLocalAABB();
     specs_.clearanceComputationType = ompl::base::StateValidityCheckerSpecs::EXACT;
@@ -213,7 +213,7 @@ bool OctoMapValidityChecker::isValid(const ompl::base::State* state) const
 bool OctoMapValidityChecker::isValidInflated(const ompl::base::State* state, double inflation) const
 {
     if (!isSphere_)
-        throw ompl::Exception("OctoMapValidityChecker::isValidInflated: the vehicle is not a sphere");
+        throw std::invalid_argument("OctoMapValidityChecker::isValidInflated: the vehicle is not a sphere");
     return inBoundsAndFinite(state) && sphereFree(position(state), radius_ + std::max(0.0, inflation));
 }
 

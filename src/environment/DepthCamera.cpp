@@ -13,7 +13,6 @@ namespace ompl_mav
 namespace
 {
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kPi = 3.14159265358979323846;
 
 /** Narrows the ray-parameter interval [t0, t1] to where o + t d lies in the slab [lo, hi] of one axis. */
 bool clipSlab(double o, double d, double lo, double hi, double& t0, double& t1)

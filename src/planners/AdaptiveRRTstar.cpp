@@ -29,7 +29,7 @@ namespace og = ompl::geometric;
 namespace
 {
 // Before a solution exists, choose-parent and rewiring look at the k nearest only within this fraction of
-// `range`: it cut the collision checks to a first solution by 3x in our worlds (docs/adaptive-rrtstar.md).
+// `range`: it cuts the collision checks to a first solution by 3x in forest (docs/adaptive-rrtstar.md).
 constexpr double kPreSolutionRadiusFactor = 0.5;
 // Share of samples drawn uniformly from the bounds even while the lattice is in use. The fallback after
 // consecutive invalid picks handles a blocked ellipsoid; this handles a path that leaves the ellipsoid
@@ -38,7 +38,8 @@ constexpr double kPreSolutionRadiusFactor = 0.5;
 constexpr double kUniformFraction = 0.05;
 // Before the first solution (pre_solution_range_factor > 1), a blocked extension keeps its free part backed
 // off by this fraction of `range` from the obstacle, when at least kBlockedMinKeep * range is left: a vertex
-// right at a surface only starts more blocked extensions (without the back-off it was slower than before).
+// right at a surface only starts more blocked extensions (without the back-off a first solution takes
+// longer).
 constexpr double kBlockedBackOff = 0.5;
 constexpr double kBlockedMinKeep = 0.25;
 // With a cost bound (informed sampling, setSharedCostBound), a sample outside its informed ellipsoid is
@@ -429,7 +430,8 @@ void AdaptiveRRTstar::setup()
     ob::Planner::setup();
     if (range_ <= 0.0)
     {
-        // See docs/adaptive-rrtstar.md: the range that minimised time to a first solution in our worlds.
+        // See docs/adaptive-rrtstar.md: the range that minimises the time to a first solution in paper-boxes
+        // and forest.
         range_ = kDefaultRangeFraction * si_->getMaximumExtent();
     }
     if (!nn_)

@@ -2,6 +2,7 @@
 
 #include <ompl_mav/collision/DistanceField.h>
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
+#include <ompl_mav/util/Arguments.h>
 
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
@@ -18,13 +19,7 @@ namespace ompl_mav
 {
 namespace
 {
-void requireFinite(const char* what, double value, bool positive)
-{
-    if (!std::isfinite(value) || value < 0.0 || (positive && value == 0.0))
-        throw std::invalid_argument(std::string("ClearanceObjective: ") + what + " must be " +
-                                    (positive ? "positive" : "non-negative") + " and finite, got " +
-                                    std::to_string(value));
-}
+constexpr const char* kOwner = "ClearanceObjective";
 } // namespace
 
 ClearanceObjective::ClearanceObjective(const ob::SpaceInformationPtr& si,
@@ -49,13 +44,12 @@ ClearanceObjective::ClearanceObjective(const ob::SpaceInformationPtr& si,
 void ClearanceObjective::init()
 {
     description_ = "Path length plus clearance penalty";
-    requireFinite("the robot radius", settings_.robotRadius, false);
-    requireFinite("the safety clearance", settings_.safetyClearance, true);
-    requireFinite("the weight", settings_.weight, false);
-    requireFinite("the step", settings_.step, false);
+    args::requireNonNegative(kOwner, "the robot radius", settings_.robotRadius);
+    args::requirePositive(kOwner, "the safety clearance", settings_.safetyClearance);
+    args::requireNonNegative(kOwner, "the weight", settings_.weight);
+    args::requireNonNegative(kOwner, "the step", settings_.step);
     if (!(settings_.bandFactor >= 1.0) || !std::isfinite(settings_.bandFactor))
-        throw std::invalid_argument("ClearanceObjective: the band factor must be finite and >= 1, got " +
-                                    std::to_string(settings_.bandFactor));
+        args::fail(kOwner, "the band factor", "finite and >= 1", settings_.bandFactor);
     band_ = settings_.bandFactor * settings_.safetyClearance;
     step_ = settings_.step > 0.0 ? settings_.step : band_ / 3.0;
     const int type = si_->getStateSpace()->getType();

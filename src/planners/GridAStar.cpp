@@ -5,7 +5,6 @@
 #include <ompl/base/goals/GoalSampleableRegion.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/PathGeometric.h>
-#include <ompl/util/Exception.h>
 
 #include <octomap/OcTree.h>
 
@@ -19,6 +18,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <unordered_map>
 #include <unordered_set>
@@ -479,7 +479,8 @@ GridAStar::GridAStar(const ob::SpaceInformationPtr& si) : ob::Planner(si, "GridA
 void GridAStar::setHeuristic(const std::string& name)
 {
     if (name != "euclidean" && name != "octile")
-        throw ompl::Exception("GridAStar: heuristic must be 'euclidean' or 'octile', got '" + name + "'");
+        throw std::invalid_argument("GridAStar: heuristic must be 'euclidean' or 'octile', got '" + name +
+                                    "'");
     octile_ = name == "octile";
 }
 
@@ -488,8 +489,8 @@ GridAStar::~GridAStar() = default;
 void GridAStar::setResolution(double resolution)
 {
     if (!(resolution >= 0.0) || !std::isfinite(resolution))
-        throw ompl::Exception("GridAStar: resolution must be finite and >= 0 (0 = the map's), got " +
-                              std::to_string(resolution));
+        throw std::invalid_argument("GridAStar: resolution must be finite and >= 0 (0 = the map's), got " +
+                                    std::to_string(resolution));
     resolution_ = resolution;
     setup_ = false;
 }
@@ -499,8 +500,8 @@ void GridAStar::setup()
     ob::Planner::setup();
     const auto* space = dynamic_cast<const ob::RealVectorStateSpace*>(si_->getStateSpace().get());
     if (space == nullptr || space->getDimension() != 3)
-        throw ompl::Exception(getName() + ": needs a RealVectorStateSpace of dimension 3, got " +
-                              si_->getStateSpace()->getName());
+        throw std::invalid_argument(getName() + ": needs a RealVectorStateSpace of dimension 3, got " +
+                                    si_->getStateSpace()->getName());
     const ob::RealVectorBounds& bounds = space->getBounds();
     cell_ = resolution_;
     if (cell_ <= 0.0)
@@ -517,8 +518,9 @@ void GridAStar::setup()
         const double span = bounds.high[a] - origin_[a];
         dims_[a] = span < 0.0 ? 0 : static_cast<int>(std::floor(span / cell_ + 1e-9)) + 1;
         if (dims_[a] <= 0)
-            throw ompl::Exception(getName() + ": resolution " + std::to_string(cell_) +
-                                  " m leaves no grid node inside the bounds on axis " + std::to_string(a));
+            throw std::invalid_argument(getName() + ": resolution " + std::to_string(cell_) +
+                                        " m leaves no grid node inside the bounds on axis " +
+                                        std::to_string(a));
     }
 }
 

@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <utility>
 
@@ -55,11 +56,11 @@ void storeMin(std::atomic<double>& target, double value)
 void applyParameter(ob::Planner& planner, const std::string& name, const std::string& value)
 {
     if (!planner.params().hasParam(name))
-        throw ompl::Exception("ParallelPlan: instance planner " + planner.getName() + " has no parameter '" +
-                              name + "'");
+        throw std::invalid_argument("ParallelPlan: instance planner " + planner.getName() +
+                                    " has no parameter '" + name + "'");
     if (!planner.params().setParam(name, value))
-        throw ompl::Exception("ParallelPlan: instance planner " + planner.getName() + " rejected " + name +
-                              " = '" + value + "'");
+        throw std::invalid_argument("ParallelPlan: instance planner " + planner.getName() + " rejected " +
+                                    name + " = '" + value + "'");
 }
 
 // Termination-condition evaluations between two reads of an instance's own best cost.
@@ -83,7 +84,7 @@ ParallelPlan::ParallelPlan(const ob::SpaceInformationPtr& si, ob::PlannerAllocat
       bestCost_(std::numeric_limits<double>::infinity())
 {
     if (!allocator_)
-        throw ompl::Exception("ParallelPlan: the planner allocator is empty");
+        throw std::invalid_argument("ParallelPlan: the planner allocator is empty");
     specs_.approximateSolutions = true;
     specs_.optimizingPaths = true;
     specs_.multithreaded = true;
@@ -111,7 +112,7 @@ ParallelPlan::~ParallelPlan()
 void ParallelPlan::setInstanceCount(unsigned n)
 {
     if (n == 0)
-        throw ompl::Exception("ParallelPlan: the number of instances n must be at least 1, got 0");
+        throw std::invalid_argument("ParallelPlan: the number of instances n must be at least 1, got 0");
     if (n == n_)
         return;
     n_ = n;
@@ -125,16 +126,16 @@ void ParallelPlan::setInstanceCount(unsigned n)
 void ParallelPlan::setSafetyClearance(double metres)
 {
     if (!std::isfinite(metres) || metres < 0.0)
-        throw ompl::Exception("ParallelPlan: safety_clearance must be a finite distance >= 0 m, got " +
-                              ompl::toString(metres));
+        throw std::invalid_argument("ParallelPlan: safety_clearance must be a finite distance >= 0 m, got " +
+                                    ompl::toString(metres));
     safetyClearance_ = metres;
 }
 
 void ParallelPlan::setClearanceStep(double metres)
 {
     if (!std::isfinite(metres) || metres <= 0.0 || metres > 0.05)
-        throw ompl::Exception("ParallelPlan: clearance_step must be in (0, 0.05] m, got " +
-                              ompl::toString(metres));
+        throw std::invalid_argument("ParallelPlan: clearance_step must be in (0, 0.05] m, got " +
+                                    ompl::toString(metres));
     clearanceStep_ = metres;
 }
 
@@ -174,7 +175,7 @@ void ParallelPlan::setup()
         {
             ob::PlannerPtr planner = allocator_(si_);
             if (!planner)
-                throw ompl::Exception(
+                throw std::invalid_argument(
                     "ParallelPlan: the planner allocator returned no planner for instance " +
                     std::to_string(i));
             for (const auto& [name, value] : instanceParams_)

@@ -61,20 +61,18 @@ PlannerRegistry makeDefaults()
                   [](const ob::SpaceInformationPtr& si) -> ob::PlannerPtr
                   { return std::make_shared<GridAStar>(si); }});
 
-    // ---- adaptiverrtstar: the paper's improved RRT* with the adaptive ellipsoidal search space (issue 3)
-    // ----
+    // ---- adaptiverrtstar: the paper's improved RRT* with the adaptive ellipsoidal search space ----
     registry.add({"adaptiverrtstar",
                   "AdaptiveRRTstar: the paper's improved RRT* (adaptive ellipsoid lattice)",
                   [](const ob::SpaceInformationPtr& si) -> ob::PlannerPtr
                   { return std::make_shared<AdaptiveRRTstar>(si); }});
 
-    // ---- multirrtstar: the paper's multiple RRT*, ParallelPlan over AdaptiveRRTstar (issue 4; parameter n)
-    // ----
+    // ---- multirrtstar: the paper's multiple RRT*, ParallelPlan over AdaptiveRRTstar (parameter n) ----
     registry.add({"multirrtstar", "MultiRRTstar: n AdaptiveRRTstar on a thread pool, cheapest safe path",
                   [](const ob::SpaceInformationPtr& si) -> ob::PlannerPtr
                   { return std::make_shared<MultiRRTstar>(si); }});
 
-    // ---- parallelplan: ParallelPlan over OMPL's RRTstar (issue 4; parameter n) ----
+    // ---- parallelplan: ParallelPlan over OMPL's RRTstar (parameter n) ----
     registry.add({"parallelplan", "ParallelPlan: n OMPL RRTstar on a thread pool, cheapest safe path",
                   [](const ob::SpaceInformationPtr& si) -> ob::PlannerPtr
                   {

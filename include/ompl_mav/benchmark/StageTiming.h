@@ -162,8 +162,9 @@ private:
 };
 
 /** Wraps si's validity checker and motion validator in the timed versions and makes the space allocate
- *  timed samplers; calls si->setup(). Planners that look for a concrete checker class (dynamic_cast)
- *  no longer find it, so this is opt-in (`stage_timing = true` in a problem file). */
+ *  timed samplers; calls si->setup(). Behind the wrappers OctoMapValidityChecker::of(si) finds no
+ *  checker, so code that asks it takes its general path: this is opt-in (`stage_timing = true` in a problem
+ *  file). */
 void installStageTiming(const ompl::base::SpaceInformationPtr& si);
 
 /** Gives OMPL's RRTstar (and InformedRRTstar) timed nearest neighbours; false for other planners. */

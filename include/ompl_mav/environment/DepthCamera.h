@@ -1,6 +1,7 @@
 #pragma once
 
 #include <ompl_mav/environment/World.h>
+#include <ompl_mav/util/Arguments.h>
 
 #include <ompl/util/RandomNumbers.h>
 
@@ -21,8 +22,8 @@ namespace ompl_mav
 struct DepthCameraSettings
 {
     /** Full horizontal and vertical field of view (rad). */
-    double horizontalFov{85.2 * 3.14159265358979323846 / 180.0};
-    double verticalFov{58.0 * 3.14159265358979323846 / 180.0};
+    double horizontalFov{85.2 * kPi / 180.0};
+    double verticalFov{58.0 * kPi / 180.0};
     /** Image size in pixels (rays): columns and rows. */
     unsigned width{212};
     unsigned height{120};

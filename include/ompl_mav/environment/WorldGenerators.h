@@ -10,7 +10,7 @@ namespace ompl_mav
 {
 
 /**
- * The benchmark worlds of BENCHMARKS.md, generated deterministically from a seed: the same seed gives
+ * The benchmark worlds (docs/benchmarks.md), generated deterministically from a seed: the same seed gives
  * the same shapes and the same OcTree, node for node, on every run and machine (the generator uses its
  * own portable mapping of std::mt19937_64 output, not the library's distributions).
  */

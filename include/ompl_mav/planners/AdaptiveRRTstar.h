@@ -40,13 +40,13 @@ class ClearanceObjective;
  * cost of the tree does not matter yet, and in sparse space a long free step saves iterations (the
  * distance-field motion validator traces free space in few steps). A blocked long extension keeps its free
  * part, backed off range/2 from the obstacle, when at least range/4 remains (checkMotion's lastValid), so
- * dense space (forest) still makes progress. Paper-boxes, 30 worlds x 6 runs: median CPU time to the first
- * solution 0.46x RRTstar's (factor 1: 0.75x); forest, 15 x 4: 0.19x (factor 1: 0.37x).
+ * dense space (forest) still makes progress (docs/adaptive-rrtstar.md has the times to a first solution
+ * with and without it).
  * With delay_collision_checking (default on), candidate parents are checked in order of cost and only
  * until the first valid one, and rewiring checks only the edges that would lower a cost. Until the first
  * solution exists, choose-parent and rewiring consider only those of the k nearest within range/2: long
  * edges cost the most collision checks and are the least often free, and cost does not matter before a
- * solution exists (this alone cut the checks to a first solution about 3x in forest). Afterwards the
+ * solution exists (in forest this cuts the checks to a first solution about 3x). Afterwards the
  * k nearest within max(range, neighbour_radius_factor * the measured mean free length of straight
  * motions): as k-nearest RRT* with Karaman and Frazzoli's bound of the neighbourhood by the steering
  * distance (see setNeighbourRadiusFactor). The default range is 5 % of the
@@ -84,10 +84,9 @@ class ClearanceObjective;
  * the old guide; after four more the guide is given up and the samples come from the start-goal
  * ellipsoid again), the rest from a piece drawn uniformly. The
  * 5 % uniform samples stay, so the planner stays probabilistically complete whatever the guide (a guide
- * through a wall only wastes samples). On open worlds the tree keeps approaching the goal and the guide is
- * not built (paper-boxes and forest, 100 runs each: the same first paths as without the guide in all but
- * one): the draws are the same as without it. Not in horizon mode, not without a goal state, not
- * with use_lattice off.
+ * through a wall only wastes samples). On open worlds (paper-boxes, forest) the tree keeps approaching the
+ * goal, the guide is almost never built and the draws are the same as without it. Not in horizon mode, not
+ * without a goal state, not with use_lattice off.
  *
  * Works in any space (sampling falls back to the space's sampler outside R^3 and SE(3), with one
  * OMPL_WARN); the ellipsoid and the horizon use the position part of R^3 / SE(3) states.
@@ -115,7 +114,7 @@ public:
     double getRange() const { return range_; }
     /** Longest extension before the first solution, as a multiple of `range` (>= 1; default 4). With a
      *  factor above 1, a blocked extension before the first solution keeps its free part (see the class
-     *  comment); 1 gives session 2's extension (always `range`, a blocked extension is dropped). */
+     *  comment); 1 gives the plain extension (always `range`, a blocked extension is dropped). */
     void setPreSolutionRangeFactor(double factor);
     double getPreSolutionRangeFactor() const { return preSolutionRangeFactor_; }
     /** After the first solution, choose-parent and rewiring consider the k nearest within
@@ -125,7 +124,7 @@ public:
      *  min(gamma (log n / n)^(1/d), eta)), which keeps asymptotic optimality. Long rewiring edges pay off
      *  where straight lines stay free (paper-boxes, mean free length about 13 m) and are the most expensive,
      *  least often free checks where they do not (forest, about 3.6 m: without the radius 3,000 iterations
-     *  cost 170,000 motion checks, with the radius `range` 6,000). docs/adaptive-rrtstar.md, session 6. */
+     *  cost 170,000 motion checks, with the radius `range` 6,000; docs/adaptive-rrtstar.md). */
     void setNeighbourRadiusFactor(double factor);
     double getNeighbourRadiusFactor() const { return neighbourRadiusFactor_; }
     /** Probability of sampling the goal (or, with a horizon, the horizon point). */
@@ -194,7 +193,7 @@ public:
     /** k-nearest constant after the first solution (default on): OMPL's RRTstar's 2^(d+1) e (1 + 1/d);
      *  off, Karaman and Frazzoli's e (1 + 1/d), 16x fewer neighbours in R^3. Off suits short budgets with
      *  an expensive checker, where one iteration's rewiring checks would take a large share of the budget
-     *  (the Replanner turns it off: docs/flight.md, session 4). */
+     *  (the Replanner turns it off: docs/flight.md). */
     void setOmplKConstant(bool on) { omplKConstant_ = on; }
     bool getOmplKConstant() const { return omplKConstant_; }
 
@@ -204,7 +203,7 @@ public:
      *  solutions keep the clearance where the space allows it, while a vertex in the band is still kept now
      *  and then (a door narrower than the band stays passable, and every region keeps a positive sampling
      *  density). One O(1) distance-field read a steered state in open space (docs/parallel-plan.md has the
-     *  figures, and those of the alternative tried: extensions stopped where they would enter the band).
+     *  figures, and those of stopping extensions where they would enter the band instead).
      *  Parameter `band_rejection`, in [0, 1]. */
     void setBandRejection(double probability);
     double getBandRejection() const { return bandRejection_; }

@@ -51,7 +51,7 @@ public:
     void setResolution(double resolution);
     double getResolution() const { return resolution_; }
     /** `euclidean` (default, the Euclidean distance to the goal) or `octile` (see above); throws
-     *  ompl::Exception for another name. */
+     *  std::invalid_argument for another name (params().setParam returns false). */
     void setHeuristic(const std::string& name);
     std::string getHeuristic() const { return octile_ ? "octile" : "euclidean"; }
     /** The grid spacing (m) the planner uses after setup(). */

@@ -128,7 +128,7 @@ public:
     bool getSerialWarmUp() const { return serialWarmUp_; }
 
     /** Sets declared parameter `name` of every instance, now and whenever instances are made; throws
-     *  ompl::Exception naming the parameter and value when an instance rejects it. */
+     *  std::invalid_argument naming the parameter and value when an instance rejects it. */
     void setInstanceParameter(const std::string& name, const std::string& value);
 
     /** The candidates of the last solve(), sorted: exact before approximate, then by eq. (3) cost, then by

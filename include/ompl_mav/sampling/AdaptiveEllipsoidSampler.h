@@ -22,10 +22,10 @@ namespace ompl_mav
  * from the lattice, the orientation is uniform). The constructor throws std::invalid_argument for any
  * other space; supports() tells beforehand.
  *
- * Fallback to uniform sampling of the bounds (DESIGN.md leaves the choice to us): after
- * `fallbackThreshold` consecutive invalid picks, the next sample is uniform over the whole bounds, and the
- * count starts again (a threshold of 0 never falls back; an empty lattice always does). We chose "consecutive
- * invalid picks" rather than a fixed mixing ratio because it keeps the planner on the lattice while the
+ * Fallback to uniform sampling of the bounds (the paper leaves it open): after `fallbackThreshold`
+ * consecutive invalid picks, the next sample is uniform over the whole bounds, and the count starts again
+ * (a threshold of 0 never falls back; an empty lattice always does). "Consecutive invalid picks" rather
+ * than a fixed mixing ratio, because it keeps the planner on the lattice while the
  * lattice is useful and leaves it exactly when the ellipsoid is blocked (the only case where the lattice
  * alone cannot find a path), which keeps the planner complete. A pick is judged invalid either
  *  - by feedback: a planner calls reportInvalid() / reportValid() after checking what it made of the
