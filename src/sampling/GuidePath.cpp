@@ -77,6 +77,350 @@ GuidePath::Occupancy GuidePath::relaxedOccupancy(const ob::SpaceInformation& si,
     return {&checker->tree(), std::max(0.0, checker->robotRadius() - 0.5 * resolution)};
 }
 
+namespace
+{
+
+/** The search's grid over the bounds: cell status (judged lazily or up front), weighted A* with lazily
+ *  checked edges, and the polyline of a found chain of cells. */
+class Grid
+{
+public:
+    Grid(const ob::SpaceInformation& si, const ob::State* templateState, std::size_t maxChecks,
+         GuidePath::Stats& stats, const GuidePath::PointTest& pointFree)
+        : si_(si), space_(si.getStateSpace().get()), maxChecks_(maxChecks), st_(stats), pointFree_(pointFree)
+    {
+        probe_ = si.allocState();
+        si.copyState(probe_, templateState);
+        other_ = si.allocState();
+        si.copyState(other_, templateState);
+    }
+    ~Grid()
+    {
+        si_.freeState(probe_);
+        si_.freeState(other_);
+    }
+    Grid(const Grid&) = delete;
+    Grid& operator=(const Grid&) = delete;
+
+    /** Cells of `resolution` from lower + offset, coarsened until at most kMaxCells. */
+    void layOut(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, const Eigen::Vector3d& offset,
+                double resolution);
+    /** Every cell free, then each occupied leaf in the bounds (grown by the radius) blocks the cells whose
+     *  centres lie within the radius of its box. */
+    void markOccupancy(const GuidePath::Occupancy& occupancy, const Eigen::Vector3d& lower,
+                       const Eigen::Vector3d& upper);
+    /** The valid cell centre nearest p among the 27 around p's cell (cells() when none). */
+    std::size_t attach(const Eigen::Vector3d& p);
+    /** Weighted A* from s to g, repaired after blocked edges; the chain of cells in chain_. */
+    bool findChain(std::size_t s, std::size_t g, const std::function<bool()>& stop);
+    /** start, the chain's cells where the direction changes, goal (repeated points dropped). */
+    void polyline(const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
+                  std::vector<Eigen::Vector3d>& out) const;
+
+    std::size_t cells() const { return cells_; }
+
+private:
+    using Entry = std::pair<double, std::size_t>;
+    using Open = std::priority_queue<Entry, std::vector<Entry>, std::greater<>>;
+
+    std::size_t index(int x, int y, int z) const
+    {
+        return static_cast<std::size_t>(x) +
+               static_cast<std::size_t>(n_[0]) * (y + static_cast<std::size_t>(n_[1]) * z);
+    }
+    Eigen::Vector3i coords(std::size_t i) const
+    {
+        return Eigen::Vector3i(static_cast<int>(i % n_[0]), static_cast<int>((i / n_[0]) % n_[1]),
+                               static_cast<int>(i / (static_cast<std::size_t>(n_[0]) * n_[1])));
+    }
+    Eigen::Vector3d centre(std::size_t i) const
+    {
+        const Eigen::Vector3i c = coords(i);
+        return Eigen::Vector3d(origin_.x() + (c.x() + 0.5) * res_, origin_.y() + (c.y() + 0.5) * res_,
+                               origin_.z() + (c.z() + 0.5) * res_);
+    }
+    int cellOf(const Eigen::Vector3d& p, int a) const
+    {
+        return std::clamp(static_cast<int>(std::floor((p[a] - origin_[a]) / res_)), 0, n_[a] - 1);
+    }
+    bool inside(int x, int y, int z) const
+    {
+        return x >= 0 && y >= 0 && z >= 0 && x < n_[0] && y < n_[1] && z < n_[2];
+    }
+    static int direction(int dx, int dy, int dz) { return (dx + 1) + 3 * (dy + 1) + 9 * (dz + 1); }
+
+    bool valid(std::size_t i);
+    /** One A* search; whether it reached g (false also when stopped or out of budget). */
+    bool astar(std::size_t s, std::size_t g, const std::function<bool()>& stop);
+    void expand(std::size_t i, const Eigen::Vector3d& gc, Open& open);
+    /** Checks the chain's edges with the space's motion validator (or pointFree); every blocked one is
+     *  removed from the graph (both ways). Whether all were free. */
+    bool chainIsFree();
+
+    const ob::SpaceInformation& si_;
+    const ob::StateSpace* space_;
+    std::size_t maxChecks_;
+    GuidePath::Stats& st_;
+    const GuidePath::PointTest& pointFree_;
+    ob::State* probe_{nullptr};
+    ob::State* other_{nullptr};
+    bool budget_{true};
+
+    double res_{0.0};
+    Eigen::Vector3d origin_{Eigen::Vector3d::Zero()};
+    Eigen::Vector3i n_{Eigen::Vector3i::Zero()};
+    std::size_t cells_{0};
+    std::vector<std::uint8_t> status_; // 0 unknown, 1 free, 2 blocked
+
+    std::vector<float> cost_;
+    std::vector<std::int32_t> parent_;
+    std::vector<std::uint8_t> closed_;
+    // Edges of a found path that si->checkMotion rejected, as (cell * 27 + direction), both ways.
+    std::unordered_set<std::uint64_t> blockedEdges_;
+    std::vector<std::size_t> chain_;
+};
+
+void Grid::layOut(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, const Eigen::Vector3d& offset,
+                  double resolution)
+{
+    res_ = resolution;
+    for (;;)
+    {
+        origin_ = lower + offset.cwiseMax(0.0).cwiseMin(res_ * 0.999);
+        for (int a = 0; a < 3; ++a)
+            n_[a] = std::max(1, static_cast<int>(std::floor((upper[a] - origin_[a]) / res_)));
+        if (static_cast<double>(n_[0]) * n_[1] * n_[2] <= static_cast<double>(kMaxCells))
+            break;
+        res_ *= 2.0;
+    }
+    cells_ = static_cast<std::size_t>(n_[0]) * n_[1] * n_[2];
+    st_.cells = cells_;
+    status_.assign(cells_, 0);
+}
+
+void Grid::markOccupancy(const GuidePath::Occupancy& occupancy, const Eigen::Vector3d& lower,
+                         const Eigen::Vector3d& upper)
+{
+    std::fill(status_.begin(), status_.end(), 1);
+    const octomap::OcTree& tree = *occupancy.tree;
+    const double r = occupancy.radius, r2 = r * r;
+    const octomap::point3d lo(static_cast<float>(lower.x() - r), static_cast<float>(lower.y() - r),
+                              static_cast<float>(lower.z() - r));
+    const octomap::point3d hi(static_cast<float>(upper.x() + r), static_cast<float>(upper.y() + r),
+                              static_cast<float>(upper.z() + r));
+    for (auto it = tree.begin_leafs_bbx(lo, hi), end = tree.end_leafs_bbx(); it != end; ++it)
+    {
+        if (!tree.isNodeOccupied(*it))
+            continue;
+        const double half = 0.5 * it.getSize();
+        const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
+        const Eigen::Vector3d bmin = c.array() - half, bmax = c.array() + half;
+        Eigen::Vector3i k0, k1;
+        for (int a = 0; a < 3; ++a)
+        {
+            k0[a] = std::max(0, static_cast<int>(std::ceil((bmin[a] - r - origin_[a]) / res_ - 0.5)));
+            k1[a] =
+                std::min(n_[a] - 1, static_cast<int>(std::floor((bmax[a] + r - origin_[a]) / res_ - 0.5)));
+        }
+        for (int z = k0.z(); z <= k1.z(); ++z)
+            for (int y = k0.y(); y <= k1.y(); ++y)
+                for (int x = k0.x(); x <= k1.x(); ++x)
+                {
+                    const std::size_t i = index(x, y, z);
+                    if (status_[i] == 2)
+                        continue;
+                    const Eigen::Vector3d p = centre(i);
+                    if ((bmin - p).cwiseMax(p - bmax).cwiseMax(0.0).squaredNorm() <= r2)
+                        status_[i] = 2;
+                }
+    }
+}
+
+bool Grid::valid(std::size_t i)
+{
+    if (status_[i] == 0)
+    {
+        if (st_.checked >= maxChecks_)
+        {
+            budget_ = false;
+            return false;
+        }
+        ++st_.checked;
+        AdaptiveEllipsoidSampler::setPosition(space_, probe_, centre(i));
+        const bool free =
+            si_.satisfiesBounds(probe_) && (pointFree_ ? pointFree_(centre(i)) : si_.isValid(probe_));
+        status_[i] = free ? 1 : 2;
+    }
+    return status_[i] == 1;
+}
+
+std::size_t Grid::attach(const Eigen::Vector3d& p)
+{
+    const int cx = cellOf(p, 0), cy = cellOf(p, 1), cz = cellOf(p, 2);
+    std::size_t best = cells_;
+    double bestD = std::numeric_limits<double>::infinity();
+    for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx)
+            {
+                const int x = cx + dx, y = cy + dy, z = cz + dz;
+                if (!inside(x, y, z))
+                    continue;
+                const std::size_t i = index(x, y, z);
+                const double d = (centre(i) - p).norm();
+                if (d < bestD && valid(i))
+                {
+                    best = i;
+                    bestD = d;
+                }
+            }
+    return best;
+}
+
+void Grid::expand(std::size_t i, const Eigen::Vector3d& gc, Open& open)
+{
+    const Eigen::Vector3i xyz = coords(i);
+    const int x = xyz.x(), y = xyz.y(), z = xyz.z();
+    for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx)
+            {
+                if (dx == 0 && dy == 0 && dz == 0)
+                    continue;
+                const int X = x + dx, Y = y + dy, Z = z + dz;
+                if (!inside(X, Y, Z))
+                    continue;
+                const std::size_t j = index(X, Y, Z);
+                if (closed_[j])
+                    continue;
+                const double c =
+                    cost_[i] + res_ * std::sqrt(static_cast<double>(dx * dx + dy * dy + dz * dz));
+                if (c >= cost_[j] || !valid(j))
+                    continue;
+                // No corner cutting: a diagonal move needs the cells it passes beside free too (those
+                // reached by any part of the move), or it would graze a wall's edge.
+                const int full = (dx != 0 ? 1 : 0) | (dy != 0 ? 2 : 0) | (dz != 0 ? 4 : 0);
+                bool corners = true;
+                for (int m = 1; m < full && corners; ++m)
+                    if ((m & full) == m)
+                        corners = valid(
+                            index(x + ((m & 1) ? dx : 0), y + ((m & 2) ? dy : 0), z + ((m & 4) ? dz : 0)));
+                if (!corners)
+                    continue;
+                if (!blockedEdges_.empty() && blockedEdges_.count(i * 27 + direction(dx, dy, dz)))
+                    continue;
+                cost_[j] = static_cast<float>(c);
+                parent_[j] = static_cast<std::int32_t>(i);
+                open.emplace(c + kHeuristicWeight * (centre(j) - gc).norm(), j);
+            }
+}
+
+bool Grid::astar(std::size_t s, std::size_t g, const std::function<bool()>& stop)
+{
+    std::fill(cost_.begin(), cost_.end(), std::numeric_limits<float>::infinity());
+    std::fill(parent_.begin(), parent_.end(), -1);
+    std::fill(closed_.begin(), closed_.end(), 0);
+    const Eigen::Vector3d gc = centre(g);
+    Open open;
+    cost_[s] = 0.0f;
+    open.emplace(kHeuristicWeight * (centre(s) - gc).norm(), s);
+    std::size_t polls = 0;
+    while (!open.empty())
+    {
+        const std::size_t i = open.top().second;
+        open.pop();
+        if (closed_[i])
+            continue;
+        closed_[i] = 1;
+        ++st_.expanded;
+        if (i == g)
+            return true;
+        if (!budget_ || (stop && (++polls & 63u) == 0 && stop()))
+            return false;
+        expand(i, gc, open);
+    }
+    return false;
+}
+
+bool Grid::chainIsFree()
+{
+    bool clean = true;
+    for (std::size_t k = 1; k < chain_.size(); ++k)
+    {
+        const Eigen::Vector3d a = centre(chain_[k - 1]), b = centre(chain_[k]);
+        ++st_.edgeChecks;
+        bool edgeFree = true;
+        if (pointFree_)
+        {
+            // the test at points every resolution/6 between the (tested) ends
+            const int steps = std::max(2, static_cast<int>(std::ceil(6.0 * (b - a).norm() / res_)));
+            for (int q = 1; q < steps && edgeFree; ++q)
+                edgeFree = pointFree_(a + (b - a) * (static_cast<double>(q) / steps));
+        }
+        else
+        {
+            AdaptiveEllipsoidSampler::setPosition(space_, probe_, a);
+            AdaptiveEllipsoidSampler::setPosition(space_, other_, b);
+            edgeFree = si_.checkMotion(probe_, other_);
+        }
+        if (edgeFree)
+            continue;
+        clean = false;
+        const Eigen::Vector3i d = coords(chain_[k]) - coords(chain_[k - 1]);
+        blockedEdges_.insert(chain_[k - 1] * 27 + direction(d.x(), d.y(), d.z()));
+        blockedEdges_.insert(chain_[k] * 27 + direction(-d.x(), -d.y(), -d.z()));
+    }
+    return clean;
+}
+
+bool Grid::findChain(std::size_t s, std::size_t g, const std::function<bool()>& stop)
+{
+    cost_.resize(cells_);
+    parent_.resize(cells_);
+    closed_.resize(cells_);
+    for (std::size_t repair = 0; repair <= kMaxRepairs && budget_; ++repair)
+    {
+        if (!astar(s, g, stop))
+            return false;
+        chain_.clear();
+        for (std::int64_t i = static_cast<std::int64_t>(g); i >= 0; i = parent_[static_cast<std::size_t>(i)])
+            chain_.push_back(static_cast<std::size_t>(i));
+        std::reverse(chain_.begin(), chain_.end());
+        // Check the path's edges with the space's motion validator; remove every blocked one and search
+        // again (the cells' validity is kept).
+        if (chainIsFree())
+            return true;
+        ++st_.repairs;
+    }
+    return false;
+}
+
+void Grid::polyline(const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
+                    std::vector<Eigen::Vector3d>& out) const
+{
+    out.push_back(start);
+    for (std::size_t k = 0; k < chain_.size(); ++k)
+    {
+        // keep only the cells where the direction changes (and the first and last)
+        if (k > 0 && k + 1 < chain_.size())
+        {
+            const Eigen::Vector3d d1 = centre(chain_[k]) - centre(chain_[k - 1]);
+            const Eigen::Vector3d d2 = centre(chain_[k + 1]) - centre(chain_[k]);
+            if ((d1 - d2).squaredNorm() < 1e-12 * res_ * res_)
+                continue;
+        }
+        out.push_back(centre(chain_[k]));
+    }
+    out.push_back(goal);
+    // drop repeated points (start or goal at a cell centre)
+    out.erase(std::unique(out.begin(), out.end(),
+                          [](const Eigen::Vector3d& a, const Eigen::Vector3d& b)
+                          { return (a - b).squaredNorm() < 1e-18; }),
+              out.end());
+}
+
+} // namespace
+
 bool GuidePath::search(const ob::SpaceInformation& si, const ob::State* templateState,
                        const Eigen::Vector3d& start, const Eigen::Vector3d& goal, double resolution,
                        const Eigen::Vector3d& offset, std::size_t maxChecks,
@@ -92,272 +436,15 @@ bool GuidePath::search(const ob::SpaceInformation& si, const ob::State* template
         return false;
     Eigen::Vector3d lower, upper;
     AdaptiveEllipsoidSampler::positionBounds(space, lower, upper);
-    double res = resolution;
-    Eigen::Vector3d origin;
-    Eigen::Vector3i n;
-    for (;;)
-    {
-        origin = lower + offset.cwiseMax(0.0).cwiseMin(res * 0.999);
-        for (int a = 0; a < 3; ++a)
-            n[a] = std::max(1, static_cast<int>(std::floor((upper[a] - origin[a]) / res)));
-        if (static_cast<double>(n[0]) * n[1] * n[2] <= static_cast<double>(kMaxCells))
-            break;
-        res *= 2.0;
-    }
-    const std::size_t cells = static_cast<std::size_t>(n[0]) * n[1] * n[2];
-    st.cells = cells;
-    const auto index = [&](int x, int y, int z)
-    {
-        return static_cast<std::size_t>(x) +
-               static_cast<std::size_t>(n[0]) * (y + static_cast<std::size_t>(n[1]) * z);
-    };
-    const auto centre = [&](std::size_t i)
-    {
-        const int x = static_cast<int>(i % n[0]);
-        const int y = static_cast<int>((i / n[0]) % n[1]);
-        const int z = static_cast<int>(i / (static_cast<std::size_t>(n[0]) * n[1]));
-        return Eigen::Vector3d(origin.x() + (x + 0.5) * res, origin.y() + (y + 0.5) * res,
-                               origin.z() + (z + 0.5) * res);
-    };
-    const auto cellOf = [&](const Eigen::Vector3d& p, int a)
-    { return std::clamp(static_cast<int>(std::floor((p[a] - origin[a]) / res)), 0, n[a] - 1); };
-
-    // 0 unknown, 1 free, 2 blocked
-    std::vector<std::uint8_t> status(cells, 0);
+    Grid grid(si, templateState, maxChecks, st, pointFree);
+    grid.layOut(lower, upper, offset, resolution);
     if (occupancy && occupancy->tree)
-    {
-        // Every cell free, then each occupied leaf in the bounds (grown by the radius) blocks the cells whose
-        // centres lie within the radius of its box.
-        std::fill(status.begin(), status.end(), 1);
-        const octomap::OcTree& tree = *occupancy->tree;
-        const double r = occupancy->radius, r2 = r * r;
-        const octomap::point3d lo(static_cast<float>(lower.x() - r), static_cast<float>(lower.y() - r),
-                                  static_cast<float>(lower.z() - r));
-        const octomap::point3d hi(static_cast<float>(upper.x() + r), static_cast<float>(upper.y() + r),
-                                  static_cast<float>(upper.z() + r));
-        for (auto it = tree.begin_leafs_bbx(lo, hi), end = tree.end_leafs_bbx(); it != end; ++it)
-        {
-            if (!tree.isNodeOccupied(*it))
-                continue;
-            const double half = 0.5 * it.getSize();
-            const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
-            const Eigen::Vector3d bmin = c.array() - half, bmax = c.array() + half;
-            Eigen::Vector3i k0, k1;
-            for (int a = 0; a < 3; ++a)
-            {
-                k0[a] = std::max(0, static_cast<int>(std::ceil((bmin[a] - r - origin[a]) / res - 0.5)));
-                k1[a] =
-                    std::min(n[a] - 1, static_cast<int>(std::floor((bmax[a] + r - origin[a]) / res - 0.5)));
-            }
-            for (int z = k0.z(); z <= k1.z(); ++z)
-                for (int y = k0.y(); y <= k1.y(); ++y)
-                    for (int x = k0.x(); x <= k1.x(); ++x)
-                    {
-                        const std::size_t i = index(x, y, z);
-                        if (status[i] == 2)
-                            continue;
-                        const Eigen::Vector3d p = centre(i);
-                        if ((bmin - p).cwiseMax(p - bmax).cwiseMax(0.0).squaredNorm() <= r2)
-                            status[i] = 2;
-                    }
-        }
-    }
-    ob::State* probe = si.allocState();
-    si.copyState(probe, templateState);
-    bool budget = true;
-    const auto valid = [&](std::size_t i)
-    {
-        if (status[i] == 0)
-        {
-            if (st.checked >= maxChecks)
-            {
-                budget = false;
-                return false;
-            }
-            ++st.checked;
-            AdaptiveEllipsoidSampler::setPosition(space, probe, centre(i));
-            const bool free =
-                si.satisfiesBounds(probe) && (pointFree ? pointFree(centre(i)) : si.isValid(probe));
-            status[i] = free ? 1 : 2;
-        }
-        return status[i] == 1;
-    };
-    // The valid cell centre nearest p among the 27 around p's cell (cells.size() when none).
-    const auto attach = [&](const Eigen::Vector3d& p)
-    {
-        const int cx = cellOf(p, 0), cy = cellOf(p, 1), cz = cellOf(p, 2);
-        std::size_t best = cells;
-        double bestD = std::numeric_limits<double>::infinity();
-        for (int dz = -1; dz <= 1; ++dz)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx)
-                {
-                    const int x = cx + dx, y = cy + dy, z = cz + dz;
-                    if (x < 0 || y < 0 || z < 0 || x >= n[0] || y >= n[1] || z >= n[2])
-                        continue;
-                    const std::size_t i = index(x, y, z);
-                    const double d = (centre(i) - p).norm();
-                    if (d < bestD && valid(i))
-                    {
-                        best = i;
-                        bestD = d;
-                    }
-                }
-        return best;
-    };
-
-    const std::size_t s = attach(start), g = attach(goal);
-    bool found = false;
-    if (s < cells && g < cells)
-    {
-        std::vector<float> cost(cells);
-        std::vector<std::int32_t> parent(cells);
-        std::vector<std::uint8_t> closed(cells);
-        // Edges of a found path that si->checkMotion rejected, as (cell * 27 + direction), both ways.
-        std::unordered_set<std::uint64_t> blockedEdges;
-        const auto direction = [](int dx, int dy, int dz) { return (dx + 1) + 3 * (dy + 1) + 9 * (dz + 1); };
-        using Entry = std::pair<double, std::size_t>;
-        const Eigen::Vector3d gc = centre(g);
-        ob::State* other = si.allocState();
-        si.copyState(other, templateState);
-        std::vector<std::size_t> chain;
-        for (std::size_t repair = 0; repair <= kMaxRepairs && budget; ++repair)
-        {
-            std::fill(cost.begin(), cost.end(), std::numeric_limits<float>::infinity());
-            std::fill(parent.begin(), parent.end(), -1);
-            std::fill(closed.begin(), closed.end(), 0);
-            std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
-            cost[s] = 0.0f;
-            open.emplace(kHeuristicWeight * (centre(s) - gc).norm(), s);
-            std::size_t polls = 0;
-            bool reached = false, stopped = false;
-            while (!open.empty())
-            {
-                const std::size_t i = open.top().second;
-                open.pop();
-                if (closed[i])
-                    continue;
-                closed[i] = 1;
-                ++st.expanded;
-                if (i == g)
-                {
-                    reached = true;
-                    break;
-                }
-                if (!budget || (stop && (++polls & 63u) == 0 && stop()))
-                {
-                    stopped = true;
-                    break;
-                }
-                const int x = static_cast<int>(i % n[0]);
-                const int y = static_cast<int>((i / n[0]) % n[1]);
-                const int z = static_cast<int>(i / (static_cast<std::size_t>(n[0]) * n[1]));
-                for (int dz = -1; dz <= 1; ++dz)
-                    for (int dy = -1; dy <= 1; ++dy)
-                        for (int dx = -1; dx <= 1; ++dx)
-                        {
-                            if (dx == 0 && dy == 0 && dz == 0)
-                                continue;
-                            const int X = x + dx, Y = y + dy, Z = z + dz;
-                            if (X < 0 || Y < 0 || Z < 0 || X >= n[0] || Y >= n[1] || Z >= n[2])
-                                continue;
-                            const std::size_t j = index(X, Y, Z);
-                            if (closed[j])
-                                continue;
-                            const double c =
-                                cost[i] + res * std::sqrt(static_cast<double>(dx * dx + dy * dy + dz * dz));
-                            if (c >= cost[j] || !valid(j))
-                                continue;
-                            // No corner cutting: a diagonal move needs the cells it passes beside free too
-                            // (those reached by any part of the move), or it would graze a wall's edge.
-                            const int full = (dx != 0 ? 1 : 0) | (dy != 0 ? 2 : 0) | (dz != 0 ? 4 : 0);
-                            bool corners = true;
-                            for (int m = 1; m < full && corners; ++m)
-                                if ((m & full) == m)
-                                    corners = valid(index(x + ((m & 1) ? dx : 0), y + ((m & 2) ? dy : 0),
-                                                          z + ((m & 4) ? dz : 0)));
-                            if (!corners)
-                                continue;
-                            if (!blockedEdges.empty() && blockedEdges.count(i * 27 + direction(dx, dy, dz)))
-                                continue;
-                            cost[j] = static_cast<float>(c);
-                            parent[j] = static_cast<std::int32_t>(i);
-                            open.emplace(c + kHeuristicWeight * (centre(j) - gc).norm(), j);
-                        }
-            }
-            if (!reached || stopped)
-                break;
-            chain.clear();
-            for (std::int64_t i = static_cast<std::int64_t>(g); i >= 0;
-                 i = parent[static_cast<std::size_t>(i)])
-                chain.push_back(static_cast<std::size_t>(i));
-            std::reverse(chain.begin(), chain.end());
-            // Check the path's edges with the space's motion validator; remove every blocked one and search
-            // again (the cells' validity is kept).
-            bool clean = true;
-            for (std::size_t k = 1; k < chain.size(); ++k)
-            {
-                const Eigen::Vector3d a = centre(chain[k - 1]), b = centre(chain[k]);
-                ++st.edgeChecks;
-                bool edgeFree = true;
-                if (pointFree)
-                {
-                    // the test at points every resolution/6 between the (tested) ends
-                    const int steps = std::max(2, static_cast<int>(std::ceil(6.0 * (b - a).norm() / res)));
-                    for (int q = 1; q < steps && edgeFree; ++q)
-                        edgeFree = pointFree(a + (b - a) * (static_cast<double>(q) / steps));
-                }
-                else
-                {
-                    AdaptiveEllipsoidSampler::setPosition(space, probe, a);
-                    AdaptiveEllipsoidSampler::setPosition(space, other, b);
-                    edgeFree = si.checkMotion(probe, other);
-                }
-                if (edgeFree)
-                    continue;
-                clean = false;
-                const auto coords = [&](std::size_t c)
-                {
-                    return Eigen::Vector3i(static_cast<int>(c % n[0]), static_cast<int>((c / n[0]) % n[1]),
-                                           static_cast<int>(c / (static_cast<std::size_t>(n[0]) * n[1])));
-                };
-                const Eigen::Vector3i d = coords(chain[k]) - coords(chain[k - 1]);
-                blockedEdges.insert(chain[k - 1] * 27 + direction(d.x(), d.y(), d.z()));
-                blockedEdges.insert(chain[k] * 27 + direction(-d.x(), -d.y(), -d.z()));
-            }
-            if (clean)
-            {
-                found = true;
-                break;
-            }
-            ++st.repairs;
-        }
-        si.freeState(other);
-        if (found)
-        {
-            out.push_back(start);
-            for (std::size_t k = 0; k < chain.size(); ++k)
-            {
-                // keep only the cells where the direction changes (and the first and last)
-                if (k > 0 && k + 1 < chain.size())
-                {
-                    const Eigen::Vector3d d1 = centre(chain[k]) - centre(chain[k - 1]);
-                    const Eigen::Vector3d d2 = centre(chain[k + 1]) - centre(chain[k]);
-                    if ((d1 - d2).squaredNorm() < 1e-12 * res * res)
-                        continue;
-                }
-                out.push_back(centre(chain[k]));
-            }
-            out.push_back(goal);
-            // drop repeated points (start or goal at a cell centre)
-            out.erase(std::unique(out.begin(), out.end(),
-                                  [](const Eigen::Vector3d& a, const Eigen::Vector3d& b)
-                                  { return (a - b).squaredNorm() < 1e-18; }),
-                      out.end());
-        }
-    }
-    si.freeState(probe);
-    return found;
+        grid.markOccupancy(*occupancy, lower, upper);
+    const std::size_t s = grid.attach(start), g = grid.attach(goal);
+    if (s >= grid.cells() || g >= grid.cells() || !grid.findChain(s, g, stop))
+        return false;
+    grid.polyline(start, goal, out);
+    return true;
 }
 
 } // namespace ompl_mav
