@@ -326,12 +326,267 @@ std::string benchmarkLogPath(const BenchmarkConfig& config, unsigned index)
     return (boost::filesystem::path(config.output) / (experimentName(config, index) + ".log")).string();
 }
 
+namespace
+{
+
+/** One experiment of a problem file: one world and one checker, every planner of the file, run_count runs
+ *  each, written to one OMPL benchmark log. */
+class Experiment
+{
+public:
+    Experiment(const BenchmarkConfig& file, const World& world, unsigned index,
+               const std::string& checkerName, ProgressBar& bar)
+        : config_(withChecker(file, checkerName)), world_(world), index_(index), bar_(bar),
+          si_(makeConfigSpace(config_, world)), checker_(innermostChecker(si_)), setup_(si_), start_(si_),
+          goal_(si_), safety_(config_.safetyClearance.value_or(0.1))
+    {
+    }
+
+    /** Runs the experiment; the log's path. */
+    std::string run();
+
+private:
+    static BenchmarkConfig withChecker(const BenchmarkConfig& file, const std::string& checkerName)
+    {
+        BenchmarkConfig config = file;
+        config.checker = checkerName;
+        return config;
+    }
+    /** The space's OctoMapValidityChecker, also behind the stage-timing wrapper (nullptr when none). */
+    static std::shared_ptr<OctoMapValidityChecker> innermostChecker(const ob::SpaceInformationPtr& si)
+    {
+        ob::StateValidityCheckerPtr innermost = si->getStateValidityChecker();
+        if (const auto timed = std::dynamic_pointer_cast<TimedValidityChecker>(innermost))
+            innermost = timed->inner();
+        return std::dynamic_pointer_cast<OctoMapValidityChecker>(innermost);
+    }
+
+    void setUpProblem();
+    void describe(MavBenchmark& benchmark) const;
+    void preRun();
+    void postRun(const ob::PlannerPtr& planner, ot::Benchmark::RunProperties& run);
+    /** Replays the benchmark's two checks of the solution path (at the space's segment factor and at four
+     *  times it); their collision checks and seconds. */
+    std::pair<std::uint64_t, double> replayVerification();
+    void recordSolutions(ot::Benchmark::RunProperties& run) const;
+    void recordStages(const ob::Planner& planner, ot::Benchmark::RunProperties& run,
+                      double verificationSeconds,
+                      const double (&stageSeconds)[static_cast<int>(Stage::Count)], bool timedNearest) const;
+    void warmUp();
+
+    const std::vector<double> costTimes_{0.1, 1.0};
+    const std::vector<std::string> costKeys_{"cost at 100 ms REAL", "cost at 1 s REAL"};
+    const BenchmarkConfig config_;
+    const World& world_;
+    const unsigned index_;
+    ProgressBar& bar_;
+    ob::SpaceInformationPtr si_;
+    std::shared_ptr<OctoMapValidityChecker> checker_;
+    og::SimpleSetup setup_;
+    ob::ScopedState<> start_, goal_;
+    const double safety_;
+    std::shared_ptr<SolutionRecorder> recorder_ = std::make_shared<SolutionRecorder>();
+};
+
+void Experiment::setUpProblem()
+{
+    setPosition(start_, world_.start);
+    setPosition(goal_, world_.goal);
+    setup_.setStartAndGoalStates(start_, goal_);
+    const ob::OptimizationObjectivePtr objective =
+        checker_ ? makeObjective(config_.objective, si_, *checker_, safety_, config_.clearanceWeight)
+                 : makeObjective(config_.objective, si_, safety_, config_.clearanceWeight);
+    if (config_.firstSolution)
+        objective->setCostThreshold(ob::Cost(std::numeric_limits<double>::infinity()));
+    setup_.setOptimizationObjective(objective);
+    setup_.getProblemDefinition()->setIntermediateSolutionCallback(
+        [recorder = recorder_](const ob::Planner*, const std::vector<const ob::State*>&, const ob::Cost& cost)
+        { recorder->record(cost.value()); });
+}
+
+void Experiment::describe(MavBenchmark& benchmark) const
+{
+    const std::uint64_t seed = config_.seed + index_;
+    benchmark.addExperimentParameter("world", "TEXT", config_.world);
+    benchmark.addExperimentParameter("world_seed", "INTEGER", std::to_string(seed));
+    benchmark.addExperimentParameter("robot_radius", "REAL", realString(config_.robotRadius));
+    benchmark.addExperimentParameter("map_resolution", "REAL", realString(world_.tree->getResolution()));
+    benchmark.addExperimentParameter("first_solution", "BOOLEAN", config_.firstSolution ? "1" : "0");
+    benchmark.addExperimentParameter("checker", "TEXT", config_.checker);
+    benchmark.addExperimentParameter("objective", "TEXT", config_.objective);
+    benchmark.addExperimentParameter("safety_clearance", "REAL", realString(safety_));
+    if (checker_)
+    {
+        // No path keeps more clearance than its ends have: worlds where the start or the goal is closer than
+        // safety_clearance have no safe path.
+        benchmark.addExperimentParameter("start_clearance", "REAL",
+                                         realString(checker_->clearance(start_.get())));
+        benchmark.addExperimentParameter("goal_clearance", "REAL",
+                                         realString(checker_->clearance(goal_.get())));
+    }
+    if (config_.scanNoise > 0.0) // only then, so that logs without noise keep their columns
+        benchmark.addExperimentParameter("scan_noise", "REAL", realString(config_.scanNoise));
+}
+
+void Experiment::preRun()
+{
+    if (checker_)
+        checker_->resetCounters();
+    StageTimers::global().reset();
+    recorder_->start();
+}
+
+std::pair<std::uint64_t, double> Experiment::replayVerification()
+{
+    if (!setup_.haveSolutionPath())
+        return {0, 0.0};
+    if (checker_)
+        checker_->resetCounters();
+    StageTimers::global().reset();
+    og::PathGeometric path = setup_.getSolutionPath();
+    path.check();
+    const unsigned factor = si_->getStateSpace()->getValidSegmentCountFactor();
+    si_->getStateSpace()->setValidSegmentCountFactor(factor * 4);
+    path.check();
+    si_->getStateSpace()->setValidSegmentCountFactor(factor);
+    return {checker_ ? checker_->collisionChecks() : 0,
+            StageTimers::global().seconds(Stage::CollisionChecking)};
+}
+
+void Experiment::recordSolutions(ot::Benchmark::RunProperties& run) const
+{
+    const auto solutions = recorder_->solutions();
+    if (!solutions.empty())
+    {
+        run["time to first solution REAL"] = realString(solutions.front().first);
+        if (recorder_->cpuToFirstSolution() >= 0.0)
+            run["cpu time to first solution REAL"] = realString(recorder_->cpuToFirstSolution());
+        run["first solution cost REAL"] = realString(solutions.front().second);
+    }
+    for (std::size_t k = 0; k < costTimes_.size(); ++k)
+        if (config_.timeLimit >= costTimes_[k])
+            run[costKeys_[k]] = realString(bestCostAt(solutions, costTimes_[k]));
+}
+
+void Experiment::recordStages(const ob::Planner& planner, ot::Benchmark::RunProperties& run,
+                              double verificationSeconds,
+                              const double (&stageSeconds)[static_cast<int>(Stage::Count)],
+                              bool timedNearest) const
+{
+    const double collisionSeconds =
+        std::max(0.0, stageSeconds[static_cast<int>(Stage::CollisionChecking)] - verificationSeconds);
+    const double planning = std::stod(run["time REAL"]);
+    // A planner that times its own stages (AdaptiveRRTstar) replaces the wrappers' figures and adds
+    // rewiring; "other" is the planning time none of the stages took.
+    PlannerStageTimes own;
+    const bool measuredInside = plannerStageTimes(planner, own);
+    std::vector<std::pair<std::string, double>> stages;
+    if (measuredInside)
+        stages = {{"collision checking", own.collisionChecking},
+                  {"sampling", own.sampling},
+                  {"nearest neighbours", own.nearestNeighbours},
+                  {"rewiring", own.rewiring}};
+    else
+    {
+        stages = {{"collision checking", collisionSeconds},
+                  {"sampling", stageSeconds[static_cast<int>(Stage::Sampling)]}};
+        if (timedNearest)
+            stages.emplace_back("nearest neighbours",
+                                stageSeconds[static_cast<int>(Stage::NearestNeighbours)]);
+    }
+    double measured = 0.0;
+    for (const auto& stage : stages)
+        measured += stage.second;
+    if (measuredInside)
+    {
+        // The planner's own rest, and what OMPL's harness adds around solve() (mostly joining its
+        // termination-condition thread, which sleeps in 1 ms steps).
+        stages.emplace_back("other", own.other);
+        stages.emplace_back("outside solve", std::max(0.0, planning - measured - own.other));
+    }
+    else
+        stages.emplace_back("other", std::max(0.0, planning - measured));
+    for (const auto& [name, seconds] : stages)
+    {
+        run[name + " time REAL"] = realString(seconds);
+        run[name + " share REAL"] = realString(planning > 0.0 ? seconds / planning : 0.0);
+    }
+}
+
+void Experiment::postRun(const ob::PlannerPtr& planner, ot::Benchmark::RunProperties& run)
+{
+    const std::uint64_t checksAtEnd = checker_ ? checker_->collisionChecks() : 0;
+    double stageSeconds[static_cast<int>(Stage::Count)];
+    for (int s = 0; s < static_cast<int>(Stage::Count); ++s)
+        stageSeconds[s] = StageTimers::global().seconds(static_cast<Stage>(s));
+    const bool timedNearest = StageTimers::global().calls(Stage::NearestNeighbours) > 0;
+
+    // Before this event the benchmark checked the solution path twice on the planning thread: replay those
+    // checks and subtract their queries and time, so only the planner's own collision checking is reported.
+    const auto [verificationChecks, verificationSeconds] = replayVerification();
+    if (checker_)
+        run["collision checks INTEGER"] =
+            std::to_string(checksAtEnd > verificationChecks ? checksAtEnd - verificationChecks : 0);
+    recordSolutions(run);
+    if (setup_.haveSolutionPath())
+    {
+        // After the counters are read: these exact clearance queries are not the planner's.
+        const PathClearance profile = pathClearance(setup_.getSolutionPath(), safety_, 0.05);
+        run["solution min clearance REAL"] = realString(profile.minimum);
+        run["solution keeps safety BOOLEAN"] = profile.safe() ? "1" : "0";
+    }
+    if (config_.stageTiming)
+        recordStages(*planner, run, verificationSeconds, stageSeconds, timedNearest);
+}
+
+// Warm-up: one untimed solve per experiment (OMPL's RRTstar on a copy of the problem, at most 50 ms). A fresh
+// world's first solve pays 3-14 ms of wall time beyond its CPU time (time_to_first_solution >>
+// cpu_time_to_first_solution, for whichever planner runs first, and never after), which with run_count = 1
+// would fall on the same planner in every world.
+void Experiment::warmUp()
+{
+    og::RRTstar warmUp(si_);
+    const ob::ProblemDefinitionPtr copy = setup_.getProblemDefinition()->clone();
+    copy->setIntermediateSolutionCallback({});
+    warmUp.setProblemDefinition(copy);
+    warmUp.solve(ob::timedPlannerTerminationCondition(std::min(0.05, config_.timeLimit)));
+}
+
+std::string Experiment::run()
+{
+    setUpProblem();
+    MavBenchmark benchmark(setup_, experimentName(config_, index_));
+    describe(benchmark);
+    for (const ob::PlannerPtr& planner : makeConfigPlanners(config_, si_, world_))
+        benchmark.addPlanner(planner);
+    benchmark.setPreRunEvent(
+        [this](const ob::PlannerPtr& planner)
+        {
+            bar_.step(index_, config_.worlds, planner->getName());
+            preRun();
+        });
+    benchmark.setPostRunEvent([this](const ob::PlannerPtr& planner, ot::Benchmark::RunProperties& run)
+                              { postRun(planner, run); });
+    warmUp();
+
+    ot::Benchmark::Request request(config_.timeLimit, config_.memLimit, config_.runCount);
+    request.displayProgress = false;
+    request.saveConsoleOutput = false;
+    request.simplify = false;
+    benchmark.benchmark(request);
+    benchmark.completeFromProgress(costTimes_, costKeys_, config_.firstSolution);
+
+    const std::string path = benchmarkLogPath(config_, index_);
+    if (!benchmark.saveResultsToFile(path.c_str()))
+        throw std::runtime_error("mav_benchmark: cannot write the log '" + path + "'");
+    return path;
+}
+
+} // namespace
+
 std::vector<std::string> runBenchmark(const BenchmarkConfig& file, bool progress)
 {
     boost::filesystem::create_directories(file.output);
-    const std::vector<double> costTimes{0.1, 1.0};
-    const std::vector<std::string> costKeys{"cost at 100 ms REAL", "cost at 1 s REAL"};
-
     ProgressBar bar(progress, static_cast<std::size_t>(file.worlds) * file.checkers.size() *
                                   file.planners.size() * file.runCount);
     std::vector<std::string> logs;
@@ -340,190 +595,7 @@ std::vector<std::string> runBenchmark(const BenchmarkConfig& file, bool progress
         const World world = makeConfigWorld(file, w);
         // one experiment per checker on the same world, start and goal
         for (const std::string& checkerName : file.checkers)
-        {
-            BenchmarkConfig config = file;
-            config.checker = checkerName;
-            ob::SpaceInformationPtr si = makeConfigSpace(config, world);
-            ob::StateValidityCheckerPtr innermost = si->getStateValidityChecker();
-            if (const auto timed = std::dynamic_pointer_cast<TimedValidityChecker>(innermost))
-                innermost = timed->inner();
-            const auto checker = std::dynamic_pointer_cast<OctoMapValidityChecker>(innermost);
-
-            og::SimpleSetup setup(si);
-            ob::ScopedState<> start(si), goal(si);
-            setPosition(start, world.start);
-            setPosition(goal, world.goal);
-            setup.setStartAndGoalStates(start, goal);
-            const ob::OptimizationObjectivePtr objective =
-                checker ? makeObjective(config.objective, si, *checker, config.safetyClearance.value_or(0.1),
-                                        config.clearanceWeight)
-                        : makeObjective(config.objective, si, config.safetyClearance.value_or(0.1),
-                                        config.clearanceWeight);
-            if (config.firstSolution)
-                objective->setCostThreshold(ob::Cost(std::numeric_limits<double>::infinity()));
-            setup.setOptimizationObjective(objective);
-
-            auto recorder = std::make_shared<SolutionRecorder>();
-            setup.getProblemDefinition()->setIntermediateSolutionCallback(
-                [recorder](const ob::Planner*, const std::vector<const ob::State*>&, const ob::Cost& cost)
-                { recorder->record(cost.value()); });
-
-            const std::uint64_t seed = config.seed + w;
-            MavBenchmark benchmark(setup, experimentName(config, w));
-            benchmark.addExperimentParameter("world", "TEXT", config.world);
-            benchmark.addExperimentParameter("world_seed", "INTEGER", std::to_string(seed));
-            benchmark.addExperimentParameter("robot_radius", "REAL", realString(config.robotRadius));
-            benchmark.addExperimentParameter("map_resolution", "REAL",
-                                             realString(world.tree->getResolution()));
-            benchmark.addExperimentParameter("first_solution", "BOOLEAN", config.firstSolution ? "1" : "0");
-            benchmark.addExperimentParameter("checker", "TEXT", config.checker);
-            benchmark.addExperimentParameter("objective", "TEXT", config.objective);
-            const double safety = config.safetyClearance.value_or(0.1);
-            benchmark.addExperimentParameter("safety_clearance", "REAL", realString(safety));
-            if (checker)
-            {
-                // No path keeps more clearance than its ends have: worlds where the start or the goal is
-                // closer than safety_clearance have no safe path.
-                benchmark.addExperimentParameter("start_clearance", "REAL",
-                                                 realString(checker->clearance(start.get())));
-                benchmark.addExperimentParameter("goal_clearance", "REAL",
-                                                 realString(checker->clearance(goal.get())));
-            }
-            if (config.scanNoise > 0.0) // only then, so that logs without noise keep their columns
-                benchmark.addExperimentParameter("scan_noise", "REAL", realString(config.scanNoise));
-            for (const ob::PlannerPtr& planner : makeConfigPlanners(config, si, world))
-                benchmark.addPlanner(planner);
-
-            benchmark.setPreRunEvent(
-                [&, w](const ob::PlannerPtr& planner)
-                {
-                    bar.step(w, config.worlds, planner->getName());
-                    if (checker)
-                        checker->resetCounters();
-                    StageTimers::global().reset();
-                    recorder->start();
-                });
-            benchmark.setPostRunEvent(
-                [&](const ob::PlannerPtr& planner, ot::Benchmark::RunProperties& run)
-                {
-                    const std::uint64_t checksAtEnd = checker ? checker->collisionChecks() : 0;
-                    double stageSeconds[static_cast<int>(Stage::Count)];
-                    for (int s = 0; s < static_cast<int>(Stage::Count); ++s)
-                        stageSeconds[s] = StageTimers::global().seconds(static_cast<Stage>(s));
-                    const bool timedNearest = StageTimers::global().calls(Stage::NearestNeighbours) > 0;
-
-                    // Before this event the benchmark checked the solution path twice (at the space's segment
-                    // factor and at four times it), on the planning thread: replay those checks and subtract
-                    // their queries and time, so only the planner's own collision checking is reported.
-                    std::uint64_t verificationChecks = 0;
-                    double verificationSeconds = 0.0;
-                    if (setup.haveSolutionPath())
-                    {
-                        if (checker)
-                            checker->resetCounters();
-                        StageTimers::global().reset();
-                        og::PathGeometric path = setup.getSolutionPath();
-                        path.check();
-                        const unsigned factor = si->getStateSpace()->getValidSegmentCountFactor();
-                        si->getStateSpace()->setValidSegmentCountFactor(factor * 4);
-                        path.check();
-                        si->getStateSpace()->setValidSegmentCountFactor(factor);
-                        verificationChecks = checker ? checker->collisionChecks() : 0;
-                        verificationSeconds = StageTimers::global().seconds(Stage::CollisionChecking);
-                    }
-                    if (checker)
-                        run["collision checks INTEGER"] = std::to_string(
-                            checksAtEnd > verificationChecks ? checksAtEnd - verificationChecks : 0);
-
-                    const auto solutions = recorder->solutions();
-                    if (!solutions.empty())
-                    {
-                        run["time to first solution REAL"] = realString(solutions.front().first);
-                        if (recorder->cpuToFirstSolution() >= 0.0)
-                            run["cpu time to first solution REAL"] =
-                                realString(recorder->cpuToFirstSolution());
-                        run["first solution cost REAL"] = realString(solutions.front().second);
-                    }
-                    for (std::size_t k = 0; k < costTimes.size(); ++k)
-                        if (config.timeLimit >= costTimes[k])
-                            run[costKeys[k]] = realString(bestCostAt(solutions, costTimes[k]));
-                    if (setup.haveSolutionPath())
-                    {
-                        // After the counters are read: these exact clearance queries are not the planner's.
-                        const PathClearance profile = pathClearance(setup.getSolutionPath(), safety, 0.05);
-                        run["solution min clearance REAL"] = realString(profile.minimum);
-                        run["solution keeps safety BOOLEAN"] = profile.safe() ? "1" : "0";
-                    }
-                    if (config.stageTiming)
-                    {
-                        stageSeconds[static_cast<int>(Stage::CollisionChecking)] =
-                            std::max(0.0, stageSeconds[static_cast<int>(Stage::CollisionChecking)] -
-                                              verificationSeconds);
-                        const double planning = std::stod(run["time REAL"]);
-                        // A planner that times its own stages (AdaptiveRRTstar) replaces the wrappers'
-                        // figures and adds rewiring; "other" is the planning time none of the stages took.
-                        PlannerStageTimes own;
-                        const bool measuredInside = plannerStageTimes(*planner, own);
-                        std::vector<std::pair<std::string, double>> stages;
-                        if (measuredInside)
-                            stages = {{"collision checking", own.collisionChecking},
-                                      {"sampling", own.sampling},
-                                      {"nearest neighbours", own.nearestNeighbours},
-                                      {"rewiring", own.rewiring}};
-                        else
-                        {
-                            stages = {{"collision checking",
-                                       stageSeconds[static_cast<int>(Stage::CollisionChecking)]},
-                                      {"sampling", stageSeconds[static_cast<int>(Stage::Sampling)]}};
-                            if (timedNearest)
-                                stages.emplace_back("nearest neighbours",
-                                                    stageSeconds[static_cast<int>(Stage::NearestNeighbours)]);
-                        }
-                        double measured = 0.0;
-                        for (const auto& stage : stages)
-                            measured += stage.second;
-                        if (measuredInside)
-                        {
-                            // The planner's own rest, and what OMPL's harness adds around solve() (mostly
-                            // joining its termination-condition thread, which sleeps in 1 ms steps).
-                            stages.emplace_back("other", own.other);
-                            stages.emplace_back("outside solve",
-                                                std::max(0.0, planning - measured - own.other));
-                        }
-                        else
-                            stages.emplace_back("other", std::max(0.0, planning - measured));
-                        for (const auto& [name, seconds] : stages)
-                        {
-                            run[name + " time REAL"] = realString(seconds);
-                            run[name + " share REAL"] = realString(planning > 0.0 ? seconds / planning : 0.0);
-                        }
-                    }
-                });
-
-            // Warm-up: one untimed solve per experiment (OMPL's RRTstar on a copy of the problem, at most
-            // 50 ms). A fresh world's first solve paid 3-14 ms of wall time beyond its CPU time
-            // (time_to_first_solution >> cpu_time_to_first_solution, for whichever planner ran first,
-            // and never after), which with run_count = 1 fell on the same planner in every world.
-            {
-                og::RRTstar warmUp(si);
-                const ob::ProblemDefinitionPtr copy = setup.getProblemDefinition()->clone();
-                copy->setIntermediateSolutionCallback({});
-                warmUp.setProblemDefinition(copy);
-                warmUp.solve(ob::timedPlannerTerminationCondition(std::min(0.05, config.timeLimit)));
-            }
-
-            ot::Benchmark::Request request(config.timeLimit, config.memLimit, config.runCount);
-            request.displayProgress = false;
-            request.saveConsoleOutput = false;
-            request.simplify = false;
-            benchmark.benchmark(request);
-            benchmark.completeFromProgress(costTimes, costKeys, config.firstSolution);
-
-            const std::string path = benchmarkLogPath(config, w);
-            if (!benchmark.saveResultsToFile(path.c_str()))
-                throw std::runtime_error("mav_benchmark: cannot write the log '" + path + "'");
-            logs.push_back(path);
-        }
+            logs.push_back(Experiment(file, world, w, checkerName, bar).run());
     }
     bar.finish();
     return logs;
