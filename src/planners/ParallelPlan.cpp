@@ -313,33 +313,19 @@ void ParallelPlan::onIntermediateSolution(unsigned i, const ob::Planner* planner
     }
 }
 
-ob::PlannerStatus ParallelPlan::solve(const ob::PlannerTerminationCondition& ptc)
+void ParallelPlan::warmUpInstances()
 {
-    try
+    // Instances allocate their samplers (and so draw their RNG seeds) in their first solve: doing that here,
+    // one after another, keeps the seeds independent of thread scheduling.
+    for (unsigned i = 0; i < n_; ++i)
     {
-        checkValidity();
+        instances_[i]->solve(ob::plannerAlwaysTerminatingCondition());
+        instancePdefs_[i]->clearSolutionPaths();
     }
-    catch (const ompl::Exception& e)
-    {
-        OMPL_ERROR("%s: %s", getName().c_str(), e.what());
-        return ob::PlannerStatus::INVALID_START;
-    }
-    if (ptc())
-        return ob::PlannerStatus::TIMEOUT;
+}
 
-    syncInstances();
-    if (fresh_ && serialWarmUp_)
-    {
-        // Instances allocate their samplers (and so draw their RNG seeds) in their first solve: doing that
-        // here, one after another, keeps the seeds independent of thread scheduling.
-        for (unsigned i = 0; i < n_; ++i)
-        {
-            instances_[i]->solve(ob::plannerAlwaysTerminatingCondition());
-            instancePdefs_[i]->clearSolutionPaths();
-        }
-    }
-    fresh_ = false;
-
+void ParallelPlan::resetSolve(const ob::PlannerTerminationCondition& ptc)
+{
     candidates_.clear();
     clearancePending_ = false;
     selected_ = -1;
@@ -359,19 +345,25 @@ ob::PlannerStatus ParallelPlan::solve(const ob::PlannerTerminationCondition& ptc
     }
     callerPtc_ = &ptc;
     objective_ = pdef_->hasOptimizationObjective() ? pdef_->getOptimizationObjective().get() : nullptr;
+}
+
+void ParallelPlan::runInstances()
+{
     // Instances 1..n-1 go to the pool; instance 0 runs here, on the calling thread, which is running
     // already: waking a pool thread for it too cost 3-4 ms to a first solution on a loaded two-core
     // machine (the woken workers were queued behind the caller's core; docs/parallel-plan.md).
     for (unsigned i = 1; i < n_; ++i)
         boost::asio::post(*pool_, [this, i] { runInstance(i); });
     runInstance(0);
-
     {
         std::unique_lock<std::mutex> lock(doneMutex_);
         doneCv_.wait(lock, [this] { return done_ == n_; });
     }
     callerPtc_ = nullptr;
+}
 
+void ParallelPlan::collectIterations()
+{
     // Progress: the instances' own iteration counts when they report them, else the count of
     // termination-condition evaluations (one per iteration in OMPL's planners).
     std::uint64_t total = iterationBase_.load();
@@ -399,7 +391,10 @@ ob::PlannerStatus ParallelPlan::solve(const ob::PlannerTerminationCondition& ptc
     for (unsigned i = 0; i < n_; ++i)
         iterations_[i].value.store(0);
     iterationBase_.store(allReport ? reported : total);
+}
 
+void ParallelPlan::collectCandidates()
+{
     for (unsigned i = 0; i < n_; ++i)
         if (slots_[i].path)
             candidates_.push_back(std::move(slots_[i]));
@@ -413,9 +408,10 @@ ob::PlannerStatus ParallelPlan::solve(const ob::PlannerTerminationCondition& ptc
                          return a.clearance > b.clearance;
                      });
     clearancePending_ = safetyClearance_ <= 0.0 && !candidates_.empty();
-    select(0);
-    publishSelection();
+}
 
+ob::PlannerStatus ParallelPlan::selectionStatus() const
+{
     if (selected_ < 0)
     {
         bool allFailed = true;
@@ -434,6 +430,33 @@ ob::PlannerStatus ParallelPlan::solve(const ob::PlannerTerminationCondition& ptc
         return ob::PlannerStatus::APPROXIMATE_SOLUTION;
     }
     return chosen.exact ? ob::PlannerStatus::EXACT_SOLUTION : ob::PlannerStatus::APPROXIMATE_SOLUTION;
+}
+
+ob::PlannerStatus ParallelPlan::solve(const ob::PlannerTerminationCondition& ptc)
+{
+    try
+    {
+        checkValidity();
+    }
+    catch (const ompl::Exception& e)
+    {
+        OMPL_ERROR("%s: %s", getName().c_str(), e.what());
+        return ob::PlannerStatus::INVALID_START;
+    }
+    if (ptc())
+        return ob::PlannerStatus::TIMEOUT;
+
+    syncInstances();
+    if (fresh_ && serialWarmUp_)
+        warmUpInstances();
+    fresh_ = false;
+    resetSolve(ptc);
+    runInstances();
+    collectIterations();
+    collectCandidates();
+    select(0);
+    publishSelection();
+    return selectionStatus();
 }
 
 void ParallelPlan::runInstance(unsigned i)

@@ -162,6 +162,13 @@ private:
     };
 
     void syncInstances();
+    // The steps of solve(), in order.
+    void warmUpInstances();
+    void resetSolve(const ompl::base::PlannerTerminationCondition& ptc);
+    void runInstances();
+    void collectIterations();
+    void collectCandidates();
+    ompl::base::PlannerStatus selectionStatus() const;
     void connectCostBound(unsigned i);
     void runInstance(unsigned i);
     void evaluate(unsigned i, Candidate& candidate) const;
