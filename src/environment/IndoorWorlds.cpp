@@ -228,88 +228,110 @@ private:
         w.layout.corridors.push_back(
             box(kOuterWall, c.corridorY0, zf, kLength - kOuterWall, c.corridorY1, zc));
         w.layout.corridors.push_back(box(c.crossX0, kOuterWall, zf, c.crossX1, kWidth - kOuterWall, zc));
-
         for (std::size_t bi = 0; bi < all.size(); ++bi)
+            addBlock(storey, bi, all[bi], static_cast<int>(bi) == startBlock,
+                     static_cast<int>(bi) == goalBlock, zf, zc);
+    }
+
+    // The walls of one block towards the corridors, and the gaps its open doors leave in them.
+    struct BlockWalls
+    {
+        double wallY0, wallY1;         // the wall onto the main corridor (y extent)
+        double crossWall0, crossWall1; // the wall onto the cross corridor (x extent)
+        std::vector<Gap> corridorGaps, crossGaps;
+    };
+
+    // The rooms of block `bi` on one storey (floor zf, ceiling zc) with their partitions, doors, walls,
+    // furniture and the start or goal.
+    void addBlock(int storey, std::size_t bi, const Block& b, bool hasStart, bool hasGoal, double zf,
+                  double zc)
+    {
+        World& w = world_;
+        const Core& c = core_;
+        // room spans along x, skipping the atrium's slot
+        std::vector<std::pair<double, double>> spans, partitions;
+        if (shaft_ && static_cast<long>(bi) == shaftBlock_)
         {
-            const Block& b = all[bi];
-            // room spans along x, skipping the atrium's slot
-            std::vector<std::pair<double, double>> spans, partitions;
-            if (shaft_ && static_cast<long>(bi) == shaftBlock_)
-            {
-                spans = splitRooms(uniform_, b.x0, shaftWalls_.first, partitions);
-                const auto east = splitRooms(uniform_, shaftWalls_.second, b.x1, partitions);
-                spans.insert(spans.end(), east.begin(), east.end());
-            }
-            else
-                spans = splitRooms(uniform_, b.x0, b.x1, partitions);
-            for (const auto& [p0, p1] : partitions)
-                w.boxes.push_back(box(p0, b.y0, zf, p1, b.y1, zc));
+            spans = splitRooms(uniform_, b.x0, shaftWalls_.first, partitions);
+            const auto east = splitRooms(uniform_, shaftWalls_.second, b.x1, partitions);
+            spans.insert(spans.end(), east.begin(), east.end());
+        }
+        else
+            spans = splitRooms(uniform_, b.x0, b.x1, partitions);
+        for (const auto& [p0, p1] : partitions)
+            w.boxes.push_back(box(p0, b.y0, zf, p1, b.y1, zc));
 
-            const std::size_t firstRoom = w.layout.rooms.size();
-            for (const auto& [r0, r1] : spans)
-            {
-                w.layout.rooms.push_back(box(r0, b.y0, zf, r1, b.y1, zc));
-                w.layout.roomStoreys.push_back(storey);
-            }
-            const std::size_t lastRoom = w.layout.rooms.size() - 1;
-            std::optional<std::size_t> endpointRoom;
-            if (static_cast<int>(bi) == startBlock)
-                endpointRoom = firstRoom; // west end
-            if (static_cast<int>(bi) == goalBlock)
-                endpointRoom = lastRoom; // east end
+        const std::size_t firstRoom = w.layout.rooms.size();
+        for (const auto& [r0, r1] : spans)
+        {
+            w.layout.rooms.push_back(box(r0, b.y0, zf, r1, b.y1, zc));
+            w.layout.roomStoreys.push_back(storey);
+        }
+        const std::size_t lastRoom = w.layout.rooms.size() - 1;
+        std::optional<std::size_t> endpointRoom;
+        if (hasStart)
+            endpointRoom = firstRoom; // west end
+        if (hasGoal)
+            endpointRoom = lastRoom; // east end
 
-            // doors onto the main corridor and the wall they pierce
-            const double wallY0 = b.south ? b.y1 : c.corridorY1, wallY1 = b.south ? c.corridorY0 : b.y0;
-            std::vector<Gap> corridorGaps;
-            if (shaft_ && static_cast<long>(bi) == shaftBlock_)
-                corridorGaps.push_back({shaft_->min.x(), shaft_->max.x(), zc});
-            // doors onto the cross corridor, in the wall at the block's end next to it
-            const double crossWall0 = b.crossAtX1 ? b.x1 : c.crossX1,
-                         crossWall1 = b.crossAtX1 ? c.crossX0 : b.x0;
-            std::vector<Gap> crossGaps;
-            for (std::size_t r = firstRoom; r <= lastRoom; ++r)
-            {
-                const Box& room = w.layout.rooms[r];
-                const double r0 = room.min.x(), r1 = room.max.x();
-                const bool forceOpen = endpointRoom && *endpointRoom == r;
-                std::vector<std::pair<double, double>> doorSpans;
-                if (r1 - r0 >= 4.4 && uniform_.chance(0.4))
-                {
-                    const double mid = 0.5 * (r0 + r1);
-                    doorSpans = {{r0 + 0.3, mid - 0.3}, {mid + 0.3, r1 - 0.3}};
-                }
-                else
-                    doorSpans = {{r0 + 0.3, r1 - 0.3}};
-                for (std::size_t d = 0; d < doorSpans.size(); ++d)
-                {
-                    const double width = snap(uniform_(0.8, 1.0)), height = snap(uniform_(2.0, 2.1));
-                    const double x0 = snap(uniform_(doorSpans[d].first, doorSpans[d].second - width));
-                    const bool open = (forceOpen && d == 0) || !uniform_.chance(kClosedDoor);
-                    addDoor(r, box(x0, wallY0, zf, x0 + width, wallY1, zf + height), open,
-                            open ? &corridorGaps : nullptr, b.south ? 1 : -1, 1);
-                }
-                const bool nextToCross = b.crossAtX1 ? r == lastRoom : r == firstRoom;
-                if (nextToCross && uniform_.chance(0.5))
-                {
-                    const double width = snap(uniform_(0.8, 1.0)), height = snap(uniform_(2.0, 2.1));
-                    const double y0 = snap(uniform_(room.min.y() + 0.3, room.max.y() - 0.3 - width));
-                    const bool open = !uniform_.chance(kClosedDoor);
-                    addDoor(r, box(crossWall0, y0, zf, crossWall1, y0 + width, zf + height), open,
-                            open ? &crossGaps : nullptr, b.crossAtX1 ? 1 : -1, 0);
-                }
-            }
-            addWall(w.boxes, 0, b.x0, b.x1, wallY0, wallY1, zf, zc, corridorGaps);
-            // the cross corridor's wall runs from the exterior wall to the main corridor
-            const double crossY0 = b.south ? kOuterWall : c.corridorY1,
-                         crossY1 = b.south ? c.corridorY0 : kWidth - kOuterWall;
-            addWall(w.boxes, 1, crossY0, crossY1, crossWall0, crossWall1, zf, zc, crossGaps);
+        BlockWalls walls;
+        // doors onto the main corridor and the wall they pierce
+        walls.wallY0 = b.south ? b.y1 : c.corridorY1;
+        walls.wallY1 = b.south ? c.corridorY0 : b.y0;
+        if (shaft_ && static_cast<long>(bi) == shaftBlock_)
+            walls.corridorGaps.push_back({shaft_->min.x(), shaft_->max.x(), zc});
+        // doors onto the cross corridor, in the wall at the block's end next to it
+        walls.crossWall0 = b.crossAtX1 ? b.x1 : c.crossX1;
+        walls.crossWall1 = b.crossAtX1 ? c.crossX0 : b.x0;
+        for (std::size_t r = firstRoom; r <= lastRoom; ++r)
+        {
+            const bool nextToCross = b.crossAtX1 ? r == lastRoom : r == firstRoom;
+            addRoomDoors(r, b, zf, endpointRoom && *endpointRoom == r, nextToCross, walls);
+        }
+        addWall(w.boxes, 0, b.x0, b.x1, walls.wallY0, walls.wallY1, zf, zc, walls.corridorGaps);
+        // the cross corridor's wall runs from the exterior wall to the main corridor
+        const double crossY0 = b.south ? kOuterWall : c.corridorY1,
+                     crossY1 = b.south ? c.corridorY0 : kWidth - kOuterWall;
+        addWall(w.boxes, 1, crossY0, crossY1, walls.crossWall0, walls.crossWall1, zf, zc, walls.crossGaps);
 
-            for (std::size_t r = firstRoom; r <= lastRoom; ++r)
-            {
-                if (endpointRoom && *endpointRoom == r)
-                    placeEndpoint(r, static_cast<int>(bi) == startBlock);
-                furnish(r, b);
-            }
+        for (std::size_t r = firstRoom; r <= lastRoom; ++r)
+        {
+            if (endpointRoom && *endpointRoom == r)
+                placeEndpoint(r, hasStart);
+            furnish(r, b);
+        }
+    }
+
+    // Room r's doors onto the main corridor (one, or two in a wide room; the first forced open in the room
+    // of the start or goal) and, next to the cross corridor, maybe one onto it.
+    void addRoomDoors(std::size_t r, const Block& b, double zf, bool forceOpen, bool nextToCross,
+                      BlockWalls& walls)
+    {
+        const Box& room = world_.layout.rooms[r];
+        const double r0 = room.min.x(), r1 = room.max.x();
+        std::vector<std::pair<double, double>> doorSpans;
+        if (r1 - r0 >= 4.4 && uniform_.chance(0.4))
+        {
+            const double mid = 0.5 * (r0 + r1);
+            doorSpans = {{r0 + 0.3, mid - 0.3}, {mid + 0.3, r1 - 0.3}};
+        }
+        else
+            doorSpans = {{r0 + 0.3, r1 - 0.3}};
+        for (std::size_t d = 0; d < doorSpans.size(); ++d)
+        {
+            const double width = snap(uniform_(0.8, 1.0)), height = snap(uniform_(2.0, 2.1));
+            const double x0 = snap(uniform_(doorSpans[d].first, doorSpans[d].second - width));
+            const bool open = (forceOpen && d == 0) || !uniform_.chance(kClosedDoor);
+            addDoor(r, box(x0, walls.wallY0, zf, x0 + width, walls.wallY1, zf + height), open,
+                    open ? &walls.corridorGaps : nullptr, b.south ? 1 : -1, 1);
+        }
+        if (nextToCross && uniform_.chance(0.5))
+        {
+            const double width = snap(uniform_(0.8, 1.0)), height = snap(uniform_(2.0, 2.1));
+            const double y0 = snap(uniform_(room.min.y() + 0.3, room.max.y() - 0.3 - width));
+            const bool open = !uniform_.chance(kClosedDoor);
+            addDoor(r, box(walls.crossWall0, y0, zf, walls.crossWall1, y0 + width, zf + height), open,
+                    open ? &walls.crossGaps : nullptr, b.crossAtX1 ? 1 : -1, 0);
         }
     }
 
@@ -443,37 +465,26 @@ World makeStoreys(std::uint64_t seed, double resolution, double robotRadius)
     return building.build("storeys", count.integer(2, 3), true, resolution);
 }
 
-ScanNoiseStats applyScanNoise(World& world, double fraction, std::uint64_t seed, double robotRadius)
+namespace
 {
-    if (!(fraction >= 0.0 && fraction < 1.0))
-        throw std::invalid_argument("applyScanNoise: fraction must be in [0, 1), got " +
-                                    std::to_string(fraction));
-    if (!world.tree)
-        throw std::invalid_argument("applyScanNoise: the world has no OcTree");
-    ScanNoiseStats stats;
-    if (fraction == 0.0)
-        return stats;
-    octomap::OcTree& tree = *world.tree;
-    const double res = tree.getResolution();
-    const unsigned maxDepth = tree.getTreeDepth();
-    octomap::OcTreeKey lowKey, highKey;
-    if (!tree.coordToKeyChecked(octomap::point3d(world.lower.x(), world.lower.y(), world.lower.z()),
-                                lowKey) ||
-        !tree.coordToKeyChecked(octomap::point3d(world.upper.x(), world.upper.y(), world.upper.z()), highKey))
-        throw std::invalid_argument("applyScanNoise: the bounds are outside the OcTree's addressable range");
-    // voxels whose centre lies inside the bounds
-    const auto inBounds = [&](const octomap::OcTreeKey& k)
-    {
-        for (int a = 0; a < 3; ++a)
-        {
-            const double c = tree.keyToCoord(k[a]);
-            if (c < world.lower[a] || c > world.upper[a])
-                return false;
-        }
-        return true;
-    };
 
-    // Surface voxels, in the tree's (deterministic) leaf order.
+// Whether the voxel's centre lies inside the world's bounds.
+bool centreInBounds(const octomap::OcTree& tree, const World& world, const octomap::OcTreeKey& k)
+{
+    for (int a = 0; a < 3; ++a)
+    {
+        const double c = tree.keyToCoord(k[a]);
+        if (c < world.lower[a] || c > world.upper[a])
+            return false;
+    }
+    return true;
+}
+
+// The occupied voxels in the bounds with a free face neighbour in the bounds, in the tree's (deterministic)
+// leaf order.
+std::vector<octomap::OcTreeKey> surfaceVoxels(const octomap::OcTree& tree, const World& world)
+{
+    const unsigned maxDepth = tree.getTreeDepth();
     std::vector<octomap::OcTreeKey> surface;
     for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it)
     {
@@ -492,7 +503,7 @@ ScanNoiseStats applyScanNoise(World& world, double fraction, std::uint64_t seed,
                     if (!onFace)
                         continue;
                     const octomap::OcTreeKey key(base[0] + i, base[1] + j, base[2] + k);
-                    if (!inBounds(key))
+                    if (!centreInBounds(tree, world, key))
                         continue;
                     bool exposed = false;
                     for (int a = 0; a < 3 && !exposed; ++a)
@@ -502,7 +513,7 @@ ScanNoiseStats applyScanNoise(World& world, double fraction, std::uint64_t seed,
                                 continue;
                             octomap::OcTreeKey n = key;
                             n[a] = static_cast<octomap::key_type>(n[a] + step);
-                            if (inBounds(n) && !occupiedAt(tree, n))
+                            if (centreInBounds(tree, world, n) && !occupiedAt(tree, n))
                             {
                                 exposed = true;
                                 break;
@@ -512,27 +523,25 @@ ScanNoiseStats applyScanNoise(World& world, double fraction, std::uint64_t seed,
                         surface.push_back(key);
                 }
     }
-    stats.surfaceVoxels = surface.size();
+    return surface;
+}
 
-    PortableUniform uniform(seed ^ 0x6e6f697365ULL); // "noise": not the generators' stream
-    for (const octomap::OcTreeKey& key : surface)
-        if (uniform.chance(fraction))
-        {
-            // observed free, as a ray through a missed surface leaves it (OctoMap 1.9's deleteNode frees a
-            // node whose children were all deleted with its child array still allocated, an assertion)
-            tree.setNodeValue(key, tree.getClampingThresMinLog(), true);
-            ++stats.removed;
-        }
-
-    const std::size_t wanted = static_cast<std::size_t>(std::llround(fraction * surface.size() / 100.0));
+// Up to `wanted` isolated occupied voxels at uniform places in the bounds (none within robotRadius + 0.1 m
+// of the start or goal, none next to an occupied voxel); the number added.
+std::size_t addSpeckles(octomap::OcTree& tree, const World& world, std::size_t wanted, double robotRadius,
+                        PortableUniform& uniform)
+{
+    const double res = tree.getResolution();
     const double keep = robotRadius + 0.1;
-    for (std::size_t attempt = 0; attempt < 20 * wanted + 100 && stats.speckles < wanted; ++attempt)
+    std::size_t speckles = 0;
+    for (std::size_t attempt = 0; attempt < 20 * wanted + 100 && speckles < wanted; ++attempt)
     {
         const Eigen::Vector3d p(uniform(world.lower.x(), world.upper.x()),
                                 uniform(world.lower.y(), world.upper.y()),
                                 uniform(world.lower.z(), world.upper.z()));
         octomap::OcTreeKey key;
-        if (!tree.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), key) || !inBounds(key))
+        if (!tree.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), key) ||
+            !centreInBounds(tree, world, key))
             continue;
         Eigen::Vector3d centre;
         for (int a = 0; a < 3; ++a)
@@ -553,8 +562,43 @@ ScanNoiseStats applyScanNoise(World& world, double fraction, std::uint64_t seed,
         if (!isolated)
             continue;
         tree.updateNode(key, tree.getClampingThresMaxLog(), true);
-        ++stats.speckles;
+        ++speckles;
     }
+    return speckles;
+}
+
+} // namespace
+
+ScanNoiseStats applyScanNoise(World& world, double fraction, std::uint64_t seed, double robotRadius)
+{
+    if (!(fraction >= 0.0 && fraction < 1.0))
+        throw std::invalid_argument("applyScanNoise: fraction must be in [0, 1), got " +
+                                    std::to_string(fraction));
+    if (!world.tree)
+        throw std::invalid_argument("applyScanNoise: the world has no OcTree");
+    ScanNoiseStats stats;
+    if (fraction == 0.0)
+        return stats;
+    octomap::OcTree& tree = *world.tree;
+    octomap::OcTreeKey lowKey, highKey;
+    if (!tree.coordToKeyChecked(octomap::point3d(world.lower.x(), world.lower.y(), world.lower.z()),
+                                lowKey) ||
+        !tree.coordToKeyChecked(octomap::point3d(world.upper.x(), world.upper.y(), world.upper.z()), highKey))
+        throw std::invalid_argument("applyScanNoise: the bounds are outside the OcTree's addressable range");
+
+    const std::vector<octomap::OcTreeKey> surface = surfaceVoxels(tree, world);
+    stats.surfaceVoxels = surface.size();
+    PortableUniform uniform(seed ^ 0x6e6f697365ULL); // "noise": not the generators' stream
+    for (const octomap::OcTreeKey& key : surface)
+        if (uniform.chance(fraction))
+        {
+            // observed free, as a ray through a missed surface leaves it (OctoMap 1.9's deleteNode frees a
+            // node whose children were all deleted with its child array still allocated, an assertion)
+            tree.setNodeValue(key, tree.getClampingThresMinLog(), true);
+            ++stats.removed;
+        }
+    const std::size_t wanted = static_cast<std::size_t>(std::llround(fraction * surface.size() / 100.0));
+    stats.speckles = addSpeckles(tree, world, wanted, robotRadius, uniform);
     tree.updateInnerOccupancy();
     tree.prune();
     return stats;
