@@ -1259,7 +1259,9 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
         Motion* nmotion = nn_->nearest(&query_);
         enterStage(Stage::Other);
         ob::State* dstate = steer(ctx, nmotion, bound);
-        if (!dstate || !(dstate = extend(nmotion, dstate)))
+        if (dstate)
+            dstate = extend(nmotion, dstate);
+        if (!dstate)
             continue;
 
         // Choose the parent among the k nearest (and the vertex steered from), add the vertex, rewire.
