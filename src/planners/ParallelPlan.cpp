@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <utility>
 
@@ -55,11 +56,11 @@ void storeMin(std::atomic<double>& target, double value)
 void applyParameter(ob::Planner& planner, const std::string& name, const std::string& value)
 {
     if (!planner.params().hasParam(name))
-        throw ompl::Exception("ParallelPlan: instance planner " + planner.getName() + " has no parameter '" +
-                              name + "'");
+        throw std::invalid_argument("ParallelPlan: instance planner " + planner.getName() +
+                                    " has no parameter '" + name + "'");
     if (!planner.params().setParam(name, value))
-        throw ompl::Exception("ParallelPlan: instance planner " + planner.getName() + " rejected " + name +
-                              " = '" + value + "'");
+        throw std::invalid_argument("ParallelPlan: instance planner " + planner.getName() + " rejected " +
+                                    name + " = '" + value + "'");
 }
 
 // Termination-condition evaluations between two reads of an instance's own best cost.
@@ -83,7 +84,7 @@ ParallelPlan::ParallelPlan(const ob::SpaceInformationPtr& si, ob::PlannerAllocat
       bestCost_(std::numeric_limits<double>::infinity())
 {
     if (!allocator_)
-        throw ompl::Exception("ParallelPlan: the planner allocator is empty");
+        throw std::invalid_argument("ParallelPlan: the planner allocator is empty");
     specs_.approximateSolutions = true;
     specs_.optimizingPaths = true;
     specs_.multithreaded = true;
@@ -111,7 +112,7 @@ ParallelPlan::~ParallelPlan()
 void ParallelPlan::setInstanceCount(unsigned n)
 {
     if (n == 0)
-        throw ompl::Exception("ParallelPlan: the number of instances n must be at least 1, got 0");
+        throw std::invalid_argument("ParallelPlan: the number of instances n must be at least 1, got 0");
     if (n == n_)
         return;
     n_ = n;
@@ -125,16 +126,16 @@ void ParallelPlan::setInstanceCount(unsigned n)
 void ParallelPlan::setSafetyClearance(double metres)
 {
     if (!std::isfinite(metres) || metres < 0.0)
-        throw ompl::Exception("ParallelPlan: safety_clearance must be a finite distance >= 0 m, got " +
-                              ompl::toString(metres));
+        throw std::invalid_argument("ParallelPlan: safety_clearance must be a finite distance >= 0 m, got " +
+                                    ompl::toString(metres));
     safetyClearance_ = metres;
 }
 
 void ParallelPlan::setClearanceStep(double metres)
 {
     if (!std::isfinite(metres) || metres <= 0.0 || metres > 0.05)
-        throw ompl::Exception("ParallelPlan: clearance_step must be in (0, 0.05] m, got " +
-                              ompl::toString(metres));
+        throw std::invalid_argument("ParallelPlan: clearance_step must be in (0, 0.05] m, got " +
+                                    ompl::toString(metres));
     clearanceStep_ = metres;
 }
 
@@ -174,7 +175,7 @@ void ParallelPlan::setup()
         {
             ob::PlannerPtr planner = allocator_(si_);
             if (!planner)
-                throw ompl::Exception(
+                throw std::invalid_argument(
                     "ParallelPlan: the planner allocator returned no planner for instance " +
                     std::to_string(i));
             for (const auto& [name, value] : instanceParams_)
@@ -312,33 +313,19 @@ void ParallelPlan::onIntermediateSolution(unsigned i, const ob::Planner* planner
     }
 }
 
-ob::PlannerStatus ParallelPlan::solve(const ob::PlannerTerminationCondition& ptc)
+void ParallelPlan::warmUpInstances()
 {
-    try
+    // Instances allocate their samplers (and so draw their RNG seeds) in their first solve: doing that here,
+    // one after another, keeps the seeds independent of thread scheduling.
+    for (unsigned i = 0; i < n_; ++i)
     {
-        checkValidity();
+        instances_[i]->solve(ob::plannerAlwaysTerminatingCondition());
+        instancePdefs_[i]->clearSolutionPaths();
     }
-    catch (const ompl::Exception& e)
-    {
-        OMPL_ERROR("%s: %s", getName().c_str(), e.what());
-        return ob::PlannerStatus::INVALID_START;
-    }
-    if (ptc())
-        return ob::PlannerStatus::TIMEOUT;
+}
 
-    syncInstances();
-    if (fresh_ && serialWarmUp_)
-    {
-        // Instances allocate their samplers (and so draw their RNG seeds) in their first solve: doing that
-        // here, one after another, keeps the seeds independent of thread scheduling.
-        for (unsigned i = 0; i < n_; ++i)
-        {
-            instances_[i]->solve(ob::plannerAlwaysTerminatingCondition());
-            instancePdefs_[i]->clearSolutionPaths();
-        }
-    }
-    fresh_ = false;
-
+void ParallelPlan::resetSolve(const ob::PlannerTerminationCondition& ptc)
+{
     candidates_.clear();
     clearancePending_ = false;
     selected_ = -1;
@@ -358,19 +345,25 @@ ob::PlannerStatus ParallelPlan::solve(const ob::PlannerTerminationCondition& ptc
     }
     callerPtc_ = &ptc;
     objective_ = pdef_->hasOptimizationObjective() ? pdef_->getOptimizationObjective().get() : nullptr;
+}
+
+void ParallelPlan::runInstances()
+{
     // Instances 1..n-1 go to the pool; instance 0 runs here, on the calling thread, which is running
     // already: waking a pool thread for it too cost 3-4 ms to a first solution on a loaded two-core
     // machine (the woken workers were queued behind the caller's core; docs/parallel-plan.md).
     for (unsigned i = 1; i < n_; ++i)
         boost::asio::post(*pool_, [this, i] { runInstance(i); });
     runInstance(0);
-
     {
         std::unique_lock<std::mutex> lock(doneMutex_);
         doneCv_.wait(lock, [this] { return done_ == n_; });
     }
     callerPtc_ = nullptr;
+}
 
+void ParallelPlan::collectIterations()
+{
     // Progress: the instances' own iteration counts when they report them, else the count of
     // termination-condition evaluations (one per iteration in OMPL's planners).
     std::uint64_t total = iterationBase_.load();
@@ -398,7 +391,10 @@ ob::PlannerStatus ParallelPlan::solve(const ob::PlannerTerminationCondition& ptc
     for (unsigned i = 0; i < n_; ++i)
         iterations_[i].value.store(0);
     iterationBase_.store(allReport ? reported : total);
+}
 
+void ParallelPlan::collectCandidates()
+{
     for (unsigned i = 0; i < n_; ++i)
         if (slots_[i].path)
             candidates_.push_back(std::move(slots_[i]));
@@ -412,9 +408,10 @@ ob::PlannerStatus ParallelPlan::solve(const ob::PlannerTerminationCondition& ptc
                          return a.clearance > b.clearance;
                      });
     clearancePending_ = safetyClearance_ <= 0.0 && !candidates_.empty();
-    select(0);
-    publishSelection();
+}
 
+ob::PlannerStatus ParallelPlan::selectionStatus() const
+{
     if (selected_ < 0)
     {
         bool allFailed = true;
@@ -433,6 +430,33 @@ ob::PlannerStatus ParallelPlan::solve(const ob::PlannerTerminationCondition& ptc
         return ob::PlannerStatus::APPROXIMATE_SOLUTION;
     }
     return chosen.exact ? ob::PlannerStatus::EXACT_SOLUTION : ob::PlannerStatus::APPROXIMATE_SOLUTION;
+}
+
+ob::PlannerStatus ParallelPlan::solve(const ob::PlannerTerminationCondition& ptc)
+{
+    try
+    {
+        checkValidity();
+    }
+    catch (const ompl::Exception& e)
+    {
+        OMPL_ERROR("%s: %s", getName().c_str(), e.what());
+        return ob::PlannerStatus::INVALID_START;
+    }
+    if (ptc())
+        return ob::PlannerStatus::TIMEOUT;
+
+    syncInstances();
+    if (fresh_ && serialWarmUp_)
+        warmUpInstances();
+    fresh_ = false;
+    resetSolve(ptc);
+    runInstances();
+    collectIterations();
+    collectCandidates();
+    select(0);
+    publishSelection();
+    return selectionStatus();
 }
 
 void ParallelPlan::runInstance(unsigned i)
