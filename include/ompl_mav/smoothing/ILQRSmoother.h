@@ -101,9 +101,9 @@ public:
 
     /**
      * Smooths `path` in place. Returns whether it changed (some window accepted). A path with fewer
-     * than 3 states is left as it was (returns false). Throws ompl::Exception when the path's space is
-     * neither RealVectorStateSpace(3) nor SE3StateSpace, std::invalid_argument naming the index of the
-     * first non-finite state. Windows not yet started when `ptc` fires keep their input; a solve stopped
+     * than 3 states is left as it was (returns false). Throws std::invalid_argument when the path's space is
+     * neither RealVectorStateSpace(3) nor SE3StateSpace, or naming the index of the first non-finite
+     * state. Windows not yet started when `ptc` fires keep their input; a solve stopped
      * by ptc is used if it passes the checks.
      */
     bool smooth(ompl::geometric::PathGeometric& path, const ompl::base::PlannerTerminationCondition& ptc);
