@@ -705,7 +705,12 @@ TEST(MultiRRTstar, CandidatesDifferAreSortedAndValid)
         const auto p = positions(*cands[k].path);
         EXPECT_NEAR(cands[k].cost, pathLength(p) + cands[k].goalDistance, 1e-9);
         EXPECT_NEAR(cands[k].goalDistance, (p.back() - w.goal).norm(), 1e-9);
-        EXPECT_NEAR(cands[k].clearance, bruteClearance(boxes, p), 0.01);
+        // The clearance is the minimum over samples at most clearance_step (0.05 m) apart, and clearance is
+        // 1-Lipschitz along the path: at least the true minimum, at most half a step above it. The brute
+        // force samples every 0.01 m, so it is within 0.005 m above the true minimum.
+        const double brute = bruteClearance(boxes, p);
+        EXPECT_GE(cands[k].clearance, brute - 0.005 - 1e-9);
+        EXPECT_LE(cands[k].clearance, brute + 0.5 * multi->getClearanceStep() + 1e-9);
         for (std::size_t j = 0; j < k; ++j)
             EXPECT_NE(p, positions(*cands[j].path));
     }
