@@ -1,5 +1,6 @@
 #include <ompl_mav/environment/DepthCamera.h>
 #include <ompl_mav/environment/OctoMapMapper.h>
+#include <ompl_mav/util/Arguments.h>
 
 #include <octomap/OcTree.h>
 
@@ -128,7 +129,7 @@ TEST(OctoMapMapper, IncrementalScansAccumulate)
     mapper.insert(cam.scan(w, DepthCamera::pose(Eigen::Vector3d::Zero(), 0.0)));
     EXPECT_EQ(cellAt(mapper.tree(), Eigen::Vector3d(2.06, 0.01, 0.01)), Cell::Occupied);
     EXPECT_EQ(cellAt(mapper.tree(), Eigen::Vector3d(-2.06, 0.01, 0.01)), Cell::Unknown);
-    mapper.insert(cam.scan(w, DepthCamera::pose(Eigen::Vector3d::Zero(), M_PI)));
+    mapper.insert(cam.scan(w, DepthCamera::pose(Eigen::Vector3d::Zero(), ompl_mav::kPi)));
     EXPECT_EQ(cellAt(mapper.tree(), Eigen::Vector3d(2.06, 0.01, 0.01)), Cell::Occupied);
     EXPECT_EQ(cellAt(mapper.tree(), Eigen::Vector3d(-2.06, 0.01, 0.01)), Cell::Occupied);
     EXPECT_EQ(mapper.scans(), 2u);

@@ -4,6 +4,7 @@
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 #include <ompl_mav/collision/SpaceSetup.h>
 #include <ompl_mav/environment/WorldGenerators.h>
+#include <ompl_mav/util/Arguments.h>
 
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
@@ -51,7 +52,7 @@ std::vector<Eigen::Vector3d> sampleStates(const World& w, std::size_t n, std::ui
             else
             {
                 const Cylinder& c = w.cylinders[rng() % w.cylinders.size()];
-                const double angle = 2 * M_PI * u(rng), r = c.radius + near(rng);
+                const double angle = 2 * ompl_mav::kPi * u(rng), r = c.radius + near(rng);
                 p = Eigen::Vector3d(c.centre.x() + r * std::cos(angle), c.centre.y() + r * std::sin(angle),
                                     c.zMin + (c.zMax - c.zMin) * u(rng));
             }
@@ -202,7 +203,7 @@ TEST(OctoMapValidityChecker, SE3OrientationMattersForABox)
     s->setXYZ(0.6, 1.05, 1.0); // bar along x reaches x = 1.2: through the column
     s->rotation().setIdentity();
     EXPECT_FALSE(checker->isValid(s.get()));
-    s->rotation().setAxisAngle(0, 0, 1, M_PI / 2); // bar along y at x = 0.6: clear of it
+    s->rotation().setAxisAngle(0, 0, 1, ompl_mav::kPi / 2); // bar along y at x = 0.6: clear of it
     EXPECT_TRUE(checker->isValid(s.get()));
     EXPECT_FALSE(checker->isSphere());
 }
