@@ -1,6 +1,8 @@
 #include <ompl_mav/environment/WorldGenerators.h>
 #include <ompl_mav/replanning/FlightSimulation.h>
 
+#include "support/SmallForest.h"
+
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
@@ -20,15 +22,7 @@ namespace
 /** A 12 x 6 x 3 m world with three pillars between start (1, 0, 1) and goal (11, 0, 1). */
 World smallForest()
 {
-    World w;
-    w.name = "small";
-    w.lower = Eigen::Vector3d(0.0, -3.0, 0.0);
-    w.upper = Eigen::Vector3d(12.0, 3.0, 3.0);
-    w.start = Eigen::Vector3d(1.0, 0.0, 1.0);
-    w.goal = Eigen::Vector3d(11.0, 0.0, 1.0);
-    w.cylinders.push_back({Eigen::Vector2d(4.0, 0.0), 0.3, 0.0, 3.0});
-    w.cylinders.push_back({Eigen::Vector2d(6.5, 1.0), 0.3, 0.0, 3.0});
-    w.cylinders.push_back({Eigen::Vector2d(8.5, -0.8), 0.3, 0.0, 3.0});
+    World w = test::smallForestShapes();
     w.tree = voxelise(w, 0.1);
     return w;
 }

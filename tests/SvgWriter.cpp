@@ -2,6 +2,8 @@
 #include <ompl_mav/environment/World.h>
 #include <ompl_mav/visualization/SvgWriter.h>
 
+#include "support/SmallForest.h"
+
 #include <gtest/gtest.h>
 
 #include <stdexcept>
@@ -12,20 +14,6 @@ using namespace ompl_mav;
 namespace
 {
 /** A 12 x 6 x 3 m world with three pillars between start (1, 0, 1) and goal (11, 0, 1). */
-World smallForest()
-{
-    World w;
-    w.name = "small";
-    w.lower = Eigen::Vector3d(0.0, -3.0, 0.0);
-    w.upper = Eigen::Vector3d(12.0, 3.0, 3.0);
-    w.start = Eigen::Vector3d(1.0, 0.0, 1.0);
-    w.goal = Eigen::Vector3d(11.0, 0.0, 1.0);
-    w.cylinders.push_back({Eigen::Vector2d(4.0, 0.0), 0.3, 0.0, 3.0});
-    w.cylinders.push_back({Eigen::Vector2d(6.5, 1.0), 0.3, 0.0, 3.0});
-    w.cylinders.push_back({Eigen::Vector2d(8.5, -0.8), 0.3, 0.0, 3.0});
-    return w;
-}
-
 std::size_t count(const std::string& text, const std::string& what)
 {
     std::size_t n = 0;
@@ -37,7 +25,7 @@ std::size_t count(const std::string& text, const std::string& what)
 
 TEST(SvgWriter, DrawsObstaclesAndPolylinesInBothViews)
 {
-    const World w = smallForest();
+    const World w = test::smallForestShapes();
     SvgWriter svg(w, 800.0);
     svg.addPolyline({w.start, w.goal}, "#ff0000", 2.0, "line");
     svg.addPoint(w.goal, "#00ff00", 4.0, "goal");

@@ -1,3 +1,5 @@
+#include "Text.h"
+
 #include <ompl_mav/collision/MapMotionValidator.h>
 #include <ompl_mav/collision/MapValidityChecker.h>
 #include <ompl_mav/environment/InstanceMap.h>
@@ -25,19 +27,7 @@ namespace ompl_mav
 
 namespace
 {
-std::string fmt(const Eigen::Vector3d& p)
-{
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "(%.2f, %.2f, %.2f)", p.x(), p.y(), p.z());
-    return buf;
-}
-
-std::string fmt(double v)
-{
-    char buf[48];
-    std::snprintf(buf, sizeof buf, "%.2f", v);
-    return buf;
-}
+using replanning_text::fmt;
 
 void setPosition(ob::State* s, const Eigen::Vector3d& p)
 {

@@ -1,3 +1,5 @@
+#include "Text.h"
+
 #include <ompl_mav/collision/MapValidityChecker.h>
 #include <ompl_mav/environment/InstanceMap.h>
 #include <ompl_mav/environment/ObstacleDistance.h>
@@ -21,19 +23,7 @@ namespace ompl_mav
 
 namespace
 {
-std::string fmt(const Eigen::Vector3d& p)
-{
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "(%.2f, %.2f, %.2f)", p.x(), p.y(), p.z());
-    return buf;
-}
-
-std::string fmt(double v, int precision = 2)
-{
-    char buf[48];
-    std::snprintf(buf, sizeof buf, "%.*f", precision, v);
-    return buf;
-}
+using replanning_text::fmt;
 
 /** The slope limit of planned motions (0: none); see ReplannerSettings::climbFovFraction. */
 double maxSlopeOf(const ReplannerSettings& s)
