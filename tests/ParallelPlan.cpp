@@ -207,6 +207,9 @@ struct FixedRoutes
             },
             3);
         plan->setSafetyClearance(safety);
+        // These tests check the selection among the routes as given; centring (which would move the route
+        // at y = 6 off the pillar) has its own suite, PathCentring.
+        plan->setCentrePaths(false);
         plan->setProblemDefinition(makeProblem(si, world.start, world.goal));
         plan->setup();
         return plan;

@@ -1,5 +1,6 @@
 #include <ompl_mav/planners/ParallelPlan.h>
 
+#include <ompl_mav/collision/PathCentring.h>
 #include <ompl_mav/planners/AdaptiveRRTstar.h>
 
 #include <ompl/base/PlannerData.h>
@@ -97,6 +98,8 @@ ParallelPlan::ParallelPlan(const ob::SpaceInformationPtr& si, ob::PlannerAllocat
                          &ParallelPlan::getClearanceStep, "0.005:0.005:0.05");
     declareParam<unsigned>("first", this, &ParallelPlan::setFirstSolutions, &ParallelPlan::getFirstSolutions,
                            "0:64");
+    declareParam<bool>("centre_paths", this, &ParallelPlan::setCentrePaths, &ParallelPlan::getCentrePaths,
+                       "0,1");
     declareParam<bool>("share_cost_bound", this, &ParallelPlan::setShareCostBound,
                        &ParallelPlan::getShareCostBound, "0,1");
 
@@ -530,7 +533,12 @@ void ParallelPlan::evaluate(unsigned i, Candidate& candidate) const
     candidate.pathCost = objective ? path->cost(objective).value() : candidate.length;
     candidate.cost = candidate.pathCost + candidate.goalDistance;
     if (safetyClearance_ > 0.0)
-        setClearance(candidate, pathClearance(*path, safetyClearance_, clearanceStep_));
+    {
+        PathClearance profile = pathClearance(*path, safetyClearance_, clearanceStep_);
+        if (!profile.safe() && candidate.exact && centrePaths_)
+            profile = centreCandidate(*path, std::move(profile), candidate);
+        setClearance(candidate, std::move(profile));
+    }
     else
     {
         // No margin beyond the vehicle: every candidate is safe (its path passed the space's motion
@@ -557,6 +565,23 @@ const std::vector<ParallelPlan::Candidate>& ParallelPlan::candidates() const
         }
     }
     return candidates_;
+}
+
+PathClearance ParallelPlan::centreCandidate(og::PathGeometric& path, PathClearance profile,
+                                            Candidate& candidate) const
+{
+    CentringSettings settings;
+    settings.clearanceStep = clearanceStep_;
+    const ompl::time::point started = ompl::time::now();
+    profile = centrePath(path, std::move(profile), safetyClearance_, settings);
+    OMPL_DEBUG("%s: centred the path of instance %u to clearance %.4f m in %.2f ms", getName().c_str(),
+               candidate.instance, profile.minimum, 1e3 * ompl::time::seconds(ompl::time::now() - started));
+    candidate.length = path.length();
+    const ob::OptimizationObjectivePtr& objective =
+        instancePdefs_[candidate.instance]->getOptimizationObjective();
+    candidate.pathCost = objective ? path.cost(objective).value() : candidate.length;
+    candidate.cost = candidate.pathCost + candidate.goalDistance;
+    return profile;
 }
 
 void ParallelPlan::setClearance(Candidate& candidate, PathClearance&& profile)

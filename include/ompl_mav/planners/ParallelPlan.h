@@ -120,6 +120,13 @@ public:
     void setShareCostBound(bool share);
     bool getShareCostBound() const { return shareCostBound_; }
 
+    /** Whether an exact candidate that comes closer than safety_clearance is first moved away from the
+     *  obstacles where the space allows it (centrePath: a local climb of the exact clearance around the
+     *  stretches below the margin), parameter `centre_paths`, default true. Its cost and clearance are then
+     *  those of the centred path. */
+    void setCentrePaths(bool centre) { centrePaths_ = centre; }
+    bool getCentrePaths() const { return centrePaths_; }
+
     /** Whether the first solve() after setup() or clear() first runs every instance once, one after another
      * on the calling thread, with an already-true condition (default true): planners that allocate their
      *  samplers in solve() (OMPL's RRTstar) then draw their RNG seeds in a fixed order. Planners that
@@ -173,6 +180,8 @@ private:
     void runInstance(unsigned i);
     void evaluate(unsigned i, Candidate& candidate) const;
     static void setClearance(Candidate& candidate, PathClearance&& profile);
+    PathClearance centreCandidate(ompl::geometric::PathGeometric& path, PathClearance profile,
+                                  Candidate& candidate) const;
     void select(int from);
     void publishSelection();
     void destroyPool();
@@ -188,6 +197,7 @@ private:
     double clearanceStep_{0.05};
     unsigned firstK_{0};
     bool shareCostBound_{true};
+    bool centrePaths_{true};
 
     std::map<std::string, std::string> instanceParams_;
     std::vector<ompl::base::PlannerPtr> instances_;
