@@ -2,7 +2,8 @@
 // extended for MAV worlds; see include/ompl_mav/benchmark/BenchmarkConfig.h and docs/benchmarks.md) through
 // ompl::tools::Benchmark and writes one OMPL benchmark log per world. Convert the logs with
 //   ompl_benchmark_statistics OUTPUT/*.log -d results.db
-// and plot them with scripts/plot_benchmark.py results.db.
+// and plot them with scripts/plot_benchmark.py results.db. --shard K/N runs one part of the runs (same
+// seeds), --list-shards N prints the split; scripts/merge_benchmark.py merges the shards' logs.
 #include <ompl_mav/benchmark/BenchmarkConfig.h>
 #include <ompl_mav/benchmark/BenchmarkRunner.h>
 #include <ompl_mav/planners/PlannerRegistry.h>
@@ -26,18 +27,68 @@ void listPlanners()
     for (const std::string& name : ompl_mav::PlannerRegistry::defaults().names())
         std::cout << name << "  " << ompl_mav::PlannerRegistry::defaults().get(name).description << '\n';
 }
+
+/** The shard of the command line (or of the file's `shard` key when the command line has none). */
+ompl_mav::Shard chooseShard(const std::string& option, const ompl_mav::BenchmarkConfig& config)
+{
+    if (!option.empty())
+        return ompl_mav::parseShard(option);
+    return config.shard.empty() ? ompl_mav::Shard{} : ompl_mav::parseShard(config.shard);
+}
+
+int runProblem(const std::string& problem, const std::string& shardOption, unsigned listShards, bool force)
+{
+    const ompl_mav::BenchmarkConfig config = ompl_mav::parseBenchmarkConfig(problem);
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+    if (listShards > 0)
+    {
+        std::cout << ompl_mav::shardPlanText(ompl_mav::benchmarkUnits(config, listShards));
+        return 0;
+    }
+    ompl_mav::BenchmarkOptions options;
+    options.shard = chooseShard(shardOption, config);
+    options.force = force;
+    options.progress = isatty(fileno(stderr)) != 0;
+    // Runs before the first (warm-up, set-up) draw their seeds from this one; every run is seeded alone.
+    ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(config.seed + 1));
+    const ompl_mav::BenchmarkResult result = ompl_mav::runBenchmark(config, options);
+    const std::string output = config.output.empty() ? "." : config.output;
+    for (const std::string& log : result.kept)
+        std::cout << "kept " << log << " (complete; --force reruns it)\n";
+    std::cout << "wrote " << result.logs.size() - result.kept.size() << " log(s) to " << output;
+    if (!options.shard.whole())
+        std::cout << " (shard " << options.shard.index << "/" << options.shard.count
+                  << "; merge every shard's with scripts/merge_benchmark.py " << output << " "
+                  << options.shard.count << ")\n";
+    else
+        std::cout << "; convert with\n  ompl_benchmark_statistics " << output << "/*.log -d " << output << "/"
+                  << config.name << ".db\n";
+    return 0;
+}
 } // namespace
 
 int main(int argc, char** argv)
 {
     namespace cli = ompl_mav::cli;
     std::vector<std::string> problem;
-    bool planners = false;
-    cli::CommandLine commandLine("mav_benchmark", "usage: mav_benchmark PROBLEM.cfg\n"
+    bool planners = false, force = false;
+    std::string shard;
+    unsigned listShards = 0;
+    cli::CommandLine commandLine("mav_benchmark", "usage: mav_benchmark [--shard K/N] [--force] PROBLEM.cfg\n"
+                                                  "       mav_benchmark --list-shards N PROBLEM.cfg\n"
                                                   "       mav_benchmark --planners\n"
                                                   "Runs the planners of a problem file; writes one OMPL "
                                                   "benchmark log per world.\n");
-    commandLine.group("Options").flag("planners", planners, "list the planner names a problem file may use");
+    commandLine.group("Options")
+        .flag("planners", planners, "list the planner names a problem file may use")
+        .text("shard", shard,
+              "run only shard K of N (0 <= K < N) of the file's runs, same seeds as the whole run; "
+              "overrides the file's `shard` key",
+              "K/N")
+        .integer("list-shards", listShards, 1, 1000000,
+                 "print which shard of N runs each run (shard, experiment, world seed, checker, planner, "
+                 "run, run seed) and exit")
+        .flag("force", force, "rerun experiments whose log is already complete");
     commandLine.positional("problem", problem, 1, "the problem file");
     commandLine.check(
         [&]
@@ -45,6 +96,20 @@ int main(int argc, char** argv)
             if (planners == !problem.empty())
                 throw cli::UsageError(planners ? "'--planners' takes no problem file"
                                                : "a problem file (PROBLEM.cfg) is needed");
+            if (!shard.empty())
+            {
+                try
+                {
+                    ompl_mav::parseShard(shard);
+                }
+                catch (const std::invalid_argument&)
+                {
+                    throw cli::UsageError("option '--shard' expects K/N with 0 <= K < N, got '" + shard +
+                                          "'");
+                }
+                if (listShards > 0)
+                    throw cli::UsageError("'--shard' and '--list-shards' exclude each other");
+            }
         });
     if (const auto exit = commandLine.parseOrExit(argc, argv))
         return *exit;
@@ -55,15 +120,7 @@ int main(int argc, char** argv)
     }
     try
     {
-        const ompl_mav::BenchmarkConfig config = ompl_mav::parseBenchmarkConfig(problem.front());
-        ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
-        // OMPL derives every planner's random stream from this one seed; seed 0 is not allowed there.
-        ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(config.seed + 1));
-        const auto logs = ompl_mav::runBenchmark(config, isatty(fileno(stderr)) != 0);
-        std::cout << "wrote " << logs.size() << " log(s) to " << config.output << "; convert with\n"
-                  << "  ompl_benchmark_statistics " << config.output << "/*.log -d " << config.output << "/"
-                  << config.name << ".db\n";
-        return 0;
+        return runProblem(problem.front(), shard, listShards, force);
     }
     catch (const ompl_mav::ConfigError& e)
     {

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -137,6 +138,7 @@ const std::map<std::string, Kind>& keyKinds()
                                       {"benchmark.mem_limit", Kind::Real},
                                       {"benchmark.run_count", Kind::Count},
                                       {"benchmark.output", Kind::Text},
+                                      {"benchmark.shard", Kind::Text},
                                       {"benchmark.first_solution", Kind::Flag},
                                       {"benchmark.stage_timing", Kind::Flag}};
         for (const char* point : {"start", "goal", "volume.min", "volume.max"})
@@ -382,6 +384,14 @@ void Parser::text(const std::string& key, const std::string& s, int line)
     }
     else if (key == "problem.checker")
         checkers(key, s, line);
+    else if (key == "benchmark.shard")
+    {
+        unsigned k = 0, n = 0;
+        char rest = 0;
+        if (std::sscanf(s.c_str(), "%u/%u%c", &k, &n, &rest) != 2 || s[0] == '-' || n < 1 || k >= n)
+            bad(line, key, "expected K/N with 0 <= K < N, got '" + s + "'");
+        config_.shard = s;
+    }
     else
         config_.output = s;
 }

@@ -14,22 +14,33 @@
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/geometric/planners/rrt/RRTstar.h>
 #include <ompl/tools/benchmark/Benchmark.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
 
 #include <octomap/OcTree.h>
 
 #include <boost/filesystem.hpp>
 
+#include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <ctime>
+#include <fstream>
 #include <iostream>
 #include <limits>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <tuple>
+
+#include <unistd.h>
 
 namespace ompl_mav
 {
@@ -134,6 +145,25 @@ public:
             log = version + "\n" + log;
         out << log;
         return static_cast<bool>(out);
+    }
+
+    /** Replaces the (only) planner, e.g. by a new instance made after its run's seed was set. */
+    void replacePlanner(const ob::PlannerPtr& planner) { planners_.at(0) = planner; }
+
+    /** Appends the planners and runs of `other` (the same experiment, other planners); the first one
+     *  appended gives the header (host, start, setup). `runCount` is the problem file's run count. */
+    void append(const MavBenchmark& other, unsigned runCount)
+    {
+        if (exp_.planners.empty())
+        {
+            exp_ = other.exp_;
+        }
+        else
+        {
+            exp_.planners.insert(exp_.planners.end(), other.exp_.planners.begin(), other.exp_.planners.end());
+            exp_.totalDuration += other.exp_.totalDuration;
+        }
+        exp_.runCount = runCount;
     }
 
     void completeFromProgress(const std::vector<double>& costTimes, const std::vector<std::string>& costKeys,
@@ -276,41 +306,94 @@ ob::SpaceInformationPtr makeConfigSpace(const BenchmarkConfig& config, const Wor
     return si;
 }
 
+namespace
+{
+/** Planner `index` of the file on `si` with its parameters, not yet renamed. */
+ob::PlannerPtr allocateConfigPlanner(const BenchmarkConfig& config, unsigned index,
+                                     const ob::SpaceInformationPtr& si, const World* world)
+{
+    const PlannerConfig& pc = config.planners.at(index);
+    ob::PlannerPtr planner = PlannerRegistry::defaults().allocate(pc.type, si);
+    // A*'s default grid is the map's; say it explicitly, since timing wrappers hide the checker type.
+    if (world && planner->params().hasParam("resolution") && pc.type == "astar" && world->tree)
+        planner->params().setParam("resolution", realString(world->tree->getResolution()));
+    // The problem's safety clearance is every planner's that selects by one, unless it sets its own.
+    if (world && config.safetyClearance && planner->params().hasParam("safety_clearance"))
+        planner->params().setParam("safety_clearance", realString(*config.safetyClearance));
+    for (const PlannerParameter& p : pc.parameters)
+    {
+        if (!world && p.key != "name")
+            continue;
+        try
+        {
+            PlannerRegistry::setParameters(*planner, {{p.key, p.value, "", 0}});
+        }
+        catch (const std::exception& e)
+        {
+            throw ConfigError(config.file, p.line, "planner." + pc.type + "." + p.key,
+                              std::string(e.what()).substr(std::string(e.what()).find(": ") + 2));
+        }
+    }
+    return planner;
+}
+
+/** The names of `planners` with duplicates suffixed _2, _3, ... */
+std::vector<std::string> uniqueNames(const std::vector<ob::PlannerPtr>& planners)
+{
+    std::vector<std::string> out;
+    std::map<std::string, int> names;
+    for (const ob::PlannerPtr& planner : planners)
+    {
+        const int count = ++names[planner->getName()];
+        out.push_back(count > 1 ? planner->getName() + "_" + std::to_string(count) : planner->getName());
+    }
+    return out;
+}
+} // namespace
+
+ob::PlannerPtr makeConfigPlanner(const BenchmarkConfig& config, unsigned index,
+                                 const ob::SpaceInformationPtr& si, const World& world,
+                                 const std::string& name)
+{
+    ob::PlannerPtr planner = allocateConfigPlanner(config, index, si, &world);
+    planner->setName(name);
+    if (config.stageTiming)
+    {
+        installTimedNearestNeighbors(*planner);
+        enablePlannerStageTiming(*planner);
+    }
+    return planner;
+}
+
+std::vector<std::string> configPlannerNames(const BenchmarkConfig& config)
+{
+    // The names only: every planner on a unit cube with no obstacles, only its `name` parameter set.
+    auto space = std::make_shared<ob::RealVectorStateSpace>(3);
+    space->setBounds(0.0, 1.0);
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    si->setStateValidityChecker([](const ob::State*) { return true; });
+    si->setup();
+    std::vector<ob::PlannerPtr> planners;
+    for (unsigned i = 0; i < config.planners.size(); ++i)
+        planners.push_back(allocateConfigPlanner(config, i, si, nullptr));
+    return uniqueNames(planners);
+}
+
 std::vector<ob::PlannerPtr> makeConfigPlanners(const BenchmarkConfig& config,
                                                const ob::SpaceInformationPtr& si, const World& world)
 {
     std::vector<ob::PlannerPtr> planners;
-    std::map<std::string, int> names;
-    for (const PlannerConfig& pc : config.planners)
+    for (unsigned i = 0; i < config.planners.size(); ++i)
+        planners.push_back(allocateConfigPlanner(config, i, si, &world));
+    const std::vector<std::string> names = uniqueNames(planners);
+    for (unsigned i = 0; i < planners.size(); ++i)
     {
-        ob::PlannerPtr planner = PlannerRegistry::defaults().allocate(pc.type, si);
-        // A*'s default grid is the map's; say it explicitly, since timing wrappers hide the checker type.
-        if (planner->params().hasParam("resolution") && pc.type == "astar" && world.tree)
-            planner->params().setParam("resolution", realString(world.tree->getResolution()));
-        // The problem's safety clearance is every planner's that selects by one, unless it sets its own.
-        if (config.safetyClearance && planner->params().hasParam("safety_clearance"))
-            planner->params().setParam("safety_clearance", realString(*config.safetyClearance));
-        for (const PlannerParameter& p : pc.parameters)
-        {
-            try
-            {
-                PlannerRegistry::setParameters(*planner, {{p.key, p.value, "", 0}});
-            }
-            catch (const std::exception& e)
-            {
-                throw ConfigError(config.file, p.line, "planner." + pc.type + "." + p.key,
-                                  std::string(e.what()).substr(std::string(e.what()).find(": ") + 2));
-            }
-        }
-        const int count = ++names[planner->getName()];
-        if (count > 1)
-            planner->setName(planner->getName() + "_" + std::to_string(count));
+        planners[i]->setName(names[i]);
         if (config.stageTiming)
         {
-            installTimedNearestNeighbors(*planner);
-            enablePlannerStageTiming(*planner);
+            installTimedNearestNeighbors(*planners[i]);
+            enablePlannerStageTiming(*planners[i]);
         }
-        planners.push_back(planner);
     }
     return planners;
 }
@@ -326,6 +409,181 @@ std::string benchmarkLogPath(const BenchmarkConfig& config, unsigned index)
     return (boost::filesystem::path(config.output) / (experimentName(config, index) + ".log")).string();
 }
 
+Shard parseShard(const std::string& text)
+{
+    unsigned k = 0, n = 0;
+    char rest = 0;
+    if (text.empty() || text[0] == '-' || std::sscanf(text.c_str(), "%u/%u%c", &k, &n, &rest) != 2 || n < 1 ||
+        k >= n)
+        throw std::invalid_argument("mav_benchmark: shard must be K/N with 0 <= K < N, got '" + text + "'");
+    return Shard{k, n};
+}
+
+std::uint32_t runSeed(std::uint64_t worldSeed, const std::string& planner, unsigned run)
+{
+    const std::string text = std::to_string(worldSeed) + "/" + planner + "/" + std::to_string(run);
+    std::uint64_t h = 14695981039346656037ull; // FNV-1a 64-bit offset basis
+    for (const char c : text)
+    {
+        h ^= static_cast<unsigned char>(c);
+        h *= 1099511628211ull; // FNV-1a 64-bit prime
+    }
+    // The finaliser of splitmix64, so that texts differing in their last character give unrelated seeds.
+    h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ull;
+    h = (h ^ (h >> 27)) * 0x94d049bb133111ebull;
+    h ^= h >> 31;
+    // OMPL's seed generator (std::ranlux24_base) reduces its seed modulo 2147483563 and refuses 0.
+    return static_cast<std::uint32_t>(1 + h % 2147483562ull);
+}
+
+std::vector<BenchmarkUnit> benchmarkUnits(const BenchmarkConfig& config, unsigned count)
+{
+    const std::vector<std::string> names = configPlannerNames(config);
+    std::vector<BenchmarkUnit> units;
+    for (unsigned w = 0; w < config.worlds; ++w)
+        for (const std::string& checker : config.checkers)
+        {
+            BenchmarkConfig withChecker = config;
+            withChecker.checker = checker;
+            const std::string experiment = experimentName(withChecker, w);
+            for (unsigned p = 0; p < names.size(); ++p)
+                for (unsigned r = 0; r < config.runCount; ++r)
+                    units.push_back(BenchmarkUnit{0, w, config.seed + w, checker, experiment, p, names[p], r,
+                                                  runSeed(config.seed + w, names[p], r)});
+        }
+    for (std::size_t u = 0; u < units.size(); ++u)
+        units[u].shard = static_cast<unsigned>(u * count / units.size());
+    return units;
+}
+
+std::string shardPlanText(const std::vector<BenchmarkUnit>& units)
+{
+    std::ostringstream out;
+    out << "shard\texperiment\tworld_seed\tchecker\tplanner\trun\trun_seed\n";
+    for (const BenchmarkUnit& u : units)
+        out << u.shard << '\t' << u.experiment << '\t' << u.worldSeed << '\t' << u.checker << '\t'
+            << u.plannerName << '\t' << u.run << '\t' << u.seed << '\n';
+    return out.str();
+}
+
+std::string benchmarkLogPath(const BenchmarkConfig& config, unsigned index, const Shard& shard)
+{
+    if (shard.whole())
+        return benchmarkLogPath(config, index);
+    return (boost::filesystem::path(config.output) /
+            (experimentName(config, index) + ".shard-" + std::to_string(shard.index) + "-of-" +
+             std::to_string(shard.count) + ".log"))
+        .string();
+}
+
+namespace
+{
+/** Splits an OMPL log run row ("v1; v2; ...; ") into its values. */
+std::vector<std::string> rowValues(const std::string& row)
+{
+    std::vector<std::string> values;
+    std::size_t begin = 0;
+    for (std::size_t end; (end = row.find("; ", begin)) != std::string::npos; begin = end + 2)
+        values.push_back(row.substr(begin, end - begin));
+    return values;
+}
+
+/** The leading count of a line "N WORDS", when the line is that; else -1. */
+long countOf(const std::string& line, const std::string& words)
+{
+    const std::size_t space = line.find(' ');
+    if (space == std::string::npos || line.substr(space + 1) != words)
+        return -1;
+    try
+    {
+        return std::stol(line.substr(0, space));
+    }
+    catch (const std::exception&)
+    {
+        return -1;
+    }
+}
+
+/** Reads the runs of one planner block (after its name line); false when the block is not whole. */
+bool readPlannerBlock(std::istream& in, const std::string& planner, std::vector<BenchmarkUnit>& runs)
+{
+    std::string line;
+    long n = 0;
+    if (!std::getline(in, line) || (n = countOf(line, "common properties")) < 0)
+        return false;
+    for (long i = 0; i < n; ++i)
+        if (!std::getline(in, line))
+            return false;
+    if (!std::getline(in, line) || (n = countOf(line, "properties for each run")) < 0)
+        return false;
+    long indexColumn = -1, seedColumn = -1;
+    for (long i = 0; i < n; ++i)
+    {
+        if (!std::getline(in, line))
+            return false;
+        indexColumn = line == "run index INTEGER" ? i : indexColumn;
+        seedColumn = line == "run seed INTEGER" ? i : seedColumn;
+    }
+    const long properties = n;
+    if (!std::getline(in, line) || (n = countOf(line, "runs")) < 0)
+        return false;
+    for (long i = 0; i < n; ++i)
+    {
+        if (!std::getline(in, line))
+            return false;
+        const std::vector<std::string> values = rowValues(line);
+        if (static_cast<long>(values.size()) != properties || indexColumn < 0 || seedColumn < 0)
+            return false;
+        BenchmarkUnit run;
+        run.plannerName = planner;
+        try
+        {
+            run.run = static_cast<unsigned>(std::stoul(values[indexColumn]));
+            run.seed = static_cast<std::uint32_t>(std::stoul(values[seedColumn]));
+        }
+        catch (const std::exception&)
+        {
+            return false;
+        }
+        runs.push_back(run);
+    }
+    if (!std::getline(in, line))
+        return false;
+    if ((n = countOf(line, "progress properties for each run")) >= 0)
+    {
+        for (long i = 0; i < n + 1; ++i) // the names, then "R runs"
+            if (!std::getline(in, line))
+                return false;
+        if ((n = countOf(line, "runs")) < 0)
+            return false;
+        for (long i = 0; i < n + 1; ++i) // the rows, then "."
+            if (!std::getline(in, line))
+                return false;
+    }
+    return line == ".";
+}
+} // namespace
+
+std::vector<BenchmarkUnit> readLogRuns(const std::string& path)
+{
+    std::ifstream in(path);
+    std::string line;
+    long planners = -1;
+    while (planners < 0 && std::getline(in, line))
+    {
+        if (line == "<<<|") // setup or CPU text: skipped whole
+            while (std::getline(in, line) && line.rfind("|>>>", 0) != 0)
+                ;
+        else
+            planners = countOf(line, "planners");
+    }
+    std::vector<BenchmarkUnit> runs;
+    for (long p = 0; p < planners; ++p)
+        if (!std::getline(in, line) || !readPlannerBlock(in, line, runs))
+            return {};
+    return planners > 0 ? runs : std::vector<BenchmarkUnit>{};
+}
+
 namespace
 {
 
@@ -334,16 +592,17 @@ namespace
 class Experiment
 {
 public:
+    /** `units`: the runs of this experiment to make, in order. */
     Experiment(const BenchmarkConfig& file, const World& world, unsigned index,
-               const std::string& checkerName, ProgressBar& bar)
-        : config_(withChecker(file, checkerName)), world_(world), index_(index), bar_(bar),
-          si_(makeConfigSpace(config_, world)), checker_(innermostChecker(si_)), setup_(si_), start_(si_),
-          goal_(si_), safety_(config_.safetyClearance.value_or(0.1))
+               const std::string& checkerName, std::vector<BenchmarkUnit> units, ProgressBar& bar)
+        : config_(withChecker(file, checkerName)), world_(world), index_(index), units_(std::move(units)),
+          bar_(bar), si_(makeConfigSpace(config_, world)), checker_(innermostChecker(si_)), setup_(si_),
+          start_(si_), goal_(si_), safety_(config_.safetyClearance.value_or(0.1))
     {
     }
 
-    /** Runs the experiment; the log's path. */
-    std::string run();
+    /** Runs the experiment and writes its log to `path` (through a temporary name in its directory). */
+    void run(const std::string& path);
 
 private:
     static BenchmarkConfig withChecker(const BenchmarkConfig& file, const std::string& checkerName)
@@ -373,12 +632,15 @@ private:
                       double verificationSeconds,
                       const double (&stageSeconds)[static_cast<int>(Stage::Count)], bool timedNearest) const;
     void warmUp();
+    /** Runs `units` (consecutive runs of one planner) into `benchmark`. */
+    void runPlanner(const std::vector<BenchmarkUnit>& units, MavBenchmark& benchmark);
 
     const std::vector<double> costTimes_{0.1, 1.0};
     const std::vector<std::string> costKeys_{"cost at 100 ms REAL", "cost at 1 s REAL"};
     const BenchmarkConfig config_;
     const World& world_;
     const unsigned index_;
+    const std::vector<BenchmarkUnit> units_;
     ProgressBar& bar_;
     ob::SpaceInformationPtr si_;
     std::shared_ptr<OctoMapValidityChecker> checker_;
@@ -407,6 +669,7 @@ void Experiment::setUpProblem()
 void Experiment::describe(MavBenchmark& benchmark) const
 {
     const std::uint64_t seed = config_.seed + index_;
+    benchmark.addExperimentParameter("ompl_mav_version", "TEXT", OMPL_MAV_VERSION);
     benchmark.addExperimentParameter("world", "TEXT", config_.world);
     benchmark.addExperimentParameter("world_seed", "INTEGER", std::to_string(seed));
     benchmark.addExperimentParameter("robot_radius", "REAL", realString(config_.robotRadius));
@@ -552,53 +815,206 @@ void Experiment::warmUp()
     warmUp.solve(ob::timedPlannerTerminationCondition(std::min(0.05, config_.timeLimit)));
 }
 
-std::string Experiment::run()
+/** Seeds OMPL's seed generator for one run; OMPL reports a reseeding after its first seed as an error,
+ *  which here is the intent, so its console is quiet meanwhile. */
+void seedRun(std::uint32_t seed)
 {
-    setUpProblem();
-    MavBenchmark benchmark(setup_, experimentName(config_, index_));
-    describe(benchmark);
-    for (const ob::PlannerPtr& planner : makeConfigPlanners(config_, si_, world_))
-        benchmark.addPlanner(planner);
+    const ompl::msg::LogLevel level = ompl::msg::getLogLevel();
+    ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+    ompl::RNG::setSeed(seed);
+    ompl::msg::setLogLevel(level);
+}
+
+void Experiment::runPlanner(const std::vector<BenchmarkUnit>& units, MavBenchmark& benchmark)
+{
+    const BenchmarkUnit& first = units.front();
+    benchmark.addPlanner(makeConfigPlanner(config_, first.planner, si_, world_, first.plannerName));
+    std::size_t next = 0;
     benchmark.setPreRunEvent(
-        [this](const ob::PlannerPtr& planner)
+        [&](const ob::PlannerPtr&)
         {
-            bar_.step(index_, config_.worlds, planner->getName());
+            const BenchmarkUnit& unit = units.at(std::min(next, units.size() - 1));
+            // A new instance after the seed: its own RNG and its samplers draw their seeds from it.
+            seedRun(unit.seed);
+            ob::PlannerPtr planner = makeConfigPlanner(config_, unit.planner, si_, world_, unit.plannerName);
+            planner->setProblemDefinition(setup_.getProblemDefinition());
+            planner->setup();
+            benchmark.replacePlanner(planner);
+            bar_.step(index_, config_.worlds, unit.plannerName);
             preRun();
         });
-    benchmark.setPostRunEvent([this](const ob::PlannerPtr& planner, ot::Benchmark::RunProperties& run)
-                              { postRun(planner, run); });
-    warmUp();
-
-    ot::Benchmark::Request request(config_.timeLimit, config_.memLimit, config_.runCount);
+    benchmark.setPostRunEvent(
+        [&](const ob::PlannerPtr& planner, ot::Benchmark::RunProperties& run)
+        {
+            const BenchmarkUnit& unit = units.at(std::min(next++, units.size() - 1));
+            run["run index INTEGER"] = std::to_string(unit.run);
+            run["run seed INTEGER"] = std::to_string(unit.seed);
+            postRun(planner, run);
+        });
+    ot::Benchmark::Request request(config_.timeLimit, config_.memLimit, static_cast<unsigned>(units.size()));
     request.displayProgress = false;
     request.saveConsoleOutput = false;
     request.simplify = false;
     benchmark.benchmark(request);
     benchmark.completeFromProgress(costTimes_, costKeys_, config_.firstSolution);
+}
 
-    const std::string path = benchmarkLogPath(config_, index_);
-    if (!benchmark.saveResultsToFile(path.c_str()))
-        throw std::runtime_error("mav_benchmark: cannot write the log '" + path + "'");
-    return path;
+void Experiment::run(const std::string& path)
+{
+    setUpProblem();
+    warmUp();
+    const std::string name = experimentName(config_, index_);
+    MavBenchmark log(setup_, name);
+    for (std::size_t begin = 0; begin < units_.size();)
+    {
+        std::size_t end = begin;
+        while (end < units_.size() && units_[end].planner == units_[begin].planner)
+            ++end;
+        MavBenchmark benchmark(setup_, name);
+        describe(benchmark);
+        runPlanner({units_.begin() + static_cast<long>(begin), units_.begin() + static_cast<long>(end)},
+                   benchmark);
+        log.append(benchmark, config_.runCount);
+        begin = end;
+    }
+    const std::string temporary = path + ".tmp-" + std::to_string(getpid());
+    {
+        std::ofstream out(temporary);
+        if (!out || !log.saveResultsToStream(out) || !out.flush())
+            throw std::runtime_error("mav_benchmark: cannot write the log '" + temporary + "'");
+    }
+    boost::system::error_code error;
+    boost::filesystem::rename(temporary, path, error);
+    if (error)
+        throw std::runtime_error("mav_benchmark: cannot rename '" + temporary + "' to '" + path +
+                                 "': " + error.message());
+}
+
+/** The output directory, created; throws std::runtime_error naming it when it cannot be created or written,
+ *  or when a file named like its longest log cannot be made in it. */
+void prepareOutput(const std::string& output, const std::vector<std::string>& logs)
+{
+    const boost::filesystem::path dir(output.empty() ? "." : output);
+    boost::system::error_code error;
+    if (!boost::filesystem::is_directory(dir, error))
+    {
+        boost::filesystem::create_directories(dir, error);
+        if (error || !boost::filesystem::is_directory(dir))
+            throw std::runtime_error("mav_benchmark: cannot create the output directory '" + dir.string() +
+                                     "'" + (error ? ": " + error.message() : std::string()));
+    }
+    std::string longest = (dir / "probe").string();
+    for (const std::string& log : logs)
+        longest = log.size() > longest.size() ? log : longest;
+    const std::string probe = longest + ".tmp-" + std::to_string(getpid());
+    {
+        std::ofstream out(probe);
+        if (!out)
+            throw std::runtime_error("mav_benchmark: cannot write '" + probe + "' in the output directory '" +
+                                     dir.string() + "': " + std::strerror(errno));
+    }
+    boost::filesystem::remove(probe, error);
+}
+
+/** Writes `text` to `path` whole (a temporary name, then a rename). */
+void writeWhole(const std::string& path, const std::string& text)
+{
+    const std::string temporary = path + ".tmp-" + std::to_string(getpid());
+    {
+        std::ofstream out(temporary);
+        if (!out || !(out << text) || !out.flush())
+            throw std::runtime_error("mav_benchmark: cannot write '" + temporary + "'");
+    }
+    boost::system::error_code error;
+    boost::filesystem::rename(temporary, path, error);
+    if (error)
+        throw std::runtime_error("mav_benchmark: cannot rename '" + temporary + "' to '" + path + "'");
+}
+
+/** Whether the log at `path` holds exactly `units` (planner, run index and run seed). */
+bool logComplete(const std::string& path, const std::vector<BenchmarkUnit>& units)
+{
+    using Key = std::tuple<std::string, unsigned, std::uint32_t>;
+    std::vector<Key> expected, found;
+    for (const BenchmarkUnit& u : units)
+        expected.emplace_back("geometric_" + u.plannerName, u.run, u.seed);
+    for (const BenchmarkUnit& u : readLogRuns(path))
+        found.emplace_back(u.plannerName, u.run, u.seed);
+    std::sort(expected.begin(), expected.end());
+    std::sort(found.begin(), found.end());
+    return !expected.empty() && expected == found;
 }
 
 } // namespace
 
-std::vector<std::string> runBenchmark(const BenchmarkConfig& file, bool progress)
+BenchmarkResult runBenchmark(const BenchmarkConfig& file, const BenchmarkOptions& options)
 {
-    boost::filesystem::create_directories(file.output);
-    ProgressBar bar(progress, static_cast<std::size_t>(file.worlds) * file.checkers.size() *
-                                  file.planners.size() * file.runCount);
-    std::vector<std::string> logs;
-    for (unsigned w = 0; w < file.worlds; ++w)
+    const Shard shard = options.shard;
+    const std::vector<BenchmarkUnit> all = benchmarkUnits(file, shard.count);
+    // The runs of this shard by experiment (world index, checker), in the order of the whole run.
+    std::map<std::pair<unsigned, std::size_t>, std::vector<BenchmarkUnit>> work;
+    for (const BenchmarkUnit& u : all)
+        if (u.shard == shard.index)
+        {
+            const auto checker = static_cast<std::size_t>(
+                std::find(file.checkers.begin(), file.checkers.end(), u.checker) - file.checkers.begin());
+            work[{u.world, checker}].push_back(u);
+        }
+    std::vector<std::string> paths;
+    for (const auto& [key, units] : work)
     {
-        const World world = makeConfigWorld(file, w);
-        // one experiment per checker on the same world, start and goal
-        for (const std::string& checkerName : file.checkers)
-            logs.push_back(Experiment(file, world, w, checkerName, bar).run());
+        BenchmarkConfig withChecker = file;
+        withChecker.checker = file.checkers[key.second];
+        paths.push_back(benchmarkLogPath(withChecker, key.first, shard));
+    }
+    prepareOutput(file.output, paths);
+    const std::string output = file.output.empty() ? "." : file.output;
+    writeWhole((boost::filesystem::path(output) /
+                (sanitise(file.name) + ".shards-of-" + std::to_string(shard.count) + ".tsv"))
+                   .string(),
+               shardPlanText(all));
+
+    BenchmarkResult result;
+    std::size_t toRun = 0;
+    std::vector<bool> keep;
+    auto path = paths.begin();
+    for (const auto& [key, units] : work)
+    {
+        keep.push_back(!options.force && logComplete(*path++, units));
+        toRun += keep.back() ? 0 : units.size();
+    }
+    ProgressBar bar(options.progress, toRun);
+    unsigned builtWorld = std::numeric_limits<unsigned>::max();
+    std::optional<World> world;
+    std::size_t e = 0;
+    for (const auto& [key, units] : work)
+    {
+        const std::string& log = paths[e];
+        if (keep[e++])
+        {
+            result.kept.push_back(log);
+            result.logs.push_back(log);
+            continue;
+        }
+        if (builtWorld != key.first)
+        {
+            world = makeConfigWorld(file, key.first);
+            builtWorld = key.first;
+        }
+        Experiment(file, *world, key.first, file.checkers[key.second], units, bar).run(log);
+        result.logs.push_back(log);
     }
     bar.finish();
-    return logs;
+    return result;
+}
+
+std::vector<std::string> runBenchmark(const BenchmarkConfig& file, bool progress)
+{
+    BenchmarkOptions options;
+    options.shard = file.shard.empty() ? Shard{} : parseShard(file.shard);
+    options.force = true;
+    options.progress = progress;
+    return runBenchmark(file, options).logs;
 }
 
 } // namespace ompl_mav

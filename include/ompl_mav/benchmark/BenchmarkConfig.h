@@ -56,7 +56,8 @@ struct PlannerConfig
  * otherwise), scan_noise (fraction in [0, 1), default 0: applyScanNoise on each world's OcTree, seeded by the
  * world seed; the start and goal given or the world's are kept clear of speckle). [benchmark] time_limit
  * (required), mem_limit (4096), run_count (required), output (directory of the logs, relative to the file;
- * default the file's directory), first_solution (false; true = cost threshold +inf), stage_timing (false;
+ * default the file's directory), shard (K/N: only shard K of N of the runs, see BenchmarkRunner.h; the
+ * command line overrides it), first_solution (false; true = cost threshold +inf), stage_timing (false;
  * true = time collision checking, sampling, nearest neighbours). [planner]   `rrtstar =` adds an instance;
  * `rrtstar.range = 2` sets a declared parameter of the latest rrtstar instance; `rrtstar.name = X` renames
  * it. At least one planner. Unknown sections and keys, duplicate keys, missing required keys and malformed or
@@ -87,6 +88,7 @@ struct BenchmarkConfig
     double memLimit{4096.0};
     unsigned runCount{0};
     std::string output;
+    std::string shard; ///< "K/N" (0 <= K < N): run only shard K of N of the file's runs (BenchmarkRunner.h)
     bool firstSolution{false};
     bool stageTiming{false};
 
