@@ -41,3 +41,10 @@ if(TARGET mav_plan)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/command_line_check.sh $<TARGET_FILE_DIR:mav_plan>)
   set_tests_properties(CommandLine.Executables PROPERTIES TIMEOUT 300)
 endif()
+
+# Sharded benchmark runs against the whole run, the merge, resume and output errors (mav_benchmark).
+if(TARGET mav_benchmark)
+  add_test(NAME MavBenchmark.ShardsMatchWholeRun
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shards_check.sh $<TARGET_FILE_DIR:mav_benchmark> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(MavBenchmark.ShardsMatchWholeRun PROPERTIES TIMEOUT 300)
+endif()

@@ -881,13 +881,12 @@ void Experiment::run(const std::string& path)
     {
         std::ofstream out(temporary);
         if (!out || !log.saveResultsToStream(out) || !out.flush())
-            throw std::runtime_error("mav_benchmark: cannot write the log '" + temporary + "'");
+            throw std::runtime_error("cannot write the log '" + temporary + "'");
     }
     boost::system::error_code error;
     boost::filesystem::rename(temporary, path, error);
     if (error)
-        throw std::runtime_error("mav_benchmark: cannot rename '" + temporary + "' to '" + path +
-                                 "': " + error.message());
+        throw std::runtime_error("cannot rename '" + temporary + "' to '" + path + "': " + error.message());
 }
 
 /** The output directory, created; throws std::runtime_error naming it when it cannot be created or written,
@@ -900,8 +899,8 @@ void prepareOutput(const std::string& output, const std::vector<std::string>& lo
     {
         boost::filesystem::create_directories(dir, error);
         if (error || !boost::filesystem::is_directory(dir))
-            throw std::runtime_error("mav_benchmark: cannot create the output directory '" + dir.string() +
-                                     "'" + (error ? ": " + error.message() : std::string()));
+            throw std::runtime_error("cannot create the output directory '" + dir.string() + "'" +
+                                     (error ? ": " + error.message() : std::string()));
     }
     std::string longest = (dir / "probe").string();
     for (const std::string& log : logs)
@@ -910,8 +909,8 @@ void prepareOutput(const std::string& output, const std::vector<std::string>& lo
     {
         std::ofstream out(probe);
         if (!out)
-            throw std::runtime_error("mav_benchmark: cannot write '" + probe + "' in the output directory '" +
-                                     dir.string() + "': " + std::strerror(errno));
+            throw std::runtime_error("cannot write '" + probe + "' in the output directory '" + dir.string() +
+                                     "': " + std::strerror(errno));
     }
     boost::filesystem::remove(probe, error);
 }
@@ -923,12 +922,12 @@ void writeWhole(const std::string& path, const std::string& text)
     {
         std::ofstream out(temporary);
         if (!out || !(out << text) || !out.flush())
-            throw std::runtime_error("mav_benchmark: cannot write '" + temporary + "'");
+            throw std::runtime_error("cannot write '" + temporary + "'");
     }
     boost::system::error_code error;
     boost::filesystem::rename(temporary, path, error);
     if (error)
-        throw std::runtime_error("mav_benchmark: cannot rename '" + temporary + "' to '" + path + "'");
+        throw std::runtime_error("cannot rename '" + temporary + "' to '" + path + "'");
 }
 
 /** Whether the log at `path` holds exactly `units` (planner, run index and run seed). */
