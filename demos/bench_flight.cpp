@@ -11,6 +11,11 @@
 // (default thread_cpu, the CPU-time latency model; see LatencyClock.h).
 // Seeds are flown in order, each nominal then with 0.5 s drop-outs every 5 s, until N seeds or the wall-clock
 // budget is used up; the report says how many were flown.
+// --shard K/N flies only the K-th of N consecutive blocks of the seeds (seed i of the W requested is in
+// shard floor(i * N / W)), each flight seeded as in the whole run; with --csv each shard writes its rows, and
+//   bench_flight --merge A.csv B.csv ...
+// prints the table of their flights (the figures of the whole run's table from the same flights; its wall
+// figure is the flights' summed wall time), naming the seeds missing from --worlds/--first-seed.
 #include <ompl_mav/environment/WorldGenerators.h>
 #include <ompl_mav/replanning/FlightSimulation.h>
 
@@ -19,9 +24,13 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -44,9 +53,30 @@ struct Options
 {
     unsigned worlds = 100, first = 0;
     double budget = 1500.0;
-    std::string csvFile, conditions = "both", jsonDir, clock = "thread_cpu";
-    bool jsonAll = false;
+    std::string csvFile, conditions = "both", jsonDir, clock = "thread_cpu", shard;
+    bool jsonAll = false, merge = false, seedsGiven = false;
+    std::vector<std::string> mergeFiles;
+    unsigned shardIndex = 0, shardCount = 1;
 };
+
+/** Reads "K/N" (0 <= K < N) into o; false when it is not that. */
+bool parseShard(const std::string& text, Options& o)
+{
+    unsigned k = 0, n = 0;
+    char rest = 0;
+    if (text.empty() || text[0] == '-' || std::sscanf(text.c_str(), "%u/%u%c", &k, &n, &rest) != 2 || n < 1 ||
+        k >= n)
+        return false;
+    o.shardIndex = k;
+    o.shardCount = n;
+    return true;
+}
+
+/** The shard of seed number i (0-based) of `worlds`: consecutive blocks whose sizes differ by at most one. */
+unsigned shardOf(unsigned i, unsigned worlds, unsigned count)
+{
+    return static_cast<unsigned>(static_cast<unsigned long long>(i) * count / worlds);
+}
 
 /** Reads the command line into `o`; an exit status when the program must stop (--help, a bad value). */
 std::optional<int> parse(int argc, char** argv, Options& o)
@@ -65,11 +95,26 @@ std::optional<int> parse(int argc, char** argv, Options& o)
         g, o.clock,
         "clock of the planning budgets and latency: thread_cpu (default, the CPU-time latency model) "
         "or wall");
+    g.text("shard", o.shard, "fly only shard K of N of the seeds (same flights as the whole run)", "K/N");
     commandLine.group("Output")
         .text("csv", o.csvFile, "one row per flight")
+        .flag("merge", o.merge, "print the table of the flights in the CSV files given (the shards' --csv)")
         .text("json-dir", o.jsonDir, "mav_fly's JSON summary of every failed or colliding flight", "DIR")
         .flag("json-all", o.jsonAll, "with --json-dir: every flight's JSON");
-    return commandLine.parseOrExit(argc, argv);
+    commandLine.positional("csv-files", o.mergeFiles, 1000000, "with --merge: the shards' CSV files");
+    commandLine.check(
+        [&]
+        {
+            if (!o.shard.empty() && !parseShard(o.shard, o))
+                throw cli::UsageError("option '--shard' expects K/N with 0 <= K < N, got '" + o.shard + "'");
+            if (o.merge == o.mergeFiles.empty())
+                throw cli::UsageError(o.merge ? "'--merge' needs the CSV files to merge"
+                                              : "CSV files are read with '--merge' only");
+        });
+    const std::optional<int> exit = commandLine.parseOrExit(argc, argv);
+    for (int i = 1; i < argc; ++i)
+        o.seedsGiven = o.seedsGiven || std::string(argv[i]).rfind("--worlds", 0) == 0;
+    return exit;
 }
 
 /** The --json-dir, created, and the --csv with its header; false (after saying why) if either fails. */
@@ -94,8 +139,9 @@ bool openOutputs(const Options& o, std::ofstream& csv)
             std::fprintf(stderr, "bench_flight: cannot write '%s'\n", o.csvFile.c_str());
             return false;
         }
+        csv.precision(17); // the merge of shards' rows reproduces the table's figures exactly
         csv << "condition,seed,reached,collisions,min_clearance,flight_time,path_length,replans,gen_cycles,"
-               "cycle_p50_ms,cycle_p95_ms,wall_s,failure\n";
+               "cycle_p50_ms,cycle_p95_ms,wall_s,failure,clock,cycles_s,cycles_wall_s\n";
     }
     return true;
 }
@@ -146,15 +192,24 @@ void fly(const Options& o, const World& world, unsigned seed, Condition& c, std:
         csv << '"' << c.name << "\"," << seed << ',' << (r.reached ? 1 : 0) << ',' << r.collisions << ','
             << r.minClearance << ',' << r.flightTime << ',' << r.pathLength << ',' << r.replans << ','
             << r.cycles.size() << ',' << 1e3 * st.p50 << ',' << 1e3 * st.p95 << ',' << r.wallTime << ",\""
-            << r.failure << "\"\n"
-            << std::flush;
+            << r.failure << "\"," << o.clock << ',';
+    if (csv)
+    {
+        for (const auto& g : r.cycles)
+            csv << g.total << ' ';
+        csv << ',';
+        for (const auto& g : r.cycles)
+            csv << g.wall << ' ';
+        csv << '\n' << std::flush;
+    }
 }
 
-void printTable(const Options& o, const Condition (&conditions)[2], unsigned flown, double wall)
+void printTable(const Options& o, const Condition (&conditions)[2], unsigned firstFlown, unsigned flown,
+                double wall)
 {
     std::printf("forest flights, seeds %u-%u (%u of %u requested, %.0f s wall), planning budgets and latency "
                 "on the %s clock\n\n",
-                o.first, o.first + flown - 1, flown, o.worlds, wall,
+                firstFlown, firstFlown + flown - 1, flown, o.worlds, wall,
                 toString(latencyClockFromString(o.clock)));
     std::printf(
         "| condition | flights | success | collisions (flights) | min clearance (m) | median flight time (s) "
@@ -174,6 +229,119 @@ void printTable(const Options& o, const Condition (&conditions)[2], unsigned flo
                     1e3 * cyc.max, 1e3 * cycWall.p95);
     }
 }
+/** The fields of a CSV row as bench_flight writes it (text fields in double quotes, no quotes inside). */
+std::vector<std::string> csvFields(const std::string& line)
+{
+    std::vector<std::string> fields(1);
+    bool quoted = false;
+    for (const char c : line)
+    {
+        if (c == '"')
+            quoted = !quoted;
+        else if (c == ',' && !quoted)
+            fields.emplace_back();
+        else
+            fields.back() += c;
+    }
+    return fields;
+}
+
+std::vector<double> numbers(const std::string& text)
+{
+    std::vector<double> out;
+    std::istringstream in(text);
+    for (double x; in >> x;)
+        out.push_back(x);
+    return out;
+}
+
+/** Adds one CSV row to its condition; false (after saying why) when the row cannot be read. */
+bool addRow(const std::vector<std::string>& f, Condition (&conditions)[2], std::string& clock)
+{
+    Condition* c = nullptr;
+    for (Condition& candidate : conditions)
+        c = f.size() == 16 && f[0] == candidate.name ? &candidate : c;
+    if (c == nullptr)
+        return false;
+    ++c->flights;
+    c->reached += f[2] == "1" ? 1 : 0;
+    const auto collisions = static_cast<unsigned>(std::stoul(f[3]));
+    c->collisions += collisions;
+    c->collidingFlights += collisions > 0 ? 1 : 0;
+    c->minClearance = std::min(c->minClearance, std::stod(f[4]));
+    c->flightTimes.push_back(std::stod(f[5]));
+    c->replans.push_back(std::stod(f[7]));
+    c->wall.push_back(std::stod(f[11]));
+    clock = f[13];
+    for (double x : numbers(f[14]))
+        c->cycles.push_back(x);
+    for (double x : numbers(f[15]))
+        c->cyclesWall.push_back(x);
+    return true;
+}
+
+/** bench_flight --merge: the table of the flights in `o.mergeFiles`; 1 when a file cannot be read, a flight
+ *  appears twice or (with --worlds) a seed is missing. */
+int mergeTables(Options& o)
+{
+    Condition conditions[2];
+    conditions[0].name = "nominal";
+    conditions[1].name = "dropouts 0.5 s / 5 s";
+    std::set<std::pair<std::string, unsigned>> seen;
+    std::set<unsigned> seeds;
+    double wall = 0.0;
+    for (const std::string& file : o.mergeFiles)
+    {
+        std::ifstream in(file);
+        std::string line;
+        if (!in || !std::getline(in, line) || line.rfind("condition,seed,", 0) != 0)
+        {
+            std::fprintf(stderr, "bench_flight: '%s' is not a bench_flight --csv file\n", file.c_str());
+            return 1;
+        }
+        for (int row = 2; std::getline(in, line); ++row)
+        {
+            const std::vector<std::string> f = csvFields(line);
+            try
+            {
+                const auto seed = static_cast<unsigned>(std::stoul(f.at(1)));
+                if (!seen.emplace(f[0], seed).second)
+                {
+                    std::fprintf(stderr, "bench_flight: %s:%d: flight '%s' seed %u appears twice\n",
+                                 file.c_str(), row, f[0].c_str(), seed);
+                    return 1;
+                }
+                if (!addRow(f, conditions, o.clock))
+                    throw std::invalid_argument("unknown condition or field count");
+                seeds.insert(seed);
+                wall += std::stod(f[11]);
+            }
+            catch (const std::exception&)
+            {
+                std::fprintf(stderr, "bench_flight: %s:%d: not a flight row\n", file.c_str(), row);
+                return 1;
+            }
+        }
+    }
+    if (seeds.empty())
+    {
+        std::fprintf(stderr, "bench_flight: no flights in the files given\n");
+        return 1;
+    }
+    std::string missing;
+    if (o.seedsGiven)
+        for (unsigned seed = o.first; seed < o.first + o.worlds; ++seed)
+            missing += seeds.count(seed) == 0 ? " " + std::to_string(seed) : "";
+    if (!missing.empty())
+    {
+        std::fprintf(stderr, "bench_flight: seeds missing from the files given:%s\n", missing.c_str());
+        return 1;
+    }
+    if (!o.seedsGiven)
+        o.worlds = static_cast<unsigned>(seeds.size());
+    printTable(o, conditions, *seeds.begin(), static_cast<unsigned>(seeds.size()), wall);
+    return 0;
+}
 } // namespace
 
 int main(int argc, char** argv)
@@ -181,6 +349,8 @@ int main(int argc, char** argv)
     Options o;
     if (const auto exit = parse(argc, argv, o))
         return *exit;
+    if (o.merge)
+        return mergeTables(o);
     ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
     std::ofstream csv;
     if (!openOutputs(o, csv))
@@ -193,9 +363,12 @@ int main(int argc, char** argv)
     conditions[1].faults.dropoutPeriod = 5.0;
 
     const auto start = std::chrono::steady_clock::now();
-    unsigned flown = 0;
+    unsigned flown = 0, firstFlown = 0;
     for (unsigned seed = o.first; seed < o.first + o.worlds; ++seed)
     {
+        if (shardOf(seed - o.first, o.worlds, o.shardCount) != o.shardIndex)
+            continue;
+        firstFlown = flown == 0 ? seed : firstFlown;
         const double used = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         if (used > o.budget)
             break;
@@ -210,6 +383,6 @@ int main(int argc, char** argv)
         ++flown;
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    printTable(o, conditions, flown, wall);
+    printTable(o, conditions, firstFlown, flown, wall);
     return 0;
 }
