@@ -107,9 +107,11 @@ std::optional<int> parse(int argc, char** argv, Options& o)
         {
             if (!o.shard.empty() && !parseShard(o.shard, o))
                 throw cli::UsageError("option '--shard' expects K/N with 0 <= K < N, got '" + o.shard + "'");
-            if (o.merge == o.mergeFiles.empty())
-                throw cli::UsageError(o.merge ? "'--merge' needs the CSV files to merge"
-                                              : "CSV files are read with '--merge' only");
+            if (o.merge && o.mergeFiles.empty())
+                throw cli::UsageError("'--merge' needs the CSV files to merge");
+            if (!o.merge && !o.mergeFiles.empty())
+                throw cli::UsageError("unexpected value '" + o.mergeFiles.front() +
+                                      "' (no option takes it; flags take no value)");
         });
     const std::optional<int> exit = commandLine.parseOrExit(argc, argv);
     for (int i = 1; i < argc; ++i)

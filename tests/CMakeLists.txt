@@ -48,3 +48,8 @@ if(TARGET mav_benchmark)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shards_check.sh $<TARGET_FILE_DIR:mav_benchmark> ${PROJECT_SOURCE_DIR})
   set_tests_properties(MavBenchmark.ShardsMatchWholeRun PROPERTIES TIMEOUT 300)
 endif()
+if(TARGET bench_flight)
+  add_test(NAME BenchFlight.ShardsMerge
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/flight_shards_check.sh $<TARGET_FILE_DIR:bench_flight>)
+  set_tests_properties(BenchFlight.ShardsMerge PROPERTIES TIMEOUT 300)
+endif()

@@ -66,6 +66,11 @@ expect 2 "option '--clock' must be one of thread_cpu, cpu, wall, got 'moon'" ben
 expect 2 "options '--dropout-length' and '--dropout-period' must be given together" mav_fly --dropout-length 1
 expect 2 "a problem file (PROBLEM.cfg) is needed" mav_benchmark
 expect 2 "unexpected argument 'b.cfg'" mav_benchmark a.cfg b.cfg
+expect 2 "option '--shard' expects K/N with 0 <= K < N, got '2/2'" mav_benchmark --shard 2/2 a.cfg
+expect 2 "'--shard' and '--list-shards' exclude each other" mav_benchmark --shard 0/2 --list-shards 2 a.cfg
+expect 2 "option '--list-shards' must be an integer in [1, 1000000], got '0'" mav_benchmark --list-shards 0 a.cfg
+expect 2 "option '--shard' expects K/N with 0 <= K < N, got '1'" bench_flight --shard 1
+expect 2 "'--merge' needs the CSV files to merge" bench_flight --merge
 # Negative coordinates are values: the map file is what fails here (exit 1), not the command line.
 expect 1 "OctoMap file '/nonexistent.bt'" mav_plan --map /nonexistent.bt --start 0 -2 1 --goal -1 -1 1
 expect 1 "cannot write '/nonexistent/x.csv'" bench_mapping --scans 1 --out /nonexistent/x.csv
