@@ -1,5 +1,6 @@
 // A 1-world, 2-run benchmark through runBenchmark: the log carries the real OMPL version, loads into a
-// Planner Arena database with ompl_benchmark_statistics, and its extra columns are consistent.
+// Planner Arena database with ompl_benchmark_statistics, and its extra columns (run index and seed among
+// them) are consistent.
 #include <ompl_mav/benchmark/BenchmarkConfig.h>
 #include <ompl_mav/benchmark/BenchmarkRunner.h>
 
@@ -120,6 +121,22 @@ TEST_F(MavBenchmarkLog, LoadsIntoPlannerArenaDatabase)
     EXPECT_NE(rows.find("('geometric_GridAStar', 2, 2, 2, 2, 2)"), std::string::npos) << rows;
     EXPECT_NE(rows.find("('geometric_RRTstar', 2, 2, 2, 2, 2)"), std::string::npos) << rows;
     EXPECT_NE(rows.find("('geometric_RRTstar_2', 2, 2, 2, 2, 2)"), std::string::npos) << rows;
+
+    // The project's version per experiment; per run its index and the documented seed (runSeed).
+    const std::string seeds = query(
+        logs,
+        "print(c.execute('select ompl_mav_version from experiments').fetchone()[0])\n"
+        "for row in c.execute('select p.name, r.run_index, r.run_seed from runs r join plannerConfigs p "
+        "on r.plannerid = p.id order by p.name, r.run_index'):\n"
+        "    print(row)\n");
+    EXPECT_EQ(seeds.substr(0, seeds.find('\n')), OMPL_MAV_VERSION);
+    for (const char* planner : {"GridAStar", "RRTstar", "RRTstar_2"})
+        for (unsigned run : {0u, 1u})
+            EXPECT_NE(seeds.find("('geometric_" + std::string(planner) + "', " + std::to_string(run) + ", " +
+                                 std::to_string(ompl_mav::runSeed(4, planner, run)) + ")"),
+                      std::string::npos)
+                << planner << " run " << run << "\n"
+                << seeds;
 }
 
 // `checker = fcl, distance-field`: each world runs once per checker in one process, on the same world;

@@ -4,7 +4,8 @@
 # - for N = 1, 2, 3 and 7, the N shards of a tiny problem file, merged by scripts/merge_benchmark.py, hold
 #   the runs of the whole run, run for run: the same experiments, planners, run indices and run seeds, and
 #   (every planner here is deterministic for a fixed run seed in first-solution mode) the same solutions,
-#   lengths and collision checks; the merged database has every run once;
+#   lengths and collision checks; the merged database has every run once; the shards' own logs load into
+#   ompl_benchmark_statistics as they are;
 # - --list-shards N lists every run once, in N consecutive blocks;
 # - a missing shard log makes the merge fail naming that shard and its experiment; rerunning that shard
 #   alone completes the set;
@@ -90,6 +91,14 @@ for n in 1 2 3 7; do
   runs=$(/usr/bin/python3 -c "import sqlite3; c = sqlite3.connect('n$n/tiny.db'); \
 print(c.execute('select count(*), count(distinct experimentid) from runs').fetchone())")
   [ "$runs" = "(12, 2)" ] || fail "the database of $n shards holds (runs, experiments) $runs, not (12, 2)"
+  # the shards' own logs (some planners, some runs each) load as they are
+  rm -f "n$n/shards.db"
+  shard_logs=$(ls "n$n"/*.log)
+  # shellcheck disable=SC2086
+  /usr/bin/ompl_benchmark_statistics $shard_logs -d "n$n/shards.db" >/dev/null 2>&1 ||
+    fail "ompl_benchmark_statistics refused the logs of $n shards"
+  runs=$(/usr/bin/python3 -c "import sqlite3; print(sqlite3.connect('n$n/shards.db').execute('select count(*) from runs').fetchone()[0])")
+  [ "$runs" = 12 ] || fail "the $n shards' own logs hold $runs runs, not 12"
   # merging again replaces the database: still every run once
   $merge "n$n" "$n" >/dev/null 2>&1 || fail "second merge of $n shards failed"
   runs=$(/usr/bin/python3 -c "import sqlite3; print(sqlite3.connect('n$n/tiny.db').execute('select count(*) from runs').fetchone()[0])")

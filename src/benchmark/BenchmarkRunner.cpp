@@ -915,10 +915,11 @@ void prepareOutput(const std::string& output, const std::vector<std::string>& lo
     boost::filesystem::remove(probe, error);
 }
 
-/** Writes `text` to `path` whole (a temporary name, then a rename). */
-void writeWhole(const std::string& path, const std::string& text)
+/** Writes `text` to `path` whole (a temporary name, then a rename); `tag` tells writers apart that may
+ *  share the directory from several machines. */
+void writeWhole(const std::string& path, const std::string& text, const std::string& tag)
 {
-    const std::string temporary = path + ".tmp-" + std::to_string(getpid());
+    const std::string temporary = path + ".tmp-" + tag + "-" + std::to_string(getpid());
     {
         std::ofstream out(temporary);
         if (!out || !(out << text) || !out.flush())
@@ -971,7 +972,7 @@ BenchmarkResult runBenchmark(const BenchmarkConfig& file, const BenchmarkOptions
     writeWhole((boost::filesystem::path(output) /
                 (sanitise(file.name) + ".shards-of-" + std::to_string(shard.count) + ".tsv"))
                    .string(),
-               shardPlanText(all));
+               shardPlanText(all), std::to_string(shard.index));
 
     BenchmarkResult result;
     std::size_t toRun = 0;
