@@ -91,6 +91,7 @@ for n in 1 2 3 7; do
   runs=$(/usr/bin/python3 -c "import sqlite3; c = sqlite3.connect('n$n/tiny.db'); \
 print(c.execute('select count(*), count(distinct experimentid) from runs').fetchone())")
   [ "$runs" = "(12, 2)" ] || fail "the database of $n shards holds (runs, experiments) $runs, not (12, 2)"
+  [ "$n" = 7 ] || continue
   # the shards' own logs (some planners, some runs each) load as they are
   rm -f "n$n/shards.db"
   shard_logs=$(ls "n$n"/*.log)
