@@ -829,11 +829,13 @@ void Experiment::runPlanner(const std::vector<BenchmarkUnit>& units, MavBenchmar
 {
     const BenchmarkUnit& first = units.front();
     benchmark.addPlanner(makeConfigPlanner(config_, first.planner, si_, world_, first.plannerName));
-    std::size_t next = 0;
+    // The benchmark's run counter (set before either event) picks the unit, also after a failed run.
+    const auto current = [&]() -> const BenchmarkUnit&
+    { return units.at(std::min<std::size_t>(benchmark.getStatus().activeRun, units.size() - 1)); };
     benchmark.setPreRunEvent(
         [&](const ob::PlannerPtr&)
         {
-            const BenchmarkUnit& unit = units.at(std::min(next, units.size() - 1));
+            const BenchmarkUnit& unit = current();
             // A new instance after the seed: its own RNG and its samplers draw their seeds from it.
             seedRun(unit.seed);
             ob::PlannerPtr planner = makeConfigPlanner(config_, unit.planner, si_, world_, unit.plannerName);
@@ -846,7 +848,7 @@ void Experiment::runPlanner(const std::vector<BenchmarkUnit>& units, MavBenchmar
     benchmark.setPostRunEvent(
         [&](const ob::PlannerPtr& planner, ot::Benchmark::RunProperties& run)
         {
-            const BenchmarkUnit& unit = units.at(std::min(next++, units.size() - 1));
+            const BenchmarkUnit& unit = current();
             run["run index INTEGER"] = std::to_string(unit.run);
             run["run seed INTEGER"] = std::to_string(unit.seed);
             postRun(planner, run);
