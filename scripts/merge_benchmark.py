@@ -161,9 +161,31 @@ def header_value(header, prefix):
     return next((line for line in header if line.startswith(prefix)), None)
 
 
+def planner_specs(header):
+    """The setup text's "Planner NAME specs:" paragraphs (after "Properties of benchmarked planners:")."""
+    if "Properties of benchmarked planners:" not in header:
+        return 0, 0, {}
+    begin = header.index("Properties of benchmarked planners:") + 1
+    end = header.index("|>>>", begin)
+    specs, name = {}, None
+    for line in header[begin:end]:
+        if line.startswith("Planner ") and line.endswith(" specs:"):
+            name = line
+        if name:
+            specs.setdefault(name, []).append(line)
+    return begin, end, specs
+
+
 def merged_header(logs):
-    """The first shard's header with the hosts, earliest start and total time of all of them."""
+    """The first shard's header with the hosts, earliest start and total time of all of them, and every
+    shard's planners in its setup text."""
     header = list(logs[0].header)
+    begin, end, specs = planner_specs(header)
+    for log in logs[1:]:
+        for name, lines in planner_specs(log.header)[2].items():
+            specs.setdefault(name, lines)
+    if specs:
+        header[begin:end] = [line for lines in specs.values() for line in lines]
     hosts = []
     for log in logs:
         host = header_value(log.header, "Running on ").split()[-1]

@@ -155,13 +155,16 @@ public:
     void append(const MavBenchmark& other, unsigned runCount)
     {
         if (exp_.planners.empty())
-        {
             exp_ = other.exp_;
-        }
         else
         {
             exp_.planners.insert(exp_.planners.end(), other.exp_.planners.begin(), other.exp_.planners.end());
             exp_.totalDuration += other.exp_.totalDuration;
+            // OMPL's setup text ends with the benchmarked planners' properties: add the other's.
+            const std::string heading = "Properties of benchmarked planners:\n";
+            const std::size_t at = other.exp_.setupInfo.find(heading);
+            if (at != std::string::npos)
+                exp_.setupInfo += other.exp_.setupInfo.substr(at + heading.size());
         }
         exp_.runCount = runCount;
     }
