@@ -7,8 +7,8 @@
 #   lengths and collision checks; the merged database has every run once; the shards' own logs load into
 #   ompl_benchmark_statistics as they are;
 # - --list-shards N lists every run once, in N consecutive blocks;
-# - a missing shard log makes the merge fail naming that shard and its experiment; rerunning that shard
-#   alone completes the set;
+# - a missing shard log, or a shard killed while it runs, makes the merge fail naming that shard and its
+#   experiment; rerunning that shard alone completes the set;
 # - a rerun keeps complete logs and redoes an incomplete one, --force redoes everything;
 # - a planner's runs are the same whatever ran before them;
 # - an output directory that cannot be made, or a log name too long for the file system, fails with exit 1
@@ -117,6 +117,15 @@ rc=$?
 out=$("$bench" --shard 2/3 n3.cfg) || fail "rerunning shard 2/3 failed"
 $merge n3 3 >/dev/null 2>&1 || fail "merge after rerunning shard 2/3 failed"
 same_runs whole n3/merged-of-3 >/dev/null || fail "the runs after rerunning shard 2/3 differ"
+
+# A shard killed while it runs leaves no log (nor a partial one), and the merge names it.
+problem killed.cfg killed rrtstar
+sed -i 's/^first_solution = true/first_solution = false/; s/^worlds = 2/worlds = 1/' killed.cfg
+timeout -s KILL 2 "$bench" --shard 0/2 killed.cfg >/dev/null 2>&1
+[ -z "$(ls killed | grep -F .log)" ] || fail "a killed shard left $(ls killed)"
+out=$($merge killed 2 2>&1)
+[ $? = 1 ] && [[ "$out" == *"shard 0/2 is missing 1 of its 1 experiment(s)"*"tiny-seed0 (no log"* ]] ||
+  fail "merge after a killed shard: $out"
 
 # Resume: complete logs are kept; an incomplete one is redone; --force redoes everything.
 before=$(stat -c %Y.%s whole/tiny-seed0.log whole/tiny-seed1.log)
