@@ -122,7 +122,8 @@ struct BenchmarkResult
  * `first solution cost REAL`, `cost at 100 ms REAL`, `cost at 1 s REAL` (best cost reported by then; when
  * the time limit reaches that far), `collision checks INTEGER` (OctoMapValidityChecker queries), and, with
  * stage timing on, the stage times of StageTiming.h. A progress bar goes to stderr when `progress` is set.
- * Returns the log paths.
+ * Runs the file's `shard` when it sets one, and every experiment even when its log is complete (the
+ * BenchmarkOptions overload below with force). Returns the log paths.
  */
 std::vector<std::string> runBenchmark(const BenchmarkConfig& config, bool progress);
 
