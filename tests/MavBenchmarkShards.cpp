@@ -70,7 +70,9 @@ TEST(MavBenchmarkShards, SplitIsConsecutiveBalancedAndCoversEveryRun)
             EXPECT_EQ(units[u].seed, whole[u].seed);
             ASSERT_LT(units[u].shard, n);
             if (u > 0)
+            {
                 EXPECT_GE(units[u].shard, units[u - 1].shard);
+            }
             ++sizes[units[u].shard];
         }
         for (unsigned s : sizes)
