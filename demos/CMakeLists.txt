@@ -13,3 +13,8 @@ foreach(src ${OMPL_MAV_DEMOS})
   target_link_libraries(${name} PRIVATE ompl_mav_cli ompl_mav benchmark::benchmark)
   ompl_mav_warnings(${name})
 endforeach()
+
+# The executables a benchmark or flight campaign runs are installed (and packaged: cpack -G DEB); the
+# micro-benchmarks and make_storey_map are development tools.
+install(TARGETS mav_benchmark mav_plan mav_fly bench_flight parallel_plan_compare
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
