@@ -41,3 +41,18 @@ if(TARGET mav_plan)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/command_line_check.sh $<TARGET_FILE_DIR:mav_plan>)
   set_tests_properties(CommandLine.Executables PROPERTIES TIMEOUT 300)
 endif()
+
+# Benchmark campaigns (docs/benchmarks.md, "Campaigns on many machines"), label `campaign` (ctest -LE
+# campaign leaves them out): the Debian package built, extracted and run (tests/package_check.sh, ~40 s,
+# needs dpkg-dev), a single-node Slurm cluster (tests/slurm_check.sh; skipped unless slurm-wlm and munge
+# are installed) and GNU parallel (tests/parallel_check.sh; skipped without parallel). Not with sanitizers.
+if(TARGET mav_benchmark AND NOT OMPL_MAV_SANITIZER_FLAGS)
+  add_test(NAME Campaign.DebianPackage
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_check.sh ${CMAKE_BINARY_DIR} ${PROJECT_VERSION})
+  add_test(NAME Campaign.SlurmCluster
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_check.sh $<TARGET_FILE_DIR:mav_benchmark>)
+  add_test(NAME Campaign.GnuParallel
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/parallel_check.sh $<TARGET_FILE_DIR:mav_benchmark>)
+  set_tests_properties(Campaign.DebianPackage Campaign.SlurmCluster Campaign.GnuParallel PROPERTIES
+    LABELS campaign TIMEOUT 300 SKIP_RETURN_CODE 77)
+endif()

@@ -5,10 +5,12 @@
 # with the extracted merge script, and configures a project that finds the extracted CMake config by
 # version. With --install it also installs the package with apt-get (dpkg -i and its dependencies), runs
 # the installed mav_benchmark and removes the package again (CI on a throw-away machine, as root).
-#   tests/package_check.sh BUILD_DIR VERSION [--install]
+#   tests/package_check.sh BUILD_DIR [VERSION] [--install]      (VERSION "" or none: the build's)
 set -euo pipefail
-build=$(cd "${1:?usage: package_check.sh BUILD_DIR VERSION [--install]}" && pwd)
-version=${2:?usage: package_check.sh BUILD_DIR VERSION [--install]}
+build=$(cd "${1:?usage: package_check.sh BUILD_DIR [VERSION] [--install]}" && pwd)
+version=${2:-}
+# No VERSION: the project()'s, from the build's cache.
+[ -n "$version" ] || version=$(sed -n 's/^CMAKE_PROJECT_VERSION:[A-Z]*=//p' "$build/CMakeCache.txt")
 install=${3:-}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
