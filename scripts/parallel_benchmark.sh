@@ -5,13 +5,15 @@
 #   scripts/parallel_benchmark.sh --shards 8 [--jobs J] PROBLEM.cfg
 #   scripts/parallel_benchmark.sh --shards 8 --sshlogin 4/node1,4/node2 PROBLEM.cfg
 #   scripts/parallel_benchmark.sh --shards 8 --only 3 PROBLEM.cfg        # rerun shard 3 of 8, merge again
-#   scripts/parallel_benchmark.sh --flight --shards 4 -- --worlds 100 --csv out/flights.shard-{K}-of-{N}.csv
+#   scripts/parallel_benchmark.sh --flight --shards 4 --merge 'MERGE_COMMAND' -- --worlds 100 \
+#     --csv out/flights.shard-{K}-of-{N}.csv
 # Options: --shards N (required); --jobs J, shards at a time per machine (default: its number of cores;
 # a planner's own threads count too); --sshlogin LIST, GNU parallel's (the machines must see the problem
 # file, the executables and the output directory at the same paths: a shared file system); --only LIST,
 # the shards to run (comma-separated, default all); --bin DIR, the directory of mav_benchmark/bench_flight
 # (default: the PATH's, else the source tree's build/demos); --flight, run `bench_flight --shard K/N ARGS`
-# with {K} and {N} in ARGS replaced by the shard; --no-merge.
+# with {K} and {N} in ARGS replaced by the shard; --merge 'COMMAND', the merge's shell command instead of
+# scripts/merge_benchmark.py OUTPUT N ({N} replaced; required with --flight); --no-merge.
 # Exit status: 0 when every shard ran and the merge found them all, else non-zero.
 set -euo pipefail
 
@@ -24,7 +26,7 @@ die() {
   exit 2
 }
 
-shards="" jobs="" sshlogin="" only="" bin="${MAV_BIN:-}" flight=0 merge=1
+shards="" jobs="" sshlogin="" only="" bin="${MAV_BIN:-}" flight=0 merge=1 merge_override=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --shards) shards=${2:?--shards needs N}; shift 2 ;;
@@ -34,6 +36,7 @@ while [ $# -gt 0 ]; do
     --bin) bin=${2:?--bin needs a directory}; shift 2 ;;
     --flight) flight=1; shift ;;
     --no-merge) merge=0; shift ;;
+    --merge) merge_override=${2:?--merge needs a command}; shift 2 ;;
     -h|--help) usage ;;
     --) shift; break ;;
     -*) die "unknown option '$1' (--help)" ;;
@@ -45,11 +48,9 @@ command -v parallel >/dev/null || die "GNU parallel is not installed (Debian pac
 program=mav_benchmark
 [ "$flight" = 1 ] && program=bench_flight
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-if [ -z "$bin" ]; then
-  if command -v "$program" >/dev/null; then bin=$(dirname "$(command -v "$program")"); else bin=$here/../build/demos; fi
-fi
-[ -x "$bin/$program" ] || die "no executable $bin/$program (--bin DIR)"
-bin=$(cd "$bin" && pwd)
+# shellcheck source=campaign_common.sh
+source "$here/campaign_common.sh"
+bin=$(find_program "$program" "$bin") || die "no $program on the PATH or in --bin DIR"
 
 if [ -n "$only" ]; then
   IFS=, read -r -a ks <<<"$only"
@@ -67,11 +68,13 @@ status=0
 if [ "$flight" = 0 ]; then
   [ $# -eq 1 ] || die "expected one problem file, got $# argument(s) (--help)"
   [ -f "$1" ] || die "problem file '$1' not found"
-  problem=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
+  problem=$(absolute "$1")
   parallel "${popts[@]}" "$(printf '%q' "$bin/$program")" --shard "{}/$shards" "$(printf '%q' "$problem")" \
     ::: "${ks[@]}" || status=$?
-  merge_args=(--shards "$shards" "$problem")
+  merge_cmd=$(printf '%q ' python3 "$here/merge_benchmark.py" "$(output_dir "$problem")" "$shards")
 else
+  [ "$merge" = 0 ] || [ -n "$merge_override" ] ||
+    die "--flight needs --merge 'COMMAND' (the merge of the shards' summaries) or --no-merge"
   # bench_flight's arguments with {K} and {N} replaced: {K} is GNU parallel's {} (the shard).
   args=()
   for a in "$@"; do
@@ -80,10 +83,10 @@ else
   done
   parallel "${popts[@]}" "$(printf '%q' "$bin/$program")" --shard "{}/$shards" "${args[@]}" \
     ::: "${ks[@]}" || status=$?
-  merge_args=(--flight --shards "$shards" -- "$@")
 fi
+[ -n "$merge_override" ] && merge_cmd=${merge_override//\{N\}/$shards}
 [ "$status" = 0 ] || echo "parallel_benchmark.sh: $status shard(s) failed" >&2
 if [ "$merge" = 1 ]; then
-  python3 "$here/merge_benchmark.py" "${merge_args[@]}" || status=1
+  bash -c "$merge_cmd" || status=1
 fi
 exit "$status"

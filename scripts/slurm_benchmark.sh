@@ -10,14 +10,17 @@
 #   scripts/slurm_benchmark.sh --submit 3 [-p PARTITION] [-t TIME] [-c CPUS] [--mem MB] PROBLEM.cfg
 #   scripts/slurm_benchmark.sh --submit 3 --array 1 PROBLEM.cfg          # rerun shard 1 of 3, merge again
 # Flight campaigns (--flight): task K runs `bench_flight --shard K/N ARGS` instead; `{K}` and `{N}` in ARGS
-# are replaced by the shard, e.g. --csv flights.shard-{K}-of-{N}.csv:
-#   scripts/slurm_benchmark.sh --submit 4 --flight -- --worlds 100 --csv out/flights.shard-{K}-of-{N}.csv
+# are replaced by the shard, e.g. --csv flights.shard-{K}-of-{N}.csv; --merge gives the merge's command:
+#   scripts/slurm_benchmark.sh --submit 4 --flight --merge 'MERGE_COMMAND' -- --worlds 100 \
+#     --csv out/flights.shard-{K}-of-{N}.csv
 #
 # Options (both roles): --shards N; --bin DIR, the directory of mav_benchmark/bench_flight (default: the
-# PATH, where the Debian package puts them, else the source tree's build/demos); --flight.
+# PATH, where the Debian package puts them; the driver also looks in the source tree's build/demos and
+# passes the directory on to the tasks); --flight.
 # Driver only: --submit N, --array LIST (the shards to submit, default 0-(N-1)), -p/--partition,
 # -t/--time, -c/--cpus (per task), --mem (per task), --sbatch 'OPTIONS' (more sbatch options for the array
-# job), --dry-run (print the sbatch commands, submit nothing).
+# job), --merge 'COMMAND' (the merge job's shell command instead of scripts/merge_benchmark.py OUTPUT N;
+# {N} is replaced; required with --flight), --dry-run (print the sbatch commands, submit nothing).
 # The #SBATCH lines below are the array job's defaults; options on the sbatch command line override them.
 #SBATCH --job-name=mav_benchmark
 #SBATCH --cpus-per-task=1
@@ -34,7 +37,7 @@ die() {
   exit 2
 }
 
-shards="" submit="" array="" bin="${MAV_BIN:-}" flight=0 dry=0 sbatch_extra=""
+shards="" submit="" array="" bin="${MAV_BIN:-}" flight=0 dry=0 sbatch_extra="" merge_override=""
 sbatch_opts=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -48,6 +51,7 @@ while [ $# -gt 0 ]; do
     -c|--cpus) sbatch_opts+=(--cpus-per-task="${2:?}"); shift 2 ;;
     --mem) sbatch_opts+=(--mem="${2:?}"); shift 2 ;;
     --sbatch) sbatch_extra=${2?}; shift 2 ;;
+    --merge) merge_override=${2:?--merge needs a command}; shift 2 ;;
     --dry-run) dry=1; shift ;;
     -h|--help) usage ;;
     --) shift; break ;;
@@ -65,36 +69,23 @@ fi
 program=mav_benchmark
 [ "$flight" = 1 ] && program=bench_flight
 
-# The directory of the executables: --bin, else the PATH's, else the source tree's build/demos.
-find_bin() {
-  if [ -n "$bin" ]; then
-    [ -x "$bin/$program" ] || die "no executable $bin/$program"
-  elif command -v "$program" >/dev/null; then
-    bin=$(dirname "$(command -v "$program")")
-  else
-    bin=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/build/demos
-    [ -x "$bin/$program" ] || die "$program is neither on the PATH nor in $bin (--bin DIR)"
-  fi
-  bin=$(cd "$bin" && pwd)
-}
-
 # --- the driver: submit the array job and the merge ---------------------------------------------------
 if [ -n "$submit" ]; then
   [ -z "$shards" ] || [ "$shards" = "$submit" ] || die "--shards $shards differs from --submit $submit"
-  find_bin
   here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-  merge="$here/merge_benchmark.py"
-  [ -f "$merge" ] || die "no $merge"
+  # shellcheck source=campaign_common.sh
+  source "$here/campaign_common.sh"
+  bin=$(find_program "$program" "$bin") || die "no $program on the PATH or in --bin DIR"
   task_args=(--shards "$submit" --bin "$bin")
-  [ "$flight" = 1 ] && task_args+=(--flight --)
   if [ "$flight" = 0 ]; then
-    problem=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
+    problem=$(absolute "$1")
     task_args+=("$problem")
-    merge_cmd=$(printf '%q ' python3 "$merge" --shards "$submit" "$problem")
+    merge_cmd=$(printf '%q ' python3 "$here/merge_benchmark.py" "$(output_dir "$problem")" "$submit")
   else
-    task_args+=("$@")
-    merge_cmd=$(printf '%q ' python3 "$merge" --flight --shards "$submit" -- "$@")
+    task_args+=(--flight -- "$@")
+    [ -n "$merge_override" ] || die "--flight needs --merge 'COMMAND' (the merge of the shards' summaries)"
   fi
+  [ -n "$merge_override" ] && merge_cmd=${merge_override//\{N\}/$submit}
   # shellcheck disable=SC2206
   array_cmd=(sbatch --parsable --array="${array:-0-$((submit - 1))}" "${sbatch_opts[@]}" $sbatch_extra
              "$here/slurm_benchmark.sh" "${task_args[@]}")
@@ -108,8 +99,8 @@ if [ -n "$submit" ]; then
   job=${job%%;*}
   merge_job=$("${merge_sbatch[@]}" --dependency=afterany:"$job" --wrap "$merge_cmd")
   merge_job=${merge_job%%;*}
-  echo "array job $job (${array:-0-$((submit - 1))} of $submit shards), merge job $merge_job" \
-       "(output slurm-$merge_job-merge.out)"
+  echo "array job $job (shards ${array:-0-$((submit - 1))} of $submit), merge job $merge_job" \
+       "(its report: slurm-$merge_job-merge.out)"
   echo "$job $merge_job"
   exit 0
 fi
@@ -121,8 +112,13 @@ k=$SLURM_ARRAY_TASK_ID
 n=${shards:-${SLURM_ARRAY_TASK_COUNT:-}}
 [ -n "$n" ] || die "no shard count: pass --shards N"
 [ "$k" -lt "$n" ] || die "task $k is not a shard of $n: pass --shards N when the array is not 0-(N-1)"
-find_bin
-echo "shard $k/$n on $(hostname): $bin/$program ($("$bin/$program" --version 2>/dev/null || true))"
+# The executable: --bin DIR (the driver passes it), else the PATH's (the Debian package's).
+if [ -z "$bin" ]; then
+  command -v "$program" >/dev/null || die "$program is not on the PATH: pass --bin DIR"
+  bin=$(dirname "$(command -v "$program")")
+fi
+[ -x "$bin/$program" ] || die "no executable $bin/$program"
+echo "shard $k/$n on $(hostname): $bin/$program"
 if [ "$flight" = 0 ]; then
   exec "$bin/$program" --shard "$k/$n" "$1"
 fi

@@ -1,0 +1,34 @@
+# Shared by scripts/slurm_benchmark.sh and scripts/parallel_benchmark.sh (sourced, not run).
+
+# absolute PATH: PATH made absolute (its directory must exist).
+absolute() { echo "$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"; }
+
+# output_dir PROBLEM.cfg: the problem file's [benchmark] output directory, absolute (relative to the file;
+# the file's directory when it has no output key), where the shards' logs and the merge go.
+output_dir() {
+  local dir out
+  dir=$(cd "$(dirname "$1")" && pwd)
+  out=$(awk '/^[[:space:]]*\[/ { section = $0; gsub(/[][[:space:]]/, "", section); next }
+             section == "benchmark" && /^[[:space:]]*output[[:space:]]*=/ {
+               sub(/^[^=]*=[[:space:]]*/, ""); sub(/[[:space:]]*#.*/, ""); sub(/[[:space:]]+$/, ""); print; exit }' "$1")
+  case "$out" in
+    "") echo "$dir" ;;
+    /*) echo "$out" ;;
+    *) echo "$dir/$out" ;;
+  esac
+}
+
+# find_program NAME DIR: the directory holding executable NAME: DIR when given, else the PATH's, else the
+# source tree's build/demos (next to scripts/). Prints nothing and fails when there is none.
+find_program() {
+  local dir=$2
+  if [ -z "$dir" ]; then
+    if command -v "$1" >/dev/null; then
+      dir=$(dirname "$(command -v "$1")")
+    else
+      dir=$(dirname "${BASH_SOURCE[0]}")/../build/demos
+    fi
+  fi
+  [ -x "$dir/$1" ] || return 1
+  (cd "$dir" && pwd)
+}
