@@ -85,7 +85,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ompl_mavConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/ompl_mavConfigVersion.cmake
   cmake/ompl_mavDependencies.cmake DESTINATION ${OMPL_MAV_CMAKE_DIR})
 # The campaign scripts (docs/benchmarks.md, "Campaigns on many machines") next to the problem files.
-install(PROGRAMS scripts/slurm_benchmark.sh scripts/parallel_benchmark.sh
+install(PROGRAMS scripts/slurm_benchmark.sh scripts/parallel_benchmark.sh scripts/merge_benchmark.py
   scripts/plot_benchmark.py DESTINATION ${CMAKE_INSTALL_DATADIR}/ompl_mav)
 install(FILES scripts/campaign_common.sh DESTINATION ${CMAKE_INSTALL_DATADIR}/ompl_mav)
 install(DIRECTORY demos/problems DESTINATION ${CMAKE_INSTALL_DATADIR}/ompl_mav)

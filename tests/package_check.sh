@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # The Debian package (cmake/ompl_mavPackaging.cmake): builds it with `cpack -G DEB`, checks its control
 # fields (name, version, the Debian packages of the libraries mav_benchmark links), extracts it with
-# `dpkg -x` into a clean folder and runs the extracted mav_benchmark on a tiny problem file, merges the log
-# with the extracted merge script, and configures a project that finds the extracted CMake config by
-# version. With --install it also installs the package with apt-get (dpkg -i and its dependencies), runs
+# `dpkg -x` into a clean folder and runs the extracted mav_benchmark on the two shards of a tiny problem
+# file, merges their logs with the extracted merge script, and configures a project that finds the
+# extracted CMake config by version. With --install it also installs the package with apt-get (dpkg -i and its dependencies), runs
 # the installed mav_benchmark and removes the package again (CI on a throw-away machine, as root).
 #   tests/package_check.sh BUILD_DIR [VERSION] [--install]      (VERSION "" or none: the build's)
 set -euo pipefail
@@ -72,19 +72,21 @@ output = out
 [planner]
 astar =
 EOF
-run_tiny() { # BIN_DIR SHARE_DIR
+run_tiny() { # BIN_DIR SHARE_DIR: shards 0/2 and 1/2, merged
   rm -rf "$tmp/run/out"
-  LD_LIBRARY_PATH="$root/lib" "$1/mav_benchmark" "$tmp/run/tiny.cfg" >"$tmp/run.log" 2>&1 ||
-    { cat "$tmp/run.log"; fail "$1/mav_benchmark tiny.cfg"; }
-  python3 "$2/merge_benchmark.py" "$tmp/run/tiny.cfg" >"$tmp/merge.log" 2>&1 ||
-    { cat "$tmp/merge.log"; fail "$2/merge_benchmark.py tiny.cfg"; }
-  db=$(ls "$tmp"/run/out/*.db | head -1)
+  for k in 0 1; do
+    LD_LIBRARY_PATH="$root/lib" "$1/mav_benchmark" --shard "$k/2" "$tmp/run/tiny.cfg" >"$tmp/run.log" 2>&1 ||
+      { cat "$tmp/run.log"; fail "$1/mav_benchmark --shard $k/2 tiny.cfg"; }
+  done
+  python3 "$2/merge_benchmark.py" "$tmp/run/out" 2 >"$tmp/merge.log" 2>&1 ||
+    { cat "$tmp/merge.log"; fail "$2/merge_benchmark.py out 2"; }
+  db=$tmp/run/out/tiny.db
   runs=$(sqlite3 "$db" "SELECT COUNT(*) FROM runs")
   [ "$runs" = 4 ] || fail "$db has $runs runs, expected 4 (2 worlds x 2 runs)"
-  grep -rq "$version" "$tmp"/run/out/*.log || fail "the logs do not carry the version $version"
+  grep -q "$version" "$tmp"/run/out/*.shard-0-of-2.log || fail "the logs do not carry the version $version"
 }
 run_tiny "$root/bin" "$root/share/ompl_mav"
-echo "extracted mav_benchmark: 4 runs merged into $(basename "$db")"
+echo "extracted mav_benchmark: shards 0/2 and 1/2, 4 runs merged into $(basename "$db")"
 
 # find_package(ompl_mav VERSION) against the extracted config: 0.x (same minor) found, 99 refused.
 mkdir "$tmp/consumer"
