@@ -13,8 +13,8 @@ output_dir() {
                sub(/^[^=]*=[[:space:]]*/, ""); sub(/[[:space:]]*#.*/, ""); sub(/[[:space:]]+$/, ""); print; exit }' "$1")
   case "$out" in
     "") echo "$dir" ;;
-    /*) echo "$out" ;;
-    *) echo "$dir/$out" ;;
+    /*) realpath -m "$out" ;;
+    *) realpath -m "$dir/$out" ;;
   esac
 }
 

@@ -18,8 +18,8 @@
 set -euo pipefail
 
 usage() {
-  sed -n '2,/^# Exit status/p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2
-  exit 2
+  sed -n '2,/^# Exit status/p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+  exit 0
 }
 die() {
   echo "parallel_benchmark.sh: $*" >&2

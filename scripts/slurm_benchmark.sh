@@ -29,8 +29,8 @@
 set -euo pipefail
 
 usage() {
-  sed -n '2,/^# The #SBATCH/p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2
-  exit 2
+  sed -n '2,/^# The #SBATCH/p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+  exit 0
 }
 die() {
   echo "slurm_benchmark.sh: $*" >&2
