@@ -42,6 +42,13 @@ if(TARGET mav_plan)
   set_tests_properties(CommandLine.Executables PROPERTIES TIMEOUT 300)
 endif()
 
+# Sharded benchmark runs against the whole run, the merge, resume and output errors (mav_benchmark).
+if(TARGET mav_benchmark)
+  add_test(NAME MavBenchmark.ShardsMatchWholeRun
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shards_check.sh $<TARGET_FILE_DIR:mav_benchmark> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(MavBenchmark.ShardsMatchWholeRun PROPERTIES TIMEOUT 300)
+endif()
+
 # Benchmark campaigns (docs/benchmarks.md, "Campaigns on many machines"), label `campaign` (ctest -LE
 # campaign leaves them out): the Debian package built, extracted and run (tests/package_check.sh, ~40 s,
 # needs dpkg-dev), a single-node Slurm cluster (tests/slurm_check.sh; skipped unless slurm-wlm and munge
