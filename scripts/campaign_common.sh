@@ -32,3 +32,27 @@ find_program() {
   [ -x "$dir/$1" ] || return 1
   (cd "$dir" && pwd)
 }
+
+# flight_merge_command BIN_DIR N BENCH_FLIGHT_ARGS...: the shell command that merges a flight campaign's
+# shards: `bench_flight --merge` of every shard's --csv file (the argument's {K} replaced by 0..N-1, {N} by
+# N), with the arguments' --first-seed and --worlds so that it names the seeds missing. Fails when the
+# arguments have no --csv FILE naming each shard's file with {K}.
+flight_merge_command() {
+  local bin=$1 n=$2 csv="" seeds=() files=() k f
+  shift 2
+  while [ $# -gt 0 ]; do
+    case "$1" in
+      --csv) csv=${2:-}; shift ;;
+      --csv=*) csv=${1#--csv=} ;;
+      --first-seed|--worlds) seeds+=("$1" "${2:-}"); shift ;;
+      --first-seed=*|--worlds=*) seeds+=("$1") ;;
+    esac
+    shift
+  done
+  [[ "$csv" == *"{K}"* ]] || return 1
+  for k in $(seq 0 $((n - 1))); do
+    f=${csv//\{K\}/$k}
+    files+=("$(realpath -m "${f//\{N\}/$n}")")
+  done
+  printf '%q ' "$bin/bench_flight" --merge "${seeds[@]}" "${files[@]}"
+}

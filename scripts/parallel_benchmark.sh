@@ -5,15 +5,15 @@
 #   scripts/parallel_benchmark.sh --shards 8 [--jobs J] PROBLEM.cfg
 #   scripts/parallel_benchmark.sh --shards 8 --sshlogin 4/node1,4/node2 PROBLEM.cfg
 #   scripts/parallel_benchmark.sh --shards 8 --only 3 PROBLEM.cfg        # rerun shard 3 of 8, merge again
-#   scripts/parallel_benchmark.sh --flight --shards 4 --merge 'MERGE_COMMAND' -- --worlds 100 \
-#     --csv out/flights.shard-{K}-of-{N}.csv
+#   scripts/parallel_benchmark.sh --flight --shards 4 -- --worlds 100 --csv flights.shard-{K}-of-{N}.csv
 # Options: --shards N (required); --jobs J, shards at a time per machine (default: its number of cores;
 # a planner's own threads count too); --sshlogin LIST, GNU parallel's (the machines must see the problem
 # file, the executables and the output directory at the same paths: a shared file system); --only LIST,
 # the shards to run (comma-separated, default all); --bin DIR, the directory of mav_benchmark/bench_flight
 # (default: the PATH's, else the source tree's build/demos); --flight, run `bench_flight --shard K/N ARGS`
-# with {K} and {N} in ARGS replaced by the shard; --merge 'COMMAND', the merge's shell command instead of
-# scripts/merge_benchmark.py OUTPUT N ({N} replaced; required with --flight); --no-merge.
+# with {K} and {N} in ARGS replaced by the shard (ARGS must give each shard its --csv file, merged with
+# `bench_flight --merge`); --merge 'COMMAND', the merge's shell command instead of
+# `scripts/merge_benchmark.py OUTPUT N` or `bench_flight --merge CSV...` ({N} replaced); --no-merge.
 # Exit status: 0 when every shard ran and the merge found them all, else non-zero.
 set -euo pipefail
 
@@ -73,8 +73,8 @@ if [ "$flight" = 0 ]; then
     ::: "${ks[@]}" || status=$?
   merge_cmd=$(printf '%q ' python3 "$here/merge_benchmark.py" "$(output_dir "$problem")" "$shards")
 else
-  [ "$merge" = 0 ] || [ -n "$merge_override" ] ||
-    die "--flight needs --merge 'COMMAND' (the merge of the shards' summaries) or --no-merge"
+  merge_cmd=$(flight_merge_command "$bin" "$shards" "$@") || [ "$merge" = 0 ] || [ -n "$merge_override" ] ||
+    die "--flight: give each shard its CSV, --csv FILE with {K} in FILE (or --merge 'COMMAND', --no-merge)"
   # bench_flight's arguments with {K} and {N} replaced: {K} is GNU parallel's {} (the shard).
   args=()
   for a in "$@"; do

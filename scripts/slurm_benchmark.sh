@@ -10,17 +10,17 @@
 #   scripts/slurm_benchmark.sh --submit 3 [-p PARTITION] [-t TIME] [-c CPUS] [--mem MB] PROBLEM.cfg
 #   scripts/slurm_benchmark.sh --submit 3 --array 1 PROBLEM.cfg          # rerun shard 1 of 3, merge again
 # Flight campaigns (--flight): task K runs `bench_flight --shard K/N ARGS` instead; `{K}` and `{N}` in ARGS
-# are replaced by the shard, e.g. --csv flights.shard-{K}-of-{N}.csv; --merge gives the merge's command:
-#   scripts/slurm_benchmark.sh --submit 4 --flight --merge 'MERGE_COMMAND' -- --worlds 100 \
-#     --csv out/flights.shard-{K}-of-{N}.csv
+# are replaced by the shard; ARGS must give each shard its --csv file, and the merge is `bench_flight
+# --merge` of those files (the table of the whole run, naming missing seeds):
+#   scripts/slurm_benchmark.sh --submit 4 --flight -- --worlds 100 --csv flights.shard-{K}-of-{N}.csv
 #
 # Options (both roles): --shards N; --bin DIR, the directory of mav_benchmark/bench_flight (default: the
 # PATH, where the Debian package puts them; the driver also looks in the source tree's build/demos and
 # passes the directory on to the tasks); --flight.
 # Driver only: --submit N, --array LIST (the shards to submit, default 0-(N-1)), -p/--partition,
 # -t/--time, -c/--cpus (per task), --mem (per task), --sbatch 'OPTIONS' (more sbatch options for the array
-# job), --merge 'COMMAND' (the merge job's shell command instead of scripts/merge_benchmark.py OUTPUT N;
-# {N} is replaced; required with --flight), --dry-run (print the sbatch commands, submit nothing).
+# job), --merge 'COMMAND' (the merge job's shell command instead of `scripts/merge_benchmark.py OUTPUT N`
+# or `bench_flight --merge CSV...`; {N} is replaced), --dry-run (print the sbatch commands, submit nothing).
 # The #SBATCH lines below are the array job's defaults; options on the sbatch command line override them.
 #SBATCH --job-name=mav_benchmark
 #SBATCH --cpus-per-task=1
@@ -83,7 +83,9 @@ if [ -n "$submit" ]; then
     merge_cmd=$(printf '%q ' python3 "$here/merge_benchmark.py" "$(output_dir "$problem")" "$submit")
   else
     task_args+=(--flight -- "$@")
-    [ -n "$merge_override" ] || die "--flight needs --merge 'COMMAND' (the merge of the shards' summaries)"
+    # The shards' CSV files are relative to the submission directory, the tasks' working directory.
+    merge_cmd=$(flight_merge_command "$bin" "$submit" "$@") || [ -n "$merge_override" ] ||
+      die "--flight: give each shard its CSV, --csv FILE with {K} in FILE (or --merge 'COMMAND')"
   fi
   [ -n "$merge_override" ] && merge_cmd=${merge_override//\{N\}/$submit}
   # shellcheck disable=SC2206

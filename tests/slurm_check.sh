@@ -5,7 +5,8 @@
 #   1. --submit 3 --array 0,2: shards 0 and 2 of a tiny problem file; the merge job that follows
 #      (afterany) must fail and name the missing shard 1;
 #   2. --submit 3 --array 1: the rerun of shard 1 alone; the merge must now succeed and the merged
-#      Planner Arena database hold every run of the problem file (sqlite3).
+#      Planner Arena database hold every run of the problem file (sqlite3);
+#   3. --submit 2 --flight: bench_flight over 2 seeds in 2 shards; the merge job's table has both flights.
 # Every daemon and job step it started is stopped on exit, also on failure. Exits 77 (skipped) when
 # Slurm or munge is not installed, unless --install-packages installs them (Debian slurm-wlm, munge).
 #   tests/slurm_check.sh [--install-packages] BIN_DIR [SCRIPTS_DIR]
@@ -40,23 +41,19 @@ cleanup() {
     steps=$(scontrol listpids 2>/dev/null | awk 'NR > 1 && $1 ~ /^[0-9]+$/ {print $1}')
     [ -n "$steps" ] && kill $steps 2>/dev/null
   fi
-  for f in slurmd.pid slurmctld.pid munge/munged.pid; do
-    [ -f "$tmp/$f" ] && kill "$(cat "$tmp/$f")" 2>/dev/null
-  done
+  daemons=$(cat "$tmp/slurmd.pid" "$tmp/slurmctld.pid" "$tmp/munge/munged.pid" 2>/dev/null)
+  [ -n "$daemons" ] && kill $daemons 2>/dev/null
+  alive=$daemons
   for _ in $(seq 50); do
-    alive=0
-    for f in slurmd.pid slurmctld.pid munge/munged.pid; do
-      [ -f "$tmp/$f" ] && kill -0 "$(cat "$tmp/$f")" 2>/dev/null && alive=1
-    done
-    [ "$alive" = 0 ] && break
+    alive=$(for p in $alive; do kill -0 "$p" 2>/dev/null && echo "$p"; done)
+    [ -z "$alive" ] && break
     sleep 0.1
   done
-  for f in slurmd.pid slurmctld.pid munge/munged.pid; do
-    [ -f "$tmp/$f" ] && kill -9 "$(cat "$tmp/$f")" 2>/dev/null
-  done
+  [ -n "$alive" ] && kill -9 $alive 2>/dev/null
   rm -rf "$tmp"
 }
 trap cleanup EXIT
+trap 'exit 1' INT TERM HUP
 
 # munge: a fresh key and socket in the folder.
 mkdir -p "$tmp/munge" "$tmp/state" "$tmp/spool" "$tmp/log" "$tmp/run"
@@ -129,13 +126,14 @@ expected=8 # 2 worlds x 2 planners x 2 runs
 
 # state JOB: the job's state (of every task of an array job, one per line).
 state() { scontrol -o show job "$1" | sed -n 's/.*JobState=\([A-Z_]*\).*/\1/p'; }
-# wait_done JOB: waits (at most 120 s) until no task of JOB is pending or running.
+# wait_done JOB: waits until no task of JOB is pending or running, at most until 240 s after the start (the
+# whole check stays under ctest's 300 s timeout, whose SIGKILL would leave the daemons running).
 wait_done() {
-  for _ in $(seq 240); do
+  while [ "$(date +%s)" -lt $((started + 240)) ]; do
     ! state "$1" | grep -qE "PENDING|RUNNING|CONFIGURING|COMPLETING" && return 0
     sleep 0.5
   done
-  fail "job $1 still not done after 120 s: $(state "$1" | tr '\n' ' ')"
+  fail "job $1 not done 240 s after the start: $(state "$1" | tr '\n' ' ')"
 }
 submit() { # ARRAY: submits shards ARRAY of 3 and the merge; sets job and merge
   local out
@@ -163,4 +161,16 @@ runs=$(sqlite3 "$db" "SELECT COUNT(*) FROM runs")
 for k in 0 1 2; do
   ls "$tmp"/run/out/*.shard-$k-of-3.log >/dev/null 2>&1 || fail "no log *.shard-$k-of-3.log of shard $k"
 done
-echo "shard 1 rerun; the merge holds all $runs runs ($(($(date +%s) - started)) s in all)"
+echo "shard 1 rerun; the merge holds all $runs runs ($(($(date +%s) - started)) s)"
+
+# A flight campaign: seeds 1 and 2 in two array tasks, merged by bench_flight --merge into one table.
+out=$(cd "$tmp/run" && bash "$scripts/slurm_benchmark.sh" --submit 2 --flight --bin "$bin" -- --first-seed 1 \
+  --worlds 2 --conditions nominal --csv flights.shard-{K}-of-{N}.csv) || fail "slurm_benchmark.sh --flight"
+read -r job merge <<<"$(tail -1 <<<"$out")"
+wait_done "$job"
+wait_done "$merge"
+[ "$(state "$job" | sort -u)" = COMPLETED ] || fail "the flight shards ended $(state "$job")"
+[ "$(state "$merge")" = COMPLETED ] || fail "the flight merge ended $(state "$merge")"
+grep -q "^| nominal | 2 | " "$tmp/run/slurm-$merge-merge.out" ||
+  fail "the merged flight table is not of 2 flights: $(cat "$tmp/run/slurm-$merge-merge.out")"
+echo "flight campaign: 2 shards, the merged table has both flights ($(($(date +%s) - started)) s in all)"
