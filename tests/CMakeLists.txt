@@ -48,6 +48,11 @@ if(TARGET mav_benchmark)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shards_check.sh $<TARGET_FILE_DIR:mav_benchmark> ${PROJECT_SOURCE_DIR})
   set_tests_properties(MavBenchmark.ShardsMatchWholeRun PROPERTIES TIMEOUT 300)
 endif()
+if(TARGET bench_flight)
+  add_test(NAME BenchFlight.ShardsMerge
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/flight_shards_check.sh $<TARGET_FILE_DIR:bench_flight>)
+  set_tests_properties(BenchFlight.ShardsMerge PROPERTIES TIMEOUT 300)
+endif()
 
 # Benchmark campaigns (docs/benchmarks.md, "Campaigns on many machines"), label `campaign` (ctest -LE
 # campaign leaves them out): the Debian package built, extracted and run (tests/package_check.sh, ~40 s,
