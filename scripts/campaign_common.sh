@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Shared by scripts/slurm_benchmark.sh and scripts/parallel_benchmark.sh (sourced, not run).
 
 # absolute PATH: PATH made absolute (its directory must exist).
@@ -10,7 +11,8 @@ output_dir() {
   dir=$(cd "$(dirname "$1")" && pwd)
   out=$(awk '/^[[:space:]]*\[/ { section = $0; gsub(/[][[:space:]]/, "", section); next }
              section == "benchmark" && /^[[:space:]]*output[[:space:]]*=/ {
-               sub(/^[^=]*=[[:space:]]*/, ""); sub(/[[:space:]]*#.*/, ""); sub(/[[:space:]]+$/, ""); print; exit }' "$1")
+               sub(/^[^=]*=[[:space:]]*/, ""); sub(/[[:space:]]*#.*/, ""); sub(/[[:space:]]+$/, "")
+               print; exit }' "$1")
   case "$out" in
     "") echo "$dir" ;;
     /*) realpath -m "$out" ;;

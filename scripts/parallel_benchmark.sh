@@ -55,7 +55,9 @@ bin=$(find_program "$program" "$bin") || die "no $program on the PATH or in --bi
 if [ -n "$only" ]; then
   IFS=, read -r -a ks <<<"$only"
   for k in "${ks[@]}"; do
-    [[ "$k" =~ ^[0-9]+$ ]] && [ "$k" -lt "$shards" ] || die "--only: '$k' is not a shard of $shards"
+    if ! [[ "$k" =~ ^[0-9]+$ ]] || [ "$k" -ge "$shards" ]; then
+      die "--only: '$k' is not a shard of $shards"
+    fi
   done
 else
   mapfile -t ks < <(seq 0 $((shards - 1)))

@@ -3,8 +3,9 @@
 # fields (name, version, the Debian packages of the libraries mav_benchmark links), extracts it with
 # `dpkg -x` into a clean folder and runs the extracted mav_benchmark on the two shards of a tiny problem
 # file, merges their logs with the extracted merge script, and configures a project that finds the
-# extracted CMake config by version. With --install it also installs the package with apt-get (dpkg -i and its dependencies), runs
-# the installed mav_benchmark and removes the package again (CI on a throw-away machine, as root).
+# extracted CMake config by version. With --install it also installs the package with apt-get (dpkg -i
+# and its dependencies), runs the installed mav_benchmark and removes the package again (CI on a
+# throw-away machine, as root).
 #   tests/package_check.sh BUILD_DIR [VERSION] [--install]      (VERSION "" or none: the build's)
 set -euo pipefail
 build=$(cd "${1:?usage: package_check.sh BUILD_DIR [VERSION] [--install]}" && pwd)

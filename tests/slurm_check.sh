@@ -14,13 +14,17 @@ set -euo pipefail
 if [ "${1:-}" = --install-packages ]; then
   shift
   if ! command -v slurmd >/dev/null || ! command -v munged >/dev/null || ! command -v sbatch >/dev/null; then
+    apt-get update -qq
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends slurm-wlm munge >/dev/null
   fi
 fi
 bin=$(cd "${1:?usage: slurm_check.sh [--install-packages] BIN_DIR [SCRIPTS_DIR]}" && pwd)
 scripts=$(cd "${2:-$(dirname "$0")/../scripts}" && pwd)
 for p in munged slurmctld slurmd sbatch scontrol sinfo sqlite3; do
-  command -v "$p" >/dev/null || { echo "SKIP: $p is not installed (Debian slurm-wlm, munge, sqlite3)"; exit 77; }
+  command -v "$p" >/dev/null || {
+    echo "SKIP: $p is not installed (Debian slurm-wlm, munge, sqlite3)"
+    exit 77
+  }
 done
 [ "$(id -u)" = 0 ] || { echo "SKIP: slurmd must run as root (it starts jobs as their users)"; exit 77; }
 
@@ -30,10 +34,13 @@ export SLURM_CONF=$tmp/slurm.conf
 started=$(date +%s)
 fail() {
   echo "FAIL: $*" >&2
-  for f in "$tmp"/log/*.log "$tmp"/run/slurm-*.out; do [ -f "$f" ] && { echo "== $f"; tail -15 "$f"; }; done >&2
+  for f in "$tmp"/log/*.log "$tmp"/run/slurm-*.out; do
+    [ -f "$f" ] && { echo "== $f"; tail -15 "$f"; }
+  done >&2
   exit 1
 }
 # Stops what this script started, by the pids it recorded: the job steps slurmd runs, then the daemons.
+# shellcheck disable=SC2086 # the pid lists are split on purpose
 cleanup() {
   set +e
   if [ -f "$tmp/slurmd.pid" ]; then
@@ -165,7 +172,7 @@ echo "shard 1 rerun; the merge holds all $runs runs ($(($(date +%s) - started)) 
 
 # A flight campaign: seeds 1 and 2 in two array tasks, merged by bench_flight --merge into one table.
 out=$(cd "$tmp/run" && bash "$scripts/slurm_benchmark.sh" --submit 2 --flight --bin "$bin" -- --first-seed 1 \
-  --worlds 2 --conditions nominal --csv flights.shard-{K}-of-{N}.csv) || fail "slurm_benchmark.sh --flight"
+  --worlds 2 --conditions nominal --csv 'flights.shard-{K}-of-{N}.csv') || fail "slurm_benchmark.sh --flight"
 read -r job merge <<<"$(tail -1 <<<"$out")"
 wait_done "$job"
 wait_done "$merge"
