@@ -88,9 +88,10 @@ run_tiny() { # BIN_DIR SHARE_DIR: shards 0/2 and 1/2, merged
 }
 run_tiny "$root/bin" "$root/share/ompl_mav"
 # The extracted Slurm driver finds its helpers and the extracted merge script.
-dry=$(bash "$root/share/ompl_mav/slurm_benchmark.sh" --submit 2 --bin "$root/bin" --dry-run "$tmp/run/tiny.cfg") ||
+share=$root/share/ompl_mav
+dry=$(bash "$share/slurm_benchmark.sh" --submit 2 --bin "$root/bin" --dry-run "$tmp/run/tiny.cfg") ||
   fail "the extracted slurm_benchmark.sh --dry-run: $dry"
-[[ "$dry" == *"$root/share/ompl_mav/merge_benchmark.py"* ]] || fail "the extracted driver's merge: $dry"
+[[ "$dry" == *"$share/merge_benchmark.py"* ]] || fail "the extracted driver's merge: $dry"
 echo "extracted mav_benchmark: shards 0/2 and 1/2, 4 runs merged into $(basename "$db")"
 
 # find_package(ompl_mav VERSION) against the extracted config: 0.x (same minor) found, 99 refused.
