@@ -155,13 +155,16 @@ public:
     void append(const MavBenchmark& other, unsigned runCount)
     {
         if (exp_.planners.empty())
-        {
             exp_ = other.exp_;
-        }
         else
         {
             exp_.planners.insert(exp_.planners.end(), other.exp_.planners.begin(), other.exp_.planners.end());
             exp_.totalDuration += other.exp_.totalDuration;
+            // OMPL's setup text ends with the benchmarked planners' properties: add the other's.
+            const std::string heading = "Properties of benchmarked planners:\n";
+            const std::size_t at = other.exp_.setupInfo.find(heading);
+            if (at != std::string::npos)
+                exp_.setupInfo += other.exp_.setupInfo.substr(at + heading.size());
         }
         exp_.runCount = runCount;
     }
@@ -829,11 +832,13 @@ void Experiment::runPlanner(const std::vector<BenchmarkUnit>& units, MavBenchmar
 {
     const BenchmarkUnit& first = units.front();
     benchmark.addPlanner(makeConfigPlanner(config_, first.planner, si_, world_, first.plannerName));
-    std::size_t next = 0;
+    // The benchmark's run counter (set before either event) picks the unit, also after a failed run.
+    const auto current = [&]() -> const BenchmarkUnit&
+    { return units.at(std::min<std::size_t>(benchmark.getStatus().activeRun, units.size() - 1)); };
     benchmark.setPreRunEvent(
         [&](const ob::PlannerPtr&)
         {
-            const BenchmarkUnit& unit = units.at(std::min(next, units.size() - 1));
+            const BenchmarkUnit& unit = current();
             // A new instance after the seed: its own RNG and its samplers draw their seeds from it.
             seedRun(unit.seed);
             ob::PlannerPtr planner = makeConfigPlanner(config_, unit.planner, si_, world_, unit.plannerName);
@@ -846,7 +851,7 @@ void Experiment::runPlanner(const std::vector<BenchmarkUnit>& units, MavBenchmar
     benchmark.setPostRunEvent(
         [&](const ob::PlannerPtr& planner, ot::Benchmark::RunProperties& run)
         {
-            const BenchmarkUnit& unit = units.at(std::min(next++, units.size() - 1));
+            const BenchmarkUnit& unit = current();
             run["run index INTEGER"] = std::to_string(unit.run);
             run["run seed INTEGER"] = std::to_string(unit.seed);
             postRun(planner, run);
@@ -915,10 +920,11 @@ void prepareOutput(const std::string& output, const std::vector<std::string>& lo
     boost::filesystem::remove(probe, error);
 }
 
-/** Writes `text` to `path` whole (a temporary name, then a rename). */
-void writeWhole(const std::string& path, const std::string& text)
+/** Writes `text` to `path` whole (a temporary name, then a rename); `tag` tells writers apart that may
+ *  share the directory from several machines. */
+void writeWhole(const std::string& path, const std::string& text, const std::string& tag)
 {
-    const std::string temporary = path + ".tmp-" + std::to_string(getpid());
+    const std::string temporary = path + ".tmp-" + tag + "-" + std::to_string(getpid());
     {
         std::ofstream out(temporary);
         if (!out || !(out << text) || !out.flush())
@@ -971,7 +977,7 @@ BenchmarkResult runBenchmark(const BenchmarkConfig& file, const BenchmarkOptions
     writeWhole((boost::filesystem::path(output) /
                 (sanitise(file.name) + ".shards-of-" + std::to_string(shard.count) + ".tsv"))
                    .string(),
-               shardPlanText(all));
+               shardPlanText(all), std::to_string(shard.index));
 
     BenchmarkResult result;
     std::size_t toRun = 0;
