@@ -18,6 +18,22 @@ if(OMPL_MAV_ASAN AND OMPL_MAV_TSAN)
   message(FATAL_ERROR "OMPL_MAV_ASAN and OMPL_MAV_TSAN cannot be combined")
 endif()
 
+# The Python module (python/, docs/python.md), built for the interpreter that has Debian's NumPy:
+# /usr/bin/python3 unless -DPython3_EXECUTABLE=... names another. On by default when pybind11 and NumPy
+# are found for it; off under the sanitizers (an instrumented module cannot load into the interpreter).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter of the tests, the docs check and the module")
+endif()
+set(OMPL_MAV_PYTHON_DEFAULT OFF)
+if(NOT OMPL_MAV_ASAN AND NOT OMPL_MAV_TSAN)
+  find_package(Python3 COMPONENTS Interpreter Development.Module NumPy QUIET)
+  find_package(pybind11 CONFIG QUIET)
+  if(Python3_Development.Module_FOUND AND Python3_NumPy_FOUND AND pybind11_FOUND)
+    set(OMPL_MAV_PYTHON_DEFAULT ON)
+  endif()
+endif()
+option(OMPL_MAV_PYTHON "Build the Python module ompl_mav (pybind11)" ${OMPL_MAV_PYTHON_DEFAULT})
+
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(ompl_mavDependencies)
 include(ompl_mavWarnings)
@@ -56,6 +72,9 @@ endif()
 if(OMPL_MAV_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(OMPL_MAV_PYTHON)
+  add_subdirectory(python)
 endif()
 
 # The API reference from the header comments (not part of `all`): cmake --build build --target doc

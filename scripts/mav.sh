@@ -18,7 +18,8 @@ esac
 packages=(cmake make g++ pkg-config libompl-dev libfcl-dev libccd-dev liboctomap-dev libdynamicedt3d-dev
           libeigen3-dev libboost-dev libboost-program-options-dev libboost-serialization-dev
           libboost-filesystem-dev libboost-system-dev libgtest-dev libgmock-dev libbenchmark-dev
-          ompl-demos python3-matplotlib sqlite3 doxygen)
+          ompl-demos python3-matplotlib sqlite3 doxygen
+          python3-dev python3-numpy python3-pytest pybind11-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
