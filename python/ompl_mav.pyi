@@ -141,5 +141,6 @@ def fly(
     radius: float = 0.3,
     seed: Optional[int] = None,
     faults: Dict[str, float] = ...,
+    verbose: bool = False,
 ) -> Tuple[Dict[str, Any], Dict[str, Any]]: ...
 def benchmark(problem_file: str, progress: bool = False) -> List[str]: ...

@@ -90,11 +90,13 @@ accelerations (N, 3).)";
 constexpr const char* fly =
     R"(fly(world, start=None, goal=None, *, v_max=1.5, a_max=2.0, horizon=6.0, plan_time=0.03,
     smooth_time=0.03, instances=2, max_time=120.0, map_resolution=0.2, clock="thread_cpu",
-    radius=0.3, seed=None, faults={}) -> (summary, samples)
+    radius=0.3, seed=None, faults={}, verbose=False) -> (summary, samples)
 
 The closed-loop flight (FlightSimulation, as mav_fly): a depth camera builds an OctoMap that the
 receding-horizon Replanner plans in. `faults` may set dropout_length and dropout_period (s, together),
-odometry_noise (m) and odometry_velocity_noise (m/s). `seed` defaults to the world's. Returns the JSON
+odometry_noise (m) and odometry_velocity_noise (m/s). `seed` defaults to the world's. OMPL's messages
+are silenced during the flight unless `verbose`. With clock="thread_cpu" the planning budgets and
+latency are each thread's CPU time, so the flight does not depend on other load. Returns the JSON
 summary as a dict (reached, collisions, min_clearance, flight_time, ...) and the recorded samples as a
 dict of arrays: t, position, velocity, yaw, desired, clearance, desired_clearance, map_clearance
 and state (list of str).)";

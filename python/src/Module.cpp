@@ -309,7 +309,7 @@ py::tuple flyBinding(const std::shared_ptr<WorldHandle>& world, const py::object
                      const py::object& goal, double vMax, double aMax, double horizon, double planTime,
                      double smoothTime, unsigned instances, double maxTime, double mapResolution,
                      const std::string& clock, double radius, const std::optional<std::uint64_t>& seed,
-                     const py::dict& faults)
+                     const py::dict& faults, bool verbose)
 {
     FlightSettings s = demoFlightSettings();
     s.start = start.is_none() ? world->world().start : point(start, "start");
@@ -502,7 +502,7 @@ void bindFlight(py::module_& m)
     m.def("fly", &flyBinding, "world"_a, "start"_a = py::none(), "goal"_a = py::none(), py::kw_only(),
           "v_max"_a = 1.5, "a_max"_a = 2.0, "horizon"_a = 6.0, "plan_time"_a = 0.03, "smooth_time"_a = 0.03,
           "instances"_a = 2, "max_time"_a = 120.0, "map_resolution"_a = 0.2, "clock"_a = "thread_cpu",
-          "radius"_a = 0.3, "seed"_a = py::none(), "faults"_a = py::dict(), doc::fly);
+          "radius"_a = 0.3, "seed"_a = py::none(), "faults"_a = py::dict(), "verbose"_a = false, doc::fly);
     m.def("benchmark", &benchmarkBinding, "problem_file"_a, "progress"_a = false, doc::benchmark);
 }
 } // namespace
