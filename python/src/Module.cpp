@@ -329,6 +329,13 @@ py::tuple flyBinding(const std::shared_ptr<WorldHandle>& world, const py::object
     applyFaults(faults, s.faults);
     const std::uint64_t flightSeed = seed.value_or(world->seed());
     s.seed = static_cast<std::uint32_t>(flightSeed);
+    // As mav_fly: the planners' per-cycle warnings only with verbose (OMPL's log level is global).
+    struct RestoreLogLevel
+    {
+        ompl::msg::LogLevel level = ompl::msg::getLogLevel();
+        ~RestoreLogLevel() { ompl::msg::setLogLevel(level); }
+    } restore;
+    ompl::msg::setLogLevel(verbose ? ompl::msg::LOG_INFO : ompl::msg::LOG_NONE);
     const FlightRun run =
         interruptible([&](const std::atomic<bool>& cancel) { return fly(*world, s, flightSeed, cancel); });
     const py::object summary = py::module_::import("json").attr("loads")(run.summaryJson);
@@ -368,6 +375,35 @@ void translateExceptions()
         });
 }
 
+/** The world's boxes as an (N, 2, 3) array of (min, max) corners (m). */
+py::array_t<double> boxesOf(const WorldHandle& w)
+{
+    const auto& boxes = w.world().boxes;
+    py::array_t<double> out({static_cast<py::ssize_t>(boxes.size()), py::ssize_t{2}, py::ssize_t{3}});
+    for (std::size_t i = 0; i < boxes.size(); ++i)
+        for (py::ssize_t k = 0; k < 3; ++k)
+        {
+            out.mutable_at(static_cast<py::ssize_t>(i), 0, k) = boxes[i].min[k];
+            out.mutable_at(static_cast<py::ssize_t>(i), 1, k) = boxes[i].max[k];
+        }
+    return out;
+}
+
+/** The world's cylinders as an (N, 5) array: centre x, y, radius, z min, z max (m). */
+py::array_t<double> cylindersOf(const WorldHandle& w)
+{
+    const auto& cylinders = w.world().cylinders;
+    py::array_t<double> out({static_cast<py::ssize_t>(cylinders.size()), py::ssize_t{5}});
+    for (std::size_t i = 0; i < cylinders.size(); ++i)
+    {
+        const Cylinder& c = cylinders[i];
+        const double row[5] = {c.centre.x(), c.centre.y(), c.radius, c.zMin, c.zMax};
+        for (py::ssize_t k = 0; k < 5; ++k)
+            out.mutable_at(static_cast<py::ssize_t>(i), k) = row[k];
+    }
+    return out;
+}
+
 py::tuple boundsOf(const WorldHandle& w)
 {
     return py::make_tuple(Eigen::Vector3d(w.world().lower), Eigen::Vector3d(w.world().upper));
@@ -405,6 +441,11 @@ void bindWorld(py::module_& m)
             "goal", [](const WorldHandle& w) { return Eigen::Vector3d(w.world().goal); },
             [](WorldHandle& w, const py::object& p) { w.setGoal(point(p, "goal")); },
             "Default goal (m), array (3,); NaN for a loaded map until set.")
+        .def_property_readonly("boxes", &boxesOf,
+                               "The true box obstacles, (N, 2, 3): min and max corners (m); empty for a map.")
+        .def_property_readonly(
+            "cylinders", &cylindersOf,
+            "The true pillars, (N, 5): centre x, y, radius, z min, z max (m); empty for a map.")
         .def("occupied_voxels", &WorldHandle::occupiedVoxels, doc::occupied)
         .def("__repr__", [](const WorldHandle& w)
              { return "<ompl_mav.World '" + w.world().name + "' seed " + std::to_string(w.seed()) + ">"; });
