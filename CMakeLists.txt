@@ -73,8 +73,10 @@ if(OMPL_MAV_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-if(OMPL_MAV_PYTHON)
+if(OMPL_MAV_PYTHON AND NOT OMPL_MAV_SANITIZER_FLAGS)
   add_subdirectory(python)
+elseif(OMPL_MAV_PYTHON)
+  message(STATUS "ompl_mav: the Python module is not built under the sanitizers")
 endif()
 
 # The API reference from the header comments (not part of `all`): cmake --build build --target doc
