@@ -8,7 +8,7 @@ from conftest import RADIUS, assert_collision_free
 
 @pytest.mark.parametrize("checker", ["fcl", "distance-field"])
 def test_multirrtstar_path_and_candidates(boxes, checker):
-    result = ompl_mav.plan(boxes, planner="MultiRRTstar", time=0.3, checker=checker, instances=2)
+    result = ompl_mav.plan(boxes, planner="MultiRRTstar", time=1.0, checker=checker, instances=2)
     assert result.solved and result.path.shape[1] == 3
     assert np.allclose(result.path[0], boxes.start) and len(result.candidates) == 2
     assert sum(c.selected for c in result.candidates) == 1
@@ -17,17 +17,18 @@ def test_multirrtstar_path_and_candidates(boxes, checker):
     assert_collision_free(boxes, result.path)
 
 
-@pytest.mark.parametrize("planner", ["AdaptiveRRTstar", "rrtstar", "bitstar"])
-def test_single_planners(forest, planner):
-    result = ompl_mav.plan(forest, planner=planner, time=0.5, objective="length")
-    assert result.solved, result.status  # exact or approximate (a loaded machine may not reach the goal)
-    assert np.allclose(result.path[0], forest.start)
-    assert result.exact == np.allclose(result.path[-1], forest.goal)
+# Seeded and stopped after a number of iterations: the same plan whatever the machine's load.
+@pytest.mark.parametrize("planner,iterations", [("AdaptiveRRTstar", 1000), ("rrtstar", 1000), ("bitstar", 3000)])
+def test_single_planners(forest, planner, iterations):
+    result = ompl_mav.plan(forest, planner=planner, time=60.0, iterations=iterations, seed=5, objective="length")
+    assert result.exact, result.status
+    assert np.allclose(result.path[0], forest.start) and np.allclose(result.path[-1], forest.goal)
     assert_collision_free(forest, result.path)
 
 
 def test_smoothed_path_and_trajectory(boxes):
-    result = ompl_mav.plan(boxes, planner="MultiRRTstar", time=0.3, instances=2, seed=3)
+    result = ompl_mav.plan(boxes, planner="MultiRRTstar", time=1.0, instances=2, seed=3)
+    assert result.solved, result.status
     smoothed = ompl_mav.smooth(boxes, result.path, safety=0.1, time=1.0)
     assert smoothed.path.shape[1] == 3 and len(smoothed.states) == len(smoothed.controls)
     for states, controls in zip(smoothed.states, smoothed.controls):

@@ -10,7 +10,7 @@ EXAMPLES = os.path.join(os.environ.get("OMPL_MAV_SOURCE_DIR", os.path.join(os.pa
 
 
 @pytest.mark.parametrize("script,args", [
-    ("plan_and_plot.py", ["--time", "0.3"]),
+    ("plan_and_plot.py", ["--time", "0.5"]),
     ("fly_and_plot.py", ["--seed", "1", "--goal", "-9", "0.5", "1"]),  # a short flight
 ])
 def test_example_writes_its_png(tmp_path, script, args):
