@@ -3,6 +3,7 @@
 #include <ompl_mav/collision/SpaceSetup.h>
 #include <ompl_mav/environment/WorldGenerators.h>
 #include <ompl_mav/planners/AdaptiveRRTstar.h>
+#include <ompl_mav/planners/DeclaredRange.h>
 #include <ompl_mav/planners/GridAStar.h>
 #include <ompl_mav/planners/MultiRRTstar.h>
 #include <ompl_mav/planners/ParallelPlan.h>
@@ -18,6 +19,7 @@
 #include <algorithm>
 #include <functional>
 #include <map>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -129,4 +131,108 @@ TEST(PlannerRegistry, SetParametersSetsRenamesAndNamesTheLineOfAnError)
                          std::invalid_argument, "p.cfg:6: key 'lattice_order': value '0' rejected");
     EXPECT_THROW_MESSAGE(PlannerRegistry::setParameters(*planner, {{"name", "", "p.cfg", 7}}),
                          std::invalid_argument, "p.cfg:7: key 'name': empty planner name");
+}
+
+namespace
+{
+
+std::string number(double x)
+{
+    std::ostringstream out;
+    out.precision(17);
+    out << x;
+    return out.str();
+}
+
+} // namespace
+
+// Every numeric parameter the project's planners declare: both ends of the declared range are accepted,
+// values just outside it (and one unit outside, which an unsigned parameter parses), NaN, infinities, 1e308
+// and text are refused, through setParameters (a problem file's path: std::invalid_argument) and through
+// setParam (false or an exception, the value unchanged); "0,1" flags refuse "2", "-1" and "maybe".
+TEST(PlannerRegistry, EveryDeclaredParameterHonoursItsDeclaredRange)
+{
+    auto si = space();
+    unsigned numeric = 0;
+    for (const char* name : {"adaptiverrtstar", "multirrtstar", "parallelplan", "astar"})
+    {
+        const ob::PlannerPtr planner = PlannerRegistry::defaults().allocate(name, si);
+        // setParameters refuses `value`; setParam too (false or an exception, the value unchanged) unless
+        // `lax`: OMPL's parsing of an unsigned reads "64.5" and "1e308" as 64 and 1.
+        const auto refused = [&](const std::string& key, const std::string& value, bool lax)
+        {
+            const std::string before = planner->params().getParams().at(key)->getValue();
+            EXPECT_THROW(PlannerRegistry::setParameters(*planner, {{key, value, "f.cfg", 7}}),
+                         std::invalid_argument)
+                << name << "." << key << " = " << value;
+            EXPECT_EQ(planner->params().getParams().at(key)->getValue(), before) << name << "." << key;
+            if (lax)
+                return;
+            bool accepted = false;
+            try
+            {
+                accepted = planner->params().setParam(key, value);
+            }
+            catch (const std::exception&)
+            {
+            }
+            EXPECT_FALSE(accepted) << name << "." << key << " = " << value;
+            EXPECT_EQ(planner->params().getParams().at(key)->getValue(), before) << name << "." << key;
+        };
+        for (const auto& [key, param] : planner->params().getParams())
+        {
+            const std::string where = std::string(name) + "." + key;
+            const std::string suggestion = param->getRangeSuggestion();
+            if (suggestion == "0,1")
+            {
+                // OMPL's parsing of a flag reads any text but "0" and "false" as true.
+                for (const char* bad : {"2", "-1", "maybe"})
+                    refused(key, bad, true);
+                continue;
+            }
+            const auto range = ompl_mav::parseDeclaredRange(suggestion);
+            if (!range)
+                continue;
+            ++numeric;
+            const bool integral = suggestion.find('.') == std::string::npos;
+            const double d = std::max(1e-6 * (range->hi - range->lo), 1e-9);
+            for (const double bad : {range->lo - d, range->hi + d})
+                refused(key, number(bad), integral);
+            for (const double bad : {range->lo - 1.0, range->hi + 1.0})
+                refused(key, number(bad), false);
+            for (const char* bad : {"nan", "inf", "-inf", "abc"})
+                refused(key, bad, false);
+            refused(key, "1e308", integral);
+            EXPECT_NO_THROW(PlannerRegistry::setParameters(*planner, {{key, number(range->hi), "", 0}}))
+                << where << " = hi";
+            EXPECT_NO_THROW(PlannerRegistry::setParameters(*planner, {{key, number(range->lo), "", 0}}))
+                << where << " = lo";
+        }
+    }
+    EXPECT_GE(numeric, 20u);
+}
+
+TEST(PlannerRegistry, DirectSettersThrowOutsideTheDeclaredRange)
+{
+    auto si = space();
+    ompl_mav::AdaptiveRRTstar adaptive(si);
+    EXPECT_THROW(adaptive.setGoalBias(2.0), std::invalid_argument);
+    EXPECT_THROW(adaptive.setRange(-1.0), std::invalid_argument);
+    EXPECT_THROW(adaptive.setLatticeOrder(65), std::invalid_argument);
+    ompl_mav::MultiRRTstar multi(si, 2);
+    EXPECT_THROW(multi.setInstanceCount(static_cast<unsigned>(-1)), std::invalid_argument);
+    EXPECT_THROW(multi.setFirstSolutions(65), std::invalid_argument);
+    EXPECT_EQ(multi.getInstanceCount(), 2u);
+    EXPECT_FALSE(multi.params().setParam("n", "-1"));
+    EXPECT_FALSE(multi.params().setParam("goal_bias", "2"));
+    for (const char* bad : {"n = 1.5", "use_lattice = maybe", "n = -1", "goal_bias = 2", "range = -1"})
+    {
+        const std::string text = bad;
+        const auto eq = text.find(" = ");
+        EXPECT_THROW(
+            PlannerRegistry::setParameters(multi, {{text.substr(0, eq), text.substr(eq + 3), "p.cfg", 3}}),
+            std::invalid_argument)
+            << bad;
+    }
+    EXPECT_EQ(multi.getInstanceCount(), 2u);
 }

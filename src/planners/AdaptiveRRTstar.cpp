@@ -1,5 +1,6 @@
 #include <ompl_mav/planners/AdaptiveRRTstar.h>
 #include <ompl_mav/planners/ClearanceObjective.h>
+#include <ompl_mav/planners/DeclaredRange.h>
 
 #include <ompl_mav/sampling/GuidePath.h>
 
@@ -146,8 +147,27 @@ AdaptiveRRTstar::~AdaptiveRRTstar()
         si_->freeState(lvstate_);
 }
 
+void AdaptiveRRTstar::setRange(double range)
+{
+    requireDeclaredRange(*this, "range", range);
+    range_ = range;
+}
+
+void AdaptiveRRTstar::setGoalBias(double bias)
+{
+    requireDeclaredRange(*this, "goal_bias", bias);
+    goalBias_ = bias;
+}
+
+void AdaptiveRRTstar::setGuideStallIterations(unsigned iterations)
+{
+    requireDeclaredRange(*this, "guide_stall_iterations", iterations);
+    guideStallIterations_ = iterations;
+}
+
 void AdaptiveRRTstar::setRewireFactor(double factor)
 {
+    requireDeclaredRange(*this, "rewire_factor", factor);
     if (!(factor > 0.0))
         throw std::invalid_argument(getName() + ": rewire_factor must be positive, got " +
                                     std::to_string(factor));
@@ -156,6 +176,7 @@ void AdaptiveRRTstar::setRewireFactor(double factor)
 
 void AdaptiveRRTstar::setHorizon(double horizon)
 {
+    requireDeclaredRange(*this, "horizon", horizon);
     if (!(horizon >= 0.0))
         throw std::invalid_argument(getName() + ": horizon must be >= 0 (0 = off), got " +
                                     std::to_string(horizon));
@@ -165,6 +186,7 @@ void AdaptiveRRTstar::setHorizon(double horizon)
 
 void AdaptiveRRTstar::setPreSolutionRangeFactor(double factor)
 {
+    requireDeclaredRange(*this, "pre_solution_range_factor", factor);
     if (!(factor >= 1.0) || !std::isfinite(factor))
         throw std::invalid_argument(getName() + ": pre_solution_range_factor must be >= 1 and finite, got " +
                                     std::to_string(factor));
@@ -173,6 +195,7 @@ void AdaptiveRRTstar::setPreSolutionRangeFactor(double factor)
 
 void AdaptiveRRTstar::setHorizonTieTolerance(double tolerance)
 {
+    requireDeclaredRange(*this, "horizon_tie_tolerance", tolerance);
     if (!(tolerance >= 0.0) || !std::isfinite(tolerance))
         throw std::invalid_argument(getName() + ": horizon_tie_tolerance must be >= 0 and finite, got " +
                                     std::to_string(tolerance));
@@ -181,6 +204,7 @@ void AdaptiveRRTstar::setHorizonTieTolerance(double tolerance)
 
 void AdaptiveRRTstar::setMinRadius(double radius)
 {
+    requireDeclaredRange(*this, "min_radius", radius);
     if (!(radius > 0.0) || !std::isfinite(radius))
         throw std::invalid_argument(getName() + ": min_radius must be positive and finite, got " +
                                     std::to_string(radius));
@@ -190,6 +214,7 @@ void AdaptiveRRTstar::setMinRadius(double radius)
 
 void AdaptiveRRTstar::setLatticeOrder(unsigned order)
 {
+    requireDeclaredRange(*this, "lattice_order", order);
     if (order == 0)
         throw std::invalid_argument(getName() + ": lattice_order must be at least 1");
     order_ = order;
@@ -204,6 +229,7 @@ void AdaptiveRRTstar::setUseLattice(bool use)
 
 void AdaptiveRRTstar::setBandRejection(double probability)
 {
+    requireDeclaredRange(*this, "band_rejection", probability);
     if (!(probability >= 0.0 && probability <= 1.0))
         throw std::invalid_argument("AdaptiveRRTstar: band_rejection must be in [0, 1], got " +
                                     std::to_string(probability));
@@ -212,6 +238,7 @@ void AdaptiveRRTstar::setBandRejection(double probability)
 
 void AdaptiveRRTstar::setNeighbourRadiusFactor(double factor)
 {
+    requireDeclaredRange(*this, "neighbour_radius_factor", factor);
     if (!(factor >= 0.0) || !std::isfinite(factor))
         throw std::invalid_argument("AdaptiveRRTstar: neighbour_radius_factor must be finite and >= 0, got " +
                                     std::to_string(factor));
@@ -220,6 +247,7 @@ void AdaptiveRRTstar::setNeighbourRadiusFactor(double factor)
 
 void AdaptiveRRTstar::setGuideResolution(double resolution)
 {
+    requireDeclaredRange(*this, "guide_resolution", resolution);
     if (!(resolution > 0.0) || !std::isfinite(resolution))
         throw std::invalid_argument(getName() + ": guide_resolution must be positive and finite, got " +
                                     std::to_string(resolution));
@@ -228,6 +256,7 @@ void AdaptiveRRTstar::setGuideResolution(double resolution)
 
 void AdaptiveRRTstar::setGuideRadius(double radius)
 {
+    requireDeclaredRange(*this, "guide_radius", radius);
     if (!(radius > 0.0) || !std::isfinite(radius))
         throw std::invalid_argument(getName() + ": guide_radius must be positive and finite, got " +
                                     std::to_string(radius));
@@ -413,6 +442,7 @@ double AdaptiveRRTstar::neighbourRadius() const
 
 void AdaptiveRRTstar::setFallbackThreshold(unsigned threshold)
 {
+    requireDeclaredRange(*this, "fallback_threshold", threshold);
     fallbackThreshold_ = threshold;
     if (adaptive_)
         adaptive_->setFallbackThreshold(threshold);

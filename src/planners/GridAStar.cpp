@@ -1,4 +1,5 @@
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
+#include <ompl_mav/planners/DeclaredRange.h>
 #include <ompl_mav/planners/GridAStar.h>
 
 #include <ompl/base/PlannerData.h>
@@ -488,6 +489,7 @@ GridAStar::~GridAStar() = default;
 
 void GridAStar::setResolution(double resolution)
 {
+    requireDeclaredRange(*this, "resolution", resolution);
     if (!(resolution >= 0.0) || !std::isfinite(resolution))
         throw std::invalid_argument("GridAStar: resolution must be finite and >= 0 (0 = the map's), got " +
                                     std::to_string(resolution));

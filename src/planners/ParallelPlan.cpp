@@ -1,3 +1,4 @@
+#include <ompl_mav/planners/DeclaredRange.h>
 #include <ompl_mav/planners/ParallelPlan.h>
 
 #include <ompl_mav/planners/AdaptiveRRTstar.h>
@@ -111,6 +112,7 @@ ParallelPlan::~ParallelPlan()
 
 void ParallelPlan::setInstanceCount(unsigned n)
 {
+    requireDeclaredRange(*this, "n", n);
     if (n == 0)
         throw std::invalid_argument("ParallelPlan: the number of instances n must be at least 1, got 0");
     if (n == n_)
@@ -123,8 +125,15 @@ void ParallelPlan::setInstanceCount(unsigned n)
     setup_ = false;
 }
 
+void ParallelPlan::setFirstSolutions(unsigned k)
+{
+    requireDeclaredRange(*this, "first", k);
+    firstK_ = k;
+}
+
 void ParallelPlan::setSafetyClearance(double metres)
 {
+    requireDeclaredRange(*this, "safety_clearance", metres);
     if (!std::isfinite(metres) || metres < 0.0)
         throw std::invalid_argument("ParallelPlan: safety_clearance must be a finite distance >= 0 m, got " +
                                     ompl::toString(metres));
@@ -133,6 +142,7 @@ void ParallelPlan::setSafetyClearance(double metres)
 
 void ParallelPlan::setClearanceStep(double metres)
 {
+    requireDeclaredRange(*this, "clearance_step", metres);
     if (!std::isfinite(metres) || metres <= 0.0 || metres > 0.05)
         throw std::invalid_argument("ParallelPlan: clearance_step must be in (0, 0.05] m, got " +
                                     ompl::toString(metres));

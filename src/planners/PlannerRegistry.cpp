@@ -1,4 +1,5 @@
 #include <ompl_mav/planners/AdaptiveRRTstar.h>
+#include <ompl_mav/planners/DeclaredRange.h>
 #include <ompl_mav/planners/GridAStar.h>
 #include <ompl_mav/planners/MultiRRTstar.h>
 #include <ompl_mav/planners/ParallelPlan.h>
@@ -9,7 +10,12 @@
 #include <ompl/geometric/planners/rrt/InformedRRTstar.h>
 #include <ompl/geometric/planners/rrt/RRTstar.h>
 
+#include <ompl_mav/util/Arguments.h>
+
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <iterator>
 #include <memory>
 #include <stdexcept>
 
@@ -93,6 +99,32 @@ std::string joined(const std::vector<std::string>& names)
     return out;
 }
 
+/** Why `value` is not a value of a parameter declared with range `suggestion`, or empty: OMPL's own parsing
+ *  reads "maybe" as a flag and "1.5" or "-1" as an unsigned integer, so the text is checked first. */
+std::string textProblem(const std::string& suggestion, const std::string& value)
+{
+    if (suggestion == "0,1")
+    {
+        static const char* const words[] = {"0", "1", "true", "false"};
+        return std::find(std::begin(words), std::end(words), value) != std::end(words)
+                   ? std::string()
+                   : "expected 0, 1, true or false";
+    }
+    const std::optional<DeclaredRange> range = parseDeclaredRange(suggestion);
+    if (!range)
+        return {};
+    char* stop = nullptr;
+    const double x = std::strtod(value.c_str(), &stop);
+    if (value.empty() || stop != value.c_str() + value.size() || !std::isfinite(x))
+        return "expected a finite number";
+    const bool integral = suggestion.find('.') == std::string::npos;
+    if (integral && (value.find_first_not_of("0123456789") != std::string::npos))
+        return "expected a whole number";
+    if (x < range->lo || x > range->hi)
+        return "outside the declared range [" + args::text(range->lo) + ", " + args::text(range->hi) + "]";
+    return {};
+}
+
 } // namespace
 
 const PlannerRegistry& PlannerRegistry::defaults()
@@ -161,6 +193,11 @@ void PlannerRegistry::setParameters(ob::Planner& planner, const std::vector<Plan
                                         " has no parameter '" + p.key +
                                         "' (it declares: " + joined(declared) + ", and 'name')");
         }
+        const std::string problem =
+            textProblem(planner.params().getParams().at(p.key)->getRangeSuggestion(), p.value);
+        if (!problem.empty())
+            throw std::invalid_argument(where + "key '" + p.key + "': value '" + p.value + "' rejected by " +
+                                        planner.getName() + ": " + problem);
         bool accepted = false;
         try
         {

@@ -54,8 +54,9 @@ class ClearanceObjective;
  *
  * Sampling: 5 % of the samples are uniform over the bounds even with the lattice, so that a path leaving
  * the ellipsoid through free space is still found (the sampler's fallback after consecutive invalid
- * picks only covers a blocked ellipsoid); setters throw std::invalid_argument for out-of-range values,
- * which params().setParam reports as false.
+ * picks only covers a blocked ellipsoid); every setter of a declared parameter throws std::invalid_argument
+ * for a value outside the parameter's declared range (requireDeclaredRange), which params().setParam
+ * reports as false.
  *
  * Planning horizon (`horizon`, m; 0 = off): when the goal is farther from the start than the horizon,
  * the tree is kept within the horizon ball, the lattice and the goal bias aim at the horizon point towards
@@ -110,7 +111,7 @@ public:
     void getPlannerData(ompl::base::PlannerData& data) const override;
 
     /** Longest extension (state-space distance, m in R^3). 0 before setup() picks the default. */
-    void setRange(double range) { range_ = range; }
+    void setRange(double range);
     double getRange() const { return range_; }
     /** Longest extension before the first solution, as a multiple of `range` (>= 1; default 4). With a
      *  factor above 1, a blocked extension before the first solution keeps its free part (see the class
@@ -128,7 +129,7 @@ public:
     void setNeighbourRadiusFactor(double factor);
     double getNeighbourRadiusFactor() const { return neighbourRadiusFactor_; }
     /** Probability of sampling the goal (or, with a horizon, the horizon point). */
-    void setGoalBias(double bias) { goalBias_ = bias; }
+    void setGoalBias(double bias);
     double getGoalBias() const { return goalBias_; }
     /** Multiplier of the k-nearest constant (see the class comment); >= 1 keeps asymptotic optimality. */
     void setRewireFactor(double factor);
@@ -167,7 +168,7 @@ public:
     double getGuideRadius() const { return guideRadius_; }
     /** Iterations without approaching the goal by range/4 before the guide is built (default 1024; 0 = at
      *  the first iteration). */
-    void setGuideStallIterations(unsigned iterations) { guideStallIterations_ = iterations; }
+    void setGuideStallIterations(unsigned iterations);
     unsigned getGuideStallIterations() const { return guideStallIterations_; }
     /** The guide's waypoints (m; start, grid path, goal; empty when no guide was built since clear()). */
     const std::vector<Eigen::Vector3d>& guidePath() const { return guidePath_; }

@@ -109,7 +109,7 @@ public:
     double getClearanceStep() const { return clearanceStep_; }
     /** Stop all instances once k of them have an exact solution; 0 (default) = run to the caller's
      *  termination condition. Parameter `first`. */
-    void setFirstSolutions(unsigned k) { firstK_ = k; }
+    void setFirstSolutions(unsigned k);
     unsigned getFirstSolutions() const { return firstK_; }
 
     /** Cooperating instances (as in OMPL's CForest), parameter `share_cost_bound`, default true: every

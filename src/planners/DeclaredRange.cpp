@@ -1,0 +1,41 @@
+#include <ompl_mav/planners/DeclaredRange.h>
+#include <ompl_mav/util/Arguments.h>
+
+#include <cstdlib>
+#include <vector>
+
+namespace ompl_mav
+{
+
+std::optional<DeclaredRange> parseDeclaredRange(const std::string& suggestion)
+{
+    std::vector<double> parts;
+    std::size_t begin = 0;
+    while (begin <= suggestion.size())
+    {
+        const std::size_t end = std::min(suggestion.find(':', begin), suggestion.size());
+        const std::string part = suggestion.substr(begin, end - begin);
+        char* stop = nullptr;
+        const double x = std::strtod(part.c_str(), &stop);
+        if (part.empty() || stop != part.c_str() + part.size())
+            return std::nullopt;
+        parts.push_back(x);
+        begin = end + 1;
+    }
+    if (parts.size() != 2 && parts.size() != 3)
+        return std::nullopt;
+    return DeclaredRange{parts.front(), parts.back()};
+}
+
+void requireDeclaredRange(const ompl::base::Planner& planner, const std::string& name, double value)
+{
+    const auto& declared = planner.params().getParams();
+    const auto it = declared.find(name);
+    if (it == declared.end())
+        return;
+    const std::optional<DeclaredRange> range = parseDeclaredRange(it->second->getRangeSuggestion());
+    if (range)
+        args::requireInRange(planner.getName(), name, value, range->lo, range->hi);
+}
+
+} // namespace ompl_mav
