@@ -6,6 +6,8 @@
 #include <cmath>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace
 {
@@ -167,18 +169,18 @@ TEST(BenchmarkConfig, MalformedValues)
     expectError(head + "start.x = \n", 3, "problem.start.x", "expected a real number");
     expectError(head + "seed = -4\n", 3, "problem.seed", "non-negative");
     expectError(head + "seed = x\n", 3, "problem.seed", "malformed value 'x'");
-    expectError(head + "worlds = 0\n", 3, "problem.worlds", "[1, 1000000]");
+    expectError(head + "worlds = 0\n", 3, "problem.worlds", "[1, 100000]");
     expectError(head + "worlds = 2.5\n", 3, "problem.worlds", "expected a positive integer");
-    expectError(head + "robot_radius = -0.3\n", 3, "problem.robot_radius", "must be positive");
-    expectError(head + "resolution = 0\n", 3, "problem.resolution", "must be positive");
+    expectError(head + "robot_radius = -0.3\n", 3, "problem.robot_radius", "must be in (0, 2]");
+    expectError(head + "resolution = 0\n", 3, "problem.resolution", "must be in [0.02, 1]");
     expectError(head + "motion_step = nan\n", 3, "problem.motion_step", "finite");
     expectError(head + "checker = magic\n", 3, "problem.checker", "unknown checker 'magic'");
     expectError(head + "checker = fcl, magic\n", 3, "problem.checker", "unknown checker 'magic'");
     expectError(head + "checker = fcl fcl\n", 3, "problem.checker", "checker 'fcl' listed twice");
     expectError(head + "checker = ,\n", 3, "problem.checker", "empty value");
     expectError(head + "name =\n", 3, "problem.name", "empty value");
-    expectError("[benchmark]\ntime_limit = 0\n", 2, "benchmark.time_limit", "must be positive");
-    expectError("[benchmark]\nmem_limit = -1\n", 2, "benchmark.mem_limit", "must be positive");
+    expectError("[benchmark]\ntime_limit = 0\n", 2, "benchmark.time_limit", "must be in (0, 3600]");
+    expectError("[benchmark]\nmem_limit = -1\n", 2, "benchmark.mem_limit", "must be in (0, 1048576]");
     expectError("[benchmark]\nrun_count = ten\n", 2, "benchmark.run_count", "expected a positive integer");
     expectError("[benchmark]\nfirst_solution = maybe\n", 2, "benchmark.first_solution",
                 "expected true or false");
@@ -238,6 +240,141 @@ TEST(BenchmarkConfig, PlannerErrors)
     expectError(head + "rrtstar.range = 3\n", 7, "planner.rrtstar.range", "before any 'rrtstar =' line");
     expectError(head + "rrtstar = fast\n", 7, "planner.rrtstar", "takes no value");
     expectError(head + "rrtstar =\nrrtstar.range =\n", 8, "planner.rrtstar.range", "empty value");
+}
+
+// Every real-valued key refuses values outside its range, non-finite values, huge values and text, with
+// the file, the line and the key; the bounds themselves are accepted.
+TEST(BenchmarkConfig, EveryRealKeyIsRangeChecked)
+{
+    struct Case
+    {
+        const char* section;
+        const char* key;
+        std::vector<const char*> bad;
+        std::vector<const char*> good;
+    };
+    const std::vector<Case> cases{
+        {"problem", "robot_radius", {"0", "-1", "2.0001", "25", "1e308", "nan", "inf", "abc"}, {"2", "0.05"}},
+        {"problem", "resolution", {"0", "0.019", "1.01", "1e308", "-inf"}, {"0.02", "1"}},
+        {"problem", "motion_step", {"0", "1e-9", "0.0009", "-1", "1e308", "nan"}, {"0.001", "0.3"}},
+        {"problem", "safety_clearance", {"0", "-0.1", "5.01", "inf"}, {"5", "0.01"}},
+        {"problem", "clearance_weight", {"-1", "1e7", "nan"}, {"0", "1e6"}},
+        {"problem", "scan_noise", {"-0.1", "1", "nan"}, {"0", "0.5"}},
+        {"benchmark", "time_limit", {"0", "-1", "3601", "1e10", "1e308", "nan"}, {"3600", "0.001"}},
+        {"benchmark", "mem_limit", {"0", "-1", "1e7", "inf"}, {"1", "1048576"}},
+    };
+    for (const Case& c : cases)
+    {
+        const bool radius = std::string(c.key) == "robot_radius";
+        const std::string prefix = std::string(c.section) == "problem" && !radius
+                                       ? "[problem]\nworld = paper-boxes\nrobot_radius = 2\n"
+                                       : "[problem]\nworld = paper-boxes\n";
+        const auto text = [&](const std::string& value)
+        {
+            const std::string line = std::string(c.key) + " = " + value + "\n";
+            const std::string benchmark =
+                std::string(c.key) == "time_limit" ? "run_count = 1\n" : "time_limit = 1\nrun_count = 1\n";
+            return std::string(c.section) == "problem"
+                       ? prefix + line + "[benchmark]\n" + benchmark + "[planner]\nrrtstar =\n"
+                       : prefix + "[benchmark]\n" + benchmark + line + "[planner]\nrrtstar =\n";
+        };
+        const int line = std::string(c.section) == "problem"  ? (radius ? 3 : 4)
+                         : std::string(c.key) == "time_limit" ? 5
+                                                              : 6;
+        for (const char* value : c.bad)
+            expectError(text(value), line, std::string(c.section) + "." + c.key, "");
+        for (const char* value : c.good)
+            EXPECT_NO_THROW(parse(text(value))) << c.key << " = " << value;
+    }
+}
+
+TEST(BenchmarkConfig, CountsAndCoordinatesAreCapped)
+{
+    const std::string tail = "[benchmark]\ntime_limit = 1\nrun_count = 1\n[planner]\nrrtstar =\n";
+    const std::string head = "[problem]\nworld = forest\n";
+    for (const char* bad : {"0", "-1", "100001", "4294967296", "1e3", "1.5", "abc", ""})
+        expectError(head + "worlds = " + bad + "\n" + tail, 3, "problem.worlds", "");
+    EXPECT_EQ(parse(head + "worlds = 100000\n" + tail).worlds, 100000u);
+    for (const char* bad : {"0", "-1", "1000001", "99999999999999999999"})
+        expectError(head + "[benchmark]\ntime_limit = 1\nrun_count = " + std::string(bad) +
+                        "\n[planner]\nrrtstar =\n",
+                    5, "benchmark.run_count", "");
+    expectError(head + "[benchmark]\ntime_limit = 1\nrun_count = 600000\n[planner]\nrrtstar =\nrrtstar =\n",
+                5, "benchmark.run_count", "runs per world");
+    for (const char* bad : {"-1", "abc", "1.5", "18446744073709551616"})
+        expectError(head + "seed = " + bad + "\n" + tail, 3, "problem.seed", "");
+    for (const char* bad : {"nan", "inf", "1e308", "-1e7", "x"})
+        expectError(head + "start.x = " + bad + "\nstart.y = 0\nstart.z = 1\n" + tail, 3, "problem.start.x",
+                    "");
+}
+
+TEST(BenchmarkConfig, MotionStepMustNotExceedTheRadius)
+{
+    const std::string tail = "[benchmark]\ntime_limit = 1\nrun_count = 1\n[planner]\nrrtstar =\n";
+    expectError("[problem]\nworld = forest\nrobot_radius = 0.1\nmotion_step = 0.2\n" + tail, 4,
+                "problem.motion_step", "must not exceed robot_radius");
+    expectError("[problem]\nworld = forest\nrobot_radius = 0.01\n" + tail, 3, "problem.motion_step",
+                "must not exceed robot_radius");
+    EXPECT_NO_THROW(parse("[problem]\nworld = forest\nrobot_radius = 0.1\nmotion_step = 0.1\n" + tail));
+}
+
+TEST(BenchmarkConfig, StartEqualToGoalIsAnError)
+{
+    const std::string tail = "[benchmark]\ntime_limit = 1\nrun_count = 1\n[planner]\nrrtstar =\n";
+    expectError("[problem]\nworld = forest\nstart.x = 1\nstart.y = 2\nstart.z = 3\n"
+                "goal.x = 1\ngoal.y = 2\ngoal.z = 3\n" +
+                    tail,
+                6, "problem.goal", "coincides with start");
+}
+
+TEST(BenchmarkConfig, ByteOrderMarkAndSpacedHeadersAreAccepted)
+{
+    const BenchmarkConfig c = parse("\xEF\xBB\xBF[ problem ]\nworld = forest\n[  benchmark]\ntime_limit = 1\n"
+                                    "run_count = 1\n[planner ]\nrrtstar =\n");
+    EXPECT_EQ(c.world, "forest");
+    // A mark anywhere else is an unknown character, reported with the line.
+    expectError("[problem]\n\xEF\xBB\xBFworld = forest\n", 2, "problem.\xEF\xBB\xBFworld", "unknown key");
+}
+
+// A planner parameter that its planner refuses is a ConfigError with the file, the line and the key, at
+// parsing (before any world is made or log written).
+TEST(BenchmarkConfig, PlannerParameterValuesAreCheckedWithTheirLine)
+{
+    const std::string head =
+        "[problem]\nworld = forest\n[benchmark]\ntime_limit = 1\nrun_count = 1\n[planner]\n";
+    const std::vector<std::pair<std::string, std::string>> cases{
+        {"multirrtstar", "n = -1"},
+        {"multirrtstar", "n = 0"},
+        {"multirrtstar", "n = 65"},
+        {"multirrtstar", "n = 1.5"},
+        {"multirrtstar", "n = 4294967297"},
+        {"multirrtstar", "goal_bias = 2"},
+        {"multirrtstar", "range = -1"},
+        {"multirrtstar", "use_lattice = maybe"},
+        {"multirrtstar", "first = 65"},
+        {"multirrtstar", "safety_clearance = nan"},
+        {"adaptiverrtstar", "goal_bias = 2"},
+        {"adaptiverrtstar", "range = -1"},
+        {"adaptiverrtstar", "use_lattice = maybe"},
+        {"adaptiverrtstar", "lattice_order = 0"},
+        {"adaptiverrtstar", "min_radius = inf"},
+        {"adaptiverrtstar", "horizon = 1e308"},
+        {"adaptiverrtstar", "fallback_threshold = -1"},
+        {"parallelplan", "n = -1"},
+        {"rrtstar", "range = abc"},
+        {"astar", "resolution = -1"},
+        {"astar", "heuristic = manhattan"},
+        {"adaptiverrtstar", "no_such = 1"},
+    };
+    for (const auto& [type, assignment] : cases)
+    {
+        const std::string key = assignment.substr(0, assignment.find(' '));
+        expectError(head + type + " =\n" + type + "." + assignment + "\n", 8, "planner." + type + "." + key,
+                    "");
+    }
+    const BenchmarkConfig c =
+        parse(head + "multirrtstar =\nmultirrtstar.n = 64\nmultirrtstar.goal_bias = 1\n");
+    EXPECT_EQ(c.planners[0].parameters.size(), 2u);
 }
 
 TEST(BenchmarkConfig, UnreadableFile)
@@ -345,10 +482,10 @@ TEST(BenchmarkConfig, ObjectiveKeys)
     const std::string head = "[problem]\nworld = paper-boxes\n";
     const std::string tail = "[benchmark]\ntime_limit = 2\nrun_count = 3\n[planner]\nrrtstar =\n";
     expectError(head + "objective = safest\n" + tail, 3, "problem.objective", "unknown objective 'safest'");
-    expectError(head + "safety_clearance = 0\n" + tail, 3, "problem.safety_clearance", "must be positive");
+    expectError(head + "safety_clearance = 0\n" + tail, 3, "problem.safety_clearance", "must be in (0, 5]");
     expectError(head + "safety_clearance = nan\n" + tail, 3, "problem.safety_clearance", "");
     expectError(head + "clearance_weight = -1\n" + tail, 3, "problem.clearance_weight",
-                "must not be negative");
+                "must be in [0, 1000000]");
 }
 
 TEST(BenchmarkConfig, ProblemSafetyClearanceReachesPlannersThatSelectByOne)
@@ -394,3 +531,23 @@ TEST(BenchmarkConfig, IndoorWorldsAndScanNoise)
     expectError(withNoise("lots"), 3, "problem.scan_noise", "malformed value 'lots'");
     expectError(withNoise("nan"), 3, "problem.scan_noise", "");
 }
+
+namespace
+{
+
+// Every problem file in demos/problems stays valid under the range checks.
+TEST(BenchmarkConfig, EveryShippedProblemFileParses)
+{
+    const boost::filesystem::path dir =
+        boost::filesystem::path(OMPL_MAV_TEST_DATA_DIR).parent_path().parent_path() / "demos" / "problems";
+    unsigned files = 0;
+    for (const auto& entry : boost::filesystem::directory_iterator(dir))
+        if (entry.path().extension() == ".cfg")
+        {
+            ++files;
+            EXPECT_NO_THROW(ompl_mav::parseBenchmarkConfig(entry.path().string())) << entry.path();
+        }
+    EXPECT_GE(files, 20u);
+}
+
+} // namespace

@@ -1,6 +1,10 @@
 #include <ompl_mav/benchmark/BenchmarkConfig.h>
 
 #include <ompl_mav/planners/ClearanceObjective.h>
+#include <ompl_mav/util/Arguments.h>
+
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
 
 #include <boost/filesystem/path.hpp>
 #include <boost/program_options.hpp>
@@ -46,6 +50,7 @@ struct Scan
 {
     std::vector<Entry> entries;
     std::map<std::string, int> sectionLines;
+    std::string text; ///< the file with its section headers written `[name]` (the parser reads spaces)
 };
 
 Scan scan(const std::string& text, const std::string& file)
@@ -59,6 +64,8 @@ Scan scan(const std::string& text, const std::string& file)
     {
         ++line;
         const std::string s = trim(raw.substr(0, raw.find('#')));
+        out.text +=
+            (s.empty() || s.front() != '[' ? raw : "[" + trim(s.substr(1, s.size() - 2)) + "]") + "\n";
         if (s.empty())
             continue;
         if (s.front() == '[')
@@ -145,6 +152,39 @@ const std::map<std::string, Kind>& keyKinds()
         return k;
     }();
     return kinds;
+}
+
+/** The values a real-valued key accepts: [lo, hi], or (lo, hi] when `openLow`, and why the bound is there. */
+struct Bounds
+{
+    double lo;
+    double hi;
+    bool openLow;
+    const char* why;
+};
+
+/** Largest |coordinate| (m) of a start, goal or volume corner. */
+constexpr double kMaxCoordinate = 1e6;
+/** Most runs of one experiment (run_count x planners): OMPL's Benchmark keeps every run in memory. */
+constexpr unsigned long long kMaxRunsPerExperiment = 1000000;
+
+const std::map<std::string, Bounds>& realBounds()
+{
+    static const std::map<std::string, Bounds> bounds{
+        {"problem.robot_radius",
+         {0.0, 2.0, true, "the generated worlds leave room for their obstacles up to 2 m"}},
+        {"problem.resolution", {0.02, 1.0, false, "voxel size of the generated worlds"}},
+        {"problem.motion_step", {1e-3, 2.0, false, "collision checks per metre are bounded"}},
+        {"problem.safety_clearance", {0.0, 5.0, true, "the planners' declared safety_clearance range"}},
+        {"problem.clearance_weight", {0.0, 1e6, false, ""}},
+        {"benchmark.time_limit", {0.0, 3600.0, true, "at most an hour per run"}},
+        {"benchmark.mem_limit", {0.0, 1048576.0, true, "MB"}}};
+    return bounds;
+}
+
+std::string boundsText(const Bounds& b)
+{
+    return (b.openLow ? "(" : "[") + args::text(b.lo) + ", " + args::text(b.hi) + "]";
 }
 
 po::options_description makeDescription()
@@ -247,11 +287,14 @@ private:
 
     void plannerLine(const std::string& key, const std::string& value, int line);
     void real(const std::string& key, double x, const std::string& value, int line);
+    void bounded(const std::string& key, double x, const std::string& value, int line);
     void text(const std::string& key, const std::string& s, int line);
     void checkers(const std::string& key, const std::string& s, int line);
     void checkPoints();
     void checkWorld();
     void checkVolume();
+    void checkSizes();
+    void checkPlanners();
 
     const std::string& file_;
     const Scan& scanned_;
@@ -302,6 +345,8 @@ void Parser::real(const std::string& key, double x, const std::string& value, in
     if (stem == "problem.start" || stem == "problem.goal" || stem == "problem.volume.min" ||
         stem == "problem.volume.max")
     {
+        if (std::abs(x) > kMaxCoordinate)
+            bad(line, key, "value must be in [-1e+06, 1e+06] m, got '" + value + "'");
         const int axis = key.back() - 'x';
         points_.try_emplace(stem, Eigen::Vector3d::Zero());
         points_[stem][axis] = x;
@@ -314,34 +359,31 @@ void Parser::real(const std::string& key, double x, const std::string& value, in
             bad(line, key, "value must be a fraction in [0, 1), got '" + value + "'");
         config_.scanNoise = x;
     }
-    else if (key == "problem.robot_radius" || key == "problem.resolution" || key == "problem.motion_step" ||
-             key == "benchmark.time_limit" || key == "benchmark.mem_limit")
-    {
-        if (!(x > 0.0))
-            bad(line, key, "value must be positive, got '" + value + "'");
-        if (key == "problem.robot_radius")
-            config_.robotRadius = x;
-        else if (key == "problem.resolution")
-            config_.resolution = x;
-        else if (key == "problem.motion_step")
-            config_.motionStep = x;
-        else if (key == "benchmark.time_limit")
-            config_.timeLimit = x;
-        else
-            config_.memLimit = x;
-    }
+    else
+        bounded(key, x, value, line);
+}
+
+void Parser::bounded(const std::string& key, double x, const std::string& value, int line)
+{
+    const Bounds& b = realBounds().at(key);
+    if ((b.openLow ? !(x > b.lo) : !(x >= b.lo)) || !(x <= b.hi))
+        bad(line, key,
+            "value must be in " + boundsText(b) + ", got '" + value + "'" +
+                (*b.why ? std::string(" (") + b.why + ")" : std::string()));
+    if (key == "problem.robot_radius")
+        config_.robotRadius = x;
+    else if (key == "problem.resolution")
+        config_.resolution = x;
+    else if (key == "problem.motion_step")
+        config_.motionStep = x;
+    else if (key == "benchmark.time_limit")
+        config_.timeLimit = x;
+    else if (key == "benchmark.mem_limit")
+        config_.memLimit = x;
     else if (key == "problem.safety_clearance")
-    {
-        if (!(x > 0.0))
-            bad(line, key, "value must be positive, got '" + value + "'");
         config_.safetyClearance = x;
-    }
-    else if (key == "problem.clearance_weight")
-    {
-        if (x < 0.0)
-            bad(line, key, "value must not be negative, got '" + value + "'");
+    else
         config_.clearanceWeight = x;
-    }
 }
 
 void Parser::checkers(const std::string& key, const std::string& s, int line)
@@ -426,8 +468,10 @@ void Parser::option(const po::options_description& desc, const po::option& optio
     case Kind::Count:
     {
         const long long x = v.as<long long>();
-        if (x < 1 || x > 1000000)
-            bad(line, key, "value must be an integer in [1, 1000000], got '" + value + "'");
+        const long long most = key == "problem.worlds" ? 100000 : 1000000;
+        if (x < 1 || x > most)
+            bad(line, key,
+                "value must be an integer in [1, " + std::to_string(most) + "], got '" + value + "'");
         (key == "problem.worlds" ? config_.worlds : config_.runCount) = static_cast<unsigned>(x);
         break;
     }
@@ -509,6 +553,54 @@ void Parser::checkVolume()
     }
 }
 
+void Parser::checkSizes()
+{
+    if (config_.motionStep > config_.robotRadius)
+        bad(seen_.count("problem.motion_step") ? seen_["problem.motion_step"] : seen_["problem.robot_radius"],
+            "problem.motion_step",
+            "motion_step (" + args::text(config_.motionStep) + " m) must not exceed robot_radius (" +
+                args::text(config_.robotRadius) + " m): a longer step can pass through an obstacle");
+    if (config_.start && config_.goal && (*config_.start - *config_.goal).norm() < 1e-6)
+        bad(pointLines_["problem.goal"], "problem.goal",
+            "goal coincides with start: there is no path to plan");
+    const unsigned long long runs =
+        static_cast<unsigned long long>(config_.runCount) * config_.planners.size();
+    if (runs > kMaxRunsPerExperiment)
+        bad(seen_["benchmark.run_count"], "benchmark.run_count",
+            "run_count x planners = " + std::to_string(runs) + " runs per world, more than " +
+                std::to_string(kMaxRunsPerExperiment));
+}
+
+/** Sets every planner's parameters on a planner of its type in a plain R^3 space, so that a bad value is
+ *  an error of the file, with its line, before any world is made or log written. */
+void Parser::checkPlanners()
+{
+    auto space = std::make_shared<ompl::base::RealVectorStateSpace>(3);
+    space->setBounds(-1.0, 1.0);
+    auto si = std::make_shared<ompl::base::SpaceInformation>(space);
+    si->setStateValidityChecker([](const ompl::base::State*) { return true; });
+    for (const PlannerConfig& pc : config_.planners)
+    {
+        if (pc.parameters.empty())
+            continue;
+        const ompl::base::PlannerPtr planner = PlannerRegistry::defaults().allocate(pc.type, si);
+        for (const PlannerParameter& p : pc.parameters)
+        {
+            try
+            {
+                PlannerRegistry::setParameters(*planner, {{p.key, p.value, "", 0}});
+            }
+            catch (const std::exception& e)
+            {
+                const std::string what = e.what();
+                const auto colon = what.find(": ");
+                bad(p.line, "planner." + pc.type + "." + p.key,
+                    colon == std::string::npos ? what : what.substr(colon + 2));
+            }
+        }
+    }
+}
+
 BenchmarkConfig Parser::finish()
 {
     for (const char* required : {"problem.world", "benchmark.time_limit", "benchmark.run_count"})
@@ -519,6 +611,8 @@ BenchmarkConfig Parser::finish()
     checkPoints();
     checkWorld();
     checkVolume();
+    checkSizes();
+    checkPlanners();
     if (config_.output.empty())
         config_.output = directoryOf(file_);
     else if (boost::filesystem::path(config_.output).is_relative())
@@ -532,11 +626,14 @@ BenchmarkConfig parseBenchmarkConfig(std::istream& in, const std::string& file)
 {
     std::ostringstream buffer;
     buffer << in.rdbuf();
-    const std::string text = buffer.str();
+    std::string text = buffer.str();
+    // A UTF-8 byte order mark (as some editors write) is not part of the first line.
+    if (text.compare(0, 3, "\xEF\xBB\xBF") == 0)
+        text.erase(0, 3);
     const Scan scanned = scan(text, file);
 
     const po::options_description desc = makeDescription();
-    std::istringstream poInput(text);
+    std::istringstream poInput(scanned.text);
     po::parsed_options parsed(&desc);
     try
     {

@@ -60,7 +60,13 @@ struct PlannerConfig
  * true = time collision checking, sampling, nearest neighbours). [planner]   `rrtstar =` adds an instance;
  * `rrtstar.range = 2` sets a declared parameter of the latest rrtstar instance; `rrtstar.name = X` renames
  * it. At least one planner. Unknown sections and keys, duplicate keys, missing required keys and malformed or
- * out-of-range values throw ConfigError naming the file, the line and the key.
+ * out-of-range values throw ConfigError naming the file, the line and the key. Ranges: robot_radius (0, 2],
+ * resolution [0.02, 1], motion_step [0.001, 2] and at most robot_radius, safety_clearance (0, 5],
+ * clearance_weight [0, 1e6], time_limit (0, 3600], mem_limit (0, 1048576], worlds 1..100000, run_count
+ * 1..1000000 (and run_count x planners at most 1e6), coordinates within 1e6 m; a given goal equal to the
+ * given start is an error; every planner parameter is set on a planner of its type while parsing, so a
+ * value its planner refuses is an error of its line. A UTF-8 byte order mark before the first line and
+ * spaces inside a section header (`[ problem ]`) are accepted.
  */
 struct BenchmarkConfig
 {
