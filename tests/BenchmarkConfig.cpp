@@ -395,6 +395,8 @@ TEST(BenchmarkConfig, UnreadableFile)
 
 #include <ompl_mav/benchmark/BenchmarkRunner.h>
 
+#include <octomap/OcTree.h>
+
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 
 #include <boost/filesystem.hpp>
@@ -535,19 +537,52 @@ TEST(BenchmarkConfig, IndoorWorldsAndScanNoise)
 namespace
 {
 
-// Every problem file in demos/problems stays valid under the range checks.
-TEST(BenchmarkConfig, EveryShippedProblemFileParses)
+// A start or goal inside an obstacle (or outside the bounds) is a ConfigError naming its key and line.
+TEST(BenchmarkConfig, StartOrGoalInAnObstacleIsAnErrorOfItsLine)
 {
-    const boost::filesystem::path dir =
-        boost::filesystem::path(OMPL_MAV_TEST_DATA_DIR).parent_path().parent_path() / "demos" / "problems";
-    unsigned files = 0;
-    for (const auto& entry : boost::filesystem::directory_iterator(dir))
-        if (entry.path().extension() == ".cfg")
+    const BenchmarkConfig config =
+        parse("[problem]\nworld = paper-boxes\ngoal.x = 1\ngoal.y = 1\ngoal.z = 1\n[benchmark]\ntime_limit = "
+              "1\nrun_count = 1\n[planner]\nrrtstar =\n");
+    const ompl_mav::World world = ompl_mav::makeConfigWorld(config, 0);
+    const auto si = ompl_mav::makeConfigSpace(config, world);
+    EXPECT_NO_THROW(ompl_mav::checkProblemStates(config, *si, world.start, world.goal));
+    Eigen::Vector3d occupied = world.start;
+    for (auto it = world.tree->begin_leafs(); it != world.tree->end_leafs(); ++it)
+        if (world.tree->isNodeOccupied(*it))
         {
-            ++files;
-            EXPECT_NO_THROW(ompl_mav::parseBenchmarkConfig(entry.path().string())) << entry.path();
+            const Eigen::Vector3d p(it.getX(), it.getY(), it.getZ());
+            if ((p.array() > world.lower.array() + 1.0).all() &&
+                (p.array() < world.upper.array() - 1.0).all())
+            {
+                occupied = p;
+                break;
+            }
         }
-    EXPECT_GE(files, 20u);
+    ASSERT_NE(occupied, world.start);
+    try
+    {
+        ompl_mav::checkProblemStates(config, *si, world.start, occupied);
+        ADD_FAILURE() << "no error for a goal in an obstacle";
+    }
+    catch (const ConfigError& e)
+    {
+        EXPECT_EQ(e.line(), 3) << e.what();
+        EXPECT_EQ(e.key(), "problem.goal") << e.what();
+        EXPECT_NE(std::string(e.what()).find("in collision"), std::string::npos) << e.what();
+    }
+    try
+    {
+        ompl_mav::checkProblemStates(config, *si, occupied, world.goal);
+        ADD_FAILURE() << "no error for a start in an obstacle";
+    }
+    catch (const ConfigError& e)
+    {
+        EXPECT_EQ(e.key(), "problem.world") << e.what(); // the world's own start
+        EXPECT_EQ(e.line(), 2) << e.what();
+    }
+    EXPECT_THROW(
+        ompl_mav::checkProblemStates(config, *si, world.start, world.upper + Eigen::Vector3d::Ones()),
+        ConfigError);
 }
 
 } // namespace

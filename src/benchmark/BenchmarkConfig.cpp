@@ -3,6 +3,7 @@
 #include <ompl_mav/planners/ClearanceObjective.h>
 #include <ompl_mav/util/Arguments.h>
 
+#include <ompl/base/ScopedState.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 
@@ -501,6 +502,8 @@ void Parser::checkPoints()
                     "missing required key (" + stem.substr(8) + " needs x, y and z)");
     config_.start = point("start");
     config_.goal = point("goal");
+    config_.startLine = config_.start ? pointLines_["problem.start"] : seen_["problem.world"];
+    config_.goalLine = config_.goal ? pointLines_["problem.goal"] : seen_["problem.world"];
     config_.volumeMin = point("volume.min");
     config_.volumeMax = point("volume.max");
 }
@@ -621,6 +624,31 @@ BenchmarkConfig Parser::finish()
 }
 
 } // namespace
+
+void checkProblemStates(const BenchmarkConfig& config, const ompl::base::SpaceInformation& si,
+                        const Eigen::Vector3d& start, const Eigen::Vector3d& goal)
+{
+    ompl::base::ScopedState<> state(si.getStateSpace());
+    for (const bool isStart : {true, false})
+    {
+        const Eigen::Vector3d& p = isStart ? start : goal;
+        const std::string name = isStart ? "start" : "goal";
+        const std::string key = isStart && config.start   ? "problem.start"
+                                : !isStart && config.goal ? "problem.goal"
+                                                          : "problem.world";
+        for (int i = 0; i < 3; ++i)
+            state[i] = p[i];
+        const std::string where =
+            " (" + args::text(p.x()) + ", " + args::text(p.y()) + ", " + args::text(p.z()) + ")";
+        if (!si.satisfiesBounds(state.get()))
+            throw ConfigError(config.file, isStart ? config.startLine : config.goalLine, key,
+                              name + where + " lies outside the world's bounds");
+        if (!si.isValid(state.get()))
+            throw ConfigError(config.file, isStart ? config.startLine : config.goalLine, key,
+                              name + where + " is in collision for robot_radius " +
+                                  args::text(config.robotRadius) + " m");
+    }
+}
 
 BenchmarkConfig parseBenchmarkConfig(std::istream& in, const std::string& file)
 {

@@ -390,6 +390,7 @@ private:
 
 void Experiment::setUpProblem()
 {
+    checkProblemStates(config_, *si_, world_.start, world_.goal);
     setPosition(start_, world_.start);
     setPosition(goal_, world_.goal);
     setup_.setStartAndGoalStates(start_, goal_);

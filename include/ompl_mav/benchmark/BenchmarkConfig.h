@@ -2,6 +2,8 @@
 
 #include <ompl_mav/planners/PlannerRegistry.h>
 
+#include <ompl/base/SpaceInformation.h>
+
 #include <Eigen/Core>
 
 #include <cstdint>
@@ -87,6 +89,8 @@ struct BenchmarkConfig
     std::optional<Eigen::Vector3d> goal;
     std::optional<Eigen::Vector3d> volumeMin;
     std::optional<Eigen::Vector3d> volumeMax;
+    int startLine{0};      ///< line of start.x/y/z (or of world when the world's start is used)
+    int goalLine{0};       ///< line of goal.x/y/z (or of world)
     double scanNoise{0.0}; ///< fraction of surface voxels removed (and speckle added), see applyScanNoise
 
     double timeLimit{0.0};
@@ -106,6 +110,12 @@ struct BenchmarkConfig
 BenchmarkConfig parseBenchmarkConfig(const std::string& path);
 /** The same from a stream; `file` names it in errors and anchors relative paths. */
 BenchmarkConfig parseBenchmarkConfig(std::istream& in, const std::string& file);
+
+/** Throws ConfigError naming the start (or goal) key and its line when `start` (or `goal`) lies outside the
+ *  bounds of `si` or is invalid there (inside an obstacle for the vehicle's radius); the benchmark checks
+ *  each world's start and goal so before it runs, and writes no log for an impossible problem. */
+void checkProblemStates(const BenchmarkConfig& config, const ompl::base::SpaceInformation& si,
+                        const Eigen::Vector3d& start, const Eigen::Vector3d& goal);
 
 /** Worlds the benchmark generates by name. */
 const std::vector<std::string>& generatedWorldNames();
