@@ -181,3 +181,20 @@ TEST(WorldGenerators, VoxeliseEqualsTheVoxelByVoxelReference)
         EXPECT_EQ(w.tree->size(), reference.size()) << name;
     }
 }
+
+// A radius that leaves no room, or a voxel size outside the generators' range, is an error at once (it
+// used to draw obstacles without end); the largest radius still gives the full world.
+TEST(WorldGenerators, RadiusAndResolutionOutsideTheirRangeAreErrors)
+{
+    using ompl_mav::makeWorld;
+    for (const char* name : {"paper-boxes", "forest", "office", "storeys"})
+    {
+        for (const double radius : {25.0, 2.01, -0.1, std::nan(""), 1e308})
+            EXPECT_THROW(makeWorld(name, 0, 0.1, radius), std::invalid_argument) << name << " " << radius;
+        for (const double resolution : {1e308, 1e-9, 0.0, 2.5, std::nan("")})
+            EXPECT_THROW(makeWorld(name, 0, resolution, 0.3), std::invalid_argument)
+                << name << " " << resolution;
+    }
+    EXPECT_EQ(ompl_mav::makePaperBoxes(0, 0.2, 2.0).boxes.size(), 50u);
+    EXPECT_EQ(ompl_mav::makeForest(0, 0.2, 2.0).cylinders.size(), 150u);
+}

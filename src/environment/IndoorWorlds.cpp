@@ -1,5 +1,6 @@
 // The indoor worlds `office` and `storeys` and scan noise (WorldGenerators.h has their definitions).
 #include <ompl_mav/environment/WorldGenerators.h>
+#include <ompl_mav/util/Arguments.h>
 
 #include "PortableUniform.h"
 
@@ -455,11 +456,13 @@ bool occupiedAt(const octomap::OcTree& tree, const octomap::OcTreeKey& key)
 
 World makeOffice(std::uint64_t seed, double resolution, double robotRadius)
 {
+    args::requireInRange("makeOffice", "resolution", resolution, kMinResolution, kMaxResolution);
     return Building(seed, robotRadius, "makeOffice").build("office", 1, false, resolution);
 }
 
 World makeStoreys(std::uint64_t seed, double resolution, double robotRadius)
 {
+    args::requireInRange("makeStoreys", "resolution", resolution, kMinResolution, kMaxResolution);
     Building building(seed, robotRadius, "makeStoreys");
     PortableUniform count(seed ^ 0x73746f72657973ULL); // "storeys": the storey count's own stream
     return building.build("storeys", count.integer(2, 3), true, resolution);

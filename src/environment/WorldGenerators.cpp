@@ -1,4 +1,5 @@
 #include <ompl_mav/environment/WorldGenerators.h>
+#include <ompl_mav/util/Arguments.h>
 
 #include "PortableUniform.h"
 
@@ -7,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace ompl_mav
 {
@@ -139,6 +141,25 @@ void fillCylinder(octomap::OcTree& tree, const Cylinder& c, double res)
                 setOccupied(tree, i, j, k, res);
         }
 }
+/** Largest vehicle radius (m) the outdoor worlds take: beyond it, obstacles kept that far from the start
+ *  and goal leave little of the world, and placing them could take without end. */
+constexpr double kMaxOutdoorRadius = 2.0;
+/** Draws of obstacles a generator makes at most before it gives up (a few thousand suffice at 2 m). */
+constexpr unsigned kMaxDraws = 1000000;
+
+/** The checks of the generators' shared arguments. */
+void checkArguments(const char* who, double resolution, double robotRadius)
+{
+    args::requireInRange(who, "resolution", resolution, kMinResolution, kMaxResolution);
+    args::requireInRange(who, "robotRadius", robotRadius, 0.0, kMaxOutdoorRadius);
+}
+
+[[noreturn]] void tooManyDraws(const char* who, std::size_t placed, double robotRadius)
+{
+    throw std::runtime_error(std::string(who) + ": placed only " + std::to_string(placed) + " obstacles in " +
+                             std::to_string(kMaxDraws) + " draws with robotRadius " +
+                             args::text(robotRadius) + " m");
+}
 } // namespace
 
 std::shared_ptr<octomap::OcTree> voxelise(const World& world, double resolution)
@@ -164,9 +185,12 @@ World makePaperBoxes(std::uint64_t seed, double resolution, double robotRadius)
     w.upper = Eigen::Vector3d::Constant(20.0);
     w.start = Eigen::Vector3d::Constant(1.0);
     w.goal = Eigen::Vector3d::Constant(19.0);
+    checkArguments("makePaperBoxes", resolution, robotRadius);
     PortableUniform uniform(seed);
-    while (w.boxes.size() < 50)
+    for (unsigned draws = 0; w.boxes.size() < 50; ++draws)
     {
+        if (draws == kMaxDraws)
+            tooManyDraws("makePaperBoxes", w.boxes.size(), robotRadius);
         Eigen::Vector3d centre, half;
         for (int a = 0; a < 3; ++a)
             centre[a] = uniform(w.lower[a], w.upper[a]);
@@ -189,10 +213,13 @@ World makeForest(std::uint64_t seed, double resolution, double robotRadius)
     w.upper = Eigen::Vector3d(20.0, 10.0, 5.0);
     w.start = Eigen::Vector3d(-19.0, 0.0, 1.0);
     w.goal = Eigen::Vector3d(19.0, 0.0, 1.0);
+    checkArguments("makeForest", resolution, robotRadius);
     PortableUniform uniform(seed);
     const double clearance = 2.0 + robotRadius;
-    while (w.cylinders.size() < 150)
+    for (unsigned draws = 0; w.cylinders.size() < 150; ++draws)
     {
+        if (draws == kMaxDraws)
+            tooManyDraws("makeForest", w.cylinders.size(), robotRadius);
         Cylinder c{Eigen::Vector2d(uniform(w.lower.x(), w.upper.x()), uniform(w.lower.y(), w.upper.y())),
                    0.5 * uniform(0.5, 0.7), w.lower.z(), w.upper.z()};
         if (c.distance(w.start) <= clearance || c.distance(w.goal) <= clearance)

@@ -15,6 +15,16 @@ namespace ompl_mav
  * own portable mapping of std::mt19937_64 output, not the library's distributions).
  */
 
+/** Voxel sizes (m) the generators take: every generator throws std::invalid_argument outside
+ *  [kMinResolution, kMaxResolution] (coarser voxels than this blot out the worlds' gaps, finer ones make
+ *  trees of many millions of nodes). */
+constexpr double kMinResolution = 0.01;
+constexpr double kMaxResolution = 2.0;
+
+/** Every generator throws std::invalid_argument for a robotRadius (m) outside its range ([0, 2] outdoors;
+ *  indoors, the doors' limit) and, should its obstacles not fit in a bounded number of draws,
+ *  std::runtime_error, never loops without end. */
+
 /** `paper-boxes` (the paper's Table I): cube [0, 20]^3 m, 50 axis-aligned boxes with half-edges uniform
  *  in [0.2, 2.0] m per axis, none within `robotRadius` (m) of start (1, 1, 1) or goal (19, 19, 19). */
 World makePaperBoxes(std::uint64_t seed, double resolution = 0.1, double robotRadius = 0.3);
