@@ -10,6 +10,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include <random>
 #include <stdexcept>
 
@@ -143,4 +146,23 @@ TEST(ConservativeMotionValidator, BadStepIsAnError)
         std::static_pointer_cast<const OctoMapValidityChecker>(si->getStateValidityChecker());
     EXPECT_THROW(ConservativeMotionValidator(si, checker, 0.0), std::invalid_argument);
     EXPECT_THROW(ConservativeMotionValidator(si, nullptr, 0.05), std::invalid_argument);
+    for (const double step : {1e-9, -1.0, std::nan(""), std::numeric_limits<double>::infinity()})
+        EXPECT_THROW(ConservativeMotionValidator(si, checker, step), std::invalid_argument) << step;
+    EXPECT_THROW(makeSpaceInformation(w, kRadius, 1e-9), std::invalid_argument);
+    EXPECT_NO_THROW(ConservativeMotionValidator(si, checker, ompl_mav::kMinMotionStep));
+}
+
+// The interval count never overflows: a motion of any length takes at most kMaxMotionSegments checks, and
+// one whose length is not finite is invalid (0 intervals).
+TEST(ConservativeMotionValidator, IntervalCountIsBounded)
+{
+    using ompl_mav::kMaxMotionSegments;
+    using ompl_mav::motionSegments;
+    EXPECT_EQ(motionSegments(0.0, 0.05), 1u);
+    EXPECT_EQ(motionSegments(0.1, 0.05), 2u);
+    EXPECT_EQ(motionSegments(0.1000001, 0.05), 3u);
+    EXPECT_EQ(motionSegments(1e6, 1e-4), kMaxMotionSegments);
+    EXPECT_EQ(motionSegments(1e300, 1e-300), kMaxMotionSegments);
+    EXPECT_EQ(motionSegments(std::nan(""), 0.05), 0u);
+    EXPECT_EQ(motionSegments(std::numeric_limits<double>::infinity(), 0.05), 0u);
 }

@@ -1,6 +1,9 @@
 #include <ompl_mav/collision/ClearanceMotionValidator.h>
+#include <ompl_mav/collision/ConservativeMotionValidator.h>
 #include <ompl_mav/collision/FastSphereValidityChecker.h>
 #include <ompl_mav/collision/SphereTracing.h>
+
+#include <ompl_mav/util/Arguments.h>
 
 #include <ompl/base/SpaceInformation.h>
 
@@ -17,10 +20,9 @@ ClearanceMotionValidator::ClearanceMotionValidator(const ompl::base::SpaceInform
 {
     if (!checker_)
         throw std::invalid_argument("ClearanceMotionValidator: null validity checker");
-    if (!(minStep > 0.0) || !std::isfinite(minStep))
-        throw std::invalid_argument(
-            "ClearanceMotionValidator: minimum step must be positive and finite, got " +
-            std::to_string(minStep));
+    if (!(minStep >= 0.5 * kMinMotionStep) || !std::isfinite(minStep))
+        throw std::invalid_argument("ClearanceMotionValidator: minimum step must be finite and >= " +
+                                    args::text(0.5 * kMinMotionStep) + " m, got " + args::text(minStep));
 }
 
 double ClearanceMotionValidator::freeFraction(const ompl::base::State* s1, const ompl::base::State* s2) const
@@ -32,7 +34,9 @@ double ClearanceMotionValidator::freeFraction(const ompl::base::State* s1, const
     {
         // unknown space is not in the distance field: fixed steps of 2 minStep with the sphere grown by
         // minStep, as ConservativeMotionValidator does
-        const unsigned n = std::max(1u, static_cast<unsigned>(std::ceil(length / (2.0 * minStep_))));
+        const unsigned n = motionSegments(length, 2.0 * minStep_);
+        if (n == 0)
+            return 0.0;
         ompl::base::State* probe = si_->allocState();
         double free = 1.0;
         for (unsigned i = 0; i <= n; ++i)

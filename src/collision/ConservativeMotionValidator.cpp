@@ -1,14 +1,25 @@
 #include <ompl_mav/collision/ConservativeMotionValidator.h>
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 
+#include <ompl_mav/util/Arguments.h>
+
 #include <ompl/base/SpaceInformation.h>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace ompl_mav
 {
+
+unsigned motionSegments(double length, double step)
+{
+    if (!std::isfinite(length))
+        return 0;
+    const double n = std::ceil(length / step);
+    return n <= 1.0 ? 1u : n >= kMaxMotionSegments ? kMaxMotionSegments : static_cast<unsigned>(n);
+}
 
 ConservativeMotionValidator::ConservativeMotionValidator(
     const ompl::base::SpaceInformationPtr& si, std::shared_ptr<const OctoMapValidityChecker> checker,
@@ -17,9 +28,8 @@ ConservativeMotionValidator::ConservativeMotionValidator(
 {
     if (!checker_)
         throw std::invalid_argument("ConservativeMotionValidator: null validity checker");
-    if (!(step > 0.0) || !std::isfinite(step))
-        throw std::invalid_argument("ConservativeMotionValidator: step must be positive and finite, got " +
-                                    std::to_string(step));
+    args::requireInRange("ConservativeMotionValidator", "step", step, kMinMotionStep,
+                         std::numeric_limits<double>::max());
 }
 
 bool ConservativeMotionValidator::checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const
@@ -41,15 +51,15 @@ bool ConservativeMotionValidator::checkMotion(const ompl::base::State* s1, const
     double length = (b - a).norm();
     if (!checker_->isSphere())
         length += checker_->robotRadius() * std::max(0.0, si_->distance(s1, s2) - length);
-    const unsigned segments = std::max(1u, static_cast<unsigned>(std::ceil(length / step_)));
-    bool valid = true;
+    const unsigned segments = motionSegments(length, step_);
+    bool valid = segments > 0;
     double lastFree = 0.0; // fraction of the segment known free when a check fails
     if (checker_->isSphere())
     {
         // Positions interpolate linearly in R^3 and SE3 and the bounds are a box: with s2 inside them,
         // so is every sample, and the check needs no state (nothing is allocated).
         const double inflated = checker_->robotRadius() + 0.5 * (b - a).norm() / segments;
-        if (!si_->satisfiesBounds(s2) || !b.allFinite())
+        if (!valid || !si_->satisfiesBounds(s2) || !b.allFinite())
             valid = false;
         for (unsigned i = 0; valid && i < segments; ++i)
             if (!checker_->sphereFree(a + ((i + 0.5) / segments) * (b - a), inflated))

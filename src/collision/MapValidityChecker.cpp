@@ -1,3 +1,4 @@
+#include <ompl_mav/collision/ConservativeMotionValidator.h>
 #include <ompl_mav/collision/MapValidityChecker.h>
 #include <ompl_mav/util/Arguments.h>
 
@@ -76,8 +77,9 @@ double MapValidityChecker::minimumClearance(const ompl::geometric::PathGeometric
         const Eigen::Vector3d b = position(path.getState(i));
         const double len = (b - a).norm();
         // Both spaces interpolate positions linearly, so the samples lie on the segment.
-        const std::size_t steps =
-            std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(len / maxStep)));
+        const std::size_t steps = motionSegments(len, maxStep);
+        if (steps == 0)
+            return 0.0; // a position that is not finite
         for (std::size_t k = 1; k <= steps; ++k)
             best = std::min(best, clearance(a + (b - a) * (double(k) / double(steps))));
         a = b;

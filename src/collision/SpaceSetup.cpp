@@ -4,6 +4,8 @@
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 #include <ompl_mav/collision/SpaceSetup.h>
 
+#include <ompl_mav/util/Arguments.h>
+
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 
 #include <stdexcept>
@@ -28,6 +30,7 @@ CollisionBackend parseCollisionBackend(const std::string& name)
 ompl::base::SpaceInformationPtr makeSpaceInformation(const World& world, double robotRadius,
                                                      double motionStep, CollisionBackend backend)
 {
+    args::requireInRange("makeSpaceInformation", "motionStep", motionStep, kMinMotionStep, 1e3);
     auto space = std::make_shared<ompl::base::RealVectorStateSpace>(3);
     ompl::base::RealVectorBounds bounds(3);
     for (int a = 0; a < 3; ++a)

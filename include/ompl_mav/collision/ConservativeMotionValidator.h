@@ -8,6 +8,18 @@ namespace ompl_mav
 {
 class OctoMapValidityChecker;
 
+/** Most intervals one motion check cuts a motion into (about a second of FCL checks): a longer motion is
+ *  cut into this many longer intervals, which for a sphere stays conservative (each interval's check grows
+ *  the sphere by half its length) and bounds the work of any check; for another geometry the samples are
+ *  then farther apart than the step. */
+constexpr unsigned kMaxMotionSegments = 1u << 20;
+/** Smallest step (m) the motion validators take. */
+constexpr double kMinMotionStep = 1e-4;
+
+/** How many intervals no longer than `step` (m) cover `length` (m): at least 1, at most
+ *  kMaxMotionSegments; 0 when `length` is not finite (the motion is then invalid). */
+unsigned motionSegments(double length, double step);
+
 /**
  * Motion validation that never misses a collision of a sphere vehicle: the segment is cut into intervals
  * of at most `step` metres and each interval's midpoint is checked with the sphere inflated by half the
