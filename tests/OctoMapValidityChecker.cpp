@@ -9,6 +9,7 @@
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/SE3StateSpace.h>
+#include <ompl/util/Console.h>
 
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/ellipsoid.h>
@@ -19,7 +20,10 @@
 
 #include <random>
 #include <stdexcept>
+#include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
 using namespace ompl_mav;
 namespace ob = ompl::base;
@@ -295,4 +299,66 @@ TEST(OctoMapValidityCheckerConcurrency, ManyThreadsAgreeWithOne)
     EXPECT_EQ(mismatches.load(), 0);
     // The per-thread counter shards add up to every query of every thread, none lost.
     EXPECT_EQ(checker->collisionChecks(), expectedChecks);
+}
+
+namespace
+{
+
+/** Collects OMPL's warnings. */
+class WarningCollector : public ompl::msg::OutputHandler
+{
+public:
+    void log(const std::string& text, ompl::msg::LogLevel level, const char*, int) override
+    {
+        if (level == ompl::msg::LOG_WARN)
+            warnings.push_back(text);
+    }
+    std::vector<std::string> warnings;
+};
+
+} // namespace
+
+// A checker in a SpaceInformation of one's own keeps OMPL's DiscreteMotionValidator at 1 % of the extent
+// (0.346 m in paper-boxes' 20 m cube): the first isValid warns once, naming the spacing and the largest
+// safe resolution; at that resolution, or with the project's motion validator, it does not warn.
+TEST(OctoMapValidityChecker, WarnsOnceWhenOmplsMotionChecksAreTooCoarse)
+{
+    const ompl_mav::World w = ompl_mav::makePaperBoxes(0, 0.2);
+    const auto userSpace = [&](double resolution)
+    {
+        auto space = std::make_shared<ompl::base::RealVectorStateSpace>(3);
+        space->setBounds(0.0, 20.0);
+        auto si = std::make_shared<ompl::base::SpaceInformation>(space);
+        auto checker = std::make_shared<ompl_mav::OctoMapValidityChecker>(si, w.tree, 0.3);
+        si->setStateValidityChecker(checker);
+        if (resolution > 0.0)
+            si->setStateValidityCheckingResolution(resolution);
+        si->setup();
+        return std::make_pair(si, checker);
+    };
+    auto [si, checker] = userSpace(0.0);
+    const std::string warning = checker->motionResolutionWarning();
+    EXPECT_NE(warning.find("every 0.346 m"), std::string::npos) << warning;
+    EXPECT_NE(warning.find("setStateValidityCheckingResolution(0.00144)"), std::string::npos) << warning;
+
+    WarningCollector collector;
+    ompl::msg::OutputHandler* previous = ompl::msg::getOutputHandler();
+    ompl::msg::useOutputHandler(&collector);
+    ompl::base::ScopedState<> s(si);
+    s[0] = s[1] = s[2] = 1.0;
+    checker->isValid(s.get());
+    checker->isValid(s.get());
+    ASSERT_EQ(collector.warnings.size(), 1u);
+    EXPECT_EQ(collector.warnings.front(), warning);
+
+    const auto safe = userSpace(0.05 / si->getMaximumExtent());
+    EXPECT_EQ(safe.second->motionResolutionWarning(), "");
+    const auto project = ompl_mav::makeSpaceInformation(w, 0.3);
+    const auto* projectChecker = ompl_mav::OctoMapValidityChecker::of(*project);
+    ASSERT_NE(projectChecker, nullptr);
+    EXPECT_EQ(projectChecker->motionResolutionWarning(), "");
+    collector.warnings.clear();
+    projectChecker->isValid(s.get());
+    EXPECT_TRUE(collector.warnings.empty());
+    ompl::msg::useOutputHandler(previous);
 }

@@ -1,8 +1,11 @@
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
 
+#include <ompl/base/DiscreteMotionValidator.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/SE3StateSpace.h>
+
+#include <ompl/util/Console.h>
 
 #include <fcl/geometry/octree/octree.h>
 #include <fcl/geometry/shape/sphere.h>
@@ -13,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 namespace ompl_mav
@@ -198,8 +202,38 @@ bool OctoMapValidityChecker::touchesUnknown(const Eigen::Vector3d& c, double rad
     return false;
 }
 
+std::string OctoMapValidityChecker::motionResolutionWarning() const
+{
+    if (!dynamic_cast<const ompl::base::DiscreteMotionValidator*>(si_->getMotionValidator().get()))
+        return {};
+    const double extent = si_->getMaximumExtent();
+    const double spacing = si_->getStateValidityCheckingResolution() * extent;
+    const double safe = std::min(kSafeMotionSpacing, radius_);
+    if (!(spacing > safe) || !(extent > 0.0))
+        return {};
+    const double half = 0.5 * spacing;
+    const double depth = half < radius_ ? radius_ - std::sqrt(radius_ * radius_ - half * half) : radius_;
+    std::ostringstream out;
+    out.precision(3);
+    out << "OctoMapValidityChecker: the space checks motions with OMPL's DiscreteMotionValidator every "
+        << spacing << " m (state validity checking resolution " << si_->getStateValidityCheckingResolution()
+        << " of the extent " << extent << " m): a sphere of radius " << radius_ << " m can reach " << depth
+        << " m into an obstacle between two samples. Call setStateValidityCheckingResolution("
+        << safe / extent << ") (" << safe
+        << " m, the largest safe resolution) before setup(), or install ompl_mav::ConservativeMotionValidator"
+           " (ompl_mav::makeSpaceInformation does)";
+    return out.str();
+}
+
 bool OctoMapValidityChecker::isValid(const ompl::base::State* state) const
 {
+    std::call_once(motionResolutionChecked_,
+                   [this]
+                   {
+                       const std::string warning = motionResolutionWarning();
+                       if (!warning.empty())
+                           OMPL_WARN("%s", warning.c_str());
+                   });
     if (!inBoundsAndFinite(state))
         return false;
     if (isSphere_)

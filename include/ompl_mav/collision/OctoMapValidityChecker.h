@@ -9,6 +9,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <mutex>
+#include <string>
 
 namespace octomap
 {
@@ -37,6 +39,15 @@ class DistanceField;
  * collision. For a sphere it is computed exactly by a branch-and-bound search over the OcTree (point to
  * voxel box, minus the radius): FCL distance costs ~260 us a call and is wrong for some shape pairs
  * against OcTrees in FCL 0.7 (fcl #639, #640). Other geometries use FCL distance.
+ *
+ * Motion checks: installed in a SpaceInformation of one's own, the checker leaves OMPL's motion validator
+ * alone. OMPL's default DiscreteMotionValidator samples motions every state validity checking resolution
+ * x the space's maximum extent (1 % by default: 0.35 m in a 20 m cube), far enough apart for the vehicle to
+ * pass into an obstacle between two samples. The first isValid call therefore checks the space's motion
+ * validator and, when it is OMPL's discrete one sampling farther apart than kSafeMotionSpacing (m) or the
+ * radius, logs an OMPL warning naming the spacing, the depth the sphere can reach into an obstacle and the
+ * largest safe resolution. makeSpaceInformation installs ConservativeMotionValidator (or, with the distance
+ * field, ClearanceMotionValidator), which have no such gap.
  */
 class OctoMapValidityChecker : public ompl::base::StateValidityChecker
 {
@@ -91,6 +102,14 @@ public:
      */
     virtual std::shared_ptr<const DistanceField> distanceField() const { return nullptr; }
 
+    /** Largest spacing (m) of OMPL's discrete motion samples that the first isValid call accepts without a
+     *  warning (also capped by the radius): the default step of ConservativeMotionValidator. */
+    static constexpr double kSafeMotionSpacing = 0.05;
+
+    /** The warning the first isValid call logs for `si`'s motion validator, or empty when it needs none
+     *  (not OMPL's DiscreteMotionValidator, or sampling within kSafeMotionSpacing and the radius). */
+    std::string motionResolutionWarning() const;
+
     /** The space's validity checker as an OctoMapValidityChecker; null when it is another class (or none). */
     static const OctoMapValidityChecker* of(const ompl::base::SpaceInformation& si);
 
@@ -128,6 +147,7 @@ private:
         return shard;
     }
     mutable std::array<CounterShard, kCounterShards> checks_{};
+    mutable std::once_flag motionResolutionChecked_;
 };
 
 } // namespace ompl_mav
