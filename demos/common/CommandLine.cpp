@@ -376,6 +376,9 @@ void addWorldOptions(CommandLine& commandLine, WorldOptions& options, const std:
         {
             if (!options.map.empty() && (!options.start || !options.goal))
                 throw UsageError("option '--map' needs '--start X Y Z' and '--goal X Y Z'");
+            if (options.start && options.goal && (*options.start - *options.goal).norm() < 1e-6)
+                throw UsageError(
+                    "options '--start' and '--goal' give the same point: there is no path to plan");
         });
 }
 
@@ -393,6 +396,9 @@ World loadWorld(const WorldOptions& options, double resolution)
             w.start = *options.start;
         if (options.goal)
             w.goal = *options.goal;
+        if ((w.start - w.goal).norm() < 1e-6)
+            throw std::invalid_argument(
+                "the start and the goal are the same point: there is no path to plan");
         return w;
     }
     World w;

@@ -493,7 +493,8 @@ void validateInput(const std::vector<Vec3>& w, const BSplineTrajectoryOptions& o
     requireFinitePoint(v0, "start velocity");
     requireFinitePoint(a0, "start acceleration");
     if (w.size() < 2)
-        throw std::invalid_argument("BSplineTrajectory: need at least 2 waypoints, got " +
+        throw std::invalid_argument("BSplineTrajectory: need at least 2 waypoints (a start and a different "
+                                    "goal; a path of one state has nothing to fly), got " +
                                     std::to_string(w.size()));
     for (std::size_t i = 0; i < w.size(); ++i)
     {
