@@ -41,3 +41,11 @@ if(TARGET mav_plan)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/command_line_check.sh $<TARGET_FILE_DIR:mav_plan>)
   set_tests_properties(CommandLine.Executables PROPERTIES TIMEOUT 300)
 endif()
+
+# Hostile inputs: every option of every executable and every problem-file key with bad values
+# (tests/hostile_inputs.py, docs/reliability.md).
+if(TARGET mav_plan AND Python3_Interpreter_FOUND)
+  add_test(NAME Reliability.HostileInputs
+    COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hostile_inputs.py $<TARGET_FILE_DIR:mav_plan>)
+  set_tests_properties(Reliability.HostileInputs PROPERTIES TIMEOUT 900)
+endif()

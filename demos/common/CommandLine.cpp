@@ -79,7 +79,8 @@ void requireValues(const po::options_description& all, const std::vector<std::st
 {
     for (std::size_t i = 0; i < words.size(); ++i)
     {
-        if (words[i].rfind("--", 0) != 0 || words[i].find('=') != std::string::npos)
+        // "--" alone names no option (a value "--" is its option's, and a bad one)
+        if (words[i].rfind("--", 0) != 0 || words[i].size() == 2 || words[i].find('=') != std::string::npos)
             continue;
         const po::option_description* option = all.find_nothrow(words[i].substr(2), false);
         if (option && option->semantic()->min_tokens() > 0 &&
@@ -102,8 +103,10 @@ double parseNumber(const std::string& option, const std::string& text)
     char* end = nullptr;
     errno = 0;
     const double v = std::strtod(begin, &end);
-    const bool whole =
-        !text.empty() && end == begin + text.size() && !std::isspace(static_cast<unsigned char>(text[0]));
+    // strtod also reads hexadecimal ("0x10"): decimal only
+    const bool whole = !text.empty() && end == begin + text.size() &&
+                       !std::isspace(static_cast<unsigned char>(text[0])) &&
+                       text.find_first_of("xX") == std::string::npos;
     if (!whole || errno == ERANGE || !std::isfinite(v))
         throw UsageError("option " + quoted(option) + " expects a finite number, got '" + text + "'");
     return v;
@@ -287,10 +290,10 @@ bool CommandLine::parse(int argc, const char* const argv[])
     // Long options only: without short options a word such as "-2" is a value, never an option.
     const int style = po::command_line_style::allow_long | po::command_line_style::long_allow_adjacent |
                       po::command_line_style::long_allow_next;
-    requireValues(all, words);
     po::variables_map vm;
     try
     {
+        requireValues(all, words);
         po::store(po::command_line_parser(words).options(all).positional(positionals_).style(style).run(),
                   vm);
     }

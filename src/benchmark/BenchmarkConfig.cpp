@@ -449,6 +449,8 @@ void Parser::option(const po::options_description& desc, const po::option& optio
         bad(line, key, "duplicate key (first at line " + std::to_string(seen_[key]) + ")");
     seen_[key] = line;
 
+    if (value.empty() && kind->second == Kind::Flag)
+        bad(line, key, "empty value (expected true or false)");
     po::parsed_options single(&desc);
     single.options.push_back(option);
     po::variables_map vm;

@@ -260,7 +260,9 @@ World makeConfigWorld(const BenchmarkConfig& config, unsigned index)
     for (const auto& [key, p] :
          {std::make_pair("problem.start", world.start), std::make_pair("problem.goal", world.goal)})
         if ((p.array() < world.lower.array()).any() || (p.array() > world.upper.array()).any())
-            throw ConfigError(config.file, 0, key, "lies outside the world's bounds");
+            throw ConfigError(config.file,
+                              std::string(key) == "problem.start" ? config.startLine : config.goalLine, key,
+                              "lies outside the world's bounds");
     if (config.scanNoise > 0.0) // after the start and goal are final, so speckle keeps clear of them
         applyScanNoise(world, config.scanNoise, config.seed + index, config.robotRadius);
     return world;
