@@ -308,6 +308,12 @@ TEST(BenchmarkConfig, CountsAndCoordinatesAreCapped)
                     "");
 }
 
+TEST(BenchmarkConfig, EmptyFlagIsAnError)
+{
+    expectError("[benchmark]\nfirst_solution =\n", 2, "benchmark.first_solution", "empty value");
+    expectError("[benchmark]\nstage_timing =\n", 2, "benchmark.stage_timing", "empty value");
+}
+
 TEST(BenchmarkConfig, MotionStepMustNotExceedTheRadius)
 {
     const std::string tail = "[benchmark]\ntime_limit = 1\nrun_count = 1\n[planner]\nrrtstar =\n";

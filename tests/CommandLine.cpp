@@ -178,6 +178,20 @@ TEST(CommandLine, PointsNeedThreeNumbers)
               "option '--goal' must be in [-1000000, 1000000], got '1e7'");
 }
 
+// Inputs the hostile-input suite (tests/hostile_inputs.py) found: "--" as a value aborted the program
+// (an uncaught Boost exception), hexadecimal read as a number, the same start and goal.
+TEST(CommandLine, HostileWordsAreUsageErrors)
+{
+    EXPECT_EQ(errorOf({"--plan-time", "--"}), "option '--plan-time' expects a finite number, got '--'");
+    EXPECT_EQ(errorOf({"--world", "--"}),
+              "option '--world' must be one of paper-boxes, forest, office, storeys, got '--'");
+    EXPECT_EQ(errorOf({"--"}), ""); // alone: the end of the options, as in POSIX
+    EXPECT_EQ(errorOf({"--plan-time", "0x10"}), "option '--plan-time' expects a finite number, got '0x10'");
+    EXPECT_EQ(errorOf({"--plan-time", "1e-3"}), "");
+    EXPECT_EQ(errorOf({"--start", "1", "1", "1", "--goal", "1", "1", "1"}),
+              "options '--start' and '--goal' give the same point: there is no path to plan");
+}
+
 TEST(CommandLine, MapNeedsStartAndGoal)
 {
     EXPECT_EQ(errorOf({"--map", "x.bt", "--start", "0", "0", "1"}),
