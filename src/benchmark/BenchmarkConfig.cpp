@@ -630,6 +630,12 @@ BenchmarkConfig Parser::finish()
 void checkProblemStates(const BenchmarkConfig& config, const ompl::base::SpaceInformation& si,
                         const Eigen::Vector3d& start, const Eigen::Vector3d& goal)
 {
+    const auto brief = [](double x)
+    {
+        std::ostringstream out;
+        out << x;
+        return out.str();
+    };
     ompl::base::ScopedState<> state(si.getStateSpace());
     for (const bool isStart : {true, false})
     {
@@ -640,15 +646,14 @@ void checkProblemStates(const BenchmarkConfig& config, const ompl::base::SpaceIn
                                                           : "problem.world";
         for (int i = 0; i < 3; ++i)
             state[i] = p[i];
-        const std::string where =
-            " (" + args::text(p.x()) + ", " + args::text(p.y()) + ", " + args::text(p.z()) + ")";
+        const std::string where = " (" + brief(p.x()) + ", " + brief(p.y()) + ", " + brief(p.z()) + ")";
         if (!si.satisfiesBounds(state.get()))
             throw ConfigError(config.file, isStart ? config.startLine : config.goalLine, key,
                               name + where + " lies outside the world's bounds");
         if (!si.isValid(state.get()))
             throw ConfigError(config.file, isStart ? config.startLine : config.goalLine, key,
                               name + where + " is in collision for robot_radius " +
-                                  args::text(config.robotRadius) + " m");
+                                  brief(config.robotRadius) + " m");
     }
 }
 
