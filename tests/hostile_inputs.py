@@ -33,11 +33,12 @@ class Runner:
         self.cases = 0
         self.failures = []
         self.pending = []
+        self.cwd = None  # the programs run here: anything a wrongly accepted case writes goes there
 
     def run(self, program, args, stdin=None):
         try:
             p = subprocess.run([os.path.join(self.bin, program)] + args, capture_output=True, text=True,
-                               timeout=TIMEOUT, errors="replace", stdin=subprocess.DEVNULL)
+                               timeout=TIMEOUT, errors="replace", stdin=subprocess.DEVNULL, cwd=self.cwd)
             return p.returncode, p.stdout + p.stderr
         except subprocess.TimeoutExpired:
             return "timeout", ""
@@ -308,6 +309,7 @@ def main():
         return 2
     runner = Runner(sys.argv[1], "--verbose" in sys.argv)
     with tempfile.TemporaryDirectory(prefix="hostile_") as tmp:
+        runner.cwd = tmp
         check_command_lines(runner)
         cli = runner.cases
         check_files(runner, tmp)
