@@ -2,6 +2,8 @@
 
 #include <ompl_mav/planners/PlannerRegistry.h>
 
+#include <ompl/base/SpaceInformation.h>
+
 #include <Eigen/Core>
 
 #include <cstdint>
@@ -61,7 +63,13 @@ struct PlannerConfig
  * true = time collision checking, sampling, nearest neighbours). [planner]   `rrtstar =` adds an instance;
  * `rrtstar.range = 2` sets a declared parameter of the latest rrtstar instance; `rrtstar.name = X` renames
  * it. At least one planner. Unknown sections and keys, duplicate keys, missing required keys and malformed or
- * out-of-range values throw ConfigError naming the file, the line and the key.
+ * out-of-range values throw ConfigError naming the file, the line and the key. Ranges: robot_radius (0, 2],
+ * resolution [0.02, 1], motion_step [0.001, 2] and at most robot_radius, safety_clearance (0, 5],
+ * clearance_weight [0, 1e6], time_limit (0, 3600], mem_limit (0, 1048576], worlds 1..100000, run_count
+ * 1..1000000 (and run_count x planners at most 1e6), coordinates within 1e6 m; a given goal equal to the
+ * given start is an error; every planner parameter is set on a planner of its type while parsing, so a
+ * value its planner refuses is an error of its line. A UTF-8 byte order mark before the first line and
+ * spaces inside a section header (`[ problem ]`) are accepted.
  */
 struct BenchmarkConfig
 {
@@ -82,6 +90,8 @@ struct BenchmarkConfig
     std::optional<Eigen::Vector3d> goal;
     std::optional<Eigen::Vector3d> volumeMin;
     std::optional<Eigen::Vector3d> volumeMax;
+    int startLine{0};      ///< line of start.x/y/z (or of world when the world's start is used)
+    int goalLine{0};       ///< line of goal.x/y/z (or of world)
     double scanNoise{0.0}; ///< fraction of surface voxels removed (and speckle added), see applyScanNoise
 
     double timeLimit{0.0};
@@ -102,6 +112,12 @@ struct BenchmarkConfig
 BenchmarkConfig parseBenchmarkConfig(const std::string& path);
 /** The same from a stream; `file` names it in errors and anchors relative paths. */
 BenchmarkConfig parseBenchmarkConfig(std::istream& in, const std::string& file);
+
+/** Throws ConfigError naming the start (or goal) key and its line when `start` (or `goal`) lies outside the
+ *  bounds of `si` or is invalid there (inside an obstacle for the vehicle's radius); the benchmark checks
+ *  each world's start and goal so before it runs, and writes no log for an impossible problem. */
+void checkProblemStates(const BenchmarkConfig& config, const ompl::base::SpaceInformation& si,
+                        const Eigen::Vector3d& start, const Eigen::Vector3d& goal);
 
 /** Worlds the benchmark generates by name. */
 const std::vector<std::string>& generatedWorldNames();
