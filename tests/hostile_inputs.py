@@ -146,7 +146,9 @@ def check_command_lines(runner):
                 # a flag takes no value
                 if name in ("help",):
                     continue
-                runner.expect([2], [], program, [flag, "1"])
+                # `--flag 1`: a usage error, or (programs with positional files, bench_flight --merge)
+                # the word is read as a file that does not exist: exit 1
+                runner.expect([1, 2], [], program, [flag, "1"])
                 runner.expect([2], [], program, [flag + "=1"])
                 continue
             else:
