@@ -14,6 +14,7 @@ option(OMPL_MAV_ASAN "Build with AddressSanitizer and UndefinedBehaviorSanitizer
 option(OMPL_MAV_TSAN "Build with ThreadSanitizer" OFF)
 option(OMPL_MAV_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(OMPL_MAV_BUILD_DEMOS "Build the demos and benchmarks" ON)
+option(OMPL_MAV_FUZZ "Build the libFuzzer targets in fuzz/ under ASan+UBSan (clang only; docs/fuzzing.md)" OFF)
 if(OMPL_MAV_ASAN AND OMPL_MAV_TSAN)
   message(FATAL_ERROR "OMPL_MAV_ASAN and OMPL_MAV_TSAN cannot be combined")
 endif()
@@ -22,12 +23,22 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(ompl_mavDependencies)
 include(ompl_mavWarnings)
 
-if(OMPL_MAV_ASAN)
+if(OMPL_MAV_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR OMPL_MAV_ASAN OR OMPL_MAV_TSAN)
+    message(FATAL_ERROR "OMPL_MAV_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++-14) and no other sanitizer option")
+  endif()
+  # CMAKE_BUILD_TYPE=Fuzz (scripts/fuzz.sh): -O1 and line tables only, a cheaper build; assertions stay on.
+  set(OMPL_MAV_SANITIZER_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer)
+  set(CMAKE_CXX_FLAGS_FUZZ "-O1 -gline-tables-only")
+  add_compile_options(${OMPL_MAV_SANITIZER_FLAGS})
+  add_link_options(${OMPL_MAV_SANITIZER_FLAGS})
+elseif(OMPL_MAV_ASAN)
   set(OMPL_MAV_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 elseif(OMPL_MAV_TSAN)
   set(OMPL_MAV_SANITIZER_FLAGS -fsanitize=thread -fno-omit-frame-pointer)
 endif()
-if(OMPL_MAV_SANITIZER_FLAGS)
+if(OMPL_MAV_SANITIZER_FLAGS AND NOT OMPL_MAV_FUZZ)
   add_compile_options(${OMPL_MAV_SANITIZER_FLAGS} -g)
   add_link_options(${OMPL_MAV_SANITIZER_FLAGS})
 endif()
@@ -57,6 +68,8 @@ if(OMPL_MAV_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+# The fuzz targets (OMPL_MAV_FUZZ) and, in every build with tests, their regression replay (fuzz_replay).
+add_subdirectory(fuzz)
 
 # The API reference from the header comments (not part of `all`): cmake --build build --target doc
 # writes build/doc/html/index.html and fails on any Doxygen warning.

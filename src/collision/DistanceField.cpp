@@ -12,6 +12,8 @@ namespace ompl_mav
 namespace
 {
 constexpr double kFar = 1e30; // "no site": large enough never to win, finite so the envelope arithmetic holds
+/** Largest grid: 2^28 cells of 4 bytes, 1 GB (a 100 x 100 x 20 m box at 0.1 m is 2 * 10^8 cells). */
+constexpr double kMaxCells = 268435456.0;
 
 // Felzenszwalb-Huttenlocher 1-D squared distance transform of f (n samples, stride apart) in place: the
 // lower envelope of the parabolas (q - v)^2 + f(v). Scratch buffers come from the caller.
@@ -174,6 +176,14 @@ DistanceField::DistanceField(const octomap::OcTree& tree, const Eigen::Vector3d&
 {
     if (!(upper.array() > lower.array()).all() || !(margin >= 0.0))
         throw std::invalid_argument("DistanceField: empty box or negative margin");
+    // The grid's size is checked before it is rounded to integers or allocated: a huge box or margin (or an
+    // infinite one) is an error, not a failed allocation or an overflow.
+    const double cells = ((upper - lower).array() + 2.0 * margin + 2.0 * resolution_).prod() /
+                         (resolution_ * resolution_ * resolution_);
+    if (!std::isfinite(cells) || cells > kMaxCells)
+        throw std::invalid_argument("DistanceField: a grid of " + std::to_string(cells) +
+                                    " cells (box plus margin " + std::to_string(margin) + " m) exceeds " +
+                                    std::to_string(kMaxCells));
     origin_ = ((lower.array() - margin) / resolution_).floor() * resolution_;
     const Eigen::Vector3d top = ((upper.array() + margin) / resolution_).ceil() * resolution_;
     dims_ = ((top - origin_) / resolution_).array().round().cast<long>();

@@ -2,6 +2,7 @@
 
 #include <octomap/OcTree.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -47,7 +48,14 @@ std::shared_ptr<octomap::OcTree> loadOctoMap(const std::string& path)
         fail(path, "cannot open (missing or unreadable)");
     std::stringstream buffer;
     buffer << file.rdbuf();
-    const std::string bytes = buffer.str();
+    return loadOctoMapFromBytes(buffer.str(), path);
+}
+
+std::shared_ptr<octomap::OcTree> loadOctoMapFromBytes(const std::string& bytes, const std::string& path)
+{
+    const std::string ext = extensionOf(path);
+    if (ext != ".bt" && ext != ".ot")
+        fail(path, "unknown extension '" + ext + "' (expected .bt or .ot)");
     const std::string& header = ext == ".bt" ? kBinaryHeader : kFullHeader;
     if (bytes.compare(0, header.size(), header) != 0)
         fail(path, "wrong format: does not start with '" + header + "'");
@@ -89,6 +97,9 @@ std::shared_ptr<octomap::OcTree> loadOctoMap(const std::string& path)
     // bytes unread or the stream failed, and a complete file ends exactly at its last node.
     if (in.peek() != std::char_traits<char>::eof())
         fail(path, "unexpected data after the tree");
+    const double resolution = tree->getResolution();
+    if (!std::isfinite(resolution) || resolution <= 0.0)
+        fail(path, "resolution " + std::to_string(resolution) + " is not a positive finite size");
     if (!hasOccupiedLeaf(*tree))
         fail(path, "the tree has no occupied node");
     return tree;

@@ -18,6 +18,10 @@ namespace ompl_mav
  */
 std::shared_ptr<octomap::OcTree> loadOctoMap(const std::string& path);
 
+/** The same from a map file's bytes (`bytes`, held in memory); `name` names it in the errors and its
+ *  extension picks the format. The tree's resolution must be positive and finite. */
+std::shared_ptr<octomap::OcTree> loadOctoMapFromBytes(const std::string& bytes, const std::string& name);
+
 /** Writes `tree` as `.bt` or `.ot`, chosen by the extension; throws std::runtime_error naming the path
  *  on an unknown extension or a write failure. */
 void saveOctoMap(const octomap::OcTree& tree, const std::string& path);
