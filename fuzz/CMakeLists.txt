@@ -1,7 +1,12 @@
-# The fuzz targets (docs/fuzzing.md). Their bodies (common/Targets.h) build in every configuration: with
-# OMPL_MAV_FUZZ one libFuzzer executable each (fuzz_problem_file, fuzz_octomap, fuzz_command_line,
-# fuzz_planning); otherwise fuzz_replay, which ctest runs over the seed corpora and the regression inputs,
-# and soak_test (the long-running memory, descriptor and thread checks; a short run is in ctest).
+# The fuzz targets (docs/fuzzing.md). Their bodies (common/Targets.h) are one library: with OMPL_MAV_FUZZ
+# one libFuzzer executable each links it (fuzz_problem_file, fuzz_octomap, fuzz_command_line,
+# fuzz_planning); otherwise fuzz_replay does, which ctest runs over the seed corpora and the regression
+# inputs, next to soak_test (the long-running memory, descriptor and thread checks; a short run is in ctest).
+# The normal build makes those only with the tests and the demos (the sanitizer builds of .ci/run leave the
+# demos out).
+if(NOT OMPL_MAV_FUZZ AND NOT (OMPL_MAV_BUILD_TESTS AND OMPL_MAV_BUILD_DEMOS))
+  return()
+endif()
 file(GLOB OMPL_MAV_FUZZ_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/targets/cli/*.cpp")
 add_library(ompl_mav_fuzz_targets STATIC common/Targets.cpp targets/ProblemFile.cpp targets/OctoMap.cpp
   targets/CommandLine.cpp targets/Planning.cpp ${OMPL_MAV_FUZZ_CLI_SOURCES}
@@ -25,7 +30,7 @@ if(OMPL_MAV_FUZZ)
     list(APPEND targets fuzz_${name})
   endforeach()
   add_custom_target(fuzz_targets DEPENDS ${targets})
-elseif(OMPL_MAV_BUILD_TESTS)
+else()
   add_executable(fuzz_replay common/replay.cpp)
   target_link_libraries(fuzz_replay PRIVATE ompl_mav_fuzz_targets)
   ompl_mav_warnings(fuzz_replay)
