@@ -79,7 +79,8 @@ void requireValues(const po::options_description& all, const std::vector<std::st
 {
     for (std::size_t i = 0; i < words.size(); ++i)
     {
-        if (words[i].rfind("--", 0) != 0 || words[i].find('=') != std::string::npos)
+        // "--" alone names no option (Boost's lookup of the empty name throws ambiguous_option)
+        if (words[i].size() <= 2 || words[i].rfind("--", 0) != 0 || words[i].find('=') != std::string::npos)
             continue;
         const po::option_description* option = all.find_nothrow(words[i].substr(2), false);
         if (option && option->semantic()->min_tokens() > 0 &&

@@ -6,6 +6,7 @@
 
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 
+#include <sstream>
 #include <stdexcept>
 
 namespace ompl_mav
@@ -28,6 +29,15 @@ CollisionBackend parseCollisionBackend(const std::string& name)
 ompl::base::SpaceInformationPtr makeSpaceInformation(const World& world, double robotRadius,
                                                      double motionStep, CollisionBackend backend)
 {
+    // OMPL's sampler asserts lower <= upper, which a NaN bound fails: check the box before OMPL sees it.
+    if (!world.lower.allFinite() || !world.upper.allFinite() ||
+        !(world.lower.array() < world.upper.array()).all())
+    {
+        std::ostringstream text;
+        text << "makeSpaceInformation: the world's bounds must be finite with lower < upper, got lower ("
+             << world.lower.transpose() << "), upper (" << world.upper.transpose() << ")";
+        throw std::invalid_argument(text.str());
+    }
     auto space = std::make_shared<ompl::base::RealVectorStateSpace>(3);
     ompl::base::RealVectorBounds bounds(3);
     for (int a = 0; a < 3; ++a)
