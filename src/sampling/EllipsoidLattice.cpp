@@ -43,17 +43,19 @@ EllipsoidLattice::EllipsoidLattice(const Eigen::Vector3d& semiAxes, const Eigen:
     const double rMin = semiAxes.minCoeff();
     h_ = 2.0 * rMin / (2.0 * order + 1.0);
     // Half-counts per axis: the largest m with m h <= r_i (a tiny tolerance keeps r_i = m h exactly).
-    Eigen::Vector3i m;
-    for (int a = 0; a < 3; ++a)
-        m[a] = static_cast<int>(std::floor(semiAxes[a] / h_ * (1.0 + 1e-12)));
-    const double candidates = (2.0 * m[0] + 1.0) * (2.0 * m[1] + 1.0) * (2.0 * m[2] + 1.0);
-    if (candidates > static_cast<double>(maxPoints))
+    // Counted in doubles and checked before the conversion to int: a very elongated ellipsoid's count does
+    // not fit in an int.
+    const Eigen::Vector3d halfCounts = (semiAxes / h_ * (1.0 + 1e-12)).array().floor();
+    const double candidates =
+        (2.0 * halfCounts[0] + 1.0) * (2.0 * halfCounts[1] + 1.0) * (2.0 * halfCounts[2] + 1.0);
+    if (!(candidates <= static_cast<double>(maxPoints)))
     {
         std::ostringstream s;
         s << "EllipsoidLattice: semi-axes " << str(semiAxes) << " at order " << order << " give "
           << candidates << " candidate points, more than the limit " << maxPoints;
         throw std::invalid_argument(s.str());
     }
+    const Eigen::Vector3i m = halfCounts.cast<int>();
 
     const Eigen::Vector3d inv = semiAxes.cwiseInverse();
     const double tol = 1e-9;
