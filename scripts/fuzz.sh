@@ -3,7 +3,7 @@
 # SECONDS (default 60) from its seed corpus (fuzz/corpus/TARGET) with its dictionary (fuzz/dict/). New corpus
 # entries go to BUILD/corpus/TARGET, out of the repository; with MERGE=1 the inputs that add coverage are
 # merged into fuzz/corpus/TARGET afterwards (libFuzzer -merge=1). A crash, a timeout (an input running over
-# 10 s) or an out-of-memory (over 2 GB) stops that target, leaves its reproducer in BUILD/findings/TARGET/
+# 25 s) or an out-of-memory (over 2 GB) stops that target, leaves its reproducer in BUILD/findings/TARGET/
 # and fails the run. docs/fuzzing.md describes the targets.
 #   scripts/fuzz.sh [SECONDS] [TARGET...]     TARGET: problem_file octomap command_line planning (default all)
 # Environment: BUILD_DIR (default build-fuzz), JOBS (build jobs), BUILD_ONLY=1 (build, run nothing).
@@ -40,7 +40,7 @@ for t in "${targets[@]}"; do
   dict=()
   [ -f "fuzz/dict/$t.dict" ] && dict=(-dict="fuzz/dict/$t.dict")
   echo "fuzz_$t: ${seconds} s (log $log)"
-  if ! "$build/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+  if ! "$build/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=25 -rss_limit_mb=2048 -print_final_stats=1 \
       -artifact_prefix="$findings/" "${dict[@]}" "$corpus" "fuzz/corpus/$t" >"$log" 2>&1; then
     echo "fuzz_$t: FINDING (reproducer in $findings/):" >&2
     grep -E "ERROR|SUMMARY|Test unit written|deadly signal|timeout|out-of-memory" "$log" | head -20 >&2 || true

@@ -41,8 +41,12 @@ bool ConservativeMotionValidator::checkMotion(const ompl::base::State* s1, const
     double length = (b - a).norm();
     if (!checker_->isSphere())
         length += checker_->robotRadius() * std::max(0.0, si_->distance(s1, s2) - length);
-    const unsigned segments = std::max(1u, static_cast<unsigned>(std::ceil(length / step_)));
-    bool valid = true;
+    // A motion that would take more than kMaxSegments checks (or whose length is not finite) is invalid:
+    // its count would overflow the unsigned.
+    constexpr double kMaxSegments = 1e5;
+    const double count = std::ceil(length / step_);
+    bool valid = count <= kMaxSegments;
+    const unsigned segments = valid ? std::max(1u, static_cast<unsigned>(count)) : 1u;
     double lastFree = 0.0; // fraction of the segment known free when a check fails
     if (checker_->isSphere())
     {

@@ -14,7 +14,8 @@ class OctoMapValidityChecker;
  * interval, so every point of the segment lies within that of a checked sample. A segment that passes
  * within the vehicle radius of an occupied voxel is therefore never valid; false collisions happen only
  * within step/2 of the true surface (2.5 cm at the default 5 cm step). s1 is taken as valid (OMPL's
- * contract), so a 5 cm motion costs one check.
+ * contract), so a 5 cm motion costs one check. A motion that would need more than 10^5 checks (5 km at
+ * the default step), or whose length is not finite, is reported invalid without a check.
  *
  * For non-spherical geometries the samples are checked with the plain geometry (orientation
  * interpolated by the space), so the guarantee then holds only up to the step.
