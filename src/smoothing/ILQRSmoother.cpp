@@ -676,7 +676,10 @@ unsigned ILQRSmoother::windowProblem(Pass& pass, std::size_t i) const
     const double length = g.h1 + g.h2;
     bezierArcLength(g.a, corner, g.b, arcSamples, pass.arcLength);
     const double cutLength = pass.arcLength[arcSamples];
-    const unsigned steps = std::max(4u, static_cast<unsigned>(std::lround(cutLength / (cruiseSpeed_ * dt_))));
+    // At most 10^4 steps: a tiny time step or cruise speed would otherwise make a window of billions of
+    // steps (or overflow the count); such a window's guess is too fast for the limits and is rejected.
+    const double wanted = std::round(cutLength / (cruiseSpeed_ * dt_));
+    const unsigned steps = wanted <= 1e4 ? std::max(4u, static_cast<unsigned>(wanted)) : 10000u;
     pass.reference.resize(steps + 1);
     pass.guess.resize(steps);
     for (unsigned k = 0; k <= steps; ++k)
