@@ -1,4 +1,5 @@
 #include "support/BruteForce.h"
+#include "support/DoorWorld.h"
 #include "support/States.h"
 #include "support/Throws.h"
 
@@ -34,6 +35,16 @@ constexpr double kRadius = 0.3;
 constexpr double kSafety = 0.1;
 constexpr double kBand = 1.5 * kSafety; // the objective's default band
 
+World doorWorld(double door)
+{
+    return test::doorWorld(door, Eigen::Vector3d(1.0, 2.0, 1.0), Eigen::Vector3d(9.0, -2.0, 1.0));
+}
+
+double bruteClearance(const World& w, const og::PathGeometric& path)
+{
+    return test::bruteClearance(w, path, kRadius);
+}
+
 Box post(double x, double y0, double y1, double zMax)
 {
     return {Eigen::Vector3d(x - 0.05, y0, 0.0), Eigen::Vector3d(x + 0.05, y1, zMax)};
@@ -53,21 +64,6 @@ World gapWorld()
     w.goal = Eigen::Vector3d(9.7, -0.4, 1.0);
     w.boxes.push_back(post(5.0, -0.05, 0.05, 2.0));  // post A above the gap
     w.boxes.push_back(post(5.0, -0.85, -0.75, 2.0)); // post B below it
-    w.tree = voxelise(w, 0.05);
-    return w;
-}
-
-// A wall across the space at x = 5 with one door of width `door` (m), full height otherwise closed.
-World doorWorld(double door)
-{
-    World w;
-    w.name = "door";
-    w.lower = Eigen::Vector3d(0.0, -3.0, 0.0);
-    w.upper = Eigen::Vector3d(10.0, 3.0, 2.0);
-    w.start = Eigen::Vector3d(1.0, 2.0, 1.0);
-    w.goal = Eigen::Vector3d(9.0, -2.0, 1.0);
-    w.boxes.push_back({Eigen::Vector3d(4.9, -3.0, 0.0), Eigen::Vector3d(5.1, -0.5 * door, 2.0)});
-    w.boxes.push_back({Eigen::Vector3d(4.9, 0.5 * door, 0.0), Eigen::Vector3d(5.1, 3.0, 2.0)});
     w.tree = voxelise(w, 0.05);
     return w;
 }
@@ -127,20 +123,6 @@ double crossingArc(const og::PathGeometric& path)
         arc += (b - a).norm();
     }
     return std::numeric_limits<double>::quiet_NaN();
-}
-
-// Brute-force minimum clearance of a path from 1 cm samples against the true boxes.
-double bruteClearance(const World& w, const og::PathGeometric& path)
-{
-    double c = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i + 1 < path.getStateCount(); ++i)
-    {
-        const Eigen::Vector3d a = positionOf(path.getState(i)), b = positionOf(path.getState(i + 1));
-        const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.01)));
-        for (int k = 0; k <= n; ++k)
-            c = std::min(c, w.distanceToObstacles(a + (b - a) * k / n) - kRadius);
-    }
-    return c;
 }
 
 // Runs AdaptiveRRTstar for a fixed number of iterations (the same work on every machine; ctest runs each

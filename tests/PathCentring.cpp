@@ -1,4 +1,5 @@
 #include "support/BruteForce.h"
+#include "support/DoorWorld.h"
 #include "support/States.h"
 #include "support/Throws.h"
 
@@ -30,19 +31,14 @@ namespace
 constexpr double kRadius = 0.3;
 constexpr double kSafety = 0.1;
 
-// A wall across the space at x = 4.9..5.1 with one door of width `door` (m) centred on y = 0.
 World doorWorld(double door)
 {
-    World w;
-    w.name = "door";
-    w.lower = Eigen::Vector3d(0.0, -3.0, 0.0);
-    w.upper = Eigen::Vector3d(10.0, 3.0, 2.0);
-    w.start = Eigen::Vector3d(1.0, 1.5, 1.0);
-    w.goal = Eigen::Vector3d(9.0, -1.5, 1.0);
-    w.boxes.push_back({Eigen::Vector3d(4.9, -3.0, 0.0), Eigen::Vector3d(5.1, -0.5 * door, 2.0)});
-    w.boxes.push_back({Eigen::Vector3d(4.9, 0.5 * door, 0.0), Eigen::Vector3d(5.1, 3.0, 2.0)});
-    w.tree = voxelise(w, 0.05);
-    return w;
+    return test::doorWorld(door, Eigen::Vector3d(1.0, 1.5, 1.0), Eigen::Vector3d(9.0, -1.5, 1.0));
+}
+
+double bruteClearance(const World& w, const og::PathGeometric& path)
+{
+    return test::bruteClearance(w, path, kRadius);
 }
 
 // One post (0.2 x 0.2 m, full height) in open space at (5, 0).
@@ -71,20 +67,6 @@ og::PathGeometric pathThrough(const ob::SpaceInformationPtr& si,
     }
     si->freeState(s);
     return path;
-}
-
-// Brute-force minimum clearance of a path from 1 cm samples against the true obstacle shapes.
-double bruteClearance(const World& w, const og::PathGeometric& path)
-{
-    double c = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i + 1 < path.getStateCount(); ++i)
-    {
-        const Eigen::Vector3d a = positionOf(path.getState(i)), b = positionOf(path.getState(i + 1));
-        const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.01)));
-        for (int k = 0; k <= n; ++k)
-            c = std::min(c, w.distanceToObstacles(a + (b - a) * k / n) - kRadius);
-    }
-    return c;
 }
 
 // Straight through a door close to its upper jamb (0.12 m off the centre line), from one room to the other.

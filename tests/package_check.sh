@@ -8,6 +8,7 @@
 # throw-away machine, as root).
 #   tests/package_check.sh BUILD_DIR [VERSION] [--install]      (VERSION "" or none: the build's)
 set -euo pipefail
+tests=$(cd "$(dirname "$0")" && pwd)
 build=$(cd "${1:?usage: package_check.sh BUILD_DIR [VERSION] [--install]}" && pwd)
 version=${2:-}
 # No VERSION: the project()'s, from the build's cache.
@@ -57,22 +58,7 @@ root=$tmp/root/usr
 ! ldd "$root/bin/mav_benchmark" | grep "not found" || fail "unresolved libraries"
 ! ldd "$root/bin/mav_benchmark" | grep -q "$build" || fail "mav_benchmark links the build tree"
 mkdir "$tmp/run"
-cat >"$tmp/run/tiny.cfg" <<'EOF'
-[problem]
-name = tiny
-world = paper-boxes
-worlds = 2
-resolution = 0.2
-
-[benchmark]
-time_limit = 2
-run_count = 2
-first_solution = true
-output = out
-
-[planner]
-astar =
-EOF
+cp "$tests/campaign/tiny.cfg" "$tmp/run/tiny.cfg"
 run_tiny() { # BIN_DIR SHARE_DIR: shards 0/2 and 1/2, merged
   rm -rf "$tmp/run/out"
   for k in 0 1; do
@@ -83,7 +69,7 @@ run_tiny() { # BIN_DIR SHARE_DIR: shards 0/2 and 1/2, merged
     { cat "$tmp/merge.log"; fail "$2/merge_benchmark.py out 2"; }
   db=$tmp/run/out/tiny.db
   runs=$(sqlite3 "$db" "SELECT COUNT(*) FROM runs")
-  [ "$runs" = 4 ] || fail "$db has $runs runs, expected 4 (2 worlds x 2 runs)"
+  [ "$runs" = 8 ] || fail "$db has $runs runs, expected 8 (2 worlds x 2 planners x 2 runs)"
   grep -q "$version" "$tmp"/run/out/*.shard-0-of-2.log || fail "the logs do not carry the version $version"
 }
 run_tiny "$root/bin" "$root/share/ompl_mav"
@@ -92,7 +78,7 @@ share=$root/share/ompl_mav
 dry=$(bash "$share/slurm_benchmark.sh" --submit 2 --bin "$root/bin" --dry-run "$tmp/run/tiny.cfg") ||
   fail "the extracted slurm_benchmark.sh --dry-run: $dry"
 [[ "$dry" == *"$share/merge_benchmark.py"* ]] || fail "the extracted driver's merge: $dry"
-echo "extracted mav_benchmark: shards 0/2 and 1/2, 4 runs merged into $(basename "$db")"
+echo "extracted mav_benchmark: shards 0/2 and 1/2, 8 runs merged into $(basename "$db")"
 
 # find_package(ompl_mav VERSION) against the extracted config: 0.x (same minor) found, 99 refused.
 mkdir "$tmp/consumer"

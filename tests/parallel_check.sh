@@ -6,6 +6,7 @@
 # flights (bench_flight --merge). Exits 77 (skipped) when GNU parallel is not installed.
 #   tests/parallel_check.sh BIN_DIR [SCRIPTS_DIR]
 set -euo pipefail
+tests=$(cd "$(dirname "$0")" && pwd)
 bin=$(cd "${1:?usage: parallel_check.sh BIN_DIR [SCRIPTS_DIR]}" && pwd)
 scripts=$(cd "${2:-$(dirname "$0")/../scripts}" && pwd)
 for p in parallel sqlite3; do
@@ -17,23 +18,7 @@ fail() {
   echo "FAIL: $*" >&2
   exit 1
 }
-cat >"$tmp/tiny.cfg" <<'EOF'
-[problem]
-name = tiny
-world = paper-boxes
-worlds = 2
-resolution = 0.2
-
-[benchmark]
-time_limit = 2
-run_count = 2
-first_solution = true
-output = out
-
-[planner]
-astar =
-rrtstar =
-EOF
+cp "$tests/campaign/tiny.cfg" "$tmp/tiny.cfg"
 expected=8 # 2 worlds x 2 planners x 2 runs
 campaign() {
   bash "$scripts/parallel_benchmark.sh" --bin "$bin" --shards 3 --jobs 2 "$@" "$tmp/tiny.cfg" &>"$tmp/out.txt"

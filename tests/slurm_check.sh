@@ -11,6 +11,7 @@
 # Slurm or munge is not installed, unless --install-packages installs them (Debian slurm-wlm, munge).
 #   tests/slurm_check.sh [--install-packages] BIN_DIR [SCRIPTS_DIR]
 set -euo pipefail
+tests=$(cd "$(dirname "$0")" && pwd)
 if [ "${1:-}" = --install-packages ]; then
   shift
   if ! command -v slurmd >/dev/null || ! command -v munged >/dev/null || ! command -v sbatch >/dev/null; then
@@ -112,23 +113,7 @@ done
 [ "$(sinfo -h -o %T)" = idle ] || fail "the node is not idle: $(sinfo -h -o '%T %E')"
 echo "cluster up: $node ($(($(date +%s) - started)) s)"
 
-cat >"$tmp/run/tiny.cfg" <<'EOF'
-[problem]
-name = tiny
-world = paper-boxes
-worlds = 2
-resolution = 0.2
-
-[benchmark]
-time_limit = 2
-run_count = 2
-first_solution = true
-output = out
-
-[planner]
-astar =
-rrtstar =
-EOF
+cp "$tests/campaign/tiny.cfg" "$tmp/run/tiny.cfg"
 expected=8 # 2 worlds x 2 planners x 2 runs
 
 # state JOB: the job's state (of every task of an array job, one per line).
