@@ -136,3 +136,23 @@ TEST_F(OctoMapIOTest, TreeWithoutOccupiedNode)
     saveOctoMap(octomap::OcTree(0.1), path("empty.ot"));
     expectError(path("empty.ot"), "no occupied node");
 }
+
+// A voxel size whose 2^16-voxel extent is infinite (1e308 m, a finding of the octomap fuzz target) or that
+// no scan has is an error naming the file and the resolution; the limits themselves load.
+TEST_F(OctoMapIOTest, ResolutionOutsideTheLimitsIsAnError)
+{
+    for (const double resolution : {1e308, 1e3, 1e-6})
+    {
+        octomap::OcTree tree(resolution);
+        tree.updateNode(octomap::point3d(0.0f, 0.0f, 0.0f), true);
+        saveOctoMap(tree, path("odd.bt"));
+        expectError(path("odd.bt"), "resolution");
+    }
+    for (const double resolution : {kMinMapResolution, kMaxMapResolution})
+    {
+        octomap::OcTree tree(resolution);
+        tree.updateNode(octomap::point3d(0.0f, 0.0f, 0.0f), true);
+        saveOctoMap(tree, path("edge.bt"));
+        EXPECT_DOUBLE_EQ(loadOctoMap(path("edge.bt"))->getResolution(), resolution);
+    }
+}

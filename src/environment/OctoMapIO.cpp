@@ -1,5 +1,7 @@
 #include <ompl_mav/environment/OctoMapIO.h>
 
+#include <ompl_mav/util/Arguments.h>
+
 #include <octomap/OcTree.h>
 
 #include <cmath>
@@ -97,9 +99,12 @@ std::shared_ptr<octomap::OcTree> loadOctoMapFromBytes(const std::string& bytes, 
     // bytes unread or the stream failed, and a complete file ends exactly at its last node.
     if (in.peek() != std::char_traits<char>::eof())
         fail(path, "unexpected data after the tree");
+    // OctoMap's 16-bit keys span 2^16 voxels a side: at 1e308 m the map's corners are infinite, below
+    // 0.1 mm it covers a few metres. Real scans lie between 1 cm and 1 m.
     const double resolution = tree->getResolution();
-    if (!std::isfinite(resolution) || resolution <= 0.0)
-        fail(path, "resolution " + std::to_string(resolution) + " is not a positive finite size");
+    if (!std::isfinite(resolution) || resolution < kMinMapResolution || resolution > kMaxMapResolution)
+        fail(path, "resolution " + args::text(resolution) + " m is outside [" +
+                       args::text(kMinMapResolution) + ", " + args::text(kMaxMapResolution) + "] m");
     if (!hasOccupiedLeaf(*tree))
         fail(path, "the tree has no occupied node");
     return tree;
