@@ -10,6 +10,8 @@
 #include <ompl_mav/planners/MultiRRTstar.h>
 #include <ompl_mav/replanning/FlightSimulation.h>
 
+#include "../../tests/support/SmallForest.h"
+
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/util/Console.h>
@@ -60,18 +62,12 @@ Usage usage()
     return u;
 }
 
-/** A 12 x 6 x 3 m world with three pillars between start (1, 0, 1) and goal (11, 0, 1). */
+/** The tests' 12 x 6 x 3 m world with three pillars between start (1, 0, 1) and goal (11, 0, 1), voxelised at
+ *  0.1 m. */
 World smallForest()
 {
-    World w;
+    World w = test::smallForestShapes();
     w.name = "soak";
-    w.lower = Eigen::Vector3d(0.0, -3.0, 0.0);
-    w.upper = Eigen::Vector3d(12.0, 3.0, 3.0);
-    w.start = Eigen::Vector3d(1.0, 0.0, 1.0);
-    w.goal = Eigen::Vector3d(11.0, 0.0, 1.0);
-    w.cylinders.push_back({Eigen::Vector2d(4.0, 0.0), 0.3, 0.0, 3.0});
-    w.cylinders.push_back({Eigen::Vector2d(6.5, 1.0), 0.3, 0.0, 3.0});
-    w.cylinders.push_back({Eigen::Vector2d(8.5, -0.8), 0.3, 0.0, 3.0});
     w.tree = voxelise(w, 0.1);
     return w;
 }
