@@ -452,3 +452,35 @@ TEST(AdaptiveRRTstarIndoor, ParametersAreDeclaredAndForwarded)
     for (const auto& inst : multi.instances())
         EXPECT_DOUBLE_EQ(inst->as<AdaptiveRRTstar>()->getGuideResolution(), 0.25);
 }
+
+// Extreme bounds, cell sizes and points (a fuzz finding: a float-to-int overflow laying out the grid):
+// the search stays bounded and defined (UBSan checks the casts in the sanitizer build), and the guide's
+// subdivision caps its pieces.
+TEST(GuidePath, ExtremeBoundsAndResolutionsStayBounded)
+{
+    auto space = std::make_shared<ob::RealVectorStateSpace>(3);
+    ob::RealVectorBounds bounds(3);
+    bounds.setLow(-1e300);
+    bounds.setHigh(1e300);
+    space->setBounds(bounds);
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    si->setStateValidityChecker([](const ob::State*) { return true; });
+    si->setup();
+    const auto start = stateAt(si, Eigen::Vector3d(0, 0, 0));
+    std::vector<Eigen::Vector3d> path;
+    const Eigen::Vector3d far(1e299, -1e299, 5e298);
+    for (const double res : {1e-300, 1.0, 1e299})
+        ompl_mav::GuidePath::search(*si, start.get(), Eigen::Vector3d::Zero(), far, res,
+                                    Eigen::Vector3d::Zero(), 200, path);
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_FALSE(ompl_mav::GuidePath::search(*si, start.get(), Eigen::Vector3d(nan, 0, 0), far, 1.0,
+                                             Eigen::Vector3d::Zero(), 200, path));
+    EXPECT_TRUE(path.empty());
+    bounds.setLow(-1.7e308);
+    bounds.setHigh(1.7e308); // the extent overflows to infinity
+    space->setBounds(bounds);
+    EXPECT_FALSE(ompl_mav::GuidePath::search(*si, start.get(), Eigen::Vector3d::Zero(), far, 1.0,
+                                             Eigen::Vector3d::Zero(), 200, path));
+    const auto pieces = ompl_mav::GuidePath::subdivide({Eigen::Vector3d::Zero(), far}, 1e-300);
+    EXPECT_EQ(pieces.size(), std::size_t{1} + (1u << 20));
+}

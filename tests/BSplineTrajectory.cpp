@@ -543,6 +543,17 @@ TEST(BSplineTrajectory, RejectsBadInput)
     expectMessage([&] { BSplineTrajectory(ok, nullptr, {}, Vec3(NAN, 0, 0)); }, "start velocity");
     expectMessage([&] { BSplineTrajectory(ok, nullptr, {}, Vec3::Zero(), Vec3(0, INFINITY, 0)); },
                   "start acceleration");
+    // Too long for the speed profile's grid (a fuzz finding: 1e140 m overflowed the grid's size).
+    expectMessage(
+        [] {
+            BSplineTrajectory(std::vector<Vec3>{Vec3::Zero(), Vec3(1e140, 0, 0)}, nullptr);
+        },
+        "m long; at most 20000");
+    expectMessage(
+        [] {
+            BSplineTrajectory(std::vector<Vec3>{Vec3::Zero(), Vec3(1.5e4, 0, 0), Vec3(0, 1, 0)}, nullptr);
+        },
+        "m long; at most");
     expectMessage([&] { BSplineTrajectory(ok, nullptr, {}, Vec3(5, 0, 0)); }, "exceeds vMax");
     expectMessage([&] { BSplineTrajectory(ok, nullptr, {}, Vec3::Zero(), Vec3(0, 4, 0)); }, "exceeds aMax");
     const BSplineTrajectory traj(ok, nullptr);

@@ -26,6 +26,17 @@ constexpr double kHeuristicWeight = 2.0;
 constexpr std::size_t kMaxCells = 8'000'000;
 // Searches repeated after a blocked edge of the found path, at most.
 constexpr std::size_t kMaxRepairs = 2000;
+// Pieces one polyline segment is cut into by subdivide(), at most.
+constexpr int kMaxPieces = 1 << 20;
+
+/** v rounded down and clamped to [lo, hi] in double before the cast (NaN gives lo): never overflows. */
+int clampedFloor(double v, int lo, int hi)
+{
+    const double f = std::floor(v);
+    if (!(f > lo))
+        return lo;
+    return f < hi ? static_cast<int>(f) : hi;
+}
 } // namespace
 
 double GuidePath::length(const std::vector<Eigen::Vector3d>& polyline)
@@ -49,7 +60,7 @@ std::vector<Eigen::Vector3d> GuidePath::subdivide(const std::vector<Eigen::Vecto
         const double l = (b - a).norm();
         if (!(l > 0.0))
             continue;
-        const int pieces = std::max(1, static_cast<int>(std::ceil(l / maxLength)));
+        const int pieces = clampedFloor(std::ceil(l / maxLength), 1, kMaxPieces);
         for (int k = 1; k <= pieces; ++k)
             out.push_back(a + (b - a) * (static_cast<double>(k) / pieces));
     }
@@ -141,7 +152,7 @@ private:
     }
     int cellOf(const Eigen::Vector3d& p, int a) const
     {
-        return std::clamp(static_cast<int>(std::floor((p[a] - origin_[a]) / res_)), 0, n_[a] - 1);
+        return clampedFloor((p[a] - origin_[a]) / res_, 0, n_[a] - 1);
     }
     bool inside(int x, int y, int z) const
     {
@@ -187,8 +198,10 @@ void Grid::layOut(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, co
     for (;;)
     {
         origin_ = lower + offset.cwiseMax(0.0).cwiseMin(res_ * 0.999);
+        // clamped in double before the cast: one past kMaxCells keeps coarsening, and huge extents
+        // (or tiny resolutions) never overflow int
         for (int a = 0; a < 3; ++a)
-            n_[a] = std::max(1, static_cast<int>(std::floor((upper[a] - origin_[a]) / res_)));
+            n_[a] = clampedFloor((upper[a] - origin_[a]) / res_, 1, static_cast<int>(kMaxCells) + 1);
         if (static_cast<double>(n_[0]) * n_[1] * n_[2] <= static_cast<double>(kMaxCells))
             break;
         res_ *= 2.0;
@@ -218,9 +231,8 @@ void Grid::markOccupancy(const GuidePath::Occupancy& occupancy, const Eigen::Vec
         Eigen::Vector3i k0, k1;
         for (int a = 0; a < 3; ++a)
         {
-            k0[a] = std::max(0, static_cast<int>(std::ceil((bmin[a] - r - origin_[a]) / res_ - 0.5)));
-            k1[a] =
-                std::min(n_[a] - 1, static_cast<int>(std::floor((bmax[a] + r - origin_[a]) / res_ - 0.5)));
+            k0[a] = -clampedFloor(-((bmin[a] - r - origin_[a]) / res_ - 0.5), -n_[a], 0); // ceil, >= 0
+            k1[a] = clampedFloor((bmax[a] + r - origin_[a]) / res_ - 0.5, -1, n_[a] - 1);
         }
         for (int z = k0.z(); z <= k1.z(); ++z)
             for (int y = k0.y(); y <= k1.y(); ++y)
@@ -436,6 +448,9 @@ bool GuidePath::search(const ob::SpaceInformation& si, const ob::State* template
         return false;
     Eigen::Vector3d lower, upper;
     AdaptiveEllipsoidSampler::positionBounds(space, lower, upper);
+    // a grid needs finite bounds and a finite cell size (the coarsening loop ends because both are)
+    if (!(upper - lower).allFinite() || !std::isfinite(resolution) || !start.allFinite() || !goal.allFinite())
+        return false;
     Grid grid(si, templateState, maxChecks, st, pointFree);
     grid.layOut(lower, upper, offset, resolution);
     if (occupancy && occupancy->tree)

@@ -503,6 +503,13 @@ void validateInput(const std::vector<Vec3>& w, const BSplineTrajectoryOptions& o
             throw std::invalid_argument("BSplineTrajectory: waypoint " + std::to_string(i) +
                                         " repeats waypoint " + std::to_string(i - 1) + " " + str(w[i]));
     }
+    double length = 0.0;
+    for (std::size_t i = 1; i < w.size(); ++i)
+        length += (w[i] - w[i - 1]).norm();
+    if (!(length <= BSplineTrajectory::kMaxPathLength))
+        throw std::invalid_argument("BSplineTrajectory: the path is " + std::to_string(length) +
+                                    " m long; at most " + std::to_string(BSplineTrajectory::kMaxPathLength) +
+                                    " m can be fitted");
     if (v0.norm() > opt.vMax)
         throw std::invalid_argument("BSplineTrajectory: start velocity " + str(v0) + " exceeds vMax");
     if (a0.norm() > opt.aMax)

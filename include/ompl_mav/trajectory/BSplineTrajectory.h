@@ -159,6 +159,10 @@ public:
      *  accelerate at aMax to vMax, cruise, decelerate (or a triangle profile when too short). */
     static double restToRestLowerBound(double length, double vMax, double aMax);
 
+    /** Longest path (m, along the waypoints) a trajectory is fitted to: the speed profile's grid has a
+     *  point every 2 cm, and a longer path is refused with std::invalid_argument before it is built. */
+    static constexpr double kMaxPathLength = 20000.0;
+
 private:
     /** The state of one build() call (BSplineTrajectory.cpp). */
     struct Fit;
