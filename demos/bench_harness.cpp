@@ -20,6 +20,7 @@
 
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -95,16 +96,22 @@ void timeDirect(og::SimpleSetup& ss, unsigned runs)
     }
     printRow("Empty, solve(ptc) called directly", t, 4);
 }
+
+/** Parses the command line (--runs); an exit status when the program should stop (help, a bad option). */
+std::optional<int> parse(int argc, char** argv, unsigned& runs)
+{
+    cli::CommandLine commandLine("bench_harness", "usage: bench_harness [--runs N]\n"
+                                                  "What ompl::tools::Benchmark adds to the time of a run; "
+                                                  "prints the table.\n");
+    commandLine.group("Options").integer("runs", runs, 10, 1000000, "runs of each variant (default 1000)");
+    return commandLine.parseOrExit(argc, argv);
+}
 } // namespace
 
 int main(int argc, char** argv)
 {
     unsigned runs = 1000;
-    cli::CommandLine commandLine("bench_harness", "usage: bench_harness [--runs N]\n"
-                                                  "What ompl::tools::Benchmark adds to the time of a run; "
-                                                  "prints the table.\n");
-    commandLine.group("Options").integer("runs", runs, 10, 1000000, "runs of each variant (default 1000)");
-    if (const auto exit = commandLine.parseOrExit(argc, argv))
+    if (const auto exit = parse(argc, argv, runs))
         return *exit;
     ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
 

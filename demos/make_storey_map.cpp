@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -131,18 +132,24 @@ ompl_mav::World storey()
     b.push_back(box(12.15, 4.8, 2.5, 29.7, 5.2, kCeiling));   // ventilation duct
     return w;
 }
-} // namespace
 
-int main(int argc, char** argv)
+/** Parses the command line (--out); an exit status when the program should stop (help, a bad option). */
+std::optional<int> parse(int argc, char** argv, std::string& out)
 {
     namespace cli = ompl_mav::cli;
-    std::string out = "demos/problems/storey.bt";
     cli::CommandLine commandLine("make_storey_map",
                                  "usage: make_storey_map [--out FILE.bt]\n"
                                  "Writes the hand-designed office storey as an OctoMap.\n");
     cli::addOut(commandLine.group("Options"), out,
                 "map to write (default demos/problems/storey.bt, from the repository root)");
-    if (const auto exit = commandLine.parseOrExit(argc, argv))
+    return commandLine.parseOrExit(argc, argv);
+}
+} // namespace
+
+int main(int argc, char** argv)
+{
+    std::string out = "demos/problems/storey.bt";
+    if (const auto exit = parse(argc, argv, out))
         return *exit;
     try
     {

@@ -15,6 +15,7 @@
 
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -65,62 +66,72 @@ int runProblem(const std::string& problem, const std::string& shardOption, unsig
                   << config.name << ".db\n";
     return 0;
 }
-} // namespace
 
-int main(int argc, char** argv)
+/** The command line. */
+struct Options
 {
-    namespace cli = ompl_mav::cli;
     std::vector<std::string> problem;
     bool planners = false, force = false;
     std::string shard;
     unsigned listShards = 0;
+};
+
+/** Parses the command line into `o`; an exit status when the program should stop (help, a bad option). */
+std::optional<int> parse(int argc, char** argv, Options& o)
+{
+    namespace cli = ompl_mav::cli;
     cli::CommandLine commandLine("mav_benchmark", "usage: mav_benchmark [--shard K/N] [--force] PROBLEM.cfg\n"
                                                   "       mav_benchmark --list-shards N PROBLEM.cfg\n"
                                                   "       mav_benchmark --planners\n"
                                                   "Runs the planners of a problem file; writes one OMPL "
                                                   "benchmark log per world.\n");
     commandLine.group("Options")
-        .flag("planners", planners, "list the planner names a problem file may use")
-        .text("shard", shard,
+        .flag("planners", o.planners, "list the planner names a problem file may use")
+        .text("shard", o.shard,
               "run only shard K of N (0 <= K < N) of the file's runs, same seeds as the whole run; "
               "overrides the file's `shard` key",
               "K/N")
-        .integer("list-shards", listShards, 1, 1000000,
+        .integer("list-shards", o.listShards, 1, 1000000,
                  "print which shard of N runs each run (shard, experiment, world seed, checker, planner, "
                  "run, run seed) and exit")
-        .flag("force", force, "rerun experiments whose log is already complete");
-    commandLine.positional("problem", problem, 1, "the problem file");
+        .flag("force", o.force, "rerun experiments whose log is already complete");
+    commandLine.positional("problem", o.problem, 1, "the problem file");
     commandLine.check(
         [&]
         {
-            if (planners == !problem.empty())
-                throw cli::UsageError(planners ? "'--planners' takes no problem file"
-                                               : "a problem file (PROBLEM.cfg) is needed");
-            if (!shard.empty())
+            if (o.planners == !o.problem.empty())
+                throw cli::UsageError(o.planners ? "'--planners' takes no problem file"
+                                                 : "a problem file (PROBLEM.cfg) is needed");
+            if (o.shard.empty())
+                return;
+            try
             {
-                try
-                {
-                    ompl_mav::parseShard(shard);
-                }
-                catch (const std::invalid_argument&)
-                {
-                    throw cli::UsageError("option '--shard' expects K/N with 0 <= K < N, got '" + shard +
-                                          "'");
-                }
-                if (listShards > 0)
-                    throw cli::UsageError("'--shard' and '--list-shards' exclude each other");
+                ompl_mav::parseShard(o.shard);
             }
+            catch (const std::invalid_argument&)
+            {
+                throw cli::UsageError("option '--shard' expects K/N with 0 <= K < N, got '" + o.shard + "'");
+            }
+            if (o.listShards > 0)
+                throw cli::UsageError("'--shard' and '--list-shards' exclude each other");
         });
-    if (const auto exit = commandLine.parseOrExit(argc, argv))
+    return commandLine.parseOrExit(argc, argv);
+}
+} // namespace
+
+int main(int argc, char** argv)
+{
+    Options o;
+    if (const auto exit = parse(argc, argv, o))
         return *exit;
-    if (planners)
+    if (o.planners)
     {
         listPlanners();
         return 0;
     }
     try
     {
-        return runProblem(problem.front(), shard, listShards, force);
+        return runProblem(o.problem.front(), o.shard, o.listShards, o.force);
     }
     catch (const ompl_mav::ConfigError& e)
     {

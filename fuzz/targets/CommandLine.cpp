@@ -14,9 +14,12 @@
 #include <vector>
 
 std::optional<int> fuzzParse_bench_flight(int argc, char** argv);
+std::optional<int> fuzzParse_bench_harness(int argc, char** argv);
 std::optional<int> fuzzParse_bench_mapping(int argc, char** argv);
 std::optional<int> fuzzParse_bench_smoothing(int argc, char** argv);
 std::optional<int> fuzzParse_bench_trajectory(int argc, char** argv);
+std::optional<int> fuzzParse_make_storey_map(int argc, char** argv);
+std::optional<int> fuzzParse_mav_benchmark(int argc, char** argv);
 std::optional<int> fuzzParse_mav_fly(int argc, char** argv);
 std::optional<int> fuzzParse_mav_plan(int argc, char** argv);
 std::optional<int> fuzzParse_parallel_plan_compare(int argc, char** argv);
@@ -25,41 +28,6 @@ namespace ompl_mav::fuzz
 {
 namespace
 {
-// bench_harness, make_storey_map and mav_benchmark define their few options in main(); these are the same
-// definitions (keep them in step with the programs).
-std::optional<int> parseBenchHarness(int argc, char** argv)
-{
-    unsigned runs = 1000;
-    cli::CommandLine commandLine("bench_harness", "usage: bench_harness [--runs N]\n");
-    commandLine.group("Options").integer("runs", runs, 10, 1000000, "runs of each variant (default 1000)");
-    return commandLine.parseOrExit(argc, argv);
-}
-
-std::optional<int> parseMakeStoreyMap(int argc, char** argv)
-{
-    std::string out = "demos/problems/storey.bt";
-    cli::CommandLine commandLine("make_storey_map", "usage: make_storey_map [--out FILE.bt]\n");
-    cli::addOut(commandLine.group("Options"), out, "map to write");
-    return commandLine.parseOrExit(argc, argv);
-}
-
-std::optional<int> parseMavBenchmark(int argc, char** argv)
-{
-    std::vector<std::string> problem;
-    bool planners = false;
-    cli::CommandLine commandLine("mav_benchmark", "usage: mav_benchmark PROBLEM.cfg\n");
-    commandLine.group("Options").flag("planners", planners, "list the planner names a problem file may use");
-    commandLine.positional("problem", problem, 1, "the problem file");
-    commandLine.check(
-        [&]
-        {
-            if (planners == !problem.empty())
-                throw cli::UsageError(planners ? "'--planners' takes no problem file"
-                                               : "a problem file (PROBLEM.cfg) is needed");
-        });
-    return commandLine.parseOrExit(argc, argv);
-}
-
 struct Program
 {
     const char* name;
@@ -67,12 +35,12 @@ struct Program
 };
 
 const Program kPrograms[] = {{"bench_flight", &fuzzParse_bench_flight},
-                             {"bench_harness", &parseBenchHarness},
+                             {"bench_harness", &fuzzParse_bench_harness},
                              {"bench_mapping", &fuzzParse_bench_mapping},
                              {"bench_smoothing", &fuzzParse_bench_smoothing},
                              {"bench_trajectory", &fuzzParse_bench_trajectory},
-                             {"make_storey_map", &parseMakeStoreyMap},
-                             {"mav_benchmark", &parseMavBenchmark},
+                             {"make_storey_map", &fuzzParse_make_storey_map},
+                             {"mav_benchmark", &fuzzParse_mav_benchmark},
                              {"mav_fly", &fuzzParse_mav_fly},
                              {"mav_plan", &fuzzParse_mav_plan},
                              {"parallel_plan_compare", &fuzzParse_parallel_plan_compare}};
