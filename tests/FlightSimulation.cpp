@@ -161,6 +161,60 @@ TEST_F(FlightSimulationTest, BadInputIsRefusedSayingWhat)
     EXPECT_THROW(FlightSimulation(w, s), std::invalid_argument);
 }
 
+// A mission of three legs (goal, back to the start, the goal again) flown by one Replanner, whose records
+// are bounded: every leg's goal reached in order, the status saying the leg, and no more than twice the
+// history limit of each record kind kept.
+TEST_F(FlightSimulationTest, MissionLegsAreFlownInOrderByOneReplanner)
+{
+    const World w = smallForest();
+    FlightSettings s = settingsFor(w);
+    s.nextGoals = {w.start, w.goal};
+    s.maxFlightTime = 150.0;
+    s.replanner.historyLimit = 3;
+    std::vector<unsigned> legs;
+    std::vector<double> farthest(3, 0.0);
+    FlightSimulation sim(w, s);
+    const FlightResult r = sim.run(
+        [&](const FlightStatus& st)
+        {
+            legs.push_back(st.leg);
+            ASSERT_LT(st.leg, 3u);
+            farthest[st.leg] = std::max(farthest[st.leg], st.distanceToGoal);
+        });
+    ASSERT_TRUE(r.reached) << r.failure;
+    EXPECT_EQ(r.legsReached, 3u);
+    EXPECT_EQ(r.collisions, 0u);
+    EXPECT_TRUE(std::is_sorted(legs.begin(), legs.end()));
+    EXPECT_EQ(legs.back(), 2u);
+    // each leg starts at the other end: about 10 m from its goal at some point
+    for (double d : farthest)
+        EXPECT_GT(d, 8.0);
+    EXPECT_LT((r.samples.back().position - w.goal).norm(), 0.35);
+    // three crossings of 10 m each
+    EXPECT_GE(r.pathLength, 3 * ((w.goal - w.start).norm() - 0.3));
+    EXPECT_LE(r.transitions.size(), 6u);
+    EXPECT_LE(r.cycles.size(), 6u);
+    EXPECT_LE(r.planned.size(), 6u);
+    EXPECT_GE(r.plans, 3u);
+    EXPECT_NE(r.transitions.back().reason.find("goal reached"), std::string::npos);
+}
+
+TEST_F(FlightSimulationTest, MissionGoalInsideAnObstacleIsRefusedNamingIt)
+{
+    const World w = smallForest();
+    FlightSettings s = settingsFor(w);
+    s.nextGoals = {w.start, Eigen::Vector3d(4.0, 0.0, 1.0)};
+    try
+    {
+        FlightSimulation sim(w, s);
+        FAIL() << "accepted a next goal inside an obstacle";
+    }
+    catch (const std::invalid_argument& e)
+    {
+        EXPECT_NE(std::string(e.what()).find("next goal 1"), std::string::npos) << e.what();
+    }
+}
+
 TEST(FlightSummary, JsonHasEveryFieldWithItsValue)
 {
     FlightResult r;

@@ -1,9 +1,10 @@
 // soak_test [--solves N] [--flights M]: one MultiRRTstar solving N times in a row (default 10000, a small
-// world, a budget of 100 iterations or 10 ms each) and M closed-loop flights (default 50) in one process.
-// After each tenth of a phase it prints the resident memory (VmRSS), the threads and the open file
-// descriptors (/proc/self/status, /proc/self/fd). It fails (exit 1) when, after the warm-up (the first
-// tenth, at least one solve or flight), the resident memory grows by more than 10 % or the threads or
-// descriptors grow at all. docs/fuzzing.md has the figures.
+// world, a budget of 100 iterations or 10 ms each) and one Replanner flying M flights (default 50) in one
+// process: a mission of M legs, back and forth between the world's start and goal, each leg's goal set
+// once the one before is reached. After each tenth of a phase it prints the resident memory (VmRSS), the
+// threads and the open file descriptors (/proc/self/status, /proc/self/fd). It fails (exit 1) when, after the
+// warm-up (the first tenth, at least one solve or flight), the resident memory grows by more than 10 % or the
+// threads or descriptors grow at all. docs/fuzzing.md has the figures.
 #include <ompl_mav/collision/SpaceSetup.h>
 #include <ompl_mav/environment/World.h>
 #include <ompl_mav/environment/WorldGenerators.h>
@@ -11,6 +12,7 @@
 #include <ompl_mav/replanning/FlightSimulation.h>
 
 #include "../../tests/support/SmallForest.h"
+#include "common/CommandLine.h"
 
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
@@ -72,34 +74,42 @@ World smallForest()
     return w;
 }
 
-/** Runs `step` `count` times and checks the usage after the warm-up against the end; true when flat. */
-bool soak(const char* phase, unsigned count, const std::function<void(unsigned)>& step)
+/** Usage after each tenth of `count` runs, through the warm-up (the first tenth); true when flat. */
+class UsageTrack
 {
-    const unsigned tenth = count >= 10 ? count / 10 : 1;
-    Usage warm{}, peak{};
-    std::printf("%s: %u runs\n%10s %10s %8s %4s\n", phase, count, "runs", "rss_kb", "threads", "fds");
-    for (unsigned i = 0; i < count; ++i)
+public:
+    UsageTrack(const char* phase, unsigned count) : phase_(phase), tenth_(count >= 10 ? count / 10 : 1)
     {
-        step(i);
-        if ((i + 1) % tenth != 0 && i + 1 != count)
-            continue;
-        const Usage u = usage();
-        std::printf("%10u %10ld %8ld %4ld\n", i + 1, u.rssKb, u.threads, u.fds);
-        std::fflush(stdout);
-        if (i + 1 == tenth)
-            warm = peak = u;
-        peak.rssKb = std::max(peak.rssKb, u.rssKb);
-        peak.threads = std::max(peak.threads, u.threads);
-        peak.fds = std::max(peak.fds, u.fds);
+        std::printf("%s: %u runs\n%10s %10s %8s %4s\n", phase, count, "runs", "rss_kb", "threads", "fds");
     }
-    const bool flat =
-        peak.rssKb <= warm.rssKb * 11 / 10 && peak.threads <= warm.threads && peak.fds <= warm.fds;
-    std::printf(
-        "%s: after warm-up rss %ld -> peak %ld kB (%+.1f %%), threads %ld -> %ld, fds %ld -> %ld: %s\n",
-        phase, warm.rssKb, peak.rssKb, 100.0 * (peak.rssKb - warm.rssKb) / warm.rssKb, warm.threads,
-        peak.threads, warm.fds, peak.fds, flat ? "flat" : "GROWS");
-    return flat;
-}
+    void after(unsigned runs)
+    {
+        const Usage u = usage();
+        std::printf("%10u %10ld %8ld %4ld\n", runs, u.rssKb, u.threads, u.fds);
+        std::fflush(stdout);
+        if (runs == tenth_)
+            warm_ = peak_ = u;
+        peak_.rssKb = std::max(peak_.rssKb, u.rssKb);
+        peak_.threads = std::max(peak_.threads, u.threads);
+        peak_.fds = std::max(peak_.fds, u.fds);
+    }
+    bool due(unsigned runs, unsigned count) const { return runs % tenth_ == 0 || runs == count; }
+    bool report() const
+    {
+        const bool flat =
+            peak_.rssKb <= warm_.rssKb * 11 / 10 && peak_.threads <= warm_.threads && peak_.fds <= warm_.fds;
+        std::printf(
+            "%s: after warm-up rss %ld -> peak %ld kB (%+.1f %%), threads %ld -> %ld, fds %ld -> %ld: %s\n",
+            phase_, warm_.rssKb, peak_.rssKb, 100.0 * (peak_.rssKb - warm_.rssKb) / std::max(1L, warm_.rssKb),
+            warm_.threads, peak_.threads, warm_.fds, peak_.fds, flat ? "flat" : "GROWS");
+        return flat;
+    }
+
+private:
+    const char* phase_;
+    unsigned tenth_;
+    Usage warm_{}, peak_{};
+};
 
 bool soakSolves(const World& world, unsigned solves)
 {
@@ -116,59 +126,71 @@ bool soakSolves(const World& world, unsigned solves)
     planner->setProblemDefinition(pdef);
     planner->setup();
     unsigned solved = 0;
-    const bool flat = soak("MultiRRTstar solves", solves,
-                           [&](unsigned)
-                           {
-                               planner->clear();
-                               pdef->clearSolutionPaths();
-                               auto count = std::make_shared<std::atomic<unsigned>>(0);
-                               const auto ptc = ob::plannerOrTerminationCondition(
-                                   ob::PlannerTerminationCondition([count] { return ++*count > 100; }),
-                                   ob::timedPlannerTerminationCondition(0.01));
-                               if (planner->solve(ptc))
-                                   ++solved;
-                           });
+    UsageTrack track("MultiRRTstar solves", solves);
+    for (unsigned i = 1; i <= solves; ++i)
+    {
+        planner->clear();
+        pdef->clearSolutionPaths();
+        auto count = std::make_shared<std::atomic<unsigned>>(0);
+        const auto ptc = ob::plannerOrTerminationCondition(
+            ob::PlannerTerminationCondition([count] { return ++*count > 100; }),
+            ob::timedPlannerTerminationCondition(0.01));
+        if (planner->solve(ptc))
+            ++solved;
+        if (track.due(i, solves))
+            track.after(i);
+    }
     std::printf("MultiRRTstar solves: %u of %u found a path\n", solved, solves);
-    return flat;
+    return track.report();
 }
 
+/** One FlightSimulation, hence one Replanner, flies `flights` legs back and forth; usage after each tenth
+ *  of the legs reached. */
 bool soakFlights(const World& world, unsigned flights)
 {
     FlightSettings s = demoFlightSettings();
     s.start = world.start;
     s.goal = world.goal;
-    s.maxFlightTime = 60.0;
+    for (unsigned k = 1; k < flights; ++k)
+        s.nextGoals.push_back(k % 2 == 0 ? world.goal : world.start);
+    s.maxFlightTime = 60.0 * flights;
     s.camera.width = 106;
     s.camera.height = 60;
-    unsigned reached = 0;
-    const bool flat = soak("flights", flights,
-                           [&](unsigned i)
-                           {
-                               s.seed = i;
-                               FlightSimulation flight(world, s);
-                               if (flight.run().reached)
-                                   ++reached;
-                           });
-    std::printf("flights: %u of %u reached the goal\n", reached, flights);
-    return flat;
+    s.seed = 1;
+    // A long-lived Replanner keeps its last records only, and the mission's report keeps no samples (both
+    // grow with the flight by design: the soak looks for what else does).
+    s.replanner.historyLimit = 100;
+    s.recordRate = 1e-6;
+    UsageTrack track("flights (legs of one Replanner's mission)", flights);
+    unsigned seen = 0;
+    const FlightResult result = FlightSimulation(world, s).run(
+        [&](const FlightStatus& status)
+        {
+            for (; seen < status.leg; ++seen)
+                if (track.due(seen + 1, flights))
+                    track.after(seen + 1);
+        });
+    if (seen < result.legsReached && track.due(result.legsReached, flights))
+        track.after(result.legsReached);
+    std::printf("flights: %u of %u legs reached the goal (%s), %u plans, %.0f s flown\n", result.legsReached,
+                flights, result.reached ? "mission complete" : result.failure.c_str(), result.plans,
+                result.flightTime);
+    return track.report() && result.reached;
 }
 } // namespace
 
 int main(int argc, char** argv)
 {
+    namespace cli = ompl_mav::cli;
     unsigned solves = 10000, flights = 50;
-    for (int i = 1; i + 1 < argc; i += 2)
-    {
-        if (std::strcmp(argv[i], "--solves") == 0)
-            solves = static_cast<unsigned>(std::strtoul(argv[i + 1], nullptr, 10));
-        else if (std::strcmp(argv[i], "--flights") == 0)
-            flights = static_cast<unsigned>(std::strtoul(argv[i + 1], nullptr, 10));
-        else
-        {
-            std::fprintf(stderr, "usage: soak_test [--solves N] [--flights M]\n");
-            return 2;
-        }
-    }
+    cli::CommandLine commandLine("soak_test", "usage: soak_test [--solves N] [--flights M]\n"
+                                              "Memory, threads and descriptors over many solves and one "
+                                              "Replanner's many flights.\n");
+    commandLine.group("Options")
+        .integer("solves", solves, 0, 100000000, "MultiRRTstar solves in a row (default 10000)")
+        .integer("flights", flights, 0, 100000, "legs flown by one Replanner (default 50)");
+    if (const auto exit = commandLine.parseOrExit(argc, argv))
+        return *exit;
     ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
     ompl::RNG::setSeed(1);
     const World world = smallForest();

@@ -32,13 +32,13 @@ std::string fmt(const Eigen::Vector3d& p)
 }
 
 void checkPoint(const World& world, const std::function<double(const Eigen::Vector3d&)>& distance,
-                const Eigen::Vector3d& p, double radius, const char* what)
+                const Eigen::Vector3d& p, double radius, const std::string& what)
 {
     if (!p.allFinite() || (p.array() < world.lower.array()).any() || (p.array() > world.upper.array()).any())
-        throw std::invalid_argument(std::string(what) + " " + fmt(p) + " is outside the map bounds " +
-                                    fmt(world.lower) + " - " + fmt(world.upper));
+        throw std::invalid_argument(what + " " + fmt(p) + " is outside the map bounds " + fmt(world.lower) +
+                                    " - " + fmt(world.upper));
     if (distance(p) <= radius)
-        throw std::invalid_argument(std::string(what) + " " + fmt(p) + " is inside an obstacle (within " +
+        throw std::invalid_argument(what + " " + fmt(p) + " is inside an obstacle (within " +
                                     std::to_string(radius) + " m of one)");
 }
 
@@ -131,6 +131,8 @@ FlightSimulation::FlightSimulation(const World& world, const FlightSettings& set
         distance_ = [&world](const Eigen::Vector3d& p) { return world.distanceToObstacles(p); };
     checkPoint(world, distance_, s.start, s.robotRadius, "start");
     checkPoint(world, distance_, s.goal, s.robotRadius, "goal");
+    for (std::size_t k = 0; k < s.nextGoals.size(); ++k)
+        checkPoint(world, distance_, s.nextGoals[k], s.robotRadius, "next goal " + std::to_string(k));
     settings_.replanner.lower = world.lower;
     settings_.replanner.upper = world.upper;
     settings_.replanner.robotRadius = s.robotRadius;
@@ -213,8 +215,8 @@ public:
             if (status && t_ + 1e-9 >= nextStatus_)
             {
                 nextStatus_ += 0.25;
-                status({t_, p_, replanner_.state(), replanner_.plans(), (p_ - s_.goal).norm(),
-                        result_.minClearance});
+                status({t_, p_, replanner_.state(), replanner_.plans(), (p_ - legGoal()).norm(),
+                        result_.minClearance, result_.legsReached});
             }
         }
         return finish();
@@ -292,8 +294,18 @@ private:
             busyUntil_ = t_ + replanner_.step(t_);
         if (replanner_.goalReached())
         {
-            result_.reached = true;
-            return false;
+            ++result_.legsReached;
+            if (result_.legsReached > s_.nextGoals.size())
+            {
+                result_.reached = true;
+                return false;
+            }
+            if (!replanner_.setGoal(t_, legGoal()))
+            {
+                result_.failure =
+                    "the replanner refused the goal of leg " + std::to_string(result_.legsReached);
+                return false;
+            }
         }
         if (!replanner_.hasGoal() && replanner_.state() == ReplannerState::Wait && k > 0)
         {
@@ -303,6 +315,12 @@ private:
             return false;
         }
         return true;
+    }
+
+    /** The goal of the leg being flown. */
+    const Eigen::Vector3d& legGoal() const
+    {
+        return result_.legsReached == 0 ? s_.goal : s_.nextGoals[result_.legsReached - 1];
     }
 
     /** The vehicle: first-order lag of velocity and yaw rate to the command. */

@@ -108,9 +108,25 @@ Replanner::Replanner(const ReplannerSettings& settings)
 
 Replanner::~Replanner() = default;
 
+namespace
+{
+/** Drops the oldest half of `records` once they reach twice `limit` (0: no limit). */
+template <typename T> void keepLast(std::vector<T>& records, std::size_t limit)
+{
+    if (limit > 0 && records.size() >= 2 * limit)
+        records.erase(records.begin(), records.begin() + static_cast<std::ptrdiff_t>(records.size() - limit));
+}
+} // namespace
+
+void Replanner::record(const ReplannerTransition& transition)
+{
+    transitions_.push_back(transition);
+    keepLast(transitions_, settings_.historyLimit);
+}
+
 void Replanner::transition(double time, ReplannerState to, const std::string& reason)
 {
-    transitions_.push_back({time, state_, to, reason});
+    record({time, state_, to, reason});
     OMPL_DEBUG("Replanner %.2f s: %s -> %s (%s)", time, toString(state_), toString(to), reason.c_str());
     state_ = to;
 }
@@ -120,9 +136,9 @@ bool Replanner::setGoal(double time, const Eigen::Vector3d& goal)
     const ReplannerSettings& s = settings_;
     if (!goal.allFinite() || (goal.array() < s.lower.array()).any() || (goal.array() > s.upper.array()).any())
     {
-        transitions_.push_back({time, state_, state_,
-                                "goal " + fmt(goal) + " refused: outside the map bounds " + fmt(s.lower) +
-                                    " - " + fmt(s.upper)});
+        record({time, state_, state_,
+                "goal " + fmt(goal) + " refused: outside the map bounds " + fmt(s.lower) + " - " +
+                    fmt(s.upper)});
         return false;
     }
     const Eigen::Vector3d previous = goal_;
@@ -131,7 +147,7 @@ bool Replanner::setGoal(double time, const Eigen::Vector3d& goal)
     if (goalOccupied())
     {
         goal_ = previous;
-        transitions_.push_back({time, state_, state_, "goal " + fmt(goal) + " refused: occupied in the map"});
+        record({time, state_, state_, "goal " + fmt(goal) + " refused: occupied in the map"});
         return false;
     }
     hasGoal_ = true;
@@ -154,7 +170,7 @@ void Replanner::clearGoal(double time, const std::string& reason)
         transition(time, ReplannerState::Wait, reason);
     }
     else
-        transitions_.push_back({time, state_, state_, reason});
+        record({time, state_, state_, reason});
 }
 
 void Replanner::onOdometry(double time, const RegulatorOdometry& odometry)
@@ -441,6 +457,7 @@ bool Replanner::generate(double time, std::string& why)
         timing.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
         timing.success = ok;
         cycles_.push_back(timing);
+        keepLast(cycles_, settings_.historyLimit);
         return ok;
     };
 
@@ -497,6 +514,7 @@ void Replanner::producePending(double time, double elapsed, const GenStart& g, c
         samples.push_back(traj.position(t));
     samples.push_back(traj.position(traj.duration()));
     planned_.push_back(std::move(samples));
+    keepLast(planned_, settings_.historyLimit);
 }
 
 void Replanner::adoptPending(double time)
@@ -628,6 +646,7 @@ bool Replanner::checkAhead(double time)
         updateMap();
     const Obstruction ahead = obstructionAhead(time);
     checks_.push_back(check.seconds());
+    keepLast(checks_, settings_.historyLimit);
     if (ahead.kind == Obstruction::None)
         return false;
     if (ahead.distance < s.brakeDistance)

@@ -40,6 +40,9 @@ struct FlightSettings
 {
     Eigen::Vector3d start{Eigen::Vector3d::Zero()};
     Eigen::Vector3d goal{Eigen::Vector3d::Zero()};
+    /** Further goals (m) flown in order after `goal` by the same Replanner, each set once the one before
+     *  is reached (a mission of legs; maxFlightTime bounds the whole mission). Empty: one leg. */
+    std::vector<Eigen::Vector3d> nextGoals;
     double robotRadius{0.3};
     /** The vehicle's velocity (and yaw rate) follows the command with this first-order lag (s). */
     double timeConstant{0.2};
@@ -96,8 +99,9 @@ struct FlightStatus
     Eigen::Vector3d position;
     ReplannerState state;
     unsigned plans;
-    double distanceToGoal;
+    double distanceToGoal; ///< to the goal of the leg being flown
     double minClearance;
+    unsigned leg; ///< the leg being flown: 0 for `goal`, k for nextGoals[k - 1]
 };
 
 /** Order statistics of a list of durations (s). */
@@ -114,8 +118,9 @@ struct DurationStatistics
 /** The outcome of one flight. */
 struct FlightResult
 {
-    bool reached{false};
-    std::string failure; ///< empty when reached
+    bool reached{false};     ///< every leg's goal reached
+    std::string failure;     ///< empty when reached
+    unsigned legsReached{0}; ///< goals reached (1 + nextGoals.size() when reached)
     /** Times the vehicle's sphere entered a true obstacle (or left the bounds). */
     unsigned collisions{0};
     double minClearance{0.0}; ///< m, over the flight, to the true shapes minus the radius

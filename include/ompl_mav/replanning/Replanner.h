@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <vector>
@@ -49,6 +50,11 @@ struct ReplannerSettings
      *  ThreadCpu (default) makes a budget so many CPU seconds of each planning thread and the latency the
      *  CPU time of the calling thread, independent of other load on the machine; Wall uses wall time. */
     LatencyClock clock{LatencyClock::ThreadCpu};
+    /** Records kept of each kind (transitions, Gen cycle timings, Exec checks, planned trajectories) for a
+     *  long-lived Replanner: at least the last historyLimit of each and at most twice as many (the oldest
+     *  half is dropped when 2 x historyLimit is reached). 0 (default) keeps every record, as a flight's
+     *  report needs; they grow with the length of the flight. */
+    std::size_t historyLimit{0};
     /** The depth camera (x forward along the yaw, level): its fields of view and depth range are what the
      *  ObservationHistory counts as seen; the defaults are DepthCameraSettings' (a D435). */
     DepthCameraSettings camera{};
@@ -234,6 +240,8 @@ private:
     /** The settings checked (std::invalid_argument naming a bad one), mapRange resolved. */
     static ReplannerSettings resolved(const ReplannerSettings& s);
     void transition(double time, ReplannerState to, const std::string& reason);
+    /** Appends to transitions(), within settings().historyLimit. */
+    void record(const ReplannerTransition& transition);
     /** The yaw (rad) a trajectory leaves its start along. */
     double heading(const Flown& f) const;
     void updateMap();
