@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 using namespace ompl_mav;
@@ -213,6 +214,26 @@ TEST_P(FastWorlds, SphereTracingNeverMissesACollision)
 }
 
 INSTANTIATE_TEST_SUITE_P(BothWorlds, FastWorlds, ::testing::Values("paper-boxes", "forest"));
+
+// Points the field cannot hold (NaN, far beyond any grid: a fuzz finding was a NaN cast to an index): the
+// bounds say nothing is known (lower 0, upper +inf) and the exact search declines, with no cast overflow
+// (UBSan checks in the sanitizer build).
+TEST(DistanceField, NonFiniteAndFarPointsAreUnknown)
+{
+    const World w = makeWorld("paper-boxes", 31, 0.1, kRadius);
+    const DistanceField field(*w.tree, w.lower, w.upper, 1.3);
+    const double nan = std::numeric_limits<double>::quiet_NaN(),
+                 inf = std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector3d& p : {Eigen::Vector3d(nan, 1, 1), Eigen::Vector3d(1, inf, 1),
+                                     Eigen::Vector3d(1e300, 1, 1), Eigen::Vector3d(-1e300, -1e300, 1e300)})
+    {
+        EXPECT_EQ(field.lowerBound(p), 0.0) << p.transpose();
+        EXPECT_EQ(field.upperBound(p), inf) << p.transpose();
+        double d = -1.0;
+        EXPECT_FALSE(field.exactDistance(p, 0.5, d)) << p.transpose();
+        EXPECT_EQ(d, -1.0);
+    }
+}
 
 TEST(ClearanceMotionValidator, LastValidStateAgainstAFineSweep)
 {

@@ -254,6 +254,29 @@ TEST(ILQRSolver, RegulatesToHoverAndHonoursTightBoundsExactly)
     EXPECT_LT((x.back().head<3>() - target.head<3>()).norm(), 0.3);
 }
 
+// Controls whose rollout is not finite (a fuzz finding: the cost then asked its obstacle distance for
+// NaN positions): solve() returns at once, no iteration run and the cost not evaluated on the rollout.
+TEST(ILQRSolver, NonFiniteRolloutIsReturnedWithoutIterating)
+{
+    QuadrotorModel model;
+    ILQRSolver solver(model);
+    const unsigned n = 10;
+    ILQRSolver::States ref(n + 1, QuadrotorModel::State::Zero());
+    SmoothingCost cost;
+    const QuadrotorModel::Control hover = QuadrotorModel::Control::Constant(model.hoverForce());
+    cost.setProblem(ref, hover, SmoothingCost::Weights{});
+    ILQRSolver::Controls u(n, hover);
+    u[3] = QuadrotorModel::Control::Constant(std::numeric_limits<double>::quiet_NaN());
+    ILQRSolver::States x;
+    const auto r =
+        solver.solve(QuadrotorModel::State::Zero(), 0.05, cost, u, x, ob::plannerNonTerminatingCondition());
+    EXPECT_EQ(r.iterations, 0u);
+    EXPECT_FALSE(std::isfinite(r.initialCost));
+    EXPECT_FALSE(r.converged);
+    ASSERT_EQ(x.size(), n + 1);
+    EXPECT_FALSE(x.back().allFinite());
+}
+
 TEST(ILQRSolver, FindsTheLQOptimumOfALinearisedProblem)
 {
     // Near hover with loose bounds the problem is nearly LQ: iLQR must converge and its cost must not be

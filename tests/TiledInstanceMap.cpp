@@ -141,6 +141,23 @@ TEST(TiledInstanceMap, ResetForgetsTheCells)
     EXPECT_THROW(map.reset(second, -1.0), std::invalid_argument);
 }
 
+// A non-finite point (a fuzz finding: the smoother's diverged rollout asked for NaN) is at distance 0 and
+// has no nearest obstacle; a point far outside every voxel gets a cell of its own and the reach.
+TEST(TiledInstanceMap, NonFiniteAndFarPoints)
+{
+    TiledInstanceMap map(randomTree(3), 1.0);
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    ompl_mav::ObstacleProximity out[4];
+    for (const Eigen::Vector3d& p : {Eigen::Vector3d(nan, 0, 0), Eigen::Vector3d(0, -INFINITY, 0)})
+    {
+        EXPECT_EQ(map.distance(p), 0.0);
+        EXPECT_EQ(map.nearest(p, 4, out), 0u);
+    }
+    EXPECT_EQ(map.distance(Eigen::Vector3d(1e300, -1e300, 1e300)), 1.0);
+    EXPECT_EQ(map.nearest(Eigen::Vector3d(1e300, 0, 0), 4, out), 1u);
+    EXPECT_EQ(out[0].distance, 1.0);
+}
+
 TEST(TiledInstanceMap, ConcurrentQueriesAgreeWithSequentialOnes)
 {
     const auto tree = randomTree(7);

@@ -99,6 +99,9 @@ bool DistanceField::exactDistance(const Eigen::Vector3d& p, double maxDistance, 
     long lo[3], hi[3];
     for (int a = 0; a < 3; ++a)
     {
+        // in double first: far points must not overflow the cast
+        if (!(g[a] - reach >= 0.0) || !(g[a] + reach < static_cast<double>(dims_[a])))
+            return false;
         lo[a] = static_cast<long>(std::floor(g[a] - reach));
         hi[a] = static_cast<long>(std::floor(g[a] + reach));
         if (lo[a] < 0 || hi[a] >= dims_[a])

@@ -32,12 +32,14 @@ void TiledInstanceMap::reset(std::shared_ptr<const octomap::OcTree> tree, double
 
 double TiledInstanceMap::distance(const Eigen::Vector3d& p) const
 {
+    if (!p.allFinite())
+        return 0.0; // no map cell holds it: as close to an obstacle as can be
     return std::min(map(p).distance(p), reach_);
 }
 
 std::size_t TiledInstanceMap::nearest(const Eigen::Vector3d& p, std::size_t k, ObstacleProximity* out) const
 {
-    if (k == 0)
+    if (k == 0 || !p.allFinite())
         return 0;
     std::size_t n = map(p).nearest(p, k, out);
     while (n > 0 && out[n - 1].distance > reach_)
@@ -70,7 +72,8 @@ std::size_t TiledInstanceMap::KeyHash::operator()(const Key& k) const
 
 const InstanceMap& TiledInstanceMap::map(const Eigen::Vector3d& p) const
 {
-    const Eigen::Vector3d c = (p / cellSize).array().floor();
+    // finite p only (distance() and nearest() check); the key stays within long for any such p
+    const Eigen::Vector3d c = (p / cellSize).array().floor().cwiseMax(-1e15).cwiseMin(1e15);
     const Key key{static_cast<long>(c.x()), static_cast<long>(c.y()), static_cast<long>(c.z())};
     std::lock_guard<std::mutex> lock(mutex_);
     if (last_ && key == lastKey_)

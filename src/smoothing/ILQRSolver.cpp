@@ -196,6 +196,11 @@ double ILQRSolver::initialise(const State& x0, double dt, ILQRCost& cost, const 
     nominalStates_[0] = x0;
     for (std::size_t k = 0; k < n; ++k)
         nominalStates_[k + 1] = model_.step(nominalStates_[k], nominalControls_[k], dt);
+    // A rollout that leaves the finite numbers (non-finite controls, a dt the model cannot integrate)
+    // has no cost to minimise: solve() returns it as it is, and the caller's check of the states refuses it.
+    for (const State& x : nominalStates_)
+        if (!x.allFinite())
+            return std::numeric_limits<double>::infinity();
     cost.setNominal(nominalStates_);
     return rollout(x0, dt, cost, nominalControls_, nominalStates_);
 }
@@ -253,7 +258,7 @@ ILQRSolver::Result ILQRSolver::solve(const State& x0, double dt, ILQRCost& cost,
     Result result;
     result.initialCost = j;
     double mu = options_.initialRegularization;
-    while (result.iterations < options_.maxIterations)
+    while (std::isfinite(j) && result.iterations < options_.maxIterations)
     {
         if (ptc())
         {

@@ -47,7 +47,7 @@ public:
     {
         double toBoundary, offset;
         const float centre = cellAt(p, toBoundary, offset);
-        if (toBoundary <= 0.0)
+        if (!(toBoundary > 0.0))
             return 0.0;
         return std::max(0.0, std::min(static_cast<double>(centre) - offset - halfDiagonal_, toBoundary));
     }
@@ -58,7 +58,7 @@ public:
     {
         double toBoundary, offset;
         const float centre = cellAt(p, toBoundary, offset);
-        if (toBoundary <= 0.0)
+        if (!(toBoundary > 0.0))
             return std::numeric_limits<double>::infinity();
         return static_cast<double>(centre) + offset + kRounding;
     }
@@ -86,7 +86,7 @@ private:
         const Eigen::Vector3d g = (p - origin_) / resolution_;
         toBoundary = resolution_ * std::min(g.minCoeff(), (dims_.cast<double>() - g).minCoeff());
         offset = 0.0;
-        if (toBoundary <= 0.0)
+        if (!(toBoundary > 0.0)) // outside, or a non-finite p
             return 0.0f;
         const Eigen::Vector3d cell = g.array().floor();
         offset = resolution_ * (g - cell - Eigen::Vector3d::Constant(0.5)).norm();

@@ -57,7 +57,7 @@ public:
      *  ones. The cells' maps are kept for reuse. */
     void reset(std::shared_ptr<const octomap::OcTree> tree, double reach);
 
-    /** min(distance (m) to the nearest occupied voxel, reach); 0 inside one. */
+    /** min(distance (m) to the nearest occupied voxel, reach); 0 inside one (and for a non-finite p). */
     double distance(const Eigen::Vector3d& p) const override;
     /** The nearest obstacles (merged boxes) within reach, nearest first, or one entry at distance reach
      *  when there are none (k > 0). */
