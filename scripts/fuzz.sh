@@ -6,7 +6,8 @@
 # 25 s) or an out-of-memory (over 2 GB) stops that target, leaves its reproducer in BUILD/findings/TARGET/
 # and fails the run. docs/fuzzing.md describes the targets.
 #   scripts/fuzz.sh [SECONDS] [TARGET...]     TARGET: problem_file octomap command_line planning (default all)
-# Environment: BUILD_DIR (default build-fuzz), JOBS (build jobs), BUILD_ONLY=1 (build, run nothing).
+# Environment: BUILD_DIR (default build-fuzz), JOBS (build jobs), BUILD_ONLY=1 (build, run nothing),
+# FUZZ_SEED (libFuzzer's -seed: the same mutations on every run, as .ci/run uses; default a random seed).
 # The clang packages: scripts/mav.sh fuzz installs them, then runs this script.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -39,6 +40,7 @@ for t in "${targets[@]}"; do
   mkdir -p "$corpus" "$findings" "$(dirname "$log")"
   dict=()
   [ -f "fuzz/dict/$t.dict" ] && dict=(-dict="fuzz/dict/$t.dict")
+  [ -n "${FUZZ_SEED:-}" ] && dict+=(-seed="$FUZZ_SEED")
   echo "fuzz_$t: ${seconds} s (log $log)"
   if ! "$build/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=25 -rss_limit_mb=2048 -print_final_stats=1 \
       -artifact_prefix="$findings/" "${dict[@]}" "$corpus" "fuzz/corpus/$t" >"$log" 2>&1; then
