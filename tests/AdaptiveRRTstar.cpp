@@ -727,8 +727,9 @@ TEST(AdaptiveRRTstar, FreePathLengthMatchesABruteForceEstimate)
             EXPECT_EQ(planner.freePathLength(), kInf); // nothing measured yet
             ASSERT_EQ(planner.solve(ob::timedPlannerTerminationCondition(5.0)),
                       ob::PlannerStatus::EXACT_SOLUTION);
-            // The cost threshold +inf stops it at the first solution; one more iteration measures.
-            const std::uint64_t more = planner.iterations() + 1;
+            // The cost threshold +inf stops it at the first solution; the next iteration measures (the
+            // budget must not end during it: it would be measured again in the next solve).
+            const std::uint64_t more = planner.iterations() + 2;
             p.opt->setCostThreshold(ob::Cost(0.0));
             planner.solve(iterationLimit(planner, more));
             p.opt->setCostThreshold(ob::Cost(kInf));

@@ -236,3 +236,34 @@ TEST(PlannerRegistry, DirectSettersThrowOutsideTheDeclaredRange)
     }
     EXPECT_EQ(multi.getInstanceCount(), 2u);
 }
+
+// OMPL 1.5's parameters let std::out_of_range escape setParam() for a number beyond the type's range (a
+// fuzz finding: "n" = 99999999999999999999 ended the process). Every parameter of every planner the
+// registry makes, and of ours constructed directly, refuses such values without throwing and keeps its
+// value.
+TEST(PlannerRegistry, OutOfRangeNumbersAreRefusedWithoutThrowing)
+{
+    auto si = space();
+    std::vector<ob::PlannerPtr> planners;
+    for (const std::string& name : PlannerRegistry::defaults().names())
+        planners.push_back(PlannerRegistry::defaults().allocate(name, si));
+    planners.push_back(std::make_shared<ompl_mav::AdaptiveRRTstar>(si));
+    planners.push_back(std::make_shared<ompl_mav::MultiRRTstar>(si, 2));
+    planners.push_back(std::make_shared<ompl_mav::GridAStar>(si));
+    unsigned refused = 0;
+    for (const auto& planner : planners)
+        for (const auto& [key, param] : planner->params().getParams())
+            for (const char* bad : {"99999999999999999999999", "-99999999999999999999999", "1e99999"})
+            {
+                const std::string before = param->getValue();
+                bool accepted = true;
+                EXPECT_NO_THROW(accepted = planner->params().setParam(key, bad))
+                    << planner->getName() << "." << key << " = " << bad;
+                if (!accepted)
+                {
+                    ++refused;
+                    EXPECT_EQ(param->getValue(), before) << planner->getName() << "." << key;
+                }
+            }
+    EXPECT_GE(refused, 50u);
+}

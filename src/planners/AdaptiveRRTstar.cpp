@@ -74,12 +74,14 @@ constexpr double kDefaultRangeFraction = 0.05;
 AdaptiveRRTstar::AdaptiveRRTstar(const ob::SpaceInformationPtr& si) : ob::Planner(si, "AdaptiveRRTstar")
 {
     declareParameters();
+    guardParameters(params());
 }
 
 AdaptiveRRTstar::AdaptiveRRTstar(const ob::SpaceInformationPtr& si, std::uint_fast32_t seed)
     : ob::Planner(si, "AdaptiveRRTstar"), rng_(seed)
 {
     declareParameters();
+    guardParameters(params());
 }
 
 std::shared_ptr<AdaptiveRRTstar> AdaptiveRRTstar::parameterPrototype(const ob::SpaceInformationPtr& si)
@@ -396,14 +398,17 @@ void AdaptiveRRTstar::sampleGuide(ob::State* s)
     ++guideSamples_;
 }
 
-void AdaptiveRRTstar::measureFreePath()
+void AdaptiveRRTstar::measureFreePath(const ob::PlannerTerminationCondition& ptc)
 {
-    freePathMeasured_ = true;
     const double length = kFreePathProbeRanges * range_;
     double free = 0.0;
     unsigned blocked = 0;
+    // one long motion check can take long (up to motionSegments' cap of checks): the budget is looked at
+    // before each probe, and a measurement it interrupts is made again in the next solve()
     for (unsigned probe = 0; probe < kFreePathProbes; ++probe)
     {
+        if (ptc())
+            return;
         bool valid = false;
         for (unsigned tries = 0; tries < kFreePathStartTries && !valid; ++tries)
         {
@@ -430,6 +435,7 @@ void AdaptiveRRTstar::measureFreePath()
             ++blocked;
         }
     }
+    freePathMeasured_ = true;
     freePath_ = blocked > 0 ? free / blocked : std::numeric_limits<double>::infinity();
 }
 
@@ -1277,7 +1283,7 @@ ob::PlannerStatus AdaptiveRRTstar::solve(const ob::PlannerTerminationCondition& 
     {
         iterations_.fetch_add(1, std::memory_order_relaxed);
         if (bestGoal_ && !freePathMeasured_ && neighbourRadiusFactor_ > 0.0)
-            measureFreePath();
+            measureFreePath(ptc);
         stepGuide(ptc, ctx.guideable);
 
         // Sample (goal bias towards the goal or the horizon point), steer, check the motion.

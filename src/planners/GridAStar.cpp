@@ -475,6 +475,7 @@ GridAStar::GridAStar(const ob::SpaceInformationPtr& si) : ob::Planner(si, "GridA
                          "0.:0.01:10.");
     declareParam<std::string>("heuristic", this, &GridAStar::setHeuristic, &GridAStar::getHeuristic,
                               "euclidean,octile");
+    guardParameters(params());
 }
 
 void GridAStar::setHeuristic(const std::string& name)

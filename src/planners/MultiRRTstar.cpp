@@ -1,4 +1,5 @@
 #include <ompl_mav/planners/AdaptiveRRTstar.h>
+#include <ompl_mav/planners/DeclaredRange.h>
 #include <ompl_mav/planners/MultiRRTstar.h>
 
 #include <ompl/base/GenericParam.h>
@@ -64,6 +65,7 @@ MultiRRTstar::MultiRRTstar(const ob::SpaceInformationPtr& si, unsigned n)
     setSerialWarmUp(false);
     for (const auto& [name, param] : prototype_->params().getParams())
         params().add(std::make_shared<ForwardedParam>(*this, param));
+    guardParameters(params());
 }
 
 } // namespace ompl_mav

@@ -104,6 +104,7 @@ ParallelPlan::ParallelPlan(const ob::SpaceInformationPtr& si, ob::PlannerAllocat
     declareParam<bool>("share_cost_bound", this, &ParallelPlan::setShareCostBound,
                        &ParallelPlan::getShareCostBound, "0,1");
 
+    guardParameters(params());
     addPlannerProgressProperty("best cost REAL", [this] { return bestCostProperty(); });
     addPlannerProgressProperty("iterations INTEGER", [this] { return iterationsProperty(); });
 }

@@ -168,7 +168,9 @@ std::vector<std::string> PlannerRegistry::names() const
 
 ob::PlannerPtr PlannerRegistry::allocate(const std::string& name, const ob::SpaceInformationPtr& si) const
 {
-    return get(name).allocate(si);
+    ob::PlannerPtr planner = get(name).allocate(si);
+    guardParameters(planner->params());
+    return planner;
 }
 
 void PlannerRegistry::setParameters(ob::Planner& planner, const std::vector<PlannerParameter>& parameters)

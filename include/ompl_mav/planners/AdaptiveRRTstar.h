@@ -356,7 +356,7 @@ private:
     void resetGuide();
     void noteGuideProgress(const Motion* m);
     void tickGuide();
-    void measureFreePath();
+    void measureFreePath(const ompl::base::PlannerTerminationCondition& ptc);
     void reportSampleOutcome(bool valid);
     Eigen::Vector3d position(const ompl::base::State* s) const;
     bool prepareProblem(ompl::base::PlannerStatus& status);

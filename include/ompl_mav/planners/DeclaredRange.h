@@ -27,4 +27,15 @@ std::optional<DeclaredRange> parseDeclaredRange(const std::string& suggestion);
  */
 void requireDeclaredRange(const ompl::base::Planner& planner, const std::string& name, double value);
 
+/**
+ * Makes every parameter in `params` refuse a value it cannot convert instead of throwing: OMPL 1.5's
+ * SpecificParam::setValue catches std::invalid_argument but not std::out_of_range, so setParam("n",
+ * "99999999999999999999") on any OMPL planner escapes as an exception (and ends a program that does not
+ * catch it). Each parameter is wrapped once (a wrapped one is left alone); the wrapper keeps the name, the
+ * range suggestion and the value, and setValue() returns false with a warning naming the parameter for a
+ * value out of its type's range. Our planners call it at the end of their constructors, and
+ * PlannerRegistry::allocate() for every planner it makes.
+ */
+void guardParameters(ompl::base::ParamSet& params);
+
 } // namespace ompl_mav
