@@ -13,6 +13,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -100,7 +101,7 @@ std::optional<int> parse(int argc, char** argv, Options& o)
                                  "forest, seed 0, start (-19, 0, 1), goal (19, 0, 1)).\n");
     o.world.world = "forest";
     o.world.radius = o.settings.robotRadius;
-    cli::addWorldOptions(commandLine, o.world, {"forest", "paper-boxes"}, false);
+    cli::addWorldOptions(commandLine, o.world, {"forest", "paper-boxes", "office", "storeys"}, false);
     addFlightOptions(commandLine, o);
     addFaultAndOutputOptions(commandLine, o);
     const auto exit = commandLine.parseOrExit(argc, argv);
@@ -126,6 +127,18 @@ void writePicture(const Options& o, const World& world, const FlightResult& resu
     SvgWriter svg(world);
     svg.setTitle(world.name + " seed " + std::to_string(o.world.seed) +
                  (result.reached ? ": reached" : ": not reached"));
+    // Indoor worlds and loaded maps: the top view shows the obstacles at the heights flown (0.3 m beyond
+    // the flown path's lowest and highest points), so floors and ceilings do not hide the storey.
+    if (world.name == "office" || world.name == "storeys" || !o.world.map.empty())
+    {
+        double zMin = o.settings.start.z(), zMax = zMin;
+        for (const auto& s : result.samples)
+        {
+            zMin = std::min(zMin, s.position.z());
+            zMax = std::max(zMax, s.position.z());
+        }
+        svg.setTopBand(zMin - 0.3, zMax + 0.3);
+    }
     if (world.boxes.empty() && world.cylinders.empty())
         svg.addVoxels(*world.tree);
     bool first = true;

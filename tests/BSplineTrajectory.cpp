@@ -554,6 +554,11 @@ TEST(BSplineTrajectory, RejectsBadInput)
             BSplineTrajectory(std::vector<Vec3>{Vec3::Zero(), Vec3(1.5e4, 0, 0), Vec3(0, 1, 0)}, nullptr);
         },
         "m long; at most");
+    // Too many dense checks for the step asked (a fuzz finding: 5e300 samples overflowed the count).
+    BSplineTrajectory::Options tinyStep;
+    tinyStep.checkStep = 1e-9;
+    const auto open = sphereWorld({}, -5.0, 5.0);
+    expectMessage([&] { BSplineTrajectory(ok, open, tinyStep); }, "raise checkStep");
     expectMessage([&] { BSplineTrajectory(ok, nullptr, {}, Vec3(5, 0, 0)); }, "exceeds vMax");
     expectMessage([&] { BSplineTrajectory(ok, nullptr, {}, Vec3::Zero(), Vec3(0, 4, 0)); }, "exceeds aMax");
     const BSplineTrajectory traj(ok, nullptr);

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -35,4 +36,26 @@ TEST(SvgWriter, DrawsObstaclesAndPolylinesInBothViews)
     EXPECT_EQ(count(text, "<circle"), w.cylinders.size() + 2); // pillars in the top view, the point twice
     EXPECT_NE(text.find(">line<"), std::string::npos);
     EXPECT_THROW(svg.write("/nonexistent-dir/x.svg"), std::runtime_error);
+}
+
+// The top view's height band: a floor slab, a ceiling slab and a wall; with the band at the flight's
+// height only the wall is in the top view, while the side view keeps all three (counted as rectangles of
+// the obstacle class).
+TEST(SvgWriter, TopBandLeavesFloorsAndCeilingsOutOfTheTopView)
+{
+    World w;
+    w.lower = Eigen::Vector3d(0, 0, 0);
+    w.upper = Eigen::Vector3d(10, 5, 3);
+    w.boxes.push_back({Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(10, 5, 0.2)});    // floor
+    w.boxes.push_back({Eigen::Vector3d(0, 0, 2.8), Eigen::Vector3d(10, 5, 3)});    // ceiling
+    w.boxes.push_back({Eigen::Vector3d(5, 0, 0.2), Eigen::Vector3d(5.2, 4, 2.8)}); // wall
+    SvgWriter all(w, 800.0);
+    EXPECT_EQ(count(all.str(), "class=\"obs\""), 6u);
+    SvgWriter banded(w, 800.0);
+    banded.setTopBand(0.9, 1.5);
+    EXPECT_EQ(count(banded.str(), "class=\"obs\""), 4u); // the wall twice, floor and ceiling in the side view
+    EXPECT_THROW(banded.setTopBand(2.0, 1.0), std::invalid_argument);
+    EXPECT_THROW(banded.setTopBand(NAN, 1.0), std::invalid_argument);
+    EXPECT_NO_THROW(banded.setTopBand(-INFINITY, INFINITY));
+    EXPECT_EQ(count(banded.str(), "class=\"obs\""), 6u);
 }

@@ -44,6 +44,8 @@ std::string str(const Vec3& v)
 constexpr double kLateralShare = 0.8;
 /** Margin under the limits for the profile, so rounding never makes a proved bound exceed a limit. */
 constexpr double kMargin = 0.995;
+/** Most dense collision checks along one trajectory (checkCollisions). */
+constexpr std::size_t kMaxCheckSamples = std::size_t{1} << 22;
 /** Arc-length step (m) of the speed profile's grid. */
 constexpr double kGridStep = 0.02;
 /** Bin length (m of arc length) of the jerk limit's local lowering of the profile's acceleration. */
@@ -1113,7 +1115,13 @@ BSplineTrajectory::Fit::Collisions BSplineTrajectory::Fit::checkCollisions()
     // clearance, a chord between consecutive checked points that comes closer than the clearance bound
     // counts as a collision too.
     const double step = opt.checkStep / std::max(bounds_.velocity, 1e-6);
-    const auto samples = static_cast<std::size_t>(std::ceil(traj.duration_ / step));
+    const double count = std::ceil(traj.duration_ / step);
+    if (!(count <= static_cast<double>(kMaxCheckSamples)))
+        throw std::invalid_argument("BSplineTrajectory: checkStep " + std::to_string(opt.checkStep) +
+                                    " m needs " + std::to_string(count) + " collision checks along the " +
+                                    std::to_string(traj.duration_) + " s trajectory; at most " +
+                                    std::to_string(kMaxCheckSamples) + " (raise checkStep)");
+    const auto samples = static_cast<std::size_t>(count);
     const auto clear = [this](const Vec3& q) { return clearance(q); };
     Collisions c;
     c.refine.assign(n, false);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -42,7 +43,9 @@ std::string f(double v)
 } // namespace
 
 SvgWriter::SvgWriter(const World& world, double width)
-    : lower_(world.lower), upper_(world.upper), width_(width)
+    : lower_(world.lower), upper_(world.upper), width_(width), boxes_(world.boxes),
+      cylinders_(world.cylinders), bandLo_(-std::numeric_limits<double>::infinity()),
+      bandHi_(std::numeric_limits<double>::infinity())
 {
     const Eigen::Vector3d extent = upper_ - lower_;
     if (!(width > 2.0 * margin_) || !(extent.array() > 0.0).all() || !extent.allFinite())
@@ -51,28 +54,42 @@ SvgWriter::SvgWriter(const World& world, double width)
     scale_ = (width - 2.0 * margin_) / extent.x();
     topHeight_ = extent.y() * scale_;
     sideHeight_ = extent.z() * scale_;
+}
 
+void SvgWriter::setTopBand(double zMin, double zMax)
+{
+    if (std::isnan(zMin) || std::isnan(zMax) || zMin > zMax)
+        throw std::invalid_argument("SvgWriter: the top view's height band needs zMin <= zMax, got [" +
+                                    std::to_string(zMin) + ", " + std::to_string(zMax) + "]");
+    bandLo_ = zMin;
+    bandHi_ = zMax;
+}
+
+std::string SvgWriter::shapes() const
+{
     std::ostringstream o;
-    for (const Box& b : world.boxes)
+    for (const Box& b : boxes_)
     {
         const Eigen::Vector2d t0 = top(b.min), t1 = top(b.max), s0 = side(b.min), s1 = side(b.max);
-        o << "<rect x=\"" << f(t0.x()) << "\" y=\"" << f(t1.y()) << "\" width=\"" << f(t1.x() - t0.x())
-          << "\" height=\"" << f(t0.y() - t1.y()) << "\" class=\"obs\"/>\n";
+        if (inBand(b.min.z(), b.max.z()))
+            o << "<rect x=\"" << f(t0.x()) << "\" y=\"" << f(t1.y()) << "\" width=\"" << f(t1.x() - t0.x())
+              << "\" height=\"" << f(t0.y() - t1.y()) << "\" class=\"obs\"/>\n";
         o << "<rect x=\"" << f(s0.x()) << "\" y=\"" << f(s1.y()) << "\" width=\"" << f(s1.x() - s0.x())
           << "\" height=\"" << f(s0.y() - s1.y()) << "\" class=\"obs\"/>\n";
     }
-    for (const Cylinder& c : world.cylinders)
+    for (const Cylinder& c : cylinders_)
     {
         const Eigen::Vector3d centre(c.centre.x(), c.centre.y(), 0.0);
         const Eigen::Vector2d t = top(centre);
-        o << "<circle cx=\"" << f(t.x()) << "\" cy=\"" << f(t.y()) << "\" r=\"" << f(c.radius * scale_)
-          << "\" class=\"obs\"/>\n";
+        if (inBand(c.zMin, c.zMax))
+            o << "<circle cx=\"" << f(t.x()) << "\" cy=\"" << f(t.y()) << "\" r=\"" << f(c.radius * scale_)
+              << "\" class=\"obs\"/>\n";
         const Eigen::Vector2d s0 = side({c.centre.x() - c.radius, 0.0, c.zMin});
         const Eigen::Vector2d s1 = side({c.centre.x() + c.radius, 0.0, c.zMax});
         o << "<rect x=\"" << f(s0.x()) << "\" y=\"" << f(s1.y()) << "\" width=\"" << f(s1.x() - s0.x())
           << "\" height=\"" << f(s0.y() - s1.y()) << "\" class=\"obs\" opacity=\"0.35\"/>\n";
     }
-    obstacles_ = o.str();
+    return o.str();
 }
 
 Eigen::Vector2d SvgWriter::top(const Eigen::Vector3d& p) const
@@ -99,7 +116,7 @@ void SvgWriter::addVoxels(const octomap::OcTree& tree, const std::string& colour
         const Eigen::Vector3d lo = c.array() - h, hi = c.array() + h;
         const Eigen::Vector2d t0 = top(lo), t1 = top(hi), s0 = side(lo), s1 = side(hi);
         const double w = std::max(1.0, t1.x() - t0.x());
-        if (topCells.insert({std::lround(t0.x()), std::lround(t1.y())}).second)
+        if (inBand(lo.z(), hi.z()) && topCells.insert({std::lround(t0.x()), std::lround(t1.y())}).second)
             o << "<rect x=\"" << f(t0.x()) << "\" y=\"" << f(t1.y()) << "\" width=\"" << f(w)
               << "\" height=\"" << f(std::max(1.0, t0.y() - t1.y())) << "\" fill=\"" << colour << "\"/>\n";
         if (sideCells.insert({std::lround(s0.x()), std::lround(s1.y())}).second)
@@ -164,7 +181,7 @@ std::string SvgWriter::str() const
       << escape(title_.empty() ? std::string("top view (x, y)") : title_ + " - top view (x, y)")
       << "</text>\n";
     o << "<text x=\"" << f(margin_) << "\" y=\"" << f(s1.y() - 8.0) << "\">side view (x, z)</text>\n";
-    o << obstacles_ << overlays_;
+    o << shapes() << obstacles_ << overlays_;
     double y = 3.0 * margin_ + topHeight_ + sideHeight_;
     for (const auto& [colour, label] : legend_)
     {

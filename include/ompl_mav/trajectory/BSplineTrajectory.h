@@ -19,7 +19,7 @@ struct BSplineTrajectoryOptions
     bool limitJerk{false};    ///< also bound the jerk (slower: the acceleration ramps must be gentle)
     unsigned degree{3};       ///< 3 or 5
     double knotInterval{0.0}; ///< s; 0 picks 0.1 s, or 0.4 s when limitJerk
-    double checkStep{0.05};   ///< m between collision-checked samples of the curve
+    double checkStep{0.05};   ///< m between collision-checked samples of the curve (at most 2^22 samples)
     bool checkCollision{true};
     unsigned maxRefinements{64}; ///< corner refinements before giving up
     /** Before the fit, the waypoints are reduced (Douglas-Peucker) to those needed to stay within this

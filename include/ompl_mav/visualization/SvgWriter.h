@@ -29,6 +29,11 @@ public:
     explicit SvgWriter(const World& world, double width = 1000.0);
 
     void setTitle(const std::string& title) { title_ = title; }
+    /** Restricts the top view's obstacles to the height band [zMin, zMax] (m): a shape or voxel is drawn
+     *  there only when it overlaps the band, so an indoor map's floors and ceilings do not hide the storey
+     *  a flight is on. The side view keeps every obstacle. Applies to the world's shapes and to voxels
+     *  added after the call. Throws std::invalid_argument unless zMin <= zMax (both may be infinite). */
+    void setTopBand(double zMin, double zMax);
     /** Projects every occupied leaf of `tree` into both views (deduplicated per pixel cell). */
     void addVoxels(const octomap::OcTree& tree, const std::string& colour = "#9a9a9a");
     /** A polyline in both views; `label` (optional) goes into the legend. */
@@ -54,8 +59,16 @@ private:
     double topHeight_;
     double sideHeight_;
     double width_;
+    /** The world's shapes in both views (top view within the band). */
+    std::string shapes() const;
+    bool inBand(double zMin, double zMax) const { return zMax >= bandLo_ && zMin <= bandHi_; }
+
+    std::vector<Box> boxes_;
+    std::vector<Cylinder> cylinders_;
+    double bandLo_;
+    double bandHi_;
     std::string title_;
-    std::string obstacles_;
+    std::string obstacles_; ///< voxels
     std::string overlays_;
     std::vector<std::pair<std::string, std::string>> legend_;
 };
