@@ -481,6 +481,16 @@ TEST(GuidePath, ExtremeBoundsAndResolutionsStayBounded)
     space->setBounds(bounds);
     EXPECT_FALSE(ompl_mav::GuidePath::search(*si, start.get(), Eigen::Vector3d::Zero(), far, 1.0,
                                              Eigen::Vector3d::Zero(), 200, path));
+    // With an OcTree's occupancy (a later finding: the bounds grown by the radius overflowed OctoMap's keys).
+    bounds.setLow(-1e300);
+    bounds.setHigh(1e300);
+    space->setBounds(bounds);
+    World w = doorBehind();
+    w.tree = ompl_mav::voxelise(w, 0.2);
+    ompl_mav::GuidePath::Occupancy occupancy{w.tree.get(), 0.3};
+    occupancy.avoid.emplace_back(Eigen::Vector3d(1e300, 0, 0), 1e300);
+    ompl_mav::GuidePath::search(*si, start.get(), Eigen::Vector3d::Zero(), far, 1.0, Eigen::Vector3d::Zero(),
+                                200, path, nullptr, {}, {}, &occupancy);
     const auto pieces = ompl_mav::GuidePath::subdivide({Eigen::Vector3d::Zero(), far}, 1e-300);
     EXPECT_EQ(pieces.size(), std::size_t{1} + (1u << 20));
 }

@@ -265,6 +265,7 @@ TEST_F(ReplannerTest, NoPathGoesGenGenThenGenWait)
 {
     ReplannerSettings s = smallWorld();
     s.retryBudget = 2;
+    s.route.enabled = false; // the planner's own failures (with the route: UnreachableGoalIsDropped...)
     // A wall across the whole map between start and goal.
     addBox(tree, {5.0, -3.0, 0.0}, {5.2, 3.0, 3.0});
     Replanner r(s);
@@ -292,6 +293,40 @@ TEST_F(ReplannerTest, NoPathGoesGenGenThenGenWait)
     EXPECT_EQ(r.state(), ReplannerState::Wait);
     EXPECT_EQ(r.plans(), 0u);
     EXPECT_TRUE(r.desired(t).hold);
+}
+
+// With the route (the default), a goal no route reaches in the known map (a wall across the whole map) is
+// dropped after routeFailures Gen cycles, with a reason saying so, without spending the planner's budget.
+TEST_F(ReplannerTest, UnreachableGoalIsDroppedWhenNoRouteReachesIt)
+{
+    ReplannerSettings s = smallWorld();
+    s.routeFailures = 3;
+    addBox(tree, {5.0, -3.0, 0.0}, {5.2, 3.0, 3.0});
+    Replanner r(s);
+    const Eigen::Vector3d start(4.4, 0.0, 1.0);
+    r.onOdometry(0.0, at(start));
+    r.onMap(0.0, tree);
+    ASSERT_TRUE(r.setGoal(0.0, {9.0, 0.0, 1.0}));
+    double t = 0.0;
+    for (int k = 0; k < 10 && r.hasGoal(); ++k, t += 0.05)
+    {
+        r.onOdometry(t, at(start));
+        r.onMap(t, tree);
+        r.step(t);
+    }
+    EXPECT_FALSE(r.hasGoal());
+    EXPECT_EQ(r.state(), ReplannerState::Wait);
+    EXPECT_EQ(r.plans(), 0u);
+    ASSERT_FALSE(r.transitions().empty());
+    EXPECT_TRUE(
+        has(r.transitions().back(), ReplannerState::Gen, ReplannerState::Wait, "unreachable: no route"))
+        << r.transitions().back().reason;
+    EXPECT_EQ(r.genCycles().size(), 3u);
+    for (const auto& tr : r.transitions())
+        if (tr.from == ReplannerState::Gen && tr.to == ReplannerState::Gen)
+            EXPECT_NE(tr.reason.find("no route to the goal in the known map"), std::string::npos)
+                << tr.reason;
+    EXPECT_TRUE(r.route().route().empty());
 }
 
 TEST_F(ReplannerTest, HorizonEndNearGoesExecGen)
@@ -458,6 +493,7 @@ TEST_F(ReplannerTest, RetriesWithoutANewScanContinueTheSearchWithinOneBudget)
 {
     ReplannerSettings s = smallWorld();
     s.retryBudget = 3;
+    s.route.enabled = false;                         // the planner's retries, not the route's verdict
     addBox(tree, {5.0, -3.0, 0.0}, {5.2, 3.0, 3.0}); // no way through
     Replanner r(s);
     const Eigen::Vector3d start(4.4, 0.0, 1.0);
@@ -579,6 +615,7 @@ TEST_F(ReplannerTest, WithTheCpuClockAPlanningCycleChargesItsCpuTimeAndUsesItsCp
     s.clock = LatencyClock::ThreadCpu;
     s.gen.budgetWallFactor = 1000.0; // no wall cap, however loaded the machine
     s.retryBudget = 0;
+    s.route.enabled = false; // the planner must run (the route would find no way and skip it)
     addBox(tree, {5.0, -3.0, 0.0}, {5.2, 3.0, 3.0});
     Replanner r(s);
     r.onOdometry(0.0, at({4.4, 0.0, 1.0}));

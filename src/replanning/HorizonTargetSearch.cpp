@@ -75,12 +75,18 @@ double HorizonTargetSearch::score(const Eigen::Vector3d& start, const Candidate&
 HorizonTargetSearch::Target HorizonTargetSearch::search(const Eigen::Vector3d& start,
                                                         const Eigen::Vector3d& d) const
 {
+    return search(start, d, settings_.horizon);
+}
+
+HorizonTargetSearch::Target HorizonTargetSearch::search(const Eigen::Vector3d& start,
+                                                        const Eigen::Vector3d& d, double distance) const
+{
     Eigen::Vector3d u, w;
     ringAxes(d, u, w);
     for (std::size_t s = 0; s < kShrinks.size(); ++s)
     {
         Candidate c;
-        c.centre = start + kShrinks[s] * settings_.horizon * d;
+        c.centre = start + kShrinks[s] * distance * d;
         for (std::size_t r = 0; r < kRings.size(); ++r)
         {
             c.tier = static_cast<int>(s * kRings.size() + r);
@@ -102,7 +108,7 @@ HorizonTargetSearch::Target HorizonTargetSearch::search(const Eigen::Vector3d& s
                 return {bestPoint, false, true};
         }
     }
-    return {start + settings_.horizon * d, false, false};
+    return {start + distance * d, false, false};
 }
 
 std::vector<HorizonTargetSearch::Candidate> HorizonTargetSearch::candidates(const Eigen::Vector3d& start,

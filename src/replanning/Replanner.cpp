@@ -71,6 +71,10 @@ ReplannerSettings Replanner::resolved(const ReplannerSettings& settings)
                                     fmt(s.lower) + " upper " + fmt(s.upper));
     args::requirePositive(owner, "setting robotRadius", s.robotRadius);
     args::requireNonNegative(owner, "setting planningMargin", s.planningMargin);
+    if (!(s.passageMargin >= 0.0 && s.passageMargin <= s.planningMargin))
+        throw std::invalid_argument("Replanner: setting passageMargin must be in [0, planningMargin = " +
+                                    std::to_string(s.planningMargin) + "], got " +
+                                    std::to_string(s.passageMargin));
     args::requireNonNegative(owner, "setting safetyClearance", s.safetyClearance);
     args::requireNonNegative(owner, "setting replanDistance", s.replanDistance);
     args::requirePositive(owner, "setting goalTolerance", s.goalTolerance);
@@ -102,7 +106,9 @@ Replanner::Replanner(const ReplannerSettings& settings)
                maxSlopeOf(settings_), map_),
       pipeline_(settings_.gen, genVehicleOf(settings_), map_),
       monitor_(settings_.monitor, settings_.robotRadius, settings_.planningMargin, settings_.trajectory.vMax,
-               map_, observations_)
+               map_, observations_),
+      route_(settings_.route, settings_.lower, settings_.upper,
+             settings_.robotRadius + settings_.passageMargin)
 {
 }
 
@@ -153,6 +159,9 @@ bool Replanner::setGoal(double time, const Eigen::Vector3d& goal)
     hasGoal_ = true;
     reached_ = false;
     retryAfterWait_ = false;
+    routeMisses_ = 0;
+    passageMisses_ = 0;
+    route_.clearAvoided();
     if (state_ == ReplannerState::Exec || (had && state_ == ReplannerState::Gen))
     {
         attempts_ = 0;
@@ -390,7 +399,7 @@ bool Replanner::genStart(double time, GenStart& g, std::string& why)
         why = "start " + fmt(g.start) + " is not finite";
         return false;
     }
-    return startUsable(time, g, why);
+    return true;
 }
 
 bool Replanner::startUsable(double time, GenStart& g, std::string& why)
@@ -417,7 +426,7 @@ bool Replanner::startUsable(double time, GenStart& g, std::string& why)
     // rest, a start with less than 4 cm to spare is moved too: the tree of a sphere that just touches the
     // planning clearance hardly grows either.
     const double startDistance = std::min(map_->distance(g.start), map_->distance(g.planStart));
-    if (startDistance > s.robotRadius + s.planningMargin + (g.joined ? 0.0 : 0.04))
+    if (startDistance > g.radius + (g.joined ? 0.0 : 0.04))
         return true;
     // At rest (or holding): first move straight away from the nearest voxel to where the planning clearance
     // is kept, and plan from there. Planning from a sphere that touches the map fails: every motion with a
@@ -467,12 +476,19 @@ bool Replanner::generate(double time, std::string& why)
     timing.mapUpdate = stage.seconds();
 
     GenStart g;
+    hasNarrowest_ = false;
     if (!genStart(time, g, why))
         return finish(false);
 
     stage.restart();
-    const HorizonTargetSearch::Target target = targets_.find(g.planStart, goal_);
+    HorizonTargetSearch::Target target;
+    if (!horizonTarget(g.planStart, target, why))
+        return finish(false);
+    if (s.route.enabled && !route_.route().empty())
+        g.radius = passageRadius(g.radius);
     const double search = stage.seconds();
+    if (!startUsable(time, g, why))
+        return finish(false);
     GenRequest request;
     request.start = g.start;
     request.v0 = g.v0;
@@ -497,6 +513,63 @@ bool Replanner::generate(double time, std::string& why)
     producePending(time, cycleWatch.seconds(), g, result);
     why.clear();
     return finish(true);
+}
+
+bool Replanner::horizonTarget(const Eigen::Vector3d& from, HorizonTargetSearch::Target& target,
+                              std::string& why)
+{
+    if (!settings_.route.enabled || !tree_)
+    {
+        target = targets_.find(from, goal_);
+        return true;
+    }
+    if (!route_.update(*tree_, from, goal_))
+    {
+        ++routeMisses_;
+        why = "no route to the goal in the known map";
+        return false;
+    }
+    routeMisses_ = 0;
+    // The route's point a horizon along it gives the direction and the distance of the horizon point;
+    // a route shorter than the horizon (or one that turns back onto the start) leaves eq. (3) as it is.
+    const double horizon = targets_.settings().horizon;
+    const Eigen::Vector3d ahead = route_.pointAlong(horizon) - from;
+    if (route_.length() <= horizon || ahead.norm() < route_.settings().resolution)
+        target = targets_.find(from, goal_);
+    else
+        target = targets_.search(from, ahead.normalized(), ahead.norm());
+    return true;
+}
+
+double Replanner::passageRadius(double nominal)
+{
+    // The route's points every 0.1 m over the first horizon (+ 1 m), each judged by the best of five map
+    // distances (itself and half a route cell to either side, across the route): the route runs on a grid
+    // and a door's centre can lie up to half a cell beside it.
+    const ReplannerSettings& s = settings_;
+    const double horizon = std::min(route_.length(), targets_.settings().horizon + 1.0);
+    const double half = 0.5 * route_.settings().resolution;
+    double least = std::numeric_limits<double>::infinity();
+    Eigen::Vector3d where = route_.pointAlong(0.0);
+    for (double at = 0.0; at <= horizon; at += 0.1)
+    {
+        const Eigen::Vector3d p = route_.pointAlong(at);
+        const Eigen::Vector3d d = route_.pointAlong(at + 0.1) - p;
+        Eigen::Vector3d u = d.cross(Eigen::Vector3d::UnitZ());
+        u = u.norm() > 1e-9 ? u.normalized() : Eigen::Vector3d::UnitX();
+        const Eigen::Vector3d w = d.norm() > 1e-9 ? d.normalized().cross(u) : Eigen::Vector3d::UnitZ();
+        double best = map_->distance(p);
+        for (const Eigen::Vector3d& o : {half * u, -half * u, half * w, -half * w})
+            best = std::max(best, map_->distance(p + o));
+        if (best < least)
+        {
+            least = best;
+            where = p;
+        }
+    }
+    hasNarrowest_ = least - 0.04 < nominal;
+    narrowest_ = where;
+    return std::clamp(least - 0.04, s.robotRadius + s.passageMargin, nominal);
 }
 
 void Replanner::producePending(double time, double elapsed, const GenStart& g, const GenResult& result)
@@ -609,11 +682,20 @@ void Replanner::stepGen(double time)
     {
         ++plans_;
         attempts_ = 0;
+        passageMisses_ = 0;
         mapFresh_ = false;
         transition(time, ReplannerState::Exec,
                    "success: trajectory of " + fmt(pending_.trajectory->duration()) + " s" +
                        (pending_.endsAtGoal ? " to the goal" : " to the horizon") + " in " +
                        fmt(1e3 * cycles_.back().total, 1) + " ms");
+        return;
+    }
+    notePassageFailure(time);
+    if (routeMisses_ >= s.routeFailures && s.route.enabled)
+    {
+        clearGoal(time, "goal " + fmt(goal_) + " unreachable: no route to it in the known map (" +
+                            std::to_string(routeMisses_) + " searches in a row)");
+        routeMisses_ = 0;
         return;
     }
     const std::string attempt = "not successful (attempt " + std::to_string(attempts_ + 1) + " of " +
@@ -635,6 +717,23 @@ void Replanner::stepGen(double time)
     }
     else
         transition(time, ReplannerState::Gen, attempt + why);
+}
+
+void Replanner::notePassageFailure(double time)
+{
+    if (!settings_.route.enabled || routeMisses_ > 0 || !hasNarrowest_)
+    {
+        passageMisses_ = 0;
+        return;
+    }
+    if (++passageMisses_ < settings_.passageFailures)
+        return;
+    passageMisses_ = 0;
+    route_.avoid(narrowest_, 0.5);
+    record({time, state_, state_,
+            "route: avoiding the narrow place at " + fmt(narrowest_) + " (" +
+                std::to_string(settings_.passageFailures) +
+                " Gen cycles in a row without a plan through it)"});
 }
 
 bool Replanner::checkAhead(double time)

@@ -118,6 +118,8 @@ public:
                 double resolution);
     /** Every cell free, then each occupied leaf in the bounds (grown by the radius) blocks the cells whose
      *  centres lie within the radius of its box. */
+    /** Blocks the cells of occupancy.avoid's spheres. */
+    void markAvoided(const GuidePath::Occupancy& occupancy);
     void markOccupancy(const GuidePath::Occupancy& occupancy, const Eigen::Vector3d& lower,
                        const Eigen::Vector3d& upper);
     /** The valid cell centre nearest p among the 27 around p's cell (cells() when none). */
@@ -217,10 +219,19 @@ void Grid::markOccupancy(const GuidePath::Occupancy& occupancy, const Eigen::Vec
     std::fill(status_.begin(), status_.end(), 1);
     const octomap::OcTree& tree = *occupancy.tree;
     const double r = occupancy.radius, r2 = r * r;
-    const octomap::point3d lo(static_cast<float>(lower.x() - r), static_cast<float>(lower.y() - r),
-                              static_cast<float>(lower.z() - r));
-    const octomap::point3d hi(static_cast<float>(upper.x() + r), static_cast<float>(upper.y() + r),
-                              static_cast<float>(upper.z() + r));
+    // The box searched: the bounds grown by r, within the tree's own extent (OctoMap's keys overflow
+    // beyond it; huge bounds would not even fit a float).
+    double tx0, ty0, tz0, tx1, ty1, tz1;
+    tree.getMetricMin(tx0, ty0, tz0);
+    tree.getMetricMax(tx1, ty1, tz1);
+    const Eigen::Vector3d b0 = (lower.array() - r).max(Eigen::Array3d(tx0, ty0, tz0)).matrix();
+    const Eigen::Vector3d b1 = (upper.array() + r).min(Eigen::Array3d(tx1, ty1, tz1)).matrix();
+    if (tree.size() == 0 || !(b0.array() <= b1.array()).all())
+        return;
+    const octomap::point3d lo(static_cast<float>(b0.x()), static_cast<float>(b0.y()),
+                              static_cast<float>(b0.z()));
+    const octomap::point3d hi(static_cast<float>(b1.x()), static_cast<float>(b1.y()),
+                              static_cast<float>(b1.z()));
     for (auto it = tree.begin_leafs_bbx(lo, hi), end = tree.end_leafs_bbx(); it != end; ++it)
     {
         if (!tree.isNodeOccupied(*it))
@@ -243,6 +254,27 @@ void Grid::markOccupancy(const GuidePath::Occupancy& occupancy, const Eigen::Vec
                         continue;
                     const Eigen::Vector3d p = centre(i);
                     if ((bmin - p).cwiseMax(p - bmax).cwiseMax(0.0).squaredNorm() <= r2)
+                        status_[i] = 2;
+                }
+    }
+}
+
+void Grid::markAvoided(const GuidePath::Occupancy& occupancy)
+{
+    for (const auto& [c, radius] : occupancy.avoid)
+    {
+        Eigen::Vector3i k0, k1;
+        for (int a = 0; a < 3; ++a)
+        {
+            k0[a] = -clampedFloor(-((c[a] - radius - origin_[a]) / res_ - 0.5), -n_[a], 0);
+            k1[a] = clampedFloor((c[a] + radius - origin_[a]) / res_ - 0.5, -1, n_[a] - 1);
+        }
+        for (int z = k0.z(); z <= k1.z(); ++z)
+            for (int y = k0.y(); y <= k1.y(); ++y)
+                for (int x = k0.x(); x <= k1.x(); ++x)
+                {
+                    const std::size_t i = index(x, y, z);
+                    if ((centre(i) - c).squaredNorm() <= radius * radius)
                         status_[i] = 2;
                 }
     }
@@ -454,7 +486,10 @@ bool GuidePath::search(const ob::SpaceInformation& si, const ob::State* template
     Grid grid(si, templateState, maxChecks, st, pointFree);
     grid.layOut(lower, upper, offset, resolution);
     if (occupancy && occupancy->tree)
+    {
         grid.markOccupancy(*occupancy, lower, upper);
+        grid.markAvoided(*occupancy);
+    }
     const std::size_t s = grid.attach(start), g = grid.attach(goal);
     if (s >= grid.cells() || g >= grid.cells() || !grid.findChain(s, g, stop))
         return false;

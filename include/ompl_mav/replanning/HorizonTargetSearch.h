@@ -62,6 +62,8 @@ public:
     Target find(const Eigen::Vector3d& start, const Eigen::Vector3d& goal) const;
     /** The best admissible candidate around the horizon points along the unit `direction` from start. */
     Target search(const Eigen::Vector3d& start, const Eigen::Vector3d& direction) const;
+    /** The same with the horizon point `distance` (m) from start instead of the horizon (a route's). */
+    Target search(const Eigen::Vector3d& start, const Eigen::Vector3d& direction, double distance) const;
 
     /** Every candidate of search(start, direction), in search order (for tests and pictures). */
     std::vector<Candidate> candidates(const Eigen::Vector3d& start, const Eigen::Vector3d& direction) const;

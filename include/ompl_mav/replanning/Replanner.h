@@ -2,6 +2,7 @@
 
 #include <ompl_mav/environment/DepthCamera.h>
 #include <ompl_mav/replanning/GenPipeline.h>
+#include <ompl_mav/replanning/GlobalRoute.h>
 #include <ompl_mav/replanning/HorizonTargetSearch.h>
 #include <ompl_mav/replanning/LatencyClock.h>
 #include <ompl_mav/replanning/ObservationHistory.h>
@@ -41,8 +42,14 @@ struct ReplannerSettings
     Eigen::Vector3d lower{Eigen::Vector3d::Constant(-1.0)};
     Eigen::Vector3d upper{Eigen::Vector3d::Constant(1.0)};
     double robotRadius{0.3};
-    /** Added to the radius for planning (hard: a plan never comes closer than radius + margin). */
+    /** Added to the radius for planning (hard: a plan never comes closer than radius + margin, except in
+     *  a narrow passage on the route: passageMargin). */
     double planningMargin{0.15};
+    /** The least margin (m) in a narrow passage: a Gen cycle whose route passes, within the horizon, a
+     *  place (a door) with less clearance than radius + planningMargin plans with that place's clearance
+     *  less 4 cm, down to radius + passageMargin (a door 0.8 m wide leaves a 0.3 m vehicle 0.1 m). In
+     *  [0, planningMargin]. */
+    double passageMargin{0.05};
     /** MultiRRTstar's safety_clearance beyond radius + margin (soft: the safest path is taken if none
      *  keeps it), and the clearance a horizon target must have. */
     double safetyClearance{0.25};
@@ -62,6 +69,13 @@ struct ReplannerSettings
     GenPipelineSettings gen{};
     /** The planning horizon and the ranking of horizon targets. */
     HorizonTargetSettings target{};
+    /** The route the horizon targets follow (on by default; off: the straight line to the goal). The goal
+     *  is dropped as unreachable after routeFailures Gen cycles in a row find no route in the known map. */
+    GlobalRouteSettings route{};
+    unsigned routeFailures{3};
+    /** Failed Gen cycles in a row, with the route's first horizon passing a narrow place, after which the
+     *  route avoids that place (a gap no plan gets through; GlobalRoute::avoid, 0.5 m around it). */
+    unsigned passageFailures{10};
     /** Which depth scans count as what the camera has seen. */
     ObservationSettings observation{};
     /** The Exec check's look-ahead into unobserved space. */
@@ -212,6 +226,8 @@ public:
     const InstanceMap& instanceMap() const { return *map_; }
     /** Positions (m) of every trajectory produced, sampled at 10 Hz, for pictures. */
     const std::vector<std::vector<Eigen::Vector3d>>& plannedTrajectories() const { return planned_; }
+    /** The route of the last Gen cycle (empty before one, or when it found none). */
+    const GlobalRoute& route() const { return route_; }
     /** The trajectory being flown (null before the first plan) and its start time (s). */
     std::shared_ptr<const BSplineTrajectory> trajectory() const { return active_.trajectory; }
 
@@ -267,11 +283,21 @@ private:
 
     /** One Gen cycle; returns whether a trajectory was produced; `why` says why not. */
     bool generate(double time, std::string& why);
+    /** The cycle's horizon target: along the route (settings().route), else towards the goal. False (why
+     *  set) when the route search finds no way to the goal. */
+    bool horizonTarget(const Eigen::Vector3d& from, HorizonTargetSearch::Target& target, std::string& why);
     /** The start of a Gen cycle; false (why set, the vehicle possibly moved) when it cannot plan yet. */
     bool genStart(double time, GenStart& g, std::string& why);
     /** genStart()'s checks of a start against the planning bounds and the map (moving the vehicle away
      *  first, or planning with a smaller radius). */
     bool startUsable(double time, GenStart& g, std::string& why);
+    /** The cycle's checker radius (m) where the route passes a narrow place: the least clearance of the
+     *  route's first horizon less 4 cm, within [radius + passageMargin, nominal]. Records that place in
+     *  narrowest_ (when it is below nominal). */
+    double passageRadius(double nominal);
+    /** After a failed Gen cycle: counts it, and after passageFailures in a row makes the route avoid the
+     *  narrow place it passes. */
+    void notePassageFailure(double time);
     /** Makes a produced trajectory pending (effective after the cycle's latency). */
     void producePending(double time, double elapsed, const GenStart& g, const GenResult& result);
     /** The first obstruction of the trajectory flown at `time` (TrajectoryMonitor), or none. */
@@ -286,6 +312,11 @@ private:
     HorizonTargetSearch targets_;
     GenPipeline pipeline_;
     TrajectoryMonitor monitor_;
+    GlobalRoute route_;
+    unsigned routeMisses_{0};   ///< Gen cycles in a row whose route search failed
+    unsigned passageMisses_{0}; ///< failed Gen cycles in a row with a narrow place on the route
+    bool hasNarrowest_{false};
+    Eigen::Vector3d narrowest_{Eigen::Vector3d::Zero()}; ///< the last cycle's narrow place on the route
 
     ReplannerState state_{ReplannerState::Wait};
     std::vector<ReplannerTransition> transitions_;

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <utility>
 #include <vector>
 
 namespace octomap
@@ -56,6 +57,9 @@ public:
     {
         const octomap::OcTree* tree{nullptr};
         double radius{0.0};
+        /** Spheres (centre, radius; m) whose cell centres are blocked too: places the caller found
+         *  impassable (GlobalRoute::avoid). */
+        std::vector<std::pair<Eigen::Vector3d, double>> avoid{};
     };
     /** The Occupancy for relaxedSphereTest's checker and radius (tree nullptr when that test is empty, the
      *  checker counts unknown space as occupied, or it is a FastSphereValidityChecker, whose distance field

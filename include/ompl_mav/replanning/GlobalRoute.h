@@ -1,0 +1,89 @@
+#pragma once
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace octomap
+{
+class OcTree;
+}
+namespace ompl
+{
+namespace base
+{
+class SpaceInformation;
+class State;
+} // namespace base
+} // namespace ompl
+
+namespace ompl_mav
+{
+
+/** Settings of a GlobalRoute (m). */
+struct GlobalRouteSettings
+{
+    /** Whether the Replanner follows a route (false: the paper's straight line to the goal). */
+    bool enabled{true};
+    /** Cell size of the route's grid (m). Cells whose centre lies within robotRadius - resolution/2 of an
+     *  occupied voxel are blocked, so a door a sphere of robotRadius passes is found on any grid. */
+    double resolution{0.3};
+};
+
+/**
+ * A coarse route from the vehicle to the goal on the current map, for the Replanner's horizon targets in
+ * buildings, where the way to the goal often leads away from it first. A weighted A* on a voxel grid over
+ * the map's bounds (GuidePath: 26-connected, f = g + 2 h), with the cells near occupied voxels of the
+ * OcTree blocked and unknown space free (optimistic, as the Replanner treats it). Bounded work: a grid
+ * over 8 million cells is coarsened (GuidePath), and a search over a storey takes milliseconds; the Replanner
+ * runs one per Gen cycle, so the route follows the map as the camera reveals walls and closed doors.
+ *
+ * pointAlong() gives the horizon target's direction: the route point a given length (m) along it.
+ * Positions are metres in the map frame.
+ */
+class GlobalRoute
+{
+public:
+    /** `lower`/`upper`: the map's bounds (m); `robotRadius` (m). Throws std::invalid_argument naming a bad
+     *  setting. */
+    GlobalRoute(const GlobalRouteSettings& settings, const Eigen::Vector3d& lower,
+                const Eigen::Vector3d& upper, double robotRadius);
+    ~GlobalRoute();
+    GlobalRoute(const GlobalRoute&) = delete;
+    GlobalRoute& operator=(const GlobalRoute&) = delete;
+
+    /** Searches a route from `from` to `goal` on `tree`, for robotRadius and, when there is none, for half
+     *  of it; false (and an empty route) when neither exists in the known map. */
+    bool update(const octomap::OcTree& tree, const Eigen::Vector3d& from, const Eigen::Vector3d& goal);
+
+    /** Blocks the cells within `radius` (m) of `centre` in every later search: a place the vehicle found it
+     *  cannot pass (a gap the route takes but no plan gets through). */
+    void avoid(const Eigen::Vector3d& centre, double radius);
+    /** Forgets the places avoid() blocked (a new goal). */
+    void clearAvoided() { avoided_.clear(); }
+    const std::vector<std::pair<Eigen::Vector3d, double>>& avoided() const { return avoided_; }
+
+    /** The last route found: from, the grid cells where it turns, goal (empty when the last search failed).
+     */
+    const std::vector<Eigen::Vector3d>& route() const { return route_; }
+    /** Its length (m); +inf when there is none. */
+    double length() const { return length_; }
+    /** The point `distance` (m) along the route from its start (its end beyond its length). */
+    Eigen::Vector3d pointAlong(double distance) const;
+
+    const GlobalRouteSettings& settings() const { return settings_; }
+
+private:
+    GlobalRouteSettings settings_;
+    double robotRadius_;
+    std::shared_ptr<ompl::base::SpaceInformation> si_;
+    ompl::base::State* state_{nullptr};
+    std::vector<Eigen::Vector3d> route_;
+    double length_;
+    std::vector<std::pair<Eigen::Vector3d, double>> avoided_;
+};
+
+} // namespace ompl_mav

@@ -1,0 +1,96 @@
+#include <ompl_mav/replanning/GlobalRoute.h>
+
+#include <ompl_mav/sampling/GuidePath.h>
+#include <ompl_mav/util/Arguments.h>
+
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace ob = ompl::base;
+
+namespace ompl_mav
+{
+
+GlobalRoute::GlobalRoute(const GlobalRouteSettings& settings, const Eigen::Vector3d& lower,
+                         const Eigen::Vector3d& upper, double robotRadius)
+    : settings_(settings), robotRadius_(robotRadius), length_(std::numeric_limits<double>::infinity())
+{
+    args::requirePositive("GlobalRoute", "resolution", settings.resolution);
+    args::requireNonNegative("GlobalRoute", "robotRadius", robotRadius);
+    if (!lower.allFinite() || !upper.allFinite() || !((upper - lower).array() > 0.0).all() ||
+        !(upper - lower).allFinite())
+        throw std::invalid_argument("GlobalRoute: the bounds must be finite with lower < upper");
+    // The grid's space: its bounds only. Cells are judged by the OcTree pass (GuidePath::Occupancy) and
+    // edges between free cells are free (a wall's blocked band is at least one cell thick on the grid).
+    auto space = std::make_shared<ob::RealVectorStateSpace>(3);
+    ob::RealVectorBounds bounds(3);
+    for (int a = 0; a < 3; ++a)
+    {
+        bounds.setLow(a, lower[a]);
+        bounds.setHigh(a, upper[a]);
+    }
+    space->setBounds(bounds);
+    si_ = std::make_shared<ob::SpaceInformation>(space);
+    si_->setStateValidityChecker([](const ob::State*) { return true; });
+    si_->setup();
+    state_ = si_->allocState();
+}
+
+GlobalRoute::~GlobalRoute()
+{
+    si_->freeState(state_);
+}
+
+bool GlobalRoute::update(const octomap::OcTree& tree, const Eigen::Vector3d& from,
+                         const Eigen::Vector3d& goal)
+{
+    route_.clear();
+    length_ = std::numeric_limits<double>::infinity();
+    const GuidePath::PointTest free = [](const Eigen::Vector3d&) { return true; };
+    std::vector<Eigen::Vector3d> path;
+    // First for the radius less half a cell; then, before a route is declared missing, for half the radius
+    // less half a cell (a gap the map's voxels make narrower than it is, a vehicle flying close to a wall,
+    // with all the cells around it blocked at the full radius).
+    for (const double radius : {robotRadius_, 0.5 * robotRadius_})
+    {
+        const GuidePath::Occupancy occupancy{&tree, std::max(0.0, radius - 0.5 * settings_.resolution),
+                                             avoided_};
+        if (GuidePath::search(*si_, state_, from, goal, settings_.resolution, Eigen::Vector3d::Zero(),
+                              std::numeric_limits<std::size_t>::max(), path, nullptr, {}, free, &occupancy))
+            break;
+    }
+    if (path.empty())
+        return false;
+    route_ = std::move(path);
+    length_ = GuidePath::length(route_);
+    return true;
+}
+
+void GlobalRoute::avoid(const Eigen::Vector3d& centre, double radius)
+{
+    if (!centre.allFinite() || !(radius > 0.0) || !std::isfinite(radius))
+        throw std::invalid_argument("GlobalRoute::avoid: the centre must be finite and the radius positive");
+    avoided_.emplace_back(centre, radius);
+}
+
+Eigen::Vector3d GlobalRoute::pointAlong(double distance) const
+{
+    if (route_.empty())
+        throw std::logic_error("GlobalRoute::pointAlong: there is no route");
+    double left = std::max(0.0, distance);
+    for (std::size_t i = 1; i < route_.size(); ++i)
+    {
+        const double l = (route_[i] - route_[i - 1]).norm();
+        if (left <= l && l > 0.0)
+            return route_[i - 1] + (left / l) * (route_[i] - route_[i - 1]);
+        left -= l;
+    }
+    return route_.back();
+}
+
+} // namespace ompl_mav

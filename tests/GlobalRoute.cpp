@@ -1,0 +1,171 @@
+// GlobalRoute: the coarse route the Replanner's horizon targets follow, on small worlds of boxes voxelised at
+// 0.1 m. Checked against the true boxes (every point of the route, densely, keeps the relaxed radius),
+// against the geometry's own shortest way round (a lower bound from the corners it must pass), and when the
+// map changes (a door closed).
+#include <ompl_mav/environment/WorldGenerators.h>
+#include <ompl_mav/replanning/GlobalRoute.h>
+
+#include <octomap/OcTree.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <vector>
+
+using ompl_mav::Box;
+using ompl_mav::GlobalRoute;
+using ompl_mav::GlobalRouteSettings;
+using ompl_mav::World;
+
+namespace
+{
+constexpr double kRadius = 0.3;
+constexpr double kResolution = 0.3;
+
+Box box(double x0, double y0, double x1, double y1, double z1 = 3.0)
+{
+    return Box{Eigen::Vector3d(x0, y0, 0.0), Eigen::Vector3d(x1, y1, z1)};
+}
+
+// A 16 x 10 x 3 m floor: a corridor (y in [4, 6]) from the start at its west end, closed at its east end
+// (x = 12); the goal (14, 5) lies behind that wall. The way round: through a door (x in [3, 4]) in the
+// corridor's north wall into a hall (y > 6.2) that leads east past the wall's end.
+World deadEnd()
+{
+    World w;
+    w.name = "dead-end";
+    w.lower = Eigen::Vector3d(0, 0, 0);
+    w.upper = Eigen::Vector3d(16, 10, 3);
+    w.start = Eigen::Vector3d(1, 5, 1.2);
+    w.goal = Eigen::Vector3d(14, 5, 1.2);
+    w.boxes.push_back(box(0, 3.8, 12, 4));      // the corridor's south wall
+    w.boxes.push_back(box(0, 6, 3, 6.2));       // north wall, west of the door
+    w.boxes.push_back(box(4, 6, 12.2, 6.2));    // north wall, east of the door
+    w.boxes.push_back(box(12, 3.8, 12.2, 6.2)); // the dead end
+    w.boxes.push_back(box(12, 0, 12.2, 3.8));   // the south side is closed too
+    return w;
+}
+
+double polylineLength(const std::vector<Eigen::Vector3d>& p)
+{
+    double l = 0.0;
+    for (std::size_t i = 1; i < p.size(); ++i)
+        l += (p[i] - p[i - 1]).norm();
+    return l;
+}
+
+/** The least true clearance (distance to the boxes) along the route, every 2 cm. */
+double leastClearance(const World& w, const std::vector<Eigen::Vector3d>& route)
+{
+    double least = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 1; i < route.size(); ++i)
+    {
+        const int n = std::max(1, static_cast<int>(std::ceil((route[i] - route[i - 1]).norm() / 0.02)));
+        for (int k = 0; k <= n; ++k)
+            least = std::min(least,
+                             w.distanceToObstacles(route[i - 1] + (route[i] - route[i - 1]) * (1.0 * k / n)));
+    }
+    return least;
+}
+
+/** Whether the route passes within `r` of p (horizontally). */
+bool passesNear(const std::vector<Eigen::Vector3d>& route, const Eigen::Vector2d& p, double r)
+{
+    for (std::size_t i = 1; i < route.size(); ++i)
+    {
+        const Eigen::Vector2d a = route[i - 1].head<2>(), b = route[i].head<2>();
+        const double t = std::clamp((p - a).dot(b - a) / std::max(1e-12, (b - a).squaredNorm()), 0.0, 1.0);
+        if ((a + t * (b - a) - p).norm() < r)
+            return true;
+    }
+    return false;
+}
+} // namespace
+
+TEST(GlobalRoute, GoesRoundADeadEnd)
+{
+    World w = deadEnd();
+    w.tree = ompl_mav::voxelise(w, 0.1);
+    GlobalRoute route(GlobalRouteSettings{}, w.lower, w.upper, kRadius);
+    ASSERT_TRUE(route.update(*w.tree, w.start, w.goal));
+    const auto& r = route.route();
+    ASSERT_GE(r.size(), 3u);
+    EXPECT_EQ(r.front(), w.start);
+    EXPECT_EQ(r.back(), w.goal);
+    EXPECT_NEAR(route.length(), polylineLength(r), 1e-9);
+    // Through the door, never through a wall: every point keeps the relaxed radius from the true boxes
+    // (less the voxels' rounding, half a voxel diagonal), start and goal joins aside.
+    EXPECT_TRUE(passesNear(r, Eigen::Vector2d(3.5, 6.1), 0.5));
+    EXPECT_GT(leastClearance(w, r), kRadius - 0.5 * kResolution - 0.09);
+    // The shortest way round passes the door and the wall's north-east corner (12.2, 6.2): at least the
+    // lengths start -> door -> corner -> goal; the weighted search stays within 1.5 times that.
+    const double lower = (Eigen::Vector2d(3.5, 6.1) - w.start.head<2>()).norm() +
+                         (Eigen::Vector2d(12.2, 6.2) - Eigen::Vector2d(3.5, 6.1)).norm() +
+                         (w.goal.head<2>() - Eigen::Vector2d(12.2, 6.2)).norm();
+    EXPECT_GE(route.length(), lower - 0.5);
+    EXPECT_LE(route.length(), 1.5 * lower);
+    // Along the route: its start, a point on it, its end beyond the length.
+    EXPECT_EQ(route.pointAlong(0.0), w.start);
+    EXPECT_EQ(route.pointAlong(route.length() + 5.0), w.goal);
+    EXPECT_TRUE(passesNear(r, route.pointAlong(0.5 * route.length()).head<2>(), 1e-6));
+}
+
+TEST(GlobalRoute, FollowsTheMapWhenADoorCloses)
+{
+    World w = deadEnd();
+    w.boxes.push_back(box(0, 8, 16, 8.2)); // the hall's north side: the door is the only way out
+    w.tree = ompl_mav::voxelise(w, 0.1);
+    GlobalRoute route(GlobalRouteSettings{}, w.lower, w.upper, kRadius);
+    ASSERT_TRUE(route.update(*w.tree, w.start, w.goal));
+    EXPECT_TRUE(passesNear(route.route(), Eigen::Vector2d(3.5, 6.1), 0.5));
+    // The door closes: no way remains in the known map (the outer walls, the bounds, close the rest).
+    w.boxes.push_back(box(3, 6, 4, 6.2));
+    w.tree = ompl_mav::voxelise(w, 0.1);
+    EXPECT_FALSE(route.update(*w.tree, w.start, w.goal));
+    EXPECT_TRUE(route.route().empty());
+    EXPECT_TRUE(std::isinf(route.length()));
+    EXPECT_THROW(route.pointAlong(1.0), std::logic_error);
+    // A new door further east (x in [8, 9]), the first one still closed: the route takes it.
+    w.boxes[2] = box(4, 6, 8, 6.2);
+    w.boxes.push_back(box(9, 6, 12.2, 6.2));
+    w.tree = ompl_mav::voxelise(w, 0.1);
+    ASSERT_TRUE(route.update(*w.tree, w.start, w.goal));
+    EXPECT_TRUE(passesNear(route.route(), Eigen::Vector2d(8.5, 6.1), 0.5));
+    EXPECT_FALSE(passesNear(route.route(), Eigen::Vector2d(3.5, 6.1), 0.3));
+    EXPECT_GT(leastClearance(w, route.route()), kRadius - 0.5 * kResolution - 0.09);
+    // That door avoided (as the Replanner does when no plan gets through it): no way is left; forgotten,
+    // the door is taken again.
+    route.avoid(Eigen::Vector3d(8.5, 6.1, 1.5), 2.0); // the whole opening, floor to top
+    EXPECT_FALSE(route.update(*w.tree, w.start, w.goal));
+    route.clearAvoided();
+    EXPECT_TRUE(route.update(*w.tree, w.start, w.goal));
+    EXPECT_THROW(route.avoid(Eigen::Vector3d(NAN, 0, 0), 1.0), std::invalid_argument);
+    EXPECT_THROW(route.avoid(Eigen::Vector3d::Zero(), 0.0), std::invalid_argument);
+}
+
+TEST(GlobalRoute, UnknownSpaceIsFree)
+{
+    // An empty map: the straight line (start, goal and no turn between).
+    World w = deadEnd();
+    w.boxes.clear();
+    w.tree = ompl_mav::voxelise(w, 0.1);
+    GlobalRoute route(GlobalRouteSettings{}, w.lower, w.upper, kRadius);
+    ASSERT_TRUE(route.update(*w.tree, w.start, w.goal));
+    EXPECT_NEAR(route.length(), (w.goal - w.start).norm(), 0.5);
+}
+
+TEST(GlobalRoute, BadSettingsAreRefusedNamingThem)
+{
+    GlobalRouteSettings s;
+    s.resolution = 0.0;
+    EXPECT_THROW(GlobalRoute(s, Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(), kRadius),
+                 std::invalid_argument);
+    EXPECT_THROW(
+        GlobalRoute(GlobalRouteSettings{}, Eigen::Vector3d::Ones(), Eigen::Vector3d::Zero(), kRadius),
+        std::invalid_argument);
+    EXPECT_THROW(GlobalRoute(GlobalRouteSettings{}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(), -1.0),
+                 std::invalid_argument);
+}
