@@ -567,7 +567,9 @@ double Replanner::passageRadius(double nominal)
             where = p;
         }
     }
-    hasNarrowest_ = least - 0.04 < nominal;
+    // a narrow place the plans must pass now: within 1.5 m of the start (one farther off need not be why
+    // a plan failed)
+    hasNarrowest_ = least - 0.04 < nominal && (where - route_.pointAlong(0.0)).norm() < 1.5;
     narrowest_ = where;
     return std::clamp(least - 0.04, s.robotRadius + s.passageMargin, nominal);
 }

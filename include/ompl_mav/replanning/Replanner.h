@@ -73,8 +73,9 @@ struct ReplannerSettings
      *  is dropped as unreachable after routeFailures Gen cycles in a row find no route in the known map. */
     GlobalRouteSettings route{};
     unsigned routeFailures{3};
-    /** Failed Gen cycles in a row, with the route's first horizon passing a narrow place, after which the
-     *  route avoids that place (a gap no plan gets through; GlobalRoute::avoid, 0.5 m around it). */
+    /** Failed Gen cycles in a row, with the route passing a narrow place within 1.5 m of the start, after
+     *  which the route avoids that place (a gap no plan gets through; GlobalRoute::avoid, 0.5 m around
+     *  it). */
     unsigned passageFailures{10};
     /** Which depth scans count as what the camera has seen. */
     ObservationSettings observation{};
@@ -293,7 +294,7 @@ private:
     bool startUsable(double time, GenStart& g, std::string& why);
     /** The cycle's checker radius (m) where the route passes a narrow place: the least clearance of the
      *  route's first horizon less 4 cm, within [radius + passageMargin, nominal]. Records that place in
-     *  narrowest_ (when it is below nominal). */
+     *  narrowest_ (hasNarrowest_ when it is below nominal and within 1.5 m of the start). */
     double passageRadius(double nominal);
     /** After a failed Gen cycle: counts it, and after passageFailures in a row makes the route avoid the
      *  narrow place it passes. */
