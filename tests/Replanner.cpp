@@ -9,6 +9,10 @@
 
 #include <gtest/gtest.h>
 
+#include <utility>
+
+#include <functional>
+
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -379,6 +383,26 @@ TEST(ReplannerSettings, BadSettingsAreRefusedByName)
     s.gen.objective = "clearance";
     s.safetyClearance = 0.0;
     EXPECT_THROW(Replanner{s}, std::invalid_argument);
+    // the route's settings
+    for (const auto& [what, set] :
+         std::vector<std::pair<std::string, std::function<void(ReplannerSettings&)>>>{
+             {"routeFailures", [](ReplannerSettings& r) { r.routeFailures = 0; }},
+             {"passageMargin", [](ReplannerSettings& r) { r.passageMargin = r.planningMargin + 0.01; }},
+             {"passageMargin", [](ReplannerSettings& r) { r.passageMargin = -0.01; }},
+             {"resolution", [](ReplannerSettings& r) { r.route.resolution = 0.0; }}})
+    {
+        s = smallWorld();
+        set(s);
+        try
+        {
+            Replanner r(s);
+            ADD_FAILURE() << what << " accepted";
+        }
+        catch (const std::invalid_argument& e)
+        {
+            EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+        }
+    }
 }
 
 // With the clearance objective (over the instance map) the first plan passes a box beside the straight line

@@ -71,6 +71,8 @@ ReplannerSettings Replanner::resolved(const ReplannerSettings& settings)
                                     fmt(s.lower) + " upper " + fmt(s.upper));
     args::requirePositive(owner, "setting robotRadius", s.robotRadius);
     args::requireNonNegative(owner, "setting planningMargin", s.planningMargin);
+    if (s.routeFailures == 0)
+        throw std::invalid_argument("Replanner: setting routeFailures must be at least 1, got 0");
     if (!(s.passageMargin >= 0.0 && s.passageMargin <= s.planningMargin))
         throw std::invalid_argument("Replanner: setting passageMargin must be in [0, planningMargin = " +
                                     std::to_string(s.planningMargin) + "], got " +
@@ -723,7 +725,7 @@ void Replanner::stepGen(double time)
 
 void Replanner::notePassageFailure(double time)
 {
-    if (!settings_.route.enabled || routeMisses_ > 0 || !hasNarrowest_)
+    if (!settings_.route.enabled || settings_.passageFailures == 0 || routeMisses_ > 0 || !hasNarrowest_)
     {
         passageMisses_ = 0;
         return;

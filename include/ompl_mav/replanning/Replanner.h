@@ -70,12 +70,13 @@ struct ReplannerSettings
     /** The planning horizon and the ranking of horizon targets. */
     HorizonTargetSettings target{};
     /** The route the horizon targets follow (on by default; off: the straight line to the goal). The goal
-     *  is dropped as unreachable after routeFailures Gen cycles in a row find no route in the known map. */
+     *  is dropped as unreachable after routeFailures (>= 1) Gen cycles in a row find no route in the known
+     *  map. */
     GlobalRouteSettings route{};
     unsigned routeFailures{3};
     /** Failed Gen cycles in a row, with the route passing a narrow place within 1.5 m of the start, after
      *  which the route avoids that place (a gap no plan gets through; GlobalRoute::avoid, 0.5 m around
-     *  it). */
+     *  it). 0: never. */
     unsigned passageFailures{10};
     /** Which depth scans count as what the camera has seen. */
     ObservationSettings observation{};
