@@ -9,15 +9,13 @@
 
 #include <gtest/gtest.h>
 
-#include <utility>
-
-#include <functional>
-
 #include <chrono>
 #include <cstdio>
+#include <functional>
 #include <string>
 #include <thread>
 #include <tuple>
+#include <utility>
 
 using namespace ompl_mav;
 
