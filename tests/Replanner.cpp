@@ -325,9 +325,13 @@ TEST_F(ReplannerTest, UnreachableGoalIsDroppedWhenNoRouteReachesIt)
         << r.transitions().back().reason;
     EXPECT_EQ(r.genCycles().size(), 3u);
     for (const auto& tr : r.transitions())
+    {
         if (tr.from == ReplannerState::Gen && tr.to == ReplannerState::Gen)
+        {
             EXPECT_NE(tr.reason.find("no route to the goal in the known map"), std::string::npos)
                 << tr.reason;
+        }
+    }
     EXPECT_TRUE(r.route().route().empty());
 }
 

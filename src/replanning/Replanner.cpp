@@ -561,7 +561,8 @@ double Replanner::passageRadius(double nominal)
         u = u.norm() > 1e-9 ? u.normalized() : Eigen::Vector3d::UnitX();
         const Eigen::Vector3d w = d.norm() > 1e-9 ? d.normalized().cross(u) : Eigen::Vector3d::UnitZ();
         double best = map_->distance(p);
-        for (const Eigen::Vector3d& o : {half * u, -half * u, half * w, -half * w})
+        const Eigen::Vector3d offsets[4] = {half * u, -half * u, half * w, -half * w};
+        for (const Eigen::Vector3d& o : offsets)
             best = std::max(best, map_->distance(p + o));
         if (best < least)
         {
