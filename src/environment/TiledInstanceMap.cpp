@@ -67,7 +67,9 @@ std::size_t TiledInstanceMap::cells() const
 
 std::size_t TiledInstanceMap::KeyHash::operator()(const Key& k) const
 {
-    return static_cast<std::size_t>(k[0] * 73856093L ^ k[1] * 19349663L ^ k[2] * 83492791L);
+    // in unsigned arithmetic: keys as far out as 1e15 cells must not overflow (signed overflow is undefined)
+    const auto u = [](long v) { return static_cast<std::size_t>(v); };
+    return u(k[0]) * 73856093u ^ u(k[1]) * 19349663u ^ u(k[2]) * 83492791u;
 }
 
 const InstanceMap& TiledInstanceMap::map(const Eigen::Vector3d& p) const
