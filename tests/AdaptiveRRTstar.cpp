@@ -595,22 +595,30 @@ TEST(AdaptiveRRTstar, SharedCostBoundKeepsTheTreeInsideItsEllipsoid)
 {
     auto p = makeProblem("paper-boxes", 3);
     const double straight = (p.world.goal - p.world.start).norm();
-    const double bound = 1.03 * straight;
+    const double bound = 1.01 * straight; // its minor semi-axis (2.7 m) inside the lattice's 4 m tube
     auto outside = [&](const AdaptiveRRTstar& planner) { return verticesOutside(planner, p, bound); };
-    AdaptiveRRTstar free(p.si);
-    free.setInformedSampling(false); // its own solution's bound would reject samples too
-    free.setProblemDefinition(p.pdef);
-    free.solve(iterationLimit(free, 400));
-    EXPECT_GT(outside(free), 0u);
-    EXPECT_EQ(free.boundRejections(), 0u);
+    // Without the bound the tree leaves the ellipsoid (in about 1 run of 300 a tree does not within 1,500
+    // iterations: the first of up to three that does shows it).
+    unsigned freeOutside = 0;
+    for (int attempt = 0; attempt < 3 && freeOutside == 0; ++attempt)
+    {
+        AdaptiveRRTstar free(p.si);
+        free.setInformedSampling(false); // its own solution's bound would reject samples too
+        p.pdef->clearSolutionPaths();
+        free.setProblemDefinition(p.pdef);
+        free.solve(iterationLimit(free, 1500));
+        freeOutside = outside(free);
+        EXPECT_EQ(free.boundRejections(), 0u);
+    }
+    EXPECT_GT(freeOutside, 0u);
 
     auto q = makeProblem("paper-boxes", 3);
     std::atomic<double> shared{bound};
     AdaptiveRRTstar bounded(q.si);
     bounded.setSharedCostBound(&shared);
     bounded.setProblemDefinition(q.pdef);
-    bounded.solve(iterationLimit(bounded, 400));
-    EXPECT_GT(bounded.numVertices(), 10u);
+    bounded.solve(iterationLimit(bounded, 1500)); // most samples are rejected, and the tree still grows
+    EXPECT_GT(bounded.numVertices(), 3u);
     EXPECT_EQ(outside(bounded), 0u);
     EXPECT_GT(bounded.boundRejections(), 0u);
 }
