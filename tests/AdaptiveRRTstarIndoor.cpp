@@ -481,7 +481,7 @@ TEST(GuidePath, ExtremeBoundsAndResolutionsStayBounded)
     space->setBounds(bounds);
     EXPECT_FALSE(ompl_mav::GuidePath::search(*si, start.get(), Eigen::Vector3d::Zero(), far, 1.0,
                                              Eigen::Vector3d::Zero(), 200, path));
-    // With an OcTree's occupancy (a later finding: the bounds grown by the radius overflowed OctoMap's keys).
+    // With an OcTree's occupancy: the bounds grown by the radius must not overflow OctoMap's keys.
     bounds.setLow(-1e300);
     bounds.setHigh(1e300);
     space->setBounds(bounds);
