@@ -1,9 +1,12 @@
-// bench_flight: closed-loop flights of the whole system (mav_fly's pipeline) over `forest` worlds, nominal
-// and with sensor drop-outs, reporting success, collisions against the true shapes, minimum clearance,
-// replans and the planning-cycle time (map update + plan + smooth + trajectory) p50/p95 pooled over all Gen
-// cycles.
-//   bench_flight [--worlds N] [--first-seed K] [--budget SECONDS] [--csv FILE] [--clock thread_cpu|wall]
-//                [--conditions both|nominal|dropouts] [--json-dir DIR] [--json-all]      (--help)
+// bench_flight: closed-loop flights of the whole system (mav_fly's pipeline) over `forest` worlds (or
+// `office`, `storeys` with --world), nominal and with sensor drop-outs, reporting success, collisions against
+// the true shapes, minimum clearance, replans and the planning-cycle time (map update + plan + smooth +
+// trajectory) p50/p95 pooled over all Gen cycles; for the indoor worlds also the flown path's length over the
+// shortest path in the true map (GridAStar at 0.1 m for the same sphere), over the flights that reached.
+//   bench_flight [--world forest|office|storeys] [--worlds N] [--first-seed K] [--budget SECONDS] [--csv
+//   FILE]
+//                [--clock thread_cpu|wall] [--conditions both|nominal|dropouts] [--json-dir DIR] [--json-all]
+// Indoor worlds are mapped at 0.1 m (flightMapResolution) and flown for at most 180 s, forest for 120 s.
 // --json-dir: write mav_fly's JSON summary (transitions and their reasons) of every flight that failed or
 // collided to DIR/<nominal|dropouts>_seed<N>.json, to diagnose it without flying it again; --json-all
 // writes every flight's.
@@ -16,8 +19,14 @@
 //   bench_flight --merge A.csv B.csv ...
 // prints the table of their flights (the figures of the whole run's table from the same flights; its wall
 // figure is the flights' summed wall time), naming the seeds missing from --worlds/--first-seed.
+#include <ompl_mav/collision/SpaceSetup.h>
 #include <ompl_mav/environment/WorldGenerators.h>
+#include <ompl_mav/planners/GridAStar.h>
 #include <ompl_mav/replanning/FlightSimulation.h>
+
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/geometric/PathGeometric.h>
 
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
@@ -47,13 +56,14 @@ struct Condition
     unsigned flights{0}, reached{0}, collisions{0}, collidingFlights{0};
     double minClearance{1e9};
     std::vector<double> cycles, cyclesWall, flightTimes, replans, wall;
+    std::vector<double> pathRatios; ///< flown / shortest path length, reached indoor flights
 };
 
 struct Options
 {
     unsigned worlds = 100, first = 0;
     double budget = 1500.0;
-    std::string csvFile, conditions = "both", jsonDir, clock = "thread_cpu", shard;
+    std::string world = "forest", csvFile, conditions = "both", jsonDir, clock = "thread_cpu", shard;
     bool jsonAll = false, merge = false, seedsGiven = false;
     std::vector<std::string> mergeFiles;
     unsigned shardIndex = 0, shardCount = 1;
@@ -81,11 +91,14 @@ unsigned shardOf(unsigned i, unsigned worlds, unsigned count)
 /** Reads the command line into `o`; an exit status when the program must stop (--help, a bad value). */
 std::optional<int> parse(int argc, char** argv, Options& o)
 {
-    cli::CommandLine commandLine("bench_flight", "usage: bench_flight [options]\n"
-                                                 "Closed-loop flights over forest worlds, nominal and with "
-                                                 "sensor drop-outs; prints the table.\n");
+    cli::CommandLine commandLine("bench_flight",
+                                 "usage: bench_flight [options]\n"
+                                 "Closed-loop flights over generated worlds, nominal and with "
+                                 "sensor drop-outs; prints the table.\n");
     cli::OptionGroup& g = commandLine.group("Flights");
-    cli::addWorlds(g, o.worlds, "forest world seeds to fly (default 100)");
+    g.choice("world", o.world, {"forest", "office", "storeys"},
+             "the worlds to fly: forest (default), office or storeys");
+    cli::addWorlds(g, o.worlds, "world seeds to fly (default 100)");
     cli::addFirstSeed(g, o.first, "first world seed (default 0)");
     g.number("budget", o.budget, cli::Range::nonNegative(1e6),
              "wall-clock budget (s, default 1500): no new seed is started after it");
@@ -143,15 +156,43 @@ bool openOutputs(const Options& o, std::ofstream& csv)
         }
         csv.precision(17); // the merge of shards' rows reproduces the table's figures exactly
         csv << "condition,seed,reached,collisions,min_clearance,flight_time,path_length,replans,gen_cycles,"
-               "cycle_p50_ms,cycle_p95_ms,wall_s,failure,clock,cycles_s,cycles_wall_s\n";
+               "cycle_p50_ms,cycle_p95_ms,wall_s,failure,clock,cycles_s,cycles_wall_s,shortest_path\n";
     }
     return true;
 }
 
-/** One flight of `world` (seed `seed`) under condition `c`: counted into `c`, reported, written out. */
-void fly(const Options& o, const World& world, unsigned seed, Condition& c, std::ofstream& csv)
+/** The length (m) of the shortest path from the world's start to its goal in its true map for a sphere of
+ *  `radius` (GridAStar on the map's 0.1 m voxels, octile heuristic, 60 s at most); 0 when none was found. */
+double shortestPath(const World& world, double radius)
+{
+    const auto si = makeSpaceInformation(world, radius, 0.05, CollisionBackend::DistanceField);
+    ompl::base::ProblemDefinitionPtr pdef = std::make_shared<ompl::base::ProblemDefinition>(si);
+    ompl::base::ScopedState<> start(si), goal(si);
+    for (int i = 0; i < 3; ++i)
+    {
+        start[i] = world.start[i];
+        goal[i] = world.goal[i];
+    }
+    pdef->setStartAndGoalStates(start, goal);
+    pdef->setOptimizationObjective(std::make_shared<ompl::base::PathLengthOptimizationObjective>(si));
+    GridAStar astar(si);
+    astar.params().setParam("heuristic", "octile");
+    astar.setProblemDefinition(pdef);
+    astar.setup();
+    if (astar.solve(ompl::base::timedPlannerTerminationCondition(60.0)) !=
+        ompl::base::PlannerStatus::EXACT_SOLUTION)
+        return 0.0;
+    return pdef->getSolutionPath()->as<ompl::geometric::PathGeometric>()->length();
+}
+
+/** One flight of `world` (seed `seed`) under condition `c`: counted into `c`, reported, written out.
+ *  `shortest`: the shortest path's length (m; 0 when not measured). */
+void fly(const Options& o, const World& world, unsigned seed, double shortest, Condition& c,
+         std::ofstream& csv)
 {
     FlightSettings settings = demoFlightSettings();
+    settings.mapper.resolution = flightMapResolution(world);
+    settings.maxFlightTime = o.world == "forest" ? settings.maxFlightTime : 180.0;
     settings.replanner.clock = latencyClockFromString(o.clock);
     settings.start = world.start;
     settings.goal = world.goal;
@@ -175,6 +216,8 @@ void fly(const Options& o, const World& world, unsigned seed, Condition& c, std:
     c.flightTimes.push_back(r.flightTime);
     c.replans.push_back(r.replans);
     c.wall.push_back(r.wallTime);
+    if (r.reached && shortest > 0.0)
+        c.pathRatios.push_back(r.pathLength / shortest);
     const DurationStatistics st = DurationStatistics::of(mine);
     std::fprintf(stderr,
                  "%-22s seed %3u: %s, %u collisions, clearance %.2f m, %.1f s, %u replans, cycle p95 "
@@ -202,21 +245,22 @@ void fly(const Options& o, const World& world, unsigned seed, Condition& c, std:
         csv << ',';
         for (const auto& g : r.cycles)
             csv << g.wall << ' ';
-        csv << '\n' << std::flush;
+        csv << ',' << shortest << '\n' << std::flush;
     }
 }
 
 void printTable(const Options& o, const Condition (&conditions)[2], unsigned firstFlown, unsigned flown,
                 double wall)
 {
-    std::printf("forest flights, seeds %u-%u (%u of %u requested, %.0f s wall), planning budgets and latency "
+    std::printf("%s flights, seeds %u-%u (%u of %u requested, %.0f s wall), planning budgets and latency "
                 "on the %s clock\n\n",
-                firstFlown, firstFlown + flown - 1, flown, o.worlds, wall,
+                o.world.c_str(), firstFlown, firstFlown + flown - 1, flown, o.worlds, wall,
                 toString(latencyClockFromString(o.clock)));
     std::printf(
         "| condition | flights | success | collisions (flights) | min clearance (m) | median flight time (s) "
-        "| median replans | planning cycle p50 (ms) | p95 (ms) | max (ms) | wall p95 (ms) |\n");
-    std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+        "| median replans | planning cycle p50 (ms) | p95 (ms) | max (ms) | wall p95 (ms) | path / shortest "
+        "median, max |\n");
+    std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
     for (const Condition& c : conditions)
     {
         if (c.flights == 0)
@@ -225,10 +269,14 @@ void printTable(const Options& o, const Condition (&conditions)[2], unsigned fir
         const DurationStatistics cycWall = DurationStatistics::of(c.cyclesWall);
         const DurationStatistics ft = DurationStatistics::of(c.flightTimes);
         const DurationStatistics rp = DurationStatistics::of(c.replans);
-        std::printf("| %s | %u | %.1f %% | %u (%u) | %.3f | %.1f | %.0f | %.1f | %.1f | %.1f | %.1f |\n",
+        const DurationStatistics ratio = DurationStatistics::of(c.pathRatios);
+        char ratios[64] = "-";
+        if (ratio.count > 0)
+            std::snprintf(ratios, sizeof ratios, "%.2f, %.2f", ratio.p50, ratio.max);
+        std::printf("| %s | %u | %.1f %% | %u (%u) | %.3f | %.1f | %.0f | %.1f | %.1f | %.1f | %.1f | %s |\n",
                     c.name, c.flights, c.flights ? 100.0 * c.reached / c.flights : 0.0, c.collisions,
                     c.collidingFlights, c.minClearance, ft.p50, rp.p50, 1e3 * cyc.p50, 1e3 * cyc.p95,
-                    1e3 * cyc.max, 1e3 * cycWall.p95);
+                    1e3 * cyc.max, 1e3 * cycWall.p95, ratios);
     }
 }
 /** The fields of a CSV row as bench_flight writes it (text fields in double quotes, no quotes inside). */
@@ -262,7 +310,7 @@ bool addRow(const std::vector<std::string>& f, Condition (&conditions)[2], std::
 {
     Condition* c = nullptr;
     for (Condition& candidate : conditions)
-        c = f.size() == 16 && f[0] == candidate.name ? &candidate : c;
+        c = (f.size() == 16 || f.size() == 17) && f[0] == candidate.name ? &candidate : c;
     if (c == nullptr)
         return false;
     ++c->flights;
@@ -279,6 +327,9 @@ bool addRow(const std::vector<std::string>& f, Condition (&conditions)[2], std::
         c->cycles.push_back(x);
     for (double x : numbers(f[15]))
         c->cyclesWall.push_back(x);
+    const double shortest = f.size() == 17 ? std::stod(f[16]) : 0.0;
+    if (f[2] == "1" && shortest > 0.0)
+        c->pathRatios.push_back(std::stod(f[6]) / shortest);
     return true;
 }
 
@@ -374,13 +425,16 @@ int main(int argc, char** argv)
         const double used = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         if (used > o.budget)
             break;
-        const World world = makeForest(seed, 0.1, 0.3);
+        const World world = o.world == "office"    ? makeOffice(seed, 0.1, 0.3)
+                            : o.world == "storeys" ? makeStoreys(seed, 0.1, 0.3)
+                                                   : makeForest(seed, 0.1, 0.3);
+        const double shortest = o.world == "forest" ? 0.0 : shortestPath(world, 0.3);
         for (Condition& c : conditions)
         {
             if ((o.conditions == "nominal" && c.faults.dropoutLength > 0.0) ||
                 (o.conditions == "dropouts" && c.faults.dropoutLength == 0.0))
                 continue;
-            fly(o, world, seed, c, csv);
+            fly(o, world, seed, shortest, c, csv);
         }
         ++flown;
     }

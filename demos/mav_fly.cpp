@@ -32,7 +32,7 @@ struct Options
 {
     cli::WorldOptions world;
     FlightSettings settings = demoFlightSettings();
-    double mapResolution = settings.mapper.resolution;
+    double mapResolution = 0.0; ///< 0: flightMapResolution() of the world
     std::string clock = "thread_cpu";
     std::string jsonFile, csvFile, svgFile;
     bool quiet = false, verbose = false;
@@ -58,7 +58,8 @@ void addFlightOptions(cli::CommandLine& commandLine, Options& o)
     g.number("max-time", s.maxFlightTime, cli::Range::positive(cli::kMaxBudget),
              "simulated time limit (s, default 120)");
     g.number("map-resolution", o.mapResolution, cli::Range::closed(0.02, 1.0),
-             "OctoMap resolution of the built map (m, default 0.2; a --map file's own resolution otherwise)");
+             "OctoMap resolution of the built map (m, default 0.1 for office and storeys, 0.2 otherwise; a "
+             "--map file's own resolution)");
     cli::addClock(
         g, o.clock,
         "clock of the planning budgets and latency: thread_cpu (default: each planning thread's CPU "
@@ -117,7 +118,9 @@ World prepare(Options& o)
     World world = cli::loadWorld(o.world, 0.1);
     settings.start = world.start;
     settings.goal = world.goal;
-    settings.mapper.resolution = o.world.map.empty() ? o.mapResolution : world.tree->getResolution();
+    settings.mapper.resolution = !o.world.map.empty()    ? world.tree->getResolution()
+                                 : o.mapResolution > 0.0 ? o.mapResolution
+                                                         : flightMapResolution(world);
     settings.seed = static_cast<std::uint32_t>(o.world.seed);
     return world;
 }

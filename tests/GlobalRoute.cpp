@@ -168,4 +168,51 @@ TEST(GlobalRoute, BadSettingsAreRefusedNamingThem)
         std::invalid_argument);
     EXPECT_THROW(GlobalRoute(GlobalRouteSettings{}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(), -1.0),
                  std::invalid_argument);
+    for (const double weight : {0.5, double(NAN), double(INFINITY)})
+    {
+        s = GlobalRouteSettings{};
+        s.climbWeight = weight;
+        EXPECT_THROW(GlobalRoute(s, Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(), kRadius),
+                     std::invalid_argument)
+            << weight;
+    }
+}
+
+// A partition 2.2 m high under a ceiling the camera has not seen (unknown, so free): over its top is the
+// shorter way (about 4.8 m), through its door 2.5 m to the side the level one (about 6.4 m). With vertical
+// moves at their length the route slips over the wall; at the default climb weight it keeps its height.
+TEST(GlobalRoute, ClimbWeightKeepsTheRouteLevelThroughADoor)
+{
+    World w;
+    w.name = "partition";
+    w.lower = Eigen::Vector3d(0, 0, 0);
+    w.upper = Eigen::Vector3d(10, 8, 3);
+    w.start = Eigen::Vector3d(3, 2, 1.2);
+    w.goal = Eigen::Vector3d(7, 2, 1.2);
+    w.boxes.push_back(Box{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(10, 8, 0.2)}); // the floor
+    w.boxes.push_back(box(5, 0, 5.2, 4, 2.2));
+    w.boxes.push_back(box(5, 5, 5.2, 8, 2.2));
+    w.boxes.push_back(Box{Eigen::Vector3d(5, 4, 2.0), Eigen::Vector3d(5.2, 5, 2.2)}); // the door's lintel
+    w.tree = ompl_mav::voxelise(w, 0.1);
+    const auto highest = [](const std::vector<Eigen::Vector3d>& r)
+    {
+        double z = -std::numeric_limits<double>::infinity();
+        for (const Eigen::Vector3d& p : r)
+            z = std::max(z, p.z());
+        return z;
+    };
+    GlobalRouteSettings level;
+    level.climbWeight = 1.0;
+    GlobalRoute over(level, w.lower, w.upper, kRadius);
+    ASSERT_TRUE(over.update(*w.tree, w.start, w.goal));
+    ASSERT_GT(highest(over.route()), 2.2) << "the premise: at weight 1 the route goes over the wall";
+
+    GlobalRoute route(GlobalRouteSettings{}, w.lower, w.upper, kRadius);
+    ASSERT_TRUE(route.update(*w.tree, w.start, w.goal));
+    EXPECT_LT(highest(route.route()), 2.0);
+    bool throughDoor = false;
+    for (const Eigen::Vector3d& p : route.route())
+        throughDoor = throughDoor || (p.y() > 3.9 && p.y() < 5.1);
+    EXPECT_TRUE(throughDoor);
+    EXPECT_LT(route.length(), 8.0);
 }

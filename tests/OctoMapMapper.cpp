@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace
@@ -135,6 +136,25 @@ TEST(OctoMapMapper, IncrementalScansAccumulate)
     EXPECT_EQ(mapper.scans(), 2u);
 }
 
+// A surface on a voxel face, solid on the side of smaller x, seen from larger x (a door's jamb): the hit's
+// x = 1.6 rounds up in single precision into the free voxel [1.6, 1.7]; surfaceDepth puts it in [1.5, 1.6].
+TEST(OctoMapMapper, SurfaceDepthMarksTheVoxelBehindAFaceOnTheGrid)
+{
+    const Eigen::Vector3d origin(3.05, 0.05, 0.05), hit(1.6, 0.05, 0.05);
+    OctoMapMapper exact;
+    exact.insert({hit}, origin);
+    ASSERT_GT(static_cast<double>(static_cast<float>(1.6)), 1.6);
+    EXPECT_EQ(cellAt(exact.tree(), Eigen::Vector3d(1.65, 0.05, 0.05)), Cell::Occupied);
+    EXPECT_EQ(cellAt(exact.tree(), Eigen::Vector3d(1.55, 0.05, 0.05)), Cell::Unknown);
+
+    OctoMapMapperSettings s;
+    s.surfaceDepth = 0.001;
+    OctoMapMapper behind(s);
+    behind.insert({hit}, origin);
+    EXPECT_EQ(cellAt(behind.tree(), Eigen::Vector3d(1.55, 0.05, 0.05)), Cell::Occupied);
+    EXPECT_EQ(cellAt(behind.tree(), Eigen::Vector3d(1.65, 0.05, 0.05)), Cell::Free);
+}
+
 TEST(OctoMapMapper, RejectsBadSettings)
 {
     OctoMapMapperSettings s;
@@ -149,6 +169,12 @@ TEST(OctoMapMapper, RejectsBadSettings)
     s = OctoMapMapperSettings();
     s.clampingMax = 0.4;
     EXPECT_THROW(OctoMapMapper{s}, std::invalid_argument);
+    for (const double depth : {-0.001, std::nan(""), std::numeric_limits<double>::infinity()})
+    {
+        s = OctoMapMapperSettings();
+        s.surfaceDepth = depth;
+        EXPECT_THROW(OctoMapMapper{s}, std::invalid_argument) << depth;
+    }
     OctoMapMapper mapper;
     EXPECT_THROW(mapper.insert({}, Eigen::Vector3d(std::nan(""), 0, 0)), std::invalid_argument);
 }

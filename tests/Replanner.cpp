@@ -10,8 +10,10 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <string>
 #include <thread>
 #include <tuple>
@@ -333,6 +335,56 @@ TEST_F(ReplannerTest, UnreachableGoalIsDroppedWhenNoRouteReachesIt)
         }
     }
     EXPECT_TRUE(r.route().route().empty());
+}
+
+namespace
+{
+/** Where the polyline crosses the plane x = `x` first (NaN when it does not). */
+Eigen::Vector3d crossingAt(const std::vector<Eigen::Vector3d>& route, double x)
+{
+    for (std::size_t i = 1; i < route.size(); ++i)
+    {
+        const Eigen::Vector3d& a = route[i - 1];
+        const Eigen::Vector3d& b = route[i];
+        if ((a.x() - x) * (b.x() - x) <= 0.0 && a.x() != b.x())
+            return a + (x - a.x()) / (b.x() - a.x()) * (b - a);
+    }
+    return Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+}
+} // namespace
+
+// A wall between start and goal with a hole smaller than the vehicle on the straight line (as grazing rays
+// carve in a mapped wall) and a 1 m door 2 m to the side. The route's grid admits the hole (its cells are
+// blocked only within radius - half a cell); the Replanner's repair finds that no plan can pass it and routes
+// through the door.
+TEST_F(ReplannerTest, RouteGoesThroughTheDoorNotThroughAHoleSmallerThanTheVehicle)
+{
+    ReplannerSettings s = smallWorld();
+    // (voxels of 0.1 m: the hole is y in [-0.1, 0.4], z in [0.8, 1.3], around a cell centre of the route's
+    // grid; the door y in [1.6, 2.6], z < 2.2)
+    addBox(tree, {5.0, -3.0, 0.0}, {5.15, -0.11, 3.0});
+    addBox(tree, {5.0, 0.41, 0.0}, {5.15, 1.59, 3.0});
+    addBox(tree, {5.0, 2.61, 0.0}, {5.15, 3.0, 3.0});
+    addBox(tree, {5.0, -0.1, 0.0}, {5.15, 0.39, 0.79});
+    addBox(tree, {5.0, -0.1, 1.31}, {5.15, 0.39, 3.0});
+    addBox(tree, {5.0, 1.6, 2.21}, {5.15, 2.6, 3.0});
+    const Eigen::Vector3d start(3.5, 0.0, 1.0), goal(7.0, 0.0, 1.0);
+    // the premise: the route's grid alone passes the hole
+    GlobalRoute plain(s.route, s.lower, s.upper, s.robotRadius + s.passageMargin);
+    ASSERT_TRUE(plain.update(tree, start, goal));
+    const Eigen::Vector3d through = crossingAt(plain.route(), 5.07);
+    ASSERT_LT(std::abs(through.y() - 0.15), 0.25)
+        << "the grid's route no longer takes the hole: the test shows nothing";
+
+    Replanner r(s);
+    r.onOdometry(0.0, at(start));
+    r.onMap(0.0, tree);
+    ASSERT_TRUE(r.setGoal(0.0, goal));
+    r.step(0.0);
+    ASSERT_FALSE(r.route().route().empty());
+    const Eigen::Vector3d door = crossingAt(r.route().route(), 5.07);
+    EXPECT_GT(door.y(), 1.6) << "route crosses the wall at " << door.transpose();
+    EXPECT_LT(door.y(), 2.6) << "route crosses the wall at " << door.transpose();
 }
 
 TEST_F(ReplannerTest, HorizonEndNearGoesExecGen)

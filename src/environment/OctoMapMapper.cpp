@@ -29,6 +29,9 @@ OctoMapMapper::OctoMapMapper(const OctoMapMapperSettings& settings)
             "OctoMapMapper: need 0 < clampingMin <= occupancyThreshold <= clampingMax < 1, got " +
             std::to_string(s.clampingMin) + ", " + std::to_string(s.occupancyThreshold) + ", " +
             std::to_string(s.clampingMax));
+    if (!(s.surfaceDepth >= 0.0) || !std::isfinite(s.surfaceDepth))
+        throw std::invalid_argument("OctoMapMapper: surfaceDepth must be finite and >= 0, got " +
+                                    std::to_string(s.surfaceDepth));
     tree_ = std::make_shared<octomap::OcTree>(s.resolution);
     tree_->setProbHit(s.probHit);
     tree_->setProbMiss(s.probMiss);
@@ -50,8 +53,14 @@ void OctoMapMapper::insert(const std::vector<Eigen::Vector3d>& points, const Eig
         throw std::invalid_argument("OctoMapMapper::insert: sensor origin is not finite");
     cloud_->clear();
     cloud_->reserve(points.size());
-    for (const Eigen::Vector3d& p : points)
+    for (const Eigen::Vector3d& point : points)
+    {
+        Eigen::Vector3d p = point;
+        const double length = (p - origin).norm();
+        if (settings_.surfaceDepth > 0.0 && length > 0.0)
+            p += (settings_.surfaceDepth / length) * (p - origin);
         cloud_->push_back(float(p.x()), float(p.y()), float(p.z()));
+    }
     tree_->insertPointCloud(*cloud_,
                             octomap::point3d(float(origin.x()), float(origin.y()), float(origin.z())),
                             settings_.maxRange, false, settings_.discretize);

@@ -146,7 +146,15 @@ FlightSettings demoFlightSettings()
     s.mapper.resolution = 0.2;
     s.mapper.maxRange = s.camera.maxRange;
     s.mapper.discretize = true;
+    // the camera's hits lie exactly on the world's surfaces: mark the voxel behind each
+    // (OctoMapMapperSettings)
+    s.mapper.surfaceDepth = 0.001;
     return s;
+}
+
+double flightMapResolution(const World& world)
+{
+    return world.name == "office" || world.name == "storeys" ? 0.1 : demoFlightSettings().mapper.resolution;
 }
 
 namespace

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 namespace ob = ompl::base;
 
@@ -21,6 +22,9 @@ GlobalRoute::GlobalRoute(const GlobalRouteSettings& settings, const Eigen::Vecto
     : settings_(settings), robotRadius_(robotRadius), length_(std::numeric_limits<double>::infinity())
 {
     args::requirePositive("GlobalRoute", "resolution", settings.resolution);
+    if (!(settings.climbWeight >= 1.0) || !std::isfinite(settings.climbWeight))
+        throw std::invalid_argument("GlobalRoute: climbWeight must be finite and >= 1, got " +
+                                    std::to_string(settings.climbWeight));
     args::requireNonNegative("GlobalRoute", "robotRadius", robotRadius);
     if (!lower.allFinite() || !upper.allFinite() || !((upper - lower).array() > 0.0).all() ||
         !(upper - lower).allFinite())
@@ -47,8 +51,11 @@ GlobalRoute::~GlobalRoute()
 }
 
 bool GlobalRoute::update(const octomap::OcTree& tree, const Eigen::Vector3d& from,
-                         const Eigen::Vector3d& goal)
+                         const Eigen::Vector3d& goal,
+                         const std::vector<std::pair<Eigen::Vector3d, double>>& blocked)
 {
+    std::vector<std::pair<Eigen::Vector3d, double>> avoid = avoided_;
+    avoid.insert(avoid.end(), blocked.begin(), blocked.end());
     route_.clear();
     length_ = std::numeric_limits<double>::infinity();
     const GuidePath::PointTest free = [](const Eigen::Vector3d&) { return true; };
@@ -58,8 +65,8 @@ bool GlobalRoute::update(const octomap::OcTree& tree, const Eigen::Vector3d& fro
     // with all the cells around it blocked at the full radius).
     for (const double radius : {robotRadius_, 0.5 * robotRadius_})
     {
-        const GuidePath::Occupancy occupancy{&tree, std::max(0.0, radius - 0.5 * settings_.resolution),
-                                             avoided_};
+        const GuidePath::Occupancy occupancy{&tree, std::max(0.0, radius - 0.5 * settings_.resolution), avoid,
+                                             settings_.climbWeight};
         if (GuidePath::search(*si_, state_, from, goal, settings_.resolution, Eigen::Vector3d::Zero(),
                               std::numeric_limits<std::size_t>::max(), path, nullptr, {}, free, &occupancy))
             break;

@@ -525,7 +525,7 @@ bool Replanner::horizonTarget(const Eigen::Vector3d& from, HorizonTargetSearch::
         target = targets_.find(from, goal_);
         return true;
     }
-    if (!route_.update(*tree_, from, goal_))
+    if (!updateRoute(from))
     {
         ++routeMisses_;
         why = "no route to the goal in the known map";
@@ -543,23 +543,31 @@ bool Replanner::horizonTarget(const Eigen::Vector3d& from, HorizonTargetSearch::
     return true;
 }
 
-double Replanner::passageRadius(double nominal)
+namespace
 {
-    // The route's points every 0.1 m over the first horizon (+ 1 m), each judged by the best of five map
-    // distances (itself and half a route cell to either side, across the route): the route runs on a grid
-    // and a door's centre can lie up to half a cell beside it.
-    const ReplannerSettings& s = settings_;
-    const double horizon = std::min(route_.length(), targets_.settings().horizon + 1.0);
+// The route's cross-section at `at` (the route's direction d there): u level and across, w across and up.
+void crossSection(const Eigen::Vector3d& d, Eigen::Vector3d& u, Eigen::Vector3d& w)
+{
+    u = d.cross(Eigen::Vector3d::UnitZ());
+    u = u.norm() > 1e-9 ? u.normalized() : Eigen::Vector3d::UnitX();
+    w = d.norm() > 1e-9 ? d.normalized().cross(u) : Eigen::Vector3d::UnitZ();
+}
+constexpr unsigned kRouteRepairs = 3;
+} // namespace
+
+double Replanner::routeNarrowest(double length, Eigen::Vector3d& where) const
+{
+    // The route's points every 0.1 m, each judged by the best of five map distances (itself and half a
+    // route cell to either side, across the route): the route runs on a grid and a door's centre can lie up
+    // to half a cell beside it.
     const double half = 0.5 * route_.settings().resolution;
     double least = std::numeric_limits<double>::infinity();
-    Eigen::Vector3d where = route_.pointAlong(0.0);
-    for (double at = 0.0; at <= horizon; at += 0.1)
+    where = route_.pointAlong(0.0);
+    for (double at = 0.0; at <= length; at += 0.1)
     {
         const Eigen::Vector3d p = route_.pointAlong(at);
-        const Eigen::Vector3d d = route_.pointAlong(at + 0.1) - p;
-        Eigen::Vector3d u = d.cross(Eigen::Vector3d::UnitZ());
-        u = u.norm() > 1e-9 ? u.normalized() : Eigen::Vector3d::UnitX();
-        const Eigen::Vector3d w = d.norm() > 1e-9 ? d.normalized().cross(u) : Eigen::Vector3d::UnitZ();
+        Eigen::Vector3d u, w;
+        crossSection(route_.pointAlong(at + 0.1) - p, u, w);
         double best = map_->distance(p);
         const Eigen::Vector3d offsets[4] = {half * u, -half * u, half * w, -half * w};
         for (const Eigen::Vector3d& o : offsets)
@@ -570,6 +578,63 @@ double Replanner::passageRadius(double nominal)
             where = p;
         }
     }
+    return least;
+}
+
+double Replanner::refinedClearance(const Eigen::Vector3d& at) const
+{
+    // the route's direction at its point nearest `at`
+    const std::vector<Eigen::Vector3d>& r = route_.route();
+    Eigen::Vector3d d = Eigen::Vector3d::UnitX();
+    double nearest = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 1; i < r.size(); ++i)
+    {
+        const Eigen::Vector3d e = r[i] - r[i - 1];
+        const double t =
+            e.squaredNorm() > 0.0 ? std::clamp((at - r[i - 1]).dot(e) / e.squaredNorm(), 0.0, 1.0) : 0.0;
+        const double gap = (r[i - 1] + t * e - at).norm();
+        if (gap < nearest && e.norm() > 1e-9)
+        {
+            nearest = gap;
+            d = e;
+        }
+    }
+    Eigen::Vector3d u, w;
+    crossSection(d, u, w);
+    double best = map_->distance(at);
+    for (int i = -8; i <= 8; ++i)
+        for (int j = -8; j <= 8; ++j)
+            best = std::max(best, map_->distance(at + 0.025 * i * u + 0.025 * j * w));
+    return best;
+}
+
+bool Replanner::updateRoute(const Eigen::Vector3d& from)
+{
+    const ReplannerSettings& s = settings_;
+    const double passable = s.robotRadius + s.passageMargin - 0.01;
+    std::vector<std::pair<Eigen::Vector3d, double>> blocked;
+    for (unsigned repair = 0;; ++repair)
+    {
+        if (!route_.update(*tree_, from, goal_, blocked))
+            return false;
+        if (repair == kRouteRepairs)
+            return true;
+        Eigen::Vector3d where;
+        const double length = std::min(route_.length(), targets_.settings().horizon + 1.0);
+        if (routeNarrowest(length, where) >= passable || refinedClearance(where) >= passable)
+            return true;
+        // (the start's own place is never blocked: startUsable moves the vehicle away from the map)
+        if ((where - from).norm() < 0.5)
+            return true;
+        blocked.emplace_back(where, 0.3);
+    }
+}
+
+double Replanner::passageRadius(double nominal)
+{
+    const ReplannerSettings& s = settings_;
+    Eigen::Vector3d where;
+    const double least = routeNarrowest(std::min(route_.length(), targets_.settings().horizon + 1.0), where);
     // a narrow place the plans must pass now: within 1.5 m of the start (one farther off need not be why
     // a plan failed)
     hasNarrowest_ = least - 0.04 < nominal && (where - route_.pointAlong(0.0)).norm() < 1.5;

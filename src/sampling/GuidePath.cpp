@@ -120,6 +120,8 @@ public:
      *  centres lie within the radius of its box. */
     /** Blocks the cells of occupancy.avoid's spheres. */
     void markAvoided(const GuidePath::Occupancy& occupancy);
+    /** Vertical parts of moves cost `weight` times their length (>= 1; the heuristic stays a lower bound). */
+    void setClimbWeight(double weight) { climb2_ = weight * weight; }
     void markOccupancy(const GuidePath::Occupancy& occupancy, const Eigen::Vector3d& lower,
                        const Eigen::Vector3d& upper);
     /** The valid cell centre nearest p among the 27 around p's cell (cells() when none). */
@@ -178,6 +180,7 @@ private:
     ob::State* probe_{nullptr};
     ob::State* other_{nullptr};
     bool budget_{true};
+    double climb2_{1.0}; // the square of the climb weight
 
     double res_{0.0};
     Eigen::Vector3d origin_{Eigen::Vector3d::Zero()};
@@ -338,7 +341,7 @@ void Grid::expand(std::size_t i, const Eigen::Vector3d& gc, Open& open)
                 if (closed_[j])
                     continue;
                 const double c =
-                    cost_[i] + res_ * std::sqrt(static_cast<double>(dx * dx + dy * dy + dz * dz));
+                    cost_[i] + res_ * std::sqrt(static_cast<double>(dx * dx + dy * dy) + climb2_ * dz * dz);
                 if (c >= cost_[j] || !valid(j))
                     continue;
                 // No corner cutting: a diagonal move needs the cells it passes beside free too (those
@@ -489,6 +492,7 @@ bool GuidePath::search(const ob::SpaceInformation& si, const ob::State* template
     {
         grid.markOccupancy(*occupancy, lower, upper);
         grid.markAvoided(*occupancy);
+        grid.setClimbWeight(std::max(1.0, occupancy->climbWeight));
     }
     const std::size_t s = grid.attach(start), g = grid.attach(goal);
     if (s >= grid.cells() || g >= grid.cells() || !grid.findChain(s, g, stop))

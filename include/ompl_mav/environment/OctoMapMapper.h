@@ -35,6 +35,12 @@ struct OctoMapMapperSettings
     double maxRange{-1.0};
     /** Passed to OcTree::insertPointCloud: quantise end points to voxel centres before ray casting. */
     bool discretize{false};
+    /** End points are moved this far (m, >= 0, finite) further along their rays before insertion. A simulated
+     *  camera's exact hit on a surface that lies on a voxel face (architecture drawn on the voxel grid) then
+     *  marks the voxel of the solid behind the face, not the free one in front of it: in single precision
+     *  such hits fall on either side, and a 0.8 m door mapped at 0.1 m looked 0.6-0.8 m wide. 0 for a real
+     *  sensor's data, whose noise dwarfs it. */
+    double surfaceDepth{0.0};
 };
 
 /**
@@ -48,7 +54,7 @@ class OctoMapMapper
 {
 public:
     /** Throws std::invalid_argument naming a bad setting (resolution <= 0, probHit <= 0.5 or >= 1,
-     *  probMiss >= 0.5 or <= 0, clamping not 0 < min <= threshold <= max < 1). */
+     *  probMiss >= 0.5 or <= 0, clamping not 0 < min <= threshold <= max < 1, surfaceDepth < 0). */
     explicit OctoMapMapper(const OctoMapMapperSettings& settings = OctoMapMapperSettings());
     ~OctoMapMapper();
 

@@ -70,10 +70,16 @@ struct FlightSettings
 
 /**
  * The settings mav_fly and bench_flight fly with (start, goal and seed still to set): trajectories within
- * 1.5 m/s and 2 m/s^2, an OctoMap at 0.2 m (the authors' instance-map resolution) with discretized
- * insertion and rays cut at the camera's range.
+ * 1.5 m/s and 2 m/s^2, an OctoMap at 0.2 m (the authors' instance-map resolution; flightMapResolution()
+ * for the indoor worlds) with discretized insertion, rays cut at the camera's range and end points 1 mm
+ * behind the surfaces the simulated camera hits (OctoMapMapperSettings::surfaceDepth).
  */
 FlightSettings demoFlightSettings();
+
+/** The resolution (m) mav_fly and bench_flight map a generated world at: 0.1 for the indoor worlds
+ *  (`office`, `storeys`), whose 0.8-1.0 m doors a 0.2 m map narrows to 0.6 m, the 0.3 m vehicle's own
+ *  width, so that no plan passes them; demoFlightSettings()'s 0.2 otherwise. */
+double flightMapResolution(const World& world);
 
 /** One recorded instant of a flight. */
 struct FlightSample

@@ -31,6 +31,10 @@ struct GlobalRouteSettings
     /** Cell size of the route's grid (m). Cells whose centre lies within robotRadius - resolution/2 of an
      *  occupied voxel are blocked, so a door a sphere of robotRadius passes is found on any grid. */
     double resolution{0.3};
+    /** A route's climbs and descents cost this many times their length (>= 1): the route keeps to the
+     *  height flown, where the level camera has looked, and changes height where it must (a stair shaft),
+     *  instead of slipping over a wall through the unseen band under the ceiling, which no plan passes. */
+    double climbWeight{3.0};
 };
 
 /**
@@ -56,8 +60,10 @@ public:
     GlobalRoute& operator=(const GlobalRoute&) = delete;
 
     /** Searches a route from `from` to `goal` on `tree`, for robotRadius and, when there is none, for half
-     *  of it; false (and an empty route) when neither exists in the known map. */
-    bool update(const octomap::OcTree& tree, const Eigen::Vector3d& from, const Eigen::Vector3d& goal);
+     *  of it; false (and an empty route) when neither exists in the known map. `blocked`: spheres (centre,
+     *  radius; m) blocked in this search only, as avoid() blocks them in every later one. */
+    bool update(const octomap::OcTree& tree, const Eigen::Vector3d& from, const Eigen::Vector3d& goal,
+                const std::vector<std::pair<Eigen::Vector3d, double>>& blocked = {});
 
     /** Blocks the cells within `radius` (m) of `centre` in every later search: a place the vehicle found it
      *  cannot pass (a gap the route takes but no plan gets through). */

@@ -288,6 +288,17 @@ private:
     /** The cycle's horizon target: along the route (settings().route), else towards the goal. False (why
      *  set) when the route search finds no way to the goal. */
     bool horizonTarget(const Eigen::Vector3d& from, HorizonTargetSearch::Target& target, std::string& why);
+    /** Searches the route from `from`, then repairs it: where its first horizon (+ 1 m) passes a place
+     *  whose clearance in the map (widest point of the cross-section, refinedClearance) is below radius +
+     *  passageMargin - 1 cm, which no plan can pass (a hole in a wall that grazing rays carved, a door the
+     *  map's voxels narrow), the place is blocked for this cycle and the route searched again, up to
+     *  kRouteRepairs times. False when no route is left. */
+    bool updateRoute(const Eigen::Vector3d& from);
+    /** The least map clearance (m) of the route over its first `length` m, each point judged by the best
+     *  of itself and half a route cell to either side across the route; `where` gets that point. */
+    double routeNarrowest(double length, Eigen::Vector3d& where) const;
+    /** The largest map clearance (m) in the route's cross-section within 0.2 m of `at` (2.5 cm steps). */
+    double refinedClearance(const Eigen::Vector3d& at) const;
     /** The start of a Gen cycle; false (why set, the vehicle possibly moved) when it cannot plan yet. */
     bool genStart(double time, GenStart& g, std::string& why);
     /** genStart()'s checks of a start against the planning bounds and the map (moving the vehicle away

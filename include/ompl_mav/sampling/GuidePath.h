@@ -60,6 +60,9 @@ public:
         /** Spheres (centre, radius; m) whose cell centres are blocked too: places the caller found
          *  impassable (GlobalRoute::avoid). */
         std::vector<std::pair<Eigen::Vector3d, double>> avoid{};
+        /** A move's vertical part counts this many times (>= 1) in its cost: a route that keeps its height
+         *  unless it must change it (GlobalRouteSettings::climbWeight). */
+        double climbWeight{1.0};
     };
     /** The Occupancy for relaxedSphereTest's checker and radius (tree nullptr when that test is empty, the
      *  checker counts unknown space as occupied, or it is a FastSphereValidityChecker, whose distance field
