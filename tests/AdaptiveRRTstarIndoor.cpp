@@ -22,6 +22,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -317,6 +318,44 @@ TEST(AdaptiveRRTstarIndoor, GuideAtOnceAlsoSolves)
         EXPECT_TRUE(r.solved) << w.name;
         EXPECT_TRUE(r.guideTried) << w.name;
     }
+}
+
+// A guide the caller already has (the Replanner's route) is laid from the first iteration, with no search of
+// the planner's own (its stall count is never reached here), and the tree follows it out of the door behind.
+TEST(AdaptiveRRTstarIndoor, GivenGuideIsUsedFromTheFirstIteration)
+{
+    const World w = doorBehind();
+    const std::vector<Eigen::Vector3d> given{
+        {3.0, 3.0, 1.2}, {1.0, 3.0, 1.2}, {1.0, 7.0, 1.2}, {10.5, 7.0, 1.2}, {10.5, 4.5, 1.2}};
+    for (unsigned seed : {7u, 8u, 9u})
+    {
+        ompl::RNG::setSeed(seed);
+        auto si = ompl_mav::makeSpaceInformation(w, kRadius, 0.05, ompl_mav::CollisionBackend::DistanceField);
+        auto pdef = problem(si, w);
+        AdaptiveRRTstar planner(si);
+        planner.setGuideStallIterations(100000);
+        planner.setGuidePath(given);
+        planner.setProblemDefinition(pdef);
+        planner.setup();
+        planner.solve(iterationLimit(planner, 20000));
+        EXPECT_TRUE(pdef->hasExactSolution()) << "seed " << seed;
+        if (pdef->hasExactSolution())
+            expectValidPath(w, pdef);
+        EXPECT_TRUE(planner.guideTried());
+        EXPECT_EQ(planner.guideChecks(), 0u) << "the given guide needs no search";
+        ASSERT_EQ(planner.guidePath().size(), given.size() + 2);
+        EXPECT_EQ(planner.guidePath().front(), w.start);
+        EXPECT_EQ(planner.guidePath()[1], given.front());
+        EXPECT_EQ(planner.guidePath().back(), w.goal);
+        EXPECT_GT(planner.guideSamples(), 0u);
+        // kept by clear(), dropped when set empty
+        planner.clear();
+        EXPECT_EQ(planner.givenGuidePath().size(), given.size());
+        planner.setGuidePath({});
+        EXPECT_TRUE(planner.givenGuidePath().empty());
+    }
+    AdaptiveRRTstar planner(ompl_mav::makeSpaceInformation(w, kRadius));
+    EXPECT_THROW(planner.setGuidePath({Eigen::Vector3d(NAN, 0, 0)}), std::invalid_argument);
 }
 
 // Probabilistic completeness does not rest on the guide: without it, or with a guide too coarse to find

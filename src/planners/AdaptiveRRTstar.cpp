@@ -279,9 +279,25 @@ void AdaptiveRRTstar::resetGuide()
     guideProgress_ = std::numeric_limits<double>::infinity();
 }
 
+void AdaptiveRRTstar::setGuidePath(std::vector<Eigen::Vector3d> waypoints)
+{
+    for (const Eigen::Vector3d& p : waypoints)
+        if (!p.allFinite())
+            throw std::invalid_argument(getName() + ": setGuidePath: a waypoint is not finite");
+    givenGuide_ = std::move(waypoints);
+}
+
 void AdaptiveRRTstar::buildGuide(const ob::PlannerTerminationCondition& ptc)
 {
     guideTried_ = true;
+    if (!givenGuide_.empty() && !guideStrict_)
+    {
+        std::vector<Eigen::Vector3d> path{startPos_};
+        path.insert(path.end(), givenGuide_.begin(), givenGuide_.end());
+        path.push_back(goalPos_);
+        layGuide(std::move(path));
+        return;
+    }
     // The guide's search is charged to collision checking: its time is mostly the cells' and edges' checks
     // (which the benchmark's checker wrappers count as collision checking too).
     const Stage left = enterStage(Stage::CollisionChecking);
@@ -308,36 +324,39 @@ void AdaptiveRRTstar::buildGuide(const ob::PlannerTerminationCondition& ptc)
         }
         guideChecks_ += stats.checked;
     }
+    // (a strict search that finds nothing keeps the guide there was)
     if (found)
-    {
-        // (a strict search that finds nothing keeps the guide there was)
-        guidePath_ = std::move(path);
-        guideLattices_.clear();
-        guideFrontier_ = 0;
-        guideSinceAdvance_ = 0;
-        Eigen::Vector3d lower, upper;
-        AdaptiveEllipsoidSampler::positionBounds(si_->getStateSpace().get(), lower, upper);
-        const std::vector<Eigen::Vector3d> pieces = GuidePath::subdivide(guidePath_, 2.0 * guideRadius_);
-        try
-        {
-            for (std::size_t i = 1; i < pieces.size(); ++i)
-            {
-                guideLattices_.push_back(
-                    EllipsoidLattice::between(pieces[i - 1], pieces[i], lower, upper, guideRadius_, order_));
-                if (guideLattices_.back().empty())
-                    guideLattices_.pop_back();
-            }
-        }
-        catch (const std::exception& e)
-        {
-            OMPL_WARN("%s: no guide lattice (%s)", getName().c_str(), e.what());
-            guideLattices_.clear();
-        }
-    }
+        layGuide(std::move(path));
     OMPL_DEBUG("%s: guide %s, %zu waypoints, %zu ellipsoids, %llu checks", getName().c_str(),
                found ? "found" : "not found", guidePath_.size(), guideLattices_.size(),
                static_cast<unsigned long long>(guideChecks_));
     enterStage(left);
+}
+
+void AdaptiveRRTstar::layGuide(std::vector<Eigen::Vector3d> path)
+{
+    guidePath_ = std::move(path);
+    guideLattices_.clear();
+    guideFrontier_ = 0;
+    guideSinceAdvance_ = 0;
+    Eigen::Vector3d lower, upper;
+    AdaptiveEllipsoidSampler::positionBounds(si_->getStateSpace().get(), lower, upper);
+    const std::vector<Eigen::Vector3d> pieces = GuidePath::subdivide(guidePath_, 2.0 * guideRadius_);
+    try
+    {
+        for (std::size_t i = 1; i < pieces.size(); ++i)
+        {
+            guideLattices_.push_back(
+                EllipsoidLattice::between(pieces[i - 1], pieces[i], lower, upper, guideRadius_, order_));
+            if (guideLattices_.back().empty())
+                guideLattices_.pop_back();
+        }
+    }
+    catch (const std::exception& e)
+    {
+        OMPL_WARN("%s: no guide lattice (%s)", getName().c_str(), e.what());
+        guideLattices_.clear();
+    }
 }
 
 void AdaptiveRRTstar::noteGuideProgress(const Motion* m)
@@ -1028,7 +1047,7 @@ void AdaptiveRRTstar::stepGuide(const ob::PlannerTerminationCondition& ptc, bool
     if (guideable && !guideTried_ && !bestGoal_)
     {
         // approxValue_: the distance from the goal of the vertex nearest it (no horizon mode).
-        if (guideStallIterations_ == 0)
+        if (guideStallIterations_ == 0 || !givenGuide_.empty())
             buildGuide(ptc);
         else if (approxValue_ < guideProgress_ - kGuideProgressFraction * range_)
         {

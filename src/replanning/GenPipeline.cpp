@@ -6,6 +6,8 @@
 #include <ompl_mav/planners/ClearanceObjective.h>
 #include <ompl_mav/planners/MultiRRTstar.h>
 #include <ompl_mav/replanning/GenPipeline.h>
+
+#include <ompl_mav/planners/AdaptiveRRTstar.h>
 #include <ompl_mav/smoothing/ILQRSmoother.h>
 #include <ompl_mav/util/Arguments.h>
 
@@ -205,6 +207,9 @@ bool GenPipeline::solve(const GenRequest& r, GenResult& out)
         pdef->setGoalState(st, 1e-3);
         si_->freeState(st);
         pdef->setOptimizationObjective(planningObjective());
+        for (const ob::PlannerPtr& instance : planner_->instances())
+            if (auto* adaptive = dynamic_cast<AdaptiveRRTstar*>(instance.get()))
+                adaptive->setGuidePath(r.guide);
         planner_->setProblemDefinition(pdef);
         lastPlanStart_ = r.planStart;
         lastTarget_ = r.target;

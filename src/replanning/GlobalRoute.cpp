@@ -25,6 +25,9 @@ GlobalRoute::GlobalRoute(const GlobalRouteSettings& settings, const Eigen::Vecto
     if (!(settings.climbWeight >= 1.0) || !std::isfinite(settings.climbWeight))
         throw std::invalid_argument("GlobalRoute: climbWeight must be finite and >= 1, got " +
                                     std::to_string(settings.climbWeight));
+    if (!(settings.unknownWeight >= 1.0) || !std::isfinite(settings.unknownWeight))
+        throw std::invalid_argument("GlobalRoute: unknownWeight must be finite and >= 1, got " +
+                                    std::to_string(settings.unknownWeight));
     args::requireNonNegative("GlobalRoute", "robotRadius", robotRadius);
     if (!lower.allFinite() || !upper.allFinite() || !((upper - lower).array() > 0.0).all() ||
         !(upper - lower).allFinite())
@@ -66,7 +69,7 @@ bool GlobalRoute::update(const octomap::OcTree& tree, const Eigen::Vector3d& fro
     for (const double radius : {robotRadius_, 0.5 * robotRadius_})
     {
         const GuidePath::Occupancy occupancy{&tree, std::max(0.0, radius - 0.5 * settings_.resolution), avoid,
-                                             settings_.climbWeight};
+                                             settings_.climbWeight, settings_.unknownWeight};
         if (GuidePath::search(*si_, state_, from, goal, settings_.resolution, Eigen::Vector3d::Zero(),
                               std::numeric_limits<std::size_t>::max(), path, nullptr, {}, free, &occupancy))
             break;

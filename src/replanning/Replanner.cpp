@@ -502,6 +502,9 @@ bool Replanner::generate(double time, std::string& why)
     request.radius = g.radius;
     request.attempt = attempts_;
     request.newScan = newScan;
+    if (s.route.enabled && !route_.route().empty())
+        request.guide = routeGuide(target.isGoal ? route_.length() : targets_.settings().horizon, g.planStart,
+                                   target.point);
     const GenResult result = pipeline_.run(request);
     timing.plan = search + result.plan;
     timing.smooth = result.smooth;
@@ -553,6 +556,8 @@ void crossSection(const Eigen::Vector3d& d, Eigen::Vector3d& u, Eigen::Vector3d&
     w = d.norm() > 1e-9 ? d.normalized().cross(u) : Eigen::Vector3d::UnitZ();
 }
 constexpr unsigned kRouteRepairs = 3;
+// A route to the target this many times longer than the straight line is a detour the plan is guided along.
+constexpr double kGuideDetour = 1.3;
 } // namespace
 
 double Replanner::routeNarrowest(double length, Eigen::Vector3d& where) const
@@ -611,7 +616,7 @@ double Replanner::refinedClearance(const Eigen::Vector3d& at) const
 bool Replanner::updateRoute(const Eigen::Vector3d& from)
 {
     const ReplannerSettings& s = settings_;
-    const double passable = s.robotRadius + s.passageMargin - 0.01;
+    const double passable = s.robotRadius + s.passageMargin + 0.01;
     std::vector<std::pair<Eigen::Vector3d, double>> blocked;
     for (unsigned repair = 0;; ++repair)
     {
@@ -628,6 +633,35 @@ bool Replanner::updateRoute(const Eigen::Vector3d& from)
             return true;
         blocked.emplace_back(where, 0.3);
     }
+}
+
+std::vector<Eigen::Vector3d> Replanner::routeGuide(double length, const Eigen::Vector3d& from,
+                                                   const Eigen::Vector3d& to) const
+{
+    // the route's turns within `length` of its start (its start and end are the plan's own)
+    std::vector<Eigen::Vector3d> guide;
+    const std::vector<Eigen::Vector3d>& r = route_.route();
+    double along = 0.0;
+    for (std::size_t i = 1; i + 1 < r.size(); ++i)
+    {
+        along += (r[i] - r[i - 1]).norm();
+        if (along >= length)
+            break;
+        guide.push_back(r[i]);
+    }
+    // Only a detour needs it: where the way to the target is nearly straight (open space, a forest), the
+    // adaptive ellipsoid between start and target is the better place to sample.
+    double detour = 0.0;
+    Eigen::Vector3d last = from;
+    for (const Eigen::Vector3d& p : guide)
+    {
+        detour += (p - last).norm();
+        last = p;
+    }
+    detour += (to - last).norm();
+    if (detour < kGuideDetour * (to - from).norm())
+        guide.clear();
+    return guide;
 }
 
 double Replanner::passageRadius(double nominal)

@@ -120,8 +120,15 @@ public:
      *  centres lie within the radius of its box. */
     /** Blocks the cells of occupancy.avoid's spheres. */
     void markAvoided(const GuidePath::Occupancy& occupancy);
-    /** Vertical parts of moves cost `weight` times their length (>= 1; the heuristic stays a lower bound). */
-    void setClimbWeight(double weight) { climb2_ = weight * weight; }
+    /** Marks the cells whose centres lie in the box [bmin, bmax] (a leaf of the tree) known. */
+    void markKnown(const Eigen::Vector3d& bmin, const Eigen::Vector3d& bmax);
+    /** Vertical parts of moves cost `climb` times their length, moves into cells whose centre is unknown in
+     *  the tree `unknown` times (both >= 1: the heuristic stays a lower bound). Before markOccupancy. */
+    void setWeights(double climb, double unknown)
+    {
+        climb2_ = climb * climb;
+        unknown_ = unknown;
+    }
     void markOccupancy(const GuidePath::Occupancy& occupancy, const Eigen::Vector3d& lower,
                        const Eigen::Vector3d& upper);
     /** The valid cell centre nearest p among the 27 around p's cell (cells() when none). */
@@ -181,6 +188,8 @@ private:
     ob::State* other_{nullptr};
     bool budget_{true};
     double climb2_{1.0}; // the square of the climb weight
+    double unknown_{1.0};
+    std::vector<std::uint8_t> known_; // per cell: its centre lies in a known leaf (only when unknown_ > 1)
 
     double res_{0.0};
     Eigen::Vector3d origin_{Eigen::Vector3d::Zero()};
@@ -235,13 +244,17 @@ void Grid::markOccupancy(const GuidePath::Occupancy& occupancy, const Eigen::Vec
                               static_cast<float>(b0.z()));
     const octomap::point3d hi(static_cast<float>(b1.x()), static_cast<float>(b1.y()),
                               static_cast<float>(b1.z()));
+    if (unknown_ > 1.0)
+        known_.assign(cells_, 0);
     for (auto it = tree.begin_leafs_bbx(lo, hi), end = tree.end_leafs_bbx(); it != end; ++it)
     {
-        if (!tree.isNodeOccupied(*it))
-            continue;
         const double half = 0.5 * it.getSize();
         const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
         const Eigen::Vector3d bmin = c.array() - half, bmax = c.array() + half;
+        if (!known_.empty())
+            markKnown(bmin, bmax);
+        if (!tree.isNodeOccupied(*it))
+            continue;
         Eigen::Vector3i k0, k1;
         for (int a = 0; a < 3; ++a)
         {
@@ -260,6 +273,20 @@ void Grid::markOccupancy(const GuidePath::Occupancy& occupancy, const Eigen::Vec
                         status_[i] = 2;
                 }
     }
+}
+
+void Grid::markKnown(const Eigen::Vector3d& bmin, const Eigen::Vector3d& bmax)
+{
+    Eigen::Vector3i k0, k1;
+    for (int a = 0; a < 3; ++a)
+    {
+        k0[a] = -clampedFloor(-((bmin[a] - origin_[a]) / res_ - 0.5), -n_[a], 0); // ceil, >= 0
+        k1[a] = clampedFloor((bmax[a] - origin_[a]) / res_ - 0.5, -1, n_[a] - 1);
+    }
+    for (int z = k0.z(); z <= k1.z(); ++z)
+        for (int y = k0.y(); y <= k1.y(); ++y)
+            for (int x = k0.x(); x <= k1.x(); ++x)
+                known_[index(x, y, z)] = 1;
 }
 
 void Grid::markAvoided(const GuidePath::Occupancy& occupancy)
@@ -340,8 +367,9 @@ void Grid::expand(std::size_t i, const Eigen::Vector3d& gc, Open& open)
                 const std::size_t j = index(X, Y, Z);
                 if (closed_[j])
                     continue;
-                const double c =
-                    cost_[i] + res_ * std::sqrt(static_cast<double>(dx * dx + dy * dy) + climb2_ * dz * dz);
+                const double step =
+                    res_ * std::sqrt(static_cast<double>(dx * dx + dy * dy) + climb2_ * dz * dz);
+                const double c = cost_[i] + (known_.empty() || known_[j] ? step : unknown_ * step);
                 if (c >= cost_[j] || !valid(j))
                     continue;
                 // No corner cutting: a diagonal move needs the cells it passes beside free too (those
@@ -490,9 +518,9 @@ bool GuidePath::search(const ob::SpaceInformation& si, const ob::State* template
     grid.layOut(lower, upper, offset, resolution);
     if (occupancy && occupancy->tree)
     {
+        grid.setWeights(std::max(1.0, occupancy->climbWeight), std::max(1.0, occupancy->unknownWeight));
         grid.markOccupancy(*occupancy, lower, upper);
         grid.markAvoided(*occupancy);
-        grid.setClimbWeight(std::max(1.0, occupancy->climbWeight));
     }
     const std::size_t s = grid.attach(start), g = grid.attach(goal);
     if (s >= grid.cells() || g >= grid.cells() || !grid.findChain(s, g, stop))

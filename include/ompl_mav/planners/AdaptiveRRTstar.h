@@ -170,6 +170,12 @@ public:
      *  the first iteration). */
     void setGuideStallIterations(unsigned iterations);
     unsigned getGuideStallIterations() const { return guideStallIterations_; }
+    /** A guide the caller already has (m; waypoints between start and goal, e.g. the Replanner's route
+     *  across the map): used instead of the guide search, from the first iteration of every solve() while
+     *  the guide is on (start and goal are joined to its ends), until set empty again. When the tree does
+     *  not follow it, the strict search replaces it as it replaces a searched guide. Kept by clear(). */
+    void setGuidePath(std::vector<Eigen::Vector3d> waypoints);
+    const std::vector<Eigen::Vector3d>& givenGuidePath() const { return givenGuide_; }
     /** The guide's waypoints (m; start, grid path, goal; empty when no guide was built since clear()). */
     const std::vector<Eigen::Vector3d>& guidePath() const { return guidePath_; }
     /** The chain of lattice ellipsoids along the guide (empty when the guide is not in use). */
@@ -305,6 +311,8 @@ private:
     // The steps of one solve() iteration, in order.
     IterationContext iterationContext();
     void stepGuide(const ompl::base::PlannerTerminationCondition& ptc, bool guideable);
+    /** Makes `path` (start ... goal, m) the guide: its chain of lattice ellipsoids, the frontier at 0. */
+    void layGuide(std::vector<Eigen::Vector3d> path);
     double costBound(const IterationContext& ctx) const;
     /** Draws the sample into rstate_ (goal bias, then the search space with cost-bound redraws). */
     void drawSample(const IterationContext& ctx, double bound);
@@ -440,6 +448,7 @@ private:
 
     // Guide (see the class comment).
     std::vector<Eigen::Vector3d> guidePath_;
+    std::vector<Eigen::Vector3d> givenGuide_; ///< setGuidePath()'s waypoints
     std::vector<EllipsoidLattice> guideLattices_;
     bool guideTried_{false};
     std::size_t guideFrontier_{0};

@@ -13,6 +13,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace ompl_mav
 {
@@ -76,6 +77,9 @@ struct GenRequest
     double radius{0.0};      ///< the checker radius (m) for this problem
     unsigned attempt{0};     ///< failed cycles before this one (0: first)
     bool newScan{false};     ///< the map changed since the previous cycle
+    /** Waypoints (m) from planStart towards the target the instances sample along from their first
+     *  iteration (AdaptiveRRTstar::setGuidePath: the Replanner's route); empty: their own guide search. */
+    std::vector<Eigen::Vector3d> guide;
 };
 
 /** The outcome of GenPipeline::run(): a trajectory, or the reason there is none. */

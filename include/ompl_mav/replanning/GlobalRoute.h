@@ -35,6 +35,10 @@ struct GlobalRouteSettings
      *  height flown, where the level camera has looked, and changes height where it must (a stair shaft),
      *  instead of slipping over a wall through the unseen band under the ceiling, which no plan passes. */
     double climbWeight{3.0};
+    /** A route's moves through unknown space cost this many times their length (>= 1): the route keeps to
+     *  space the camera has seen free where it can (a room's seen door rather than the unseen band over a
+     *  partition), and still crosses unknown space when there is no other way. */
+    double unknownWeight{2.0};
 };
 
 /**

@@ -49,7 +49,7 @@ struct ReplannerSettings
      *  place (a door) with less clearance than radius + planningMargin plans with that place's clearance
      *  less 4 cm, down to radius + passageMargin (a door 0.8 m wide leaves a 0.3 m vehicle 0.1 m). In
      *  [0, planningMargin]. */
-    double passageMargin{0.05};
+    double passageMargin{0.03};
     /** MultiRRTstar's safety_clearance beyond radius + margin (soft: the safest path is taken if none
      *  keeps it), and the clearance a horizon target must have. */
     double safetyClearance{0.25};
@@ -297,6 +297,11 @@ private:
     /** The least map clearance (m) of the route over its first `length` m, each point judged by the best
      *  of itself and half a route cell to either side across the route; `where` gets that point. */
     double routeNarrowest(double length, Eigen::Vector3d& where) const;
+    /** The route's turns within `length` (m) of its start: the plan's guide (GenRequest::guide) when the
+     *  route from `from` through them to `to` is a detour (1.3 times the straight line or more); else
+     *  empty. */
+    std::vector<Eigen::Vector3d> routeGuide(double length, const Eigen::Vector3d& from,
+                                            const Eigen::Vector3d& to) const;
     /** The largest map clearance (m) in the route's cross-section within 0.2 m of `at` (2.5 cm steps). */
     double refinedClearance(const Eigen::Vector3d& at) const;
     /** The start of a Gen cycle; false (why set, the vehicle possibly moved) when it cannot plan yet. */

@@ -63,6 +63,9 @@ public:
         /** A move's vertical part counts this many times (>= 1) in its cost: a route that keeps its height
          *  unless it must change it (GlobalRouteSettings::climbWeight). */
         double climbWeight{1.0};
+        /** A move into a cell whose centre no leaf of the tree covers (unknown space) costs this many times
+         *  its length (>= 1): a route through what the map has seen where it can. */
+        double unknownWeight{1.0};
     };
     /** The Occupancy for relaxedSphereTest's checker and radius (tree nullptr when that test is empty, the
      *  checker counts unknown space as occupied, or it is a FastSphereValidityChecker, whose distance field
