@@ -616,7 +616,7 @@ double Replanner::refinedClearance(const Eigen::Vector3d& at) const
 bool Replanner::updateRoute(const Eigen::Vector3d& from)
 {
     const ReplannerSettings& s = settings_;
-    const double passable = s.robotRadius + s.passageMargin + 0.01;
+    const double passable = s.robotRadius + s.passageMargin;
     std::vector<std::pair<Eigen::Vector3d, double>> blocked;
     for (unsigned repair = 0;; ++repair)
     {

@@ -49,7 +49,7 @@ struct ReplannerSettings
      *  place (a door) with less clearance than radius + planningMargin plans with that place's clearance
      *  less 4 cm, down to radius + passageMargin (a door 0.8 m wide leaves a 0.3 m vehicle 0.1 m). In
      *  [0, planningMargin]. */
-    double passageMargin{0.03};
+    double passageMargin{0.05};
     /** MultiRRTstar's safety_clearance beyond radius + margin (soft: the safest path is taken if none
      *  keeps it), and the clearance a horizon target must have. */
     double safetyClearance{0.25};
