@@ -290,7 +290,7 @@ private:
     bool horizonTarget(const Eigen::Vector3d& from, HorizonTargetSearch::Target& target, std::string& why);
     /** Searches the route from `from`, then repairs it: where its first horizon (+ 1 m) passes a place
      *  whose clearance in the map (widest point of the cross-section, refinedClearance) is below radius +
-     *  passageMargin - 1 cm, which no plan can pass (a hole in a wall that grazing rays carved, a door the
+     *  passageMargin, which no plan can pass (a hole in a wall that grazing rays carved, a door the
      *  map's voxels narrow), the place is blocked for this cycle and the route searched again, up to
      *  kRouteRepairs times. False when no route is left. */
     bool updateRoute(const Eigen::Vector3d& from);
