@@ -3,8 +3,9 @@
 // process: a mission of M legs, back and forth between the world's start and goal, each leg's goal set
 // once the one before is reached. After each tenth of a phase it prints the resident memory (VmRSS), the
 // threads and the open file descriptors (/proc/self/status, /proc/self/fd). It fails (exit 1) when, after the
-// warm-up (the first tenth, at least one solve or flight), the resident memory grows by more than 10 % or the
-// threads or descriptors grow at all. docs/fuzzing.md has the figures.
+// warm-up (the first tenth; at least one solve, at least two flights when there are more: a mission's second
+// leg, flown back, still maps space the first did not see), the resident memory grows by more than 10 % or
+// the threads or descriptors grow at all. docs/fuzzing.md has the figures.
 #include <ompl_mav/collision/SpaceSetup.h>
 #include <ompl_mav/environment/World.h>
 #include <ompl_mav/environment/WorldGenerators.h>
@@ -74,11 +75,13 @@ World smallForest()
     return w;
 }
 
-/** Usage after each tenth of `count` runs, through the warm-up (the first tenth); true when flat. */
+/** Usage after each tenth of `count` runs, through the warm-up (the first tenth, at least `leastWarmUp` runs
+ *  when there are more); true when flat. */
 class UsageTrack
 {
 public:
-    UsageTrack(const char* phase, unsigned count) : phase_(phase), tenth_(count >= 10 ? count / 10 : 1)
+    UsageTrack(const char* phase, unsigned count, unsigned leastWarmUp = 1)
+        : phase_(phase), tenth_(std::max(count >= 10 ? count / 10 : 1, count > leastWarmUp ? leastWarmUp : 1))
     {
         std::printf("%s: %u runs\n%10s %10s %8s %4s\n", phase, count, "runs", "rss_kb", "threads", "fds");
     }
@@ -161,7 +164,7 @@ bool soakFlights(const World& world, unsigned flights)
     // grow with the flight by design: the soak looks for what else does).
     s.replanner.historyLimit = 100;
     s.recordRate = 1e-6;
-    UsageTrack track("flights (legs of one Replanner's mission)", flights);
+    UsageTrack track("flights (legs of one Replanner's mission)", flights, 2);
     unsigned seen = 0;
     const FlightResult result = FlightSimulation(world, s).run(
         [&](const FlightStatus& status)
