@@ -279,3 +279,23 @@ TEST(FlightSummary, CsvHasAHeaderAndOneRowPerSample)
     EXPECT_EQ(count(csv, "\n"), 4u);
     EXPECT_NE(csv.find("0.100,2.0000,0.0000,1.0000"), std::string::npos) << csv;
 }
+
+// The indoor worlds are mapped at 0.1 m: their doors are 0.8-1.0 m wide, and a 0.2 m map, which can take a
+// voxel from each side of an opening, could leave less than 2 x (radius + passage margin) = 0.7 m of them.
+TEST(FlightMapResolution, IndoorWorldsAtATenthOfAMetreOthersAtTheDemoResolution)
+{
+    EXPECT_DOUBLE_EQ(flightMapResolution(makeOffice(0, 0.1, 0.3)), 0.1);
+    EXPECT_DOUBLE_EQ(flightMapResolution(makeForest(0, 0.1, 0.3)), demoFlightSettings().mapper.resolution);
+    EXPECT_DOUBLE_EQ(demoFlightSettings().mapper.resolution, 0.2);
+    EXPECT_GT(demoFlightSettings().mapper.surfaceDepth, 0.0);
+    const World office = makeOffice(0, 0.1, 0.3);
+    ASSERT_FALSE(office.layout.doors.empty());
+    for (const auto& door : office.layout.doors)
+    {
+        const Eigen::Vector3d size = door.opening.max - door.opening.min;
+        const double width = std::max(size.x(), size.y());
+        EXPECT_GE(width, 0.8 - 1e-9);
+        // a 0.2 m voxel grid can take up to one voxel from each side of the opening
+        EXPECT_LT(width - 2 * 0.2, 2 * 0.35);
+    }
+}
