@@ -1,5 +1,6 @@
 #include "support/BruteForce.h"
 #include "support/States.h"
+#include "support/Throws.h"
 
 #include <ompl_mav/collision/ConservativeMotionValidator.h>
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
@@ -165,4 +166,50 @@ TEST(ConservativeMotionValidator, IntervalCountIsBounded)
     EXPECT_EQ(motionSegments(1e300, 1e-300), kMaxMotionSegments);
     EXPECT_EQ(motionSegments(std::nan(""), 0.05), 0u);
     EXPECT_EQ(motionSegments(std::numeric_limits<double>::infinity(), 0.05), 0u);
+}
+
+// A box whose sides are over kMaxWorldExtent (100 km) is an error naming the bounds; one just inside is
+// accepted. (A fuzz input's box of 1e57 m made every motion a million sphere checks.)
+TEST(ConservativeMotionValidator, WorldLongerThanTheMaximumExtentIsAnError)
+{
+    World w = makePaperBoxes(0, 0.4);
+    w.lower = Eigen::Vector3d(0.0, 0.0, -1.36e57);
+    EXPECT_THROW_MESSAGE(makeSpaceInformation(w, kRadius), std::invalid_argument, "sides of at most");
+    w.lower = Eigen::Vector3d(0.0, 0.0, w.upper.z() - 1.01 * kMaxWorldExtent);
+    EXPECT_THROW(makeSpaceInformation(w, kRadius), std::invalid_argument);
+    w.lower = Eigen::Vector3d(0.0, 0.0, w.upper.z() - 0.99 * kMaxWorldExtent);
+    EXPECT_NO_THROW(makeSpaceInformation(w, kRadius));
+}
+
+// An 8 km motion past a pillar at the 5 cm step would be 160,000 intervals: it takes kMaxMotionSegments
+// checks, and with the longer intervals' larger spheres it still never passes within the radius of the
+// pillar (the voxels cover the true cylinder, so a true distance below the radius is a collision).
+TEST(ConservativeMotionValidator, MotionLongerThanTheIntervalCapStaysConservative)
+{
+    World w;
+    w.name = "pillar";
+    w.lower = Eigen::Vector3d(-5000.0, -5000.0, 0.0);
+    w.upper = Eigen::Vector3d(5000.0, 5000.0, 2.0);
+    w.cylinders.push_back({Eigen::Vector2d(0.0, 0.0), 0.4, 0.0, 2.0});
+    w.tree = voxelise(w, 0.1);
+    const auto si = makeSpaceInformation(w, kRadius, kStep);
+    const auto checker = std::dynamic_pointer_cast<OctoMapValidityChecker>(si->getStateValidityChecker());
+    ASSERT_TRUE(checker);
+    ob::State* a = si->allocState();
+    ob::State* b = si->allocState();
+    for (const double y : {0.0, 0.5, 0.69, 3.0})
+    {
+        setPosition(a, Eigen::Vector3d(-4000.0, y, 1.0));
+        setPosition(b, Eigen::Vector3d(4000.0, y, 1.0));
+        checker->resetCounters();
+        const bool free = si->checkMotion(a, b);
+        EXPECT_EQ(free, y - 0.4 > kRadius) << "y " << y;
+        EXPECT_LE(checker->collisionChecks(), kMaxMotionSegments) << "y " << y;
+        if (free)
+        {
+            EXPECT_EQ(checker->collisionChecks(), kMaxMotionSegments);
+        }
+    }
+    si->freeState(a);
+    si->freeState(b);
 }

@@ -7,6 +7,7 @@
 
 #include <ompl/base/SpaceInformation.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -33,16 +34,17 @@ double ClearanceMotionValidator::freeFraction(const ompl::base::State* s1, const
     if (checker_->unknownIsOccupied())
     {
         // unknown space is not in the distance field: fixed steps of 2 minStep with the sphere grown by
-        // minStep, as ConservativeMotionValidator does
+        // half a step, as ConservativeMotionValidator does (longer steps, grown more, past its interval cap)
         const unsigned n = motionSegments(length, 2.0 * minStep_);
         if (n == 0)
             return 0.0;
+        const double grow = std::max(minStep_, 0.5 * length / n);
         ompl::base::State* probe = si_->allocState();
         double free = 1.0;
         for (unsigned i = 0; i <= n; ++i)
         {
             si_->getStateSpace()->interpolate(s1, s2, static_cast<double>(i) / n, probe);
-            if (!checker_->isValidInflated(probe, minStep_))
+            if (!checker_->isValidInflated(probe, grow))
             {
                 free = i == 0 ? 0.0 : static_cast<double>(i - 1) / n;
                 break;

@@ -33,12 +33,16 @@ ompl::base::SpaceInformationPtr makeSpaceInformation(const World& world, double 
 {
     args::requireInRange("makeSpaceInformation", "motionStep", motionStep, kMinMotionStep, 1e3);
     // OMPL's sampler asserts lower <= upper, which a NaN bound fails: check the box before OMPL sees it.
+    // A box of 1e57 m passes that test but makes every motion a million sphere checks: bound its sides.
     if (!world.lower.allFinite() || !world.upper.allFinite() ||
-        !(world.lower.array() < world.upper.array()).all())
+        !(world.lower.array() < world.upper.array()).all() ||
+        !((world.upper - world.lower).array() <= kMaxWorldExtent).all())
     {
         std::ostringstream text;
-        text << "makeSpaceInformation: the world's bounds must be finite with lower < upper, got lower ("
-             << world.lower.transpose() << "), upper (" << world.upper.transpose() << ")";
+        text << "makeSpaceInformation: the world's bounds must be finite with lower < upper and sides of at "
+                "most "
+             << kMaxWorldExtent << " m, got lower (" << world.lower.transpose() << "), upper ("
+             << world.upper.transpose() << ")";
         throw std::invalid_argument(text.str());
     }
     auto space = std::make_shared<ompl::base::RealVectorStateSpace>(3);
