@@ -379,6 +379,23 @@ TEST(BSplineTrajectory, YawFacesTravelAndHoldsWhenStopped)
     EXPECT_EQ(up.yaw(1.0), 0.0);
 }
 
+// A crawl: 100 m at 2 cm/s lasts about 5,000 s, a million steps of the held yaw's 5 ms table (a fuzz input's
+// trajectory of 26,617 s built its table in 23 s under ASan). The table is capped and its step grows; the
+// yaw still faces the travel (+x, then +y after the corner) and holds at the ends.
+TEST(BSplineTrajectory, YawOfAVeryLongTrajectoryFacesTravel)
+{
+    BSplineTrajectory::Options opt;
+    opt.vMax = 0.02;
+    opt.knotInterval = 1.0;
+    const std::vector<Vec3> w{Vec3(0, 0, 1), Vec3(50, 0, 1), Vec3(50, 50, 1)};
+    const BSplineTrajectory traj(w, nullptr, opt);
+    ASSERT_GT(traj.duration(), 4000.0);
+    for (double f : {0.0, 0.1, 0.3, 0.45})
+        EXPECT_NEAR(traj.yaw(f * traj.duration()), 0.0, 1e-6) << f;
+    for (double f : {0.55, 0.7, 0.9, 1.0})
+        EXPECT_NEAR(traj.yaw(f * traj.duration()), ompl_mav::kPi / 2, 1e-6) << f;
+}
+
 TEST(BSplineTrajectory, SampleAtFixedRate)
 {
     const BSplineTrajectory traj(zigzag(6, 4), nullptr);

@@ -1262,7 +1262,10 @@ Eigen::Vector3d BSplineTrajectory::jerk(double t) const
 
 void BSplineTrajectory::computeYawTable()
 {
-    const auto count = static_cast<std::size_t>(std::floor(duration_ / yawStep_)) + 1;
+    // every 5 ms, or for a trajectory over 22 minutes (a crawl along a long path) kMaxYawSamples in all
+    yawStep_ = std::max(kYawStep, duration_ / static_cast<double>(kMaxYawSamples));
+    const auto count =
+        std::min(kMaxYawSamples, static_cast<std::size_t>(std::floor(duration_ / yawStep_))) + 1;
     heldYaw_.assign(count, std::numeric_limits<double>::quiet_NaN());
     double last = std::numeric_limits<double>::quiet_NaN();
     for (std::size_t i = 0; i < count; ++i)

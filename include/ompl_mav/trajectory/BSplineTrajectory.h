@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 
+#include <cstddef>
 #include <vector>
 
 namespace ompl_mav
@@ -187,7 +188,11 @@ private:
     std::vector<Eigen::Vector3d> derivative_[3];
     Bounds bounds_{0.0, 0.0, 0.0};
     unsigned refinements_{0};
-    double yawStep_{0.005};
+    /** The held yaw's table: a sample every kYawStep (s), at most kMaxYawSamples + 1 of them (the step
+     *  grows for longer trajectories). */
+    static constexpr double kYawStep = 0.005;
+    static constexpr std::size_t kMaxYawSamples = std::size_t{1} << 18;
+    double yawStep_{kYawStep};
     std::vector<double> heldYaw_;
 };
 
