@@ -108,6 +108,53 @@ TEST_F(FlightSimulationTest, ShortFlightReachesTheGoalWithoutCollision)
     EXPECT_NEAR(static_cast<double>(r.scans), 6.0 * r.flightTime, 2.0);
 }
 
+// With exact odometry the map is the truth seen. In the office, whose boxes lie on the 0.1 m voxel grid,
+// every occupied voxel of the map a flight built overlaps the interior of a true box (the mapper puts each
+// hit 1 mm behind the surface). Registered with the last 20 Hz odometry message instead, the 6 Hz depth
+// frames were shifted by the distance flown since it (up to 7 cm at 1.5 m/s), and walls grew voxels into free
+// space: 0.8 m doors mapped 0.7 m wide, and the vehicles stalled in front of them.
+TEST_F(FlightSimulationTest, WithExactOdometryEveryMappedVoxelOverlapsATrueBox)
+{
+    const World w = makeOffice(9);
+    FlightSettings s = settingsFor(w);
+    s.maxFlightTime = 6.0;
+    s.mapper.resolution = 0.1;
+    s.mapper.surfaceDepth = 0.001;
+    FlightSimulation sim(w, s);
+    const FlightResult r = sim.run();
+    ASSERT_TRUE(r.map);
+    const double res = r.map->getResolution();
+    const auto overlapsABox = [&w](const Eigen::Vector3d& lo, const Eigen::Vector3d& hi)
+    {
+        return std::any_of(w.boxes.begin(), w.boxes.end(),
+                           [&](const Box& b) {
+                               return (lo.array() < b.max.array() - 1e-6).all() &&
+                                      (hi.array() > b.min.array() + 1e-6).all();
+                           });
+    };
+    std::size_t voxels = 0, phantoms = 0;
+    for (auto it = r.map->begin_leafs(), end = r.map->end_leafs(); it != end; ++it)
+    {
+        if (!r.map->isNodeOccupied(*it))
+            continue;
+        // a pruned leaf is checked voxel by voxel
+        const Eigen::Vector3d corner =
+            Eigen::Vector3d(it.getX(), it.getY(), it.getZ()).array() - 0.5 * it.getSize();
+        const int n = static_cast<int>(std::lround(it.getSize() / res));
+        for (int a = 0; a < n; ++a)
+            for (int b = 0; b < n; ++b)
+                for (int c = 0; c < n; ++c)
+                {
+                    const Eigen::Vector3d lo = corner + res * Eigen::Vector3d(a, b, c);
+                    ++voxels;
+                    if (!overlapsABox(lo, lo + Eigen::Vector3d::Constant(res)))
+                        ++phantoms;
+                }
+    }
+    EXPECT_GT(voxels, 1000u);
+    EXPECT_EQ(phantoms, 0u) << "of " << voxels << " occupied voxels";
+}
+
 TEST_F(FlightSimulationTest, SensorDropOutsStopTheVehicleAndTheFlightResumes)
 {
     const World w = smallForest();

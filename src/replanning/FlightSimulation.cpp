@@ -262,6 +262,7 @@ private:
                 }
                 odom_.yaw = yaw_;
                 odom_.yawRate = yawRate_;
+                odomError_ = odom_.position - p_;
                 lastOdometry_ = t_;
                 replanner_.onOdometry(t_, odom_);
                 cmd_ = regulator_.compute(replanner_.desired(t_).odometry, odom_);
@@ -283,7 +284,10 @@ private:
             camera_.scan(*world_.tree, DepthCamera::pose(p_, yaw_), scan_);
         else
             camera_.scan(world_, DepthCamera::pose(p_, yaw_), scan_);
-        const Eigen::Vector3d error = odom_.position - p_;
+        // Registered with the position estimate's error at the last odometry message (its noise), not
+        // with the distance flown since that message: a depth frame is registered with the pose at its own
+        // time stamp, and a 20 Hz odometry is up to 50 ms (7 cm at 1.5 m/s) older than a 6 Hz frame.
+        const Eigen::Vector3d& error = odomError_;
         scan_.origin += error;
         for (auto& q : scan_.points)
             q += error;
@@ -379,6 +383,7 @@ private:
         result_.cycles = replanner_.genCycles();
         result_.execChecks = replanner_.execChecks();
         result_.planned = replanner_.plannedTrajectories();
+        result_.map = mapper_.treePtr();
         return std::move(result_);
     }
 
@@ -395,6 +400,7 @@ private:
     const double dt_;
     const double lag_;
     Eigen::Vector3d p_;
+    Eigen::Vector3d odomError_{Eigen::Vector3d::Zero()}; // the last odometry message's position error (m)
     Eigen::Vector3d v_{Eigen::Vector3d::Zero()};
     double yaw_;
     double yawRate_{0.0};

@@ -151,6 +151,8 @@ struct FlightResult
     std::vector<FlightSample> samples;
     std::vector<std::vector<Eigen::Vector3d>> planned; ///< every trajectory produced, 10 Hz samples
     double wallTime{0.0};                              ///< s the simulation took
+    /** The map the flight built: the mapper's OcTree after the last scan (world frame, m). */
+    std::shared_ptr<const octomap::OcTree> map;
 };
 
 /**
