@@ -8,8 +8,8 @@ namespace ompl_mav
 {
 class OctoMapValidityChecker;
 
-/** Most intervals one motion check cuts a motion into (65,536: 15 ms of FCL checks in free space, about
- *  0.2 s beside obstacles, on a 2-core VM): a longer motion (over 3.3 km at the default 5 cm step) is cut
+/** Most intervals one motion check cuts a motion into (65,536: about 0.2 s at the 3 us of an FCL sphere
+ *  check beside obstacles): a longer motion (over 3.3 km at the default 5 cm step) is cut
  *  into this many longer intervals, which for a sphere stays conservative (each interval's check grows the
  *  sphere by half its length) and bounds the work of any check; for another geometry the samples are then
  *  farther apart than the step. */
