@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <string>
 
@@ -108,12 +109,13 @@ TEST_F(FlightSimulationTest, ShortFlightReachesTheGoalWithoutCollision)
     EXPECT_NEAR(static_cast<double>(r.scans), 6.0 * r.flightTime, 2.0);
 }
 
-// With exact odometry the map is the truth seen. In the office, whose boxes lie on the 0.1 m voxel grid,
-// every occupied voxel of the map a flight built overlaps the interior of a true box (the mapper puts each
-// hit 1 mm behind the surface). Registered with the last 20 Hz odometry message instead, the 6 Hz depth
-// frames were shifted by the distance flown since it (up to 7 cm at 1.5 m/s), and walls grew voxels into free
-// space: 0.8 m doors mapped 0.7 m wide, and the vehicles stalled in front of them.
-TEST_F(FlightSimulationTest, WithExactOdometryEveryMappedVoxelOverlapsATrueBox)
+// With exact odometry the map is the truth seen. In the office, whose boxes lie on the 0.1 m voxel grid, an
+// occupied voxel of the map a flight built overlaps the interior of a true box (the mapper puts each hit
+// 1 mm behind the surface) or, for a hit within 1 mm of a box's edge pushed out through the next face,
+// touches one (at most 0.2 % of the voxels in 40 such flights). Registered with the last 20 Hz odometry
+// message instead, the 6 Hz depth frames were shifted by the distance flown since it (up to 7 cm at
+// 1.5 m/s): 3,592 of 11,858 occupied voxels met no box, and 0.8 m doors mapped 0.7 m wide.
+TEST_F(FlightSimulationTest, WithExactOdometryTheMappedVoxelsAreTheTrueBoxes)
 {
     const World w = makeOffice(9);
     FlightSettings s = settingsFor(w);
@@ -124,15 +126,16 @@ TEST_F(FlightSimulationTest, WithExactOdometryEveryMappedVoxelOverlapsATrueBox)
     const FlightResult r = sim.run();
     ASSERT_TRUE(r.map);
     const double res = r.map->getResolution();
-    const auto overlapsABox = [&w](const Eigen::Vector3d& lo, const Eigen::Vector3d& hi)
+    // whether [lo, hi] overlaps a box's interior (margin > 0) or touches a box (margin < 0)
+    const auto meetsABox = [&w](const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double margin)
     {
         return std::any_of(w.boxes.begin(), w.boxes.end(),
                            [&](const Box& b) {
-                               return (lo.array() < b.max.array() - 1e-6).all() &&
-                                      (hi.array() > b.min.array() + 1e-6).all();
+                               return (lo.array() < b.max.array() - margin).all() &&
+                                      (hi.array() > b.min.array() + margin).all();
                            });
     };
-    std::size_t voxels = 0, phantoms = 0;
+    std::size_t voxels = 0, outside = 0;
     for (auto it = r.map->begin_leafs(), end = r.map->end_leafs(); it != end; ++it)
     {
         if (!r.map->isNodeOccupied(*it))
@@ -146,13 +149,16 @@ TEST_F(FlightSimulationTest, WithExactOdometryEveryMappedVoxelOverlapsATrueBox)
                 for (int c = 0; c < n; ++c)
                 {
                     const Eigen::Vector3d lo = corner + res * Eigen::Vector3d(a, b, c);
+                    const Eigen::Vector3d hi = lo + Eigen::Vector3d::Constant(res);
                     ++voxels;
-                    if (!overlapsABox(lo, lo + Eigen::Vector3d::Constant(res)))
-                        ++phantoms;
+                    if (meetsABox(lo, hi, 1e-6))
+                        continue;
+                    ++outside;
+                    EXPECT_TRUE(meetsABox(lo, hi, -1e-6)) << "a voxel off every box at " << lo.transpose();
                 }
     }
     EXPECT_GT(voxels, 1000u);
-    EXPECT_EQ(phantoms, 0u) << "of " << voxels << " occupied voxels";
+    EXPECT_LE(outside, voxels / 100) << "of " << voxels << " occupied voxels";
 }
 
 TEST_F(FlightSimulationTest, SensorDropOutsStopTheVehicleAndTheFlightResumes)
