@@ -1143,6 +1143,14 @@ ob::State* AdaptiveRRTstar::extend(const Motion* from, ob::State* dstate)
                 return nullptr;
             }
             si_->getStateSpace()->interpolate(from->state, dstate, keep / length, lvstate_);
+            // The kept part lay within the checked free part, but a motion checked on its own is cut into
+            // other intervals, and a conservative validator can reject it: every edge of the tree passes
+            // si->checkMotion, so the kept motion is checked as the edge it becomes.
+            if (!checkMotion(from->state, lvstate_))
+            {
+                reportSampleOutcome(false);
+                return nullptr;
+            }
             si_->copyState(xstate_, lvstate_);
             dstate = xstate_;
         }
