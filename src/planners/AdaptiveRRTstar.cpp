@@ -1,3 +1,4 @@
+#include <ompl_mav/collision/ClearanceMotionValidator.h>
 #include <ompl_mav/planners/AdaptiveRRTstar.h>
 #include <ompl_mav/planners/ClearanceObjective.h>
 #include <ompl_mav/planners/DeclaredRange.h>
@@ -491,6 +492,8 @@ void AdaptiveRRTstar::setup()
     }
     if (!nn_)
         nn_.reset(ompl::tools::SelfConfig::getDefaultNearestNeighbors<Motion*>(this));
+    recheckKeptMotion_ =
+        dynamic_cast<const ClearanceMotionValidator*>(si_->getMotionValidator().get()) == nullptr;
     const ob::StateSpace* distanceSpace = si_->getStateSpace().get();
     if (typeid(*distanceSpace) == typeid(ob::RealVectorStateSpace) && distanceSpace->getDimension() == 3)
     {
@@ -1144,9 +1147,11 @@ ob::State* AdaptiveRRTstar::extend(const Motion* from, ob::State* dstate)
             }
             si_->getStateSpace()->interpolate(from->state, dstate, keep / length, lvstate_);
             // The kept part lay within the checked free part, but a motion checked on its own is cut into
-            // other intervals, and a conservative validator can reject it: every edge of the tree passes
-            // si->checkMotion, so the kept motion is checked as the edge it becomes.
-            if (!checkMotion(from->state, lvstate_))
+            // other intervals, and an interval-based validator (ConservativeMotionValidator, a user's) can
+            // reject it: every edge of the tree passes si->checkMotion, so the kept motion is checked as the
+            // edge it becomes. ClearanceMotionValidator's sphere tracing visits the same points on the kept
+            // part as on the whole motion, so its answer is already known (setup()).
+            if (recheckKeptMotion_ && !checkMotion(from->state, lvstate_))
             {
                 reportSampleOutcome(false);
                 return nullptr;
