@@ -26,6 +26,11 @@ ClearanceMotionValidator::ClearanceMotionValidator(const ompl::base::SpaceInform
                                     args::text(0.5 * kMinMotionStep) + " m, got " + args::text(minStep));
 }
 
+bool ClearanceMotionValidator::sphereTraced() const
+{
+    return !checker_->unknownIsOccupied();
+}
+
 double ClearanceMotionValidator::freeFraction(const ompl::base::State* s1, const ompl::base::State* s2) const
 {
     const Eigen::Vector3d a = checker_->position(s1), b = checker_->position(s2);

@@ -492,8 +492,8 @@ void AdaptiveRRTstar::setup()
     }
     if (!nn_)
         nn_.reset(ompl::tools::SelfConfig::getDefaultNearestNeighbors<Motion*>(this));
-    recheckKeptMotion_ =
-        dynamic_cast<const ClearanceMotionValidator*>(si_->getMotionValidator().get()) == nullptr;
+    const auto* traced = dynamic_cast<const ClearanceMotionValidator*>(si_->getMotionValidator().get());
+    recheckKeptMotion_ = !traced || !traced->sphereTraced();
     const ob::StateSpace* distanceSpace = si_->getStateSpace().get();
     if (typeid(*distanceSpace) == typeid(ob::RealVectorStateSpace) && distanceSpace->getDimension() == 3)
     {
@@ -1150,7 +1150,7 @@ ob::State* AdaptiveRRTstar::extend(const Motion* from, ob::State* dstate)
             // other intervals, and an interval-based validator (ConservativeMotionValidator, a user's) can
             // reject it: every edge of the tree passes si->checkMotion, so the kept motion is checked as the
             // edge it becomes. ClearanceMotionValidator's sphere tracing visits the same points on the kept
-            // part as on the whole motion, so its answer is already known (setup()).
+            // part as on the whole motion, so its answer is already known (setup(): sphereTraced()).
             if (recheckKeptMotion_ && !checkMotion(from->state, lvstate_))
             {
                 reportSampleOutcome(false);

@@ -29,6 +29,10 @@ public:
                      std::pair<ompl::base::State*, double>& lastValid) const override;
 
     double minStep() const { return minStep_; }
+    /** Whether motions are sphere-traced through the distance field (false when the checker counts unknown
+     *  space as occupied: then fixed steps are checked). A traced motion's free part, checked on its own,
+     *  visits the same points and is free again. */
+    bool sphereTraced() const;
 
 private:
     /** Walks from s1 towards s2; returns the largest fraction known free (1 when the motion is valid). */

@@ -436,8 +436,8 @@ private:
     ompl::base::State* rstate_{nullptr};
     ompl::base::State* xstate_{nullptr};
     ompl::base::State* lvstate_{nullptr};
-    /** Whether a blocked extension's kept part is motion-checked again (setup(): not for
-     *  ClearanceMotionValidator, whose sphere tracing has answered it). */
+    /** Whether a blocked extension's kept part is motion-checked again (setup(): not for a sphere-traced
+     *  ClearanceMotionValidator, whose tracing has answered it). */
     bool recheckKeptMotion_{true};
     Motion query_;
     std::vector<Motion*> nbh_;
