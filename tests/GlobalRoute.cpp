@@ -216,3 +216,64 @@ TEST(GlobalRoute, ClimbWeightKeepsTheRouteLevelThroughADoor)
     EXPECT_TRUE(throughDoor);
     EXPECT_LT(route.length(), 8.0);
 }
+
+// A room whose air the camera has seen (free voxels up to 2.5 m) under a ceiling slab (2.9-3.2 m) seen
+// everywhere but a 1.2 m patch straight above the start, as a level camera leaves it; above the slab,
+// unknown. The goal is 3 m above the start. Allowed to, the route climbs straight up through the patch;
+// by default no move of it goes straight up or down into unknown space (where no plan flies), and it
+// still climbs through the patch, moving across as it does.
+TEST(GlobalRoute, NoStraightClimbIntoUnknownSpace)
+{
+    octomap::OcTree tree(0.1);
+    const auto inPatch = [](double x, double y)
+    { return std::abs(x - 3.0) < 0.6 && std::abs(y - 3.0) < 0.6; };
+    for (double x = 0.05; x < 6.0; x += 0.1)
+        for (double y = 0.05; y < 6.0; y += 0.1)
+        {
+            for (double z = 0.25; z < 2.5; z += 0.1)
+                tree.updateNode(octomap::point3d(x, y, z), false);
+            if (!inPatch(x, y))
+                for (double z = 2.95; z < 3.2; z += 0.1)
+                    tree.updateNode(octomap::point3d(x, y, z), true);
+        }
+    const Eigen::Vector3d lower(0, 0, 0), upper(6, 6, 6), start(3, 3, 1.2), goal(3, 3, 4.2);
+    // Whether a segment of the route goes straight up or down through a point no leaf of the tree covers.
+    const auto straightIntoUnknown = [&tree](const std::vector<Eigen::Vector3d>& r)
+    {
+        for (std::size_t i = 1; i < r.size(); ++i)
+        {
+            if ((r[i] - r[i - 1]).head<2>().norm() > 1e-9)
+                continue;
+            for (double t = 0.0; t <= 1.0; t += 0.01)
+            {
+                const Eigen::Vector3d p = r[i - 1] + t * (r[i] - r[i - 1]);
+                if (!tree.search(p.x(), p.y(), p.z()))
+                    return true;
+            }
+        }
+        return false;
+    };
+    GlobalRouteSettings straight;
+    straight.verticalIntoUnknown = true;
+    GlobalRoute up(straight, lower, upper, kRadius);
+    ASSERT_TRUE(up.update(tree, start, goal));
+    ASSERT_TRUE(straightIntoUnknown(up.route())) << "the premise: allowed to, the route climbs straight up";
+
+    GlobalRoute route(GlobalRouteSettings{}, lower, upper, kRadius);
+    ASSERT_TRUE(route.update(tree, start, goal));
+    EXPECT_FALSE(straightIntoUnknown(route.route()));
+    // Through the patch: the route crosses the slab's height within it.
+    bool throughPatch = false;
+    const std::vector<Eigen::Vector3d> dense = [&]
+    {
+        std::vector<Eigen::Vector3d> d;
+        for (std::size_t i = 1; i < route.route().size(); ++i)
+            for (double t = 0.0; t <= 1.0; t += 0.01)
+                d.push_back(route.route()[i - 1] + t * (route.route()[i] - route.route()[i - 1]));
+        return d;
+    }();
+    for (const Eigen::Vector3d& p : dense)
+        throughPatch = throughPatch || (std::abs(p.z() - 3.05) < 0.1 && inPatch(p.x(), p.y()));
+    EXPECT_TRUE(throughPatch);
+    EXPECT_LT(route.length(), 6.0);
+}

@@ -9,6 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
+
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -213,4 +216,51 @@ TEST(MapMotionValidator, TheSlopeLimitRejectsSteeperMotionsOutsideTheVerticalCol
     s.si->freeState(a);
     s.si->freeState(b);
     s.si->freeState(last);
+}
+
+TEST(MapMotionValidator, TheColumnTestJudgesOnlyTheSteepMotionsTheColumnExempts)
+{
+    // Slope 0.5 outside a 0.3 m column; the column test lets a steep motion climb only below z = 6. Random
+    // motions against that rule; the test is asked for the steep motions within the column only.
+    const SphereWorld s = makeSphereWorld({});
+    auto validator = std::static_pointer_cast<MapMotionValidator>(s.si->getMotionValidator());
+    validator->setMaxSlope(0.5, 0.3);
+    std::atomic<int> asked{0};
+    validator->setColumnTest(
+        [&asked](const Eigen::Vector3d& p1, const Eigen::Vector3d& p2)
+        {
+            ++asked;
+            return std::max(p1.z(), p2.z()) < 6.0;
+        });
+    ob::State *a = s.si->allocState(), *b = s.si->allocState();
+    ompl::RNG rng(12);
+    int columnMotions = 0, columnPassed = 0;
+    for (int trial = 0; trial < 500; ++trial)
+    {
+        const Eigen::Vector3d pa(rng.uniformReal(2, 8), rng.uniformReal(2, 8), rng.uniformReal(2, 8));
+        const Eigen::Vector3d pb =
+            pa + Eigen::Vector3d(rng.uniformReal(-0.5, 0.5), rng.uniformReal(-0.5, 0.5),
+                                 rng.uniformReal(-1.5, 1.5));
+        set(a, pa);
+        set(b, pb);
+        const double horizontal = std::hypot(pb.x() - pa.x(), pb.y() - pa.y());
+        const bool gentle = std::abs(pb.z() - pa.z()) <= 0.5 * horizontal;
+        const bool column = !gentle && horizontal <= 0.3;
+        const bool expected = gentle || (column && std::max(pa.z(), pb.z()) < 6.0);
+        const int before = asked;
+        EXPECT_EQ(s.si->checkMotion(a, b), expected) << "trial " << trial;
+        EXPECT_EQ(asked - before, column ? 1 : 0) << "trial " << trial;
+        columnMotions += column ? 1 : 0;
+        columnPassed += column && expected ? 1 : 0;
+    }
+    EXPECT_GT(columnMotions, 50);
+    EXPECT_GT(columnPassed, 10);
+    EXPECT_LT(columnPassed, columnMotions);
+    // An empty test exempts the column again.
+    validator->setColumnTest({});
+    set(a, Eigen::Vector3d(5, 5, 5));
+    set(b, Eigen::Vector3d(5, 5, 7.5));
+    EXPECT_TRUE(s.si->checkMotion(a, b));
+    s.si->freeState(a);
+    s.si->freeState(b);
 }

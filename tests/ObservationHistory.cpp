@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <octomap/OcTree.h>
+
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -105,6 +107,46 @@ TEST(ObservationHistory, TheGapBesideAMappedObstacleMustHaveBeenSeen)
         ObservationHistory o(DepthCameraSettings{}, off, map);
         EXPECT_TRUE(o.gapObserved(p, 0.3, where));
     }
+}
+
+TEST(ObservationHistory, AColumnIsKnownWhereTheTreeHasFreeVoxelsOrAScanSawIt)
+{
+    // A 0.1 m tree, free in the box [0.5, 1.5] x [-0.5, 0.5] x [0.5, 2.0] and occupied at 2.0-2.1; no
+    // scan. Climbing from z = 1 in the column at x = y = 1 with a 0.3 m radius: the points 0.3 m above the
+    // centre must be free voxels, so the column is known up to a centre at 1.7 m.
+    octomap::OcTree tree(0.1);
+    for (double x = 0.55; x < 1.5; x += 0.1)
+        for (double y = -0.45; y < 0.5; y += 0.1)
+        {
+            for (double z = 0.55; z < 2.0; z += 0.1)
+                tree.updateNode(octomap::point3d(x, y, z), false);
+            tree.updateNode(octomap::point3d(x, y, 2.05), true);
+        }
+    ObservationHistory h(DepthCameraSettings{}, ObservationSettings{}, empty());
+    const Eigen::Vector3d from(1.0, 0.0, 1.0);
+    EXPECT_FALSE(h.columnKnown(from, {1.0, 0.0, 1.5}, 0.3)) << "no tree, no scan";
+    h.setTree(&tree);
+    EXPECT_TRUE(h.knownFree({1.0, 0.0, 1.95}));
+    EXPECT_FALSE(h.knownFree({1.0, 0.0, 2.05})) << "occupied";
+    EXPECT_FALSE(h.knownFree({1.0, 0.0, 2.15})) << "unknown";
+    EXPECT_FALSE(h.knownFree({1.0, 0.0, std::numeric_limits<double>::quiet_NaN()}));
+    EXPECT_TRUE(h.columnKnown(from, {1.0, 0.0, 1.69}, 0.3));
+    EXPECT_TRUE(h.columnKnown(from, {1.2, 0.1, 1.69}, 0.3));
+    EXPECT_FALSE(h.columnKnown(from, {1.0, 0.0, 1.75}, 0.3)) << "its top reaches the ceiling voxel";
+    EXPECT_FALSE(h.columnKnown(from, {1.0, 0.0, 3.0}, 0.3));
+    // Descending: the points 0.3 m below the centre, down to z = 0.5.
+    const Eigen::Vector3d high(1.0, 0.0, 1.5);
+    EXPECT_TRUE(h.columnKnown(high, {1.0, 0.0, 0.81}, 0.3));
+    EXPECT_FALSE(h.columnKnown(high, {1.0, 0.0, 0.75}, 0.3));
+    EXPECT_TRUE(h.columnKnown(high, high, 0.3)) << "no vertical travel";
+    // Outside the free box, a scan that saw the points counts instead: a camera 3 m away at the
+    // column's height looking at it sees up to 3 tan(29 deg) = 1.66 m above itself.
+    const Eigen::Vector3d out(4.0, 0.0, 1.0);
+    EXPECT_FALSE(h.columnKnown(out, {4.0, 0.0, 2.0}, 0.3));
+    h.add({1.0, 0.0, 1.0}, 0.0);
+    EXPECT_TRUE(h.columnKnown(out, {4.0, 0.0, 2.0}, 0.3));
+    EXPECT_FALSE(h.columnKnown(out, {4.0, 0.0, 2.5}, 0.3)) << "2.8 m is above the camera's wedge";
+    EXPECT_FALSE(h.columnKnown(out, {4.0, 0.0, 1e300}, 0.3)) << "bounded: too long a column is not known";
 }
 
 TEST(ObservationHistory, BadSettingsAreRefusedByName)

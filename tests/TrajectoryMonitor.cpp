@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <octomap/OcTree.h>
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -109,6 +111,48 @@ TEST(TrajectoryMonitor, AnUnseenGapBesideTheMapIsAnObstruction)
     EXPECT_GT(o.distance, 2.0 * kRadius);
     EXPECT_LE(o.distance, 1.0 + 1e-6);
     EXPECT_GT(o.point.y(), 0.0); // on the ball's side
+}
+
+TEST(TrajectoryMonitor, AClimbInTheOwnColumnNeedsTheSpaceAboveTheSphereKnown)
+{
+    // Nothing mapped; one scan looking along +x. Straight up from z = 1: the camera never saw the space
+    // above the vehicle, so the climb is an obstruction once a sample is higher than the wedge covers at a
+    // radius (0.3 tan(29 deg) = 0.17 m); with the column known free to z = 2 in the tree, it is one where
+    // the sphere's top would pass 2 m (the centre at 1.7 m).
+    auto map = std::make_shared<Balls>();
+    ObservationHistory seen(DepthCameraSettings{}, ObservationSettings{}, map);
+    const Eigen::Vector3d vehicle(1.0, 0.0, 1.0);
+    seen.add(vehicle, 0.0);
+    const TrajectoryMonitor monitor(TrajectoryMonitorSettings{}, kRadius, kMargin, kVMax, map, seen);
+    const BSplineTrajectory up = straight(vehicle, {1.0, 0.0, 2.5});
+    const double wedge = kRadius * std::tan(0.5 * DepthCameraSettings{}.verticalFov);
+    Obstruction o = monitor.firstObstruction(up, 0.0, 0.45, vehicle, true);
+    ASSERT_EQ(o.kind, Obstruction::Unseen);
+    EXPECT_GT(o.distance, wedge);
+    EXPECT_LE(o.distance, wedge + 0.06);
+    EXPECT_NEAR(o.point.z(), vehicle.z() + o.distance + kRadius, 1e-6) << "the sphere's top";
+    EXPECT_EQ(monitor.firstObstruction(up, 0.0, 0.45, vehicle, false).kind, Obstruction::None);
+
+    octomap::OcTree tree(0.1);
+    for (double x = 0.55; x < 1.5; x += 0.1)
+        for (double y = -0.45; y < 0.5; y += 0.1)
+            for (double z = 0.55; z < 2.0; z += 0.1)
+                tree.updateNode(octomap::point3d(x, y, z), false);
+    seen.setTree(&tree);
+    o = monitor.firstObstruction(up, 0.0, 0.45, vehicle, true);
+    ASSERT_EQ(o.kind, Obstruction::Unseen);
+    EXPECT_GT(o.point.z(), 2.0);
+    EXPECT_LT(o.point.z(), 2.06);
+    for (double z = 2.05; z < 3.0; z += 0.1)
+        tree.updateNode(octomap::point3d(1.05, 0.05, z), false);
+    // The column above is now free to 3 m (the voxel at x, y in [1.0, 1.1] x [0.0, 0.1] is the sphere's top).
+    const BSplineTrajectory upTo = straight({1.05, 0.05, 1.0}, {1.05, 0.05, 2.5});
+    EXPECT_EQ(monitor.firstObstruction(upTo, 0.0, 0.45, {1.05, 0.05, 1.0}, true).kind, Obstruction::None);
+
+    // A climb the camera looks into (0.4 m per m, within its 0.55) is not judged by the column.
+    seen.setTree(nullptr);
+    const BSplineTrajectory ramp = straight(vehicle, {3.0, 0.0, 1.8});
+    EXPECT_EQ(monitor.firstObstruction(ramp, 0.0, 0.45, vehicle, true).kind, Obstruction::None);
 }
 
 TEST(TrajectoryMonitor, BadSettingsAreRefusedByName)

@@ -36,7 +36,9 @@ bool MapMotionValidator::slopeValid(const Eigen::Vector3d& p1, const Eigen::Vect
         return true;
     const Eigen::Vector3d d = p2 - p1;
     const double horizontal = d.head<2>().norm();
-    return horizontal <= column_ || std::abs(d.z()) <= maxSlope_ * horizontal;
+    if (std::abs(d.z()) <= maxSlope_ * horizontal)
+        return true;
+    return horizontal <= column_ && (!columnTest_ || columnTest_(p1, p2));
 }
 
 double MapMotionValidator::freeFraction(const ompl::base::State* s1, const ompl::base::State* s2) const

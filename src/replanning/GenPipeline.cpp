@@ -93,9 +93,9 @@ GenPipeline::GenPipeline(const GenPipelineSettings& settings, const GenVehicle& 
     si_ = std::make_shared<ob::SpaceInformation>(space);
     checker_ = std::make_shared<MapValidityChecker>(si_, map_, nominalRadius());
     si_->setStateValidityChecker(checker_);
-    auto motions = std::make_shared<MapMotionValidator>(si_, checker_, 0.02);
-    motions->setMaxSlope(vehicle.maxSlope, vehicle.robotRadius);
-    si_->setMotionValidator(motions);
+    motions_ = std::make_shared<MapMotionValidator>(si_, checker_, 0.02);
+    motions_->setMaxSlope(vehicle.maxSlope, vehicle.robotRadius);
+    si_->setMotionValidator(motions_);
     si_->setup();
     setUpPlanner();
     smoother_ = std::make_unique<ILQRSmoother>(si_);

@@ -68,8 +68,12 @@ bool GlobalRoute::update(const octomap::OcTree& tree, const Eigen::Vector3d& fro
     // with all the cells around it blocked at the full radius).
     for (const double radius : {robotRadius_, 0.5 * robotRadius_})
     {
-        const GuidePath::Occupancy occupancy{&tree, std::max(0.0, radius - 0.5 * settings_.resolution), avoid,
-                                             settings_.climbWeight, settings_.unknownWeight};
+        const GuidePath::Occupancy occupancy{&tree,
+                                             std::max(0.0, radius - 0.5 * settings_.resolution),
+                                             avoid,
+                                             settings_.climbWeight,
+                                             settings_.unknownWeight,
+                                             settings_.verticalIntoUnknown};
         if (GuidePath::search(*si_, state_, from, goal, settings_.resolution, Eigen::Vector3d::Zero(),
                               std::numeric_limits<std::size_t>::max(), path, nullptr, {}, free, &occupancy))
             break;

@@ -1,6 +1,8 @@
 #include <ompl_mav/replanning/ObservationHistory.h>
 #include <ompl_mav/util/Arguments.h>
 
+#include <octomap/OcTree.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -92,6 +94,36 @@ bool ObservationHistory::gapObserved(const Eigen::Vector3d& p, double radius, Ei
             where = q;
             return false;
         }
+    }
+    return true;
+}
+
+bool ObservationHistory::knownFree(const Eigen::Vector3d& p) const
+{
+    if (!tree_ || !p.allFinite())
+        return false;
+    const octomap::OcTreeNode* node =
+        tree_->search(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+    return node != nullptr && !tree_->isNodeOccupied(node);
+}
+
+bool ObservationHistory::columnKnown(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                                     double radius) const
+{
+    const double dz = to.z() - from.z();
+    if (!from.allFinite() || !to.allFinite() || dz == 0.0)
+        return from.allFinite() && to.allFinite();
+    const Eigen::Vector3d lead(0.0, 0.0, dz > 0.0 ? radius : -radius);
+    const double step = 0.5 * (tree_ ? tree_->getResolution() : 0.1);
+    // Bounded work: a column of more than 1e5 steps (5 km at 0.1 m) is not known.
+    if (!(std::abs(dz) / step <= 1e5))
+        return false;
+    const int n = static_cast<int>(std::ceil(std::abs(dz) / step));
+    for (int k = 1; k <= n; ++k)
+    {
+        const Eigen::Vector3d q = from + (static_cast<double>(k) / n) * (to - from) + lead;
+        if (!knownFree(q) && !observed(q))
+            return false;
     }
     return true;
 }

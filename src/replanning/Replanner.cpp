@@ -112,6 +112,12 @@ Replanner::Replanner(const ReplannerSettings& settings)
       route_(settings_.route, settings_.lower, settings_.upper,
              settings_.robotRadius + settings_.passageMargin)
 {
+    // A planned climb or descent in the own column flies where the level camera never looks: only into
+    // space the map knows (ObservationHistory::columnKnown). Read-only on the tree: safe from the planners'
+    // threads, as the tree is not written during step().
+    if (maxSlopeOf(settings_) > 0.0)
+        pipeline_.setColumnTest([this](const Eigen::Vector3d& a, const Eigen::Vector3d& b)
+                                { return observations_.columnKnown(a, b, settings_.robotRadius); });
 }
 
 Replanner::~Replanner() = default;
@@ -198,6 +204,7 @@ void Replanner::onMap(double time, const octomap::OcTree& tree)
 void Replanner::onMap(double time, const octomap::OcTree& tree, const Eigen::Vector3d& origin, double yaw)
 {
     observations_.add(origin, yaw);
+    observations_.setTree(&tree);
     tree_ = &tree;
     lastScan_ = time;
     mapDirty_ = true;

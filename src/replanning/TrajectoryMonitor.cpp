@@ -2,6 +2,7 @@
 #include <ompl_mav/util/Arguments.h>
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace ompl_mav
@@ -17,17 +18,29 @@ TrajectoryMonitor::TrajectoryMonitor(const TrajectoryMonitorSettings& settings, 
     if (!map_)
         throw std::invalid_argument("TrajectoryMonitor: null map");
     args::requireNonNegative("Replanner", "setting monitor.unseenLookahead", settings.unseenLookahead);
+    tanHalfVertical_ = std::tan(0.5 * observations_.camera().verticalFov);
 }
 
 Obstruction TrajectoryMonitor::unseenAt(const Eigen::Vector3d& p, double along,
                                         const Eigen::Vector3d& vehicle) const
 {
-    // "Ahead" is beyond the vehicle's own column: a point straight above or below the vehicle is at the
-    // apex of every scan's wedge and never counts as seen (a vertical descent would brake at 0.3 m and
-    // creep down).
     const double own = (p - vehicle).head<2>().norm();
-    if (along > settings_.unseenLookahead || own <= robotRadius_)
+    if (along > settings_.unseenLookahead)
         return {};
+    // Within the vehicle's own column a point straight above or below is at the apex of every scan's
+    // wedge and never counts as seen from here. A climb or descent there needs the space ahead of the
+    // sphere known from earlier scans (free voxels of the map, or a counted scan) beyond the height the
+    // camera's wedge covers at a radius; closer than that the sample passes (a vertical descent would
+    // otherwise brake at once and creep down).
+    if (own <= robotRadius_)
+    {
+        const double dz = p.z() - vehicle.z();
+        if (std::abs(dz) <= robotRadius_ * tanHalfVertical_ ||
+            observations_.columnKnown(vehicle, p, robotRadius_))
+            return {};
+        return {Obstruction::Unseen, along,
+                p + Eigen::Vector3d(0.0, 0.0, dz > 0.0 ? robotRadius_ : -robotRadius_)};
+    }
     if (!observations_.observed(p))
         return {Obstruction::Unseen, along, p};
     // The gap of a sample less than a diameter ahead is beside the camera, which cannot see it; the check

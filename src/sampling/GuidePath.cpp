@@ -123,11 +123,13 @@ public:
     /** Marks the cells whose centres lie in the box [bmin, bmax] (a leaf of the tree) known. */
     void markKnown(const Eigen::Vector3d& bmin, const Eigen::Vector3d& bmax);
     /** Vertical parts of moves cost `climb` times their length, moves into cells whose centre is unknown in
-     *  the tree `unknown` times (both >= 1: the heuristic stays a lower bound). Before markOccupancy. */
-    void setWeights(double climb, double unknown)
+     *  the tree `unknown` times (both >= 1: the heuristic stays a lower bound); moves straight up or down
+     *  into such cells are refused unless `verticalIntoUnknown`. Before markOccupancy. */
+    void setWeights(double climb, double unknown, bool verticalIntoUnknown)
     {
         climb2_ = climb * climb;
         unknown_ = unknown;
+        verticalIntoUnknown_ = verticalIntoUnknown;
     }
     void markOccupancy(const GuidePath::Occupancy& occupancy, const Eigen::Vector3d& lower,
                        const Eigen::Vector3d& upper);
@@ -189,7 +191,9 @@ private:
     bool budget_{true};
     double climb2_{1.0}; // the square of the climb weight
     double unknown_{1.0};
-    std::vector<std::uint8_t> known_; // per cell: its centre lies in a known leaf (only when unknown_ > 1)
+    bool verticalIntoUnknown_{true};
+    // per cell: its centre lies in a known leaf (only when unknown_ > 1 or !verticalIntoUnknown_)
+    std::vector<std::uint8_t> known_;
 
     double res_{0.0};
     Eigen::Vector3d origin_{Eigen::Vector3d::Zero()};
@@ -244,7 +248,7 @@ void Grid::markOccupancy(const GuidePath::Occupancy& occupancy, const Eigen::Vec
                               static_cast<float>(b0.z()));
     const octomap::point3d hi(static_cast<float>(b1.x()), static_cast<float>(b1.y()),
                               static_cast<float>(b1.z()));
-    if (unknown_ > 1.0)
+    if (unknown_ > 1.0 || !verticalIntoUnknown_)
         known_.assign(cells_, 0);
     for (auto it = tree.begin_leafs_bbx(lo, hi), end = tree.end_leafs_bbx(); it != end; ++it)
     {
@@ -369,7 +373,10 @@ void Grid::expand(std::size_t i, const Eigen::Vector3d& gc, Open& open)
                     continue;
                 const double step =
                     res_ * std::sqrt(static_cast<double>(dx * dx + dy * dy) + climb2_ * dz * dz);
-                const double c = cost_[i] + (known_.empty() || known_[j] ? step : unknown_ * step);
+                const bool known = known_.empty() || known_[j];
+                if (!known && dx == 0 && dy == 0 && !verticalIntoUnknown_)
+                    continue;
+                const double c = cost_[i] + (known ? step : unknown_ * step);
                 if (c >= cost_[j] || !valid(j))
                     continue;
                 // No corner cutting: a diagonal move needs the cells it passes beside free too (those
@@ -518,7 +525,8 @@ bool GuidePath::search(const ob::SpaceInformation& si, const ob::State* template
     grid.layOut(lower, upper, offset, resolution);
     if (occupancy && occupancy->tree)
     {
-        grid.setWeights(std::max(1.0, occupancy->climbWeight), std::max(1.0, occupancy->unknownWeight));
+        grid.setWeights(std::max(1.0, occupancy->climbWeight), std::max(1.0, occupancy->unknownWeight),
+                        occupancy->verticalIntoUnknown);
         grid.markOccupancy(*occupancy, lower, upper);
         grid.markAvoided(*occupancy);
     }

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 
+#include <functional>
 #include <memory>
 
 namespace ompl_mav
@@ -21,7 +22,9 @@ class MapValidityChecker;
  * except within a vertical column of `column` m (horizontal displacement at most that): a vehicle whose
  * depth camera looks level sees only a vertical wedge ahead, so a steeper motion flies into space the
  * camera never saw (Replanner: the flights' collisions with the unseen parts of pillars above or below
- * the height they were seen at).
+ * the height they were seen at). setColumnTest() then also judges the exempt motions: straight up or down,
+ * the camera sees none of the space ahead of the vehicle, so such a motion is valid only where the test
+ * says that space is known (the Replanner: ObservationHistory::columnKnown).
  */
 class MapMotionValidator : public ompl::base::MotionValidator
 {
@@ -41,7 +44,12 @@ public:
      *  on negative or non-finite values. Not to be called while planners run. */
     void setMaxSlope(double slope, double column);
     double maxSlope() const { return maxSlope_; }
-    /** Whether p1 -> p2 (m) keeps the slope limit. */
+    /** Whether a motion p1 -> p2 (m) steeper than the slope limit within the column may be flown (empty:
+     *  always, the default). Called from the planners' threads at once: it must be thread-safe. Not to be
+     *  called while planners run. */
+    using ColumnTest = std::function<bool(const Eigen::Vector3d& p1, const Eigen::Vector3d& p2)>;
+    void setColumnTest(ColumnTest test) { columnTest_ = std::move(test); }
+    /** Whether p1 -> p2 (m) keeps the slope limit (and passes the column test where it applies). */
     bool slopeValid(const Eigen::Vector3d& p1, const Eigen::Vector3d& p2) const;
 
 private:
@@ -52,6 +60,7 @@ private:
     double minStep_;
     double maxSlope_{0.0};
     double column_{0.0};
+    ColumnTest columnTest_;
 };
 
 } // namespace ompl_mav

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <ompl_mav/collision/MapMotionValidator.h>
 #include <ompl_mav/replanning/LatencyClock.h>
 #include <ompl_mav/trajectory/BSplineTrajectory.h>
 
@@ -125,6 +126,9 @@ public:
     /** The nominal planning radius: robot radius + planning margin (m). */
     double nominalRadius() const { return vehicle_.robotRadius + vehicle_.planningMargin; }
     const MapValidityChecker& checker() const { return *checker_; }
+    /** Judges the planned motions straight up or down within the own column, which the slope limit exempts
+     *  (MapMotionValidator::setColumnTest; empty: all pass). Not to be called during run(). */
+    void setColumnTest(MapMotionValidator::ColumnTest test) { motions_->setColumnTest(std::move(test)); }
     const GenPipelineSettings& settings() const { return settings_; }
 
     /** The steepest |dz| / |dxy| of the trajectory's 0.5 s chords that move beyond the own column. */
@@ -150,6 +154,7 @@ private:
     Eigen::Vector3d planUpper_{Eigen::Vector3d::Zero()};
     ompl::base::SpaceInformationPtr si_;
     std::shared_ptr<MapValidityChecker> checker_;
+    std::shared_ptr<MapMotionValidator> motions_;
     std::shared_ptr<MultiRRTstar> planner_;
     std::unique_ptr<ILQRSmoother> smoother_;
 

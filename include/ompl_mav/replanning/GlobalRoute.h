@@ -39,6 +39,11 @@ struct GlobalRouteSettings
      *  space the camera has seen free where it can (a room's seen door rather than the unseen band over a
      *  partition), and still crosses unknown space when there is no other way. */
     double unknownWeight{2.0};
+    /** Whether the route may climb or descend straight up or down into unknown space. Off (default): it
+     *  changes height in unknown space only while it also moves across, where the level camera looks as
+     *  the vehicle goes; straight above or below the vehicle it never looks, and no plan flies there
+     *  (ObservationHistory::columnKnown), so a route that did would be one the vehicle cannot follow. */
+    bool verticalIntoUnknown{false};
 };
 
 /**

@@ -9,6 +9,11 @@
 #include <cstddef>
 #include <memory>
 
+namespace octomap
+{
+class OcTree;
+}
+
 namespace ompl_mav
 {
 
@@ -56,6 +61,18 @@ public:
      *  ObservationSettings::gap); when not, `where` is set to the first unobserved point. */
     bool gapObserved(const Eigen::Vector3d& p, double radius, Eigen::Vector3d& where) const;
 
+    /** The OcTree the scans are inserted into (null: none yet); it must outlive the next query. Its free
+     *  voxels are where the camera's rays have passed, at any time of the flight. */
+    void setTree(const octomap::OcTree* tree) { tree_ = tree; }
+    /** Whether a free voxel of that tree covers p (false without a tree, for unknown or occupied space). */
+    bool knownFree(const Eigen::Vector3d& p) const;
+    /** A climb or descent within the vehicle's own column, where the level camera never looks: whether the
+     *  space the sphere of `radius` (m) sweeps ahead of it from `from` to `to` (m) is known: the points
+     *  `radius` beyond the centre in the vertical direction of travel, from `from`'s to `to`'s, every half
+     *  voxel, each in a free voxel of the tree or observed by a counted scan. Without a tree, only the
+     *  scans count. */
+    bool columnKnown(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double radius) const;
+
     const ObservationSettings& settings() const { return settings_; }
     const DepthCameraSettings& camera() const { return camera_; }
 
@@ -71,6 +88,7 @@ private:
     DepthCameraSettings camera_;
     ObservationSettings settings_;
     std::shared_ptr<const ObstacleDistance> map_;
+    const octomap::OcTree* tree_{nullptr};
     double tanHalfHorizontal_{0.0};
     double tanHalfVertical_{0.0};
     std::array<ScanPose, kCapacity> scans_{};

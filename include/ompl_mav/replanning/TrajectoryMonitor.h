@@ -46,7 +46,9 @@ struct Obstruction
  * and reports the first obstruction. A sample collides when its distance to the map is at most
  * min(robotRadius + planningMargin / 2, plannedRadius - 1 cm). Within unseenLookahead, samples outside the
  * vehicle's own column (horizontal distance above robotRadius) must have been observed, and those more than
- * a diameter away must have their gap to the map observed too.
+ * a diameter away must have their gap to the map observed too; samples within it, above or below the
+ * vehicle by more than the camera's vertical wedge covers at robotRadius, must have the space ahead of the
+ * sphere known (ObservationHistory::columnKnown): a level camera never sees straight up or down.
  */
 class TrajectoryMonitor
 {
@@ -72,6 +74,7 @@ private:
     double robotRadius_;
     double planningMargin_;
     double vMax_;
+    double tanHalfVertical_{0.0};
     std::shared_ptr<const ObstacleDistance> map_;
     const ObservationHistory& observations_;
 };
