@@ -169,18 +169,21 @@ TEST(GlobalRoute, BadSettingsAreRefusedNamingThem)
     EXPECT_THROW(GlobalRoute(GlobalRouteSettings{}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(), -1.0),
                  std::invalid_argument);
     for (const double weight : {0.5, double(NAN), double(INFINITY)})
-    {
-        s = GlobalRouteSettings{};
-        s.climbWeight = weight;
-        EXPECT_THROW(GlobalRoute(s, Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(), kRadius),
-                     std::invalid_argument)
-            << weight;
-    }
+        for (double GlobalRouteSettings::*field :
+             {&GlobalRouteSettings::climbWeight, &GlobalRouteSettings::unknownWeight,
+              &GlobalRouteSettings::unknownClimbWeight})
+        {
+            s = GlobalRouteSettings{};
+            s.*field = weight;
+            EXPECT_THROW(GlobalRoute(s, Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(), kRadius),
+                         std::invalid_argument)
+                << weight;
+        }
 }
 
 // A partition 2.2 m high under a ceiling the camera has not seen (unknown, so free): over its top is the
 // shorter way (about 4.8 m), through its door 2.5 m to the side the level one (about 6.4 m). With vertical
-// moves at their length the route slips over the wall; at the default climb weight it keeps its height.
+// moves at their length the route slips over the wall; at the default climb weights it keeps its height.
 TEST(GlobalRoute, ClimbWeightKeepsTheRouteLevelThroughADoor)
 {
     World w;
@@ -203,6 +206,7 @@ TEST(GlobalRoute, ClimbWeightKeepsTheRouteLevelThroughADoor)
     };
     GlobalRouteSettings level;
     level.climbWeight = 1.0;
+    level.unknownClimbWeight = 1.0;
     GlobalRoute over(level, w.lower, w.upper, kRadius);
     ASSERT_TRUE(over.update(*w.tree, w.start, w.goal));
     ASSERT_GT(highest(over.route()), 2.2) << "the premise: at weight 1 the route goes over the wall";
@@ -276,4 +280,49 @@ TEST(GlobalRoute, NoStraightClimbIntoUnknownSpace)
         throughPatch = throughPatch || (std::abs(p.z() - 3.05) < 0.1 && inPatch(p.x(), p.y()));
     EXPECT_TRUE(throughPatch);
     EXPECT_LT(route.length(), 6.0);
+}
+
+// Two storeys: the lower one's air seen free (x in [0, 12], z up to 2.9), its ceiling slab (2.9-3.2 m)
+// seen over x in [2.2, 5] and unseen beyond, where the vehicle is (x = 6: the patch a level camera leaves
+// above it); a shaft at x in [0.2, 2.2] seen free up to 6 m; the upper storey unknown. The goal is on the
+// upper storey at x = 11. Climbing through the unseen slab at the start is the shorter way (about 30 m
+// at the other weights); at the default unknownClimbWeight the route goes back to the shaft (about 33 m),
+// where the camera has seen the space free.
+TEST(GlobalRoute, ClimbsWhereTheMapHasSeenTheSpaceFree)
+{
+    octomap::OcTree tree(0.1);
+    for (double x = 0.05; x < 12.0; x += 0.1)
+        for (double y = 0.05; y < 4.0; y += 0.1)
+        {
+            const bool shaft = x > 0.2 && x < 2.2;
+            for (double z = 0.25; z < (shaft ? 6.0 : 2.9); z += 0.1)
+                tree.updateNode(octomap::point3d(x, y, z), false);
+            if (!shaft && x < 5.0)
+                for (double z = 2.95; z < 3.2; z += 0.1)
+                    tree.updateNode(octomap::point3d(x, y, z), true);
+        }
+    const Eigen::Vector3d lower(0, 0, 0), upper(12, 4, 6), start(6, 2, 1.2), goal(11, 2, 4.2);
+    // Where the route crosses the slab's mid-height (x of the first crossing).
+    const auto crossing = [](const std::vector<Eigen::Vector3d>& r)
+    {
+        for (std::size_t i = 1; i < r.size(); ++i)
+            if ((r[i - 1].z() - 3.05) * (r[i].z() - 3.05) <= 0.0 && r[i].z() != r[i - 1].z())
+            {
+                const double t = (3.05 - r[i - 1].z()) / (r[i].z() - r[i - 1].z());
+                return r[i - 1].x() + t * (r[i].x() - r[i - 1].x());
+            }
+        return std::numeric_limits<double>::quiet_NaN();
+    };
+    GlobalRouteSettings unseen;
+    unseen.unknownClimbWeight = 1.0;
+    GlobalRoute through(unseen, lower, upper, kRadius);
+    ASSERT_TRUE(through.update(tree, start, goal));
+    ASSERT_GT(crossing(through.route()), 5.0) << "the premise: at weight 1 the route climbs where it is";
+
+    GlobalRoute route(GlobalRouteSettings{}, lower, upper, kRadius);
+    ASSERT_TRUE(route.update(tree, start, goal));
+    const double x = crossing(route.route());
+    EXPECT_GT(x, 0.2);
+    EXPECT_LT(x, 2.2);
+    EXPECT_LT(route.length(), 1.3 * (4.8 + 3.0 + 9.8));
 }

@@ -28,6 +28,9 @@ GlobalRoute::GlobalRoute(const GlobalRouteSettings& settings, const Eigen::Vecto
     if (!(settings.unknownWeight >= 1.0) || !std::isfinite(settings.unknownWeight))
         throw std::invalid_argument("GlobalRoute: unknownWeight must be finite and >= 1, got " +
                                     std::to_string(settings.unknownWeight));
+    if (!(settings.unknownClimbWeight >= 1.0) || !std::isfinite(settings.unknownClimbWeight))
+        throw std::invalid_argument("GlobalRoute: unknownClimbWeight must be finite and >= 1, got " +
+                                    std::to_string(settings.unknownClimbWeight));
     args::requireNonNegative("GlobalRoute", "robotRadius", robotRadius);
     if (!lower.allFinite() || !upper.allFinite() || !((upper - lower).array() > 0.0).all() ||
         !(upper - lower).allFinite())
@@ -73,6 +76,7 @@ bool GlobalRoute::update(const octomap::OcTree& tree, const Eigen::Vector3d& fro
                                              avoid,
                                              settings_.climbWeight,
                                              settings_.unknownWeight,
+                                             settings_.unknownClimbWeight,
                                              settings_.verticalIntoUnknown};
         if (GuidePath::search(*si_, state_, from, goal, settings_.resolution, Eigen::Vector3d::Zero(),
                               std::numeric_limits<std::size_t>::max(), path, nullptr, {}, free, &occupancy))

@@ -122,12 +122,14 @@ public:
     void markAvoided(const GuidePath::Occupancy& occupancy);
     /** Marks the cells whose centres lie in the box [bmin, bmax] (a leaf of the tree) known. */
     void markKnown(const Eigen::Vector3d& bmin, const Eigen::Vector3d& bmax);
-    /** Vertical parts of moves cost `climb` times their length, moves into cells whose centre is unknown in
-     *  the tree `unknown` times (both >= 1: the heuristic stays a lower bound); moves straight up or down
-     *  into such cells are refused unless `verticalIntoUnknown`. Before markOccupancy. */
-    void setWeights(double climb, double unknown, bool verticalIntoUnknown)
+    /** Vertical parts of moves cost `climb` times their length (into cells whose centre is unknown in the
+     *  tree the larger of `climb` and `unknownClimb`), moves into unknown cells `unknown` times (all >= 1:
+     *  the heuristic stays a lower bound); moves straight up or down into unknown cells are refused
+     *  unless `verticalIntoUnknown`. Before markOccupancy. */
+    void setWeights(double climb, double unknown, double unknownClimb, bool verticalIntoUnknown)
     {
         climb2_ = climb * climb;
+        unknownClimb2_ = std::max(climb, unknownClimb) * std::max(climb, unknownClimb);
         unknown_ = unknown;
         verticalIntoUnknown_ = verticalIntoUnknown;
     }
@@ -189,7 +191,8 @@ private:
     ob::State* probe_{nullptr};
     ob::State* other_{nullptr};
     bool budget_{true};
-    double climb2_{1.0}; // the square of the climb weight
+    double climb2_{1.0};        // the square of the climb weight
+    double unknownClimb2_{1.0}; // ... into unknown cells
     double unknown_{1.0};
     bool verticalIntoUnknown_{true};
     // per cell: its centre lies in a known leaf (only when unknown_ > 1 or !verticalIntoUnknown_)
@@ -248,7 +251,7 @@ void Grid::markOccupancy(const GuidePath::Occupancy& occupancy, const Eigen::Vec
                               static_cast<float>(b0.z()));
     const octomap::point3d hi(static_cast<float>(b1.x()), static_cast<float>(b1.y()),
                               static_cast<float>(b1.z()));
-    if (unknown_ > 1.0 || !verticalIntoUnknown_)
+    if (unknown_ > 1.0 || unknownClimb2_ > climb2_ || !verticalIntoUnknown_)
         known_.assign(cells_, 0);
     for (auto it = tree.begin_leafs_bbx(lo, hi), end = tree.end_leafs_bbx(); it != end; ++it)
     {
@@ -371,11 +374,11 @@ void Grid::expand(std::size_t i, const Eigen::Vector3d& gc, Open& open)
                 const std::size_t j = index(X, Y, Z);
                 if (closed_[j])
                     continue;
-                const double step =
-                    res_ * std::sqrt(static_cast<double>(dx * dx + dy * dy) + climb2_ * dz * dz);
                 const bool known = known_.empty() || known_[j];
                 if (!known && dx == 0 && dy == 0 && !verticalIntoUnknown_)
                     continue;
+                const double step = res_ * std::sqrt(static_cast<double>(dx * dx + dy * dy) +
+                                                     (known ? climb2_ : unknownClimb2_) * dz * dz);
                 const double c = cost_[i] + (known ? step : unknown_ * step);
                 if (c >= cost_[j] || !valid(j))
                     continue;
@@ -526,7 +529,7 @@ bool GuidePath::search(const ob::SpaceInformation& si, const ob::State* template
     if (occupancy && occupancy->tree)
     {
         grid.setWeights(std::max(1.0, occupancy->climbWeight), std::max(1.0, occupancy->unknownWeight),
-                        occupancy->verticalIntoUnknown);
+                        std::max(1.0, occupancy->unknownClimbWeight), occupancy->verticalIntoUnknown);
         grid.markOccupancy(*occupancy, lower, upper);
         grid.markAvoided(*occupancy);
     }

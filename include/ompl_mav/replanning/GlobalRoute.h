@@ -39,6 +39,11 @@ struct GlobalRouteSettings
      *  space the camera has seen free where it can (a room's seen door rather than the unseen band over a
      *  partition), and still crosses unknown space when there is no other way. */
     double unknownWeight{2.0};
+    /** The climb weight (>= 1) of moves into unknown space, where it exceeds climbWeight: a route changes
+     *  height where the camera has seen the space free (a stair shaft or atrium it looked up into) rather
+     *  than through space it has not seen, which a level camera leaves straight above the vehicle and
+     *  which is mostly the ceiling. */
+    double unknownClimbWeight{10.0};
     /** Whether the route may climb or descend straight up or down into unknown space. Off (default): it
      *  changes height in unknown space only while it also moves across, where the level camera looks as
      *  the vehicle goes; straight above or below the vehicle it never looks, and no plan flies there

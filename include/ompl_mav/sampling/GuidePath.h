@@ -66,6 +66,10 @@ public:
         /** A move into a cell whose centre no leaf of the tree covers (unknown space) costs this many times
          *  its length (>= 1): a route through what the map has seen where it can. */
         double unknownWeight{1.0};
+        /** The climb weight of moves into unknown cells (the larger of it and climbWeight counts there): a
+         *  route that changes height where the map has seen the space free (a stair shaft) rather than
+         *  where it has seen nothing, as a level camera leaves the ceiling straight above the vehicle. */
+        double unknownClimbWeight{1.0};
         /** Whether a move straight up or down may enter a cell whose centre is unknown. false: only moves
          *  with a horizontal part climb or descend into unknown space, which a level camera sees ahead of
          *  the vehicle as it goes; straight above or below it, it never looks (GlobalRouteSettings). */
