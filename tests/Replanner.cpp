@@ -833,36 +833,53 @@ TEST_F(ReplannerTest, AtRestBelowThePlanningBoundsTheVehicleMovesInsideAndThenPl
     EXPECT_TRUE(r.goalReached()) << r.transitions().back().reason;
 }
 
-TEST_F(ReplannerTest, DescendingStraightDownDoesNotBrakeForUnobservedSpace)
+TEST_F(ReplannerTest, DescendingStraightDownNeedsTheSpaceBelowKnown)
 {
-    // An empty world; the goal straight below the vehicle. The vehicle's own column counts as seen, with
-    // or without the vertical field of view required: the descent must not brake for "unobserved space"
-    // (the points below are at the apex of every scan's wedge) and reaches the goal.
-    for (const bool vertical : {false, true})
+    // An empty world; the goal straight below the vehicle. The points below are at the apex of every
+    // scan's wedge. Where the column below is known free (free voxels in the tree, as rays from elsewhere
+    // leave them), or with the vertical field of view not required, the descent does not brake for
+    // "unobserved space" and reaches the goal. Into unknown space the vehicle does not drop straight
+    // down: while it is within its radius of the start's column it stays above the height the camera's
+    // wedge covers there (0.17 m below the start).
+    const Eigen::Vector3d start(1.0, 0.0, 2.5), goal(1.0, 0.0, 0.6);
+    octomap::OcTree known(tree);
+    for (double x = 0.45; x < 1.6; x += 0.1)
+        for (double y = -0.55; y < 0.6; y += 0.1)
+            for (double z = 0.05; z < 2.9; z += 0.1)
+                known.updateNode(octomap::point3d(x, y, z), false);
+    for (const auto& [vertical, seenBelow] :
+         {std::tuple{false, false}, std::tuple{true, true}, std::tuple{true, false}})
     {
+        const octomap::OcTree& map = seenBelow ? known : tree;
         ReplannerSettings s = smallWorld();
         s.monitor.unseenLookahead = 1.0;
         s.observation.vertical = vertical;
         Replanner r(s);
-        r.onOdometry(0.0, at({1.0, 0.0, 2.5}));
-        r.onMap(0.0, tree);
-        ASSERT_TRUE(r.setGoal(0.0, {1.0, 0.0, 0.6}));
-        r.step(0.0);
-        ASSERT_EQ(r.state(), ReplannerState::Exec) << r.transitions().back().reason;
-        double t = 0.0;
+        r.onOdometry(0.0, at(start));
+        r.onMap(0.0, map);
+        ASSERT_TRUE(r.setGoal(0.0, goal));
+        double t = 0.0, lowestInColumn = start.z();
         bool braked = false;
-        for (int k = 0; k < 200 && !r.goalReached() && !braked; ++k)
+        for (int k = 0; k < 400 && !r.goalReached() && !braked; ++k)
         {
-            t += 0.05;
-            r.onOdometry(t, r.desired(t).odometry);
-            r.onMap(t, tree);
             r.step(t);
+            t += 0.05;
+            const RegulatorOdometry o = r.desired(t).odometry;
+            r.onOdometry(t, o);
+            r.onMap(t, map);
+            if ((o.position - start).head<2>().norm() <= s.robotRadius)
+                lowestInColumn = std::min(lowestInColumn, o.position.z());
             for (const auto& tr : r.transitions())
                 braked =
                     braked || has(tr, ReplannerState::Exec, ReplannerState::Gen, "enters unobserved space");
         }
-        EXPECT_FALSE(braked) << r.transitions().back().reason;
-        EXPECT_TRUE(r.goalReached()) << r.transitions().back().reason;
+        if (vertical && !seenBelow)
+        {
+            EXPECT_GT(lowestInColumn, start.z() - 0.17 - 0.05);
+            continue;
+        }
+        EXPECT_FALSE(braked) << "vertical " << vertical << ": " << r.transitions().back().reason;
+        EXPECT_TRUE(r.goalReached()) << "vertical " << vertical << ": " << r.transitions().back().reason;
     }
 }
 

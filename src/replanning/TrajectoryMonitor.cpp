@@ -25,14 +25,14 @@ Obstruction TrajectoryMonitor::unseenAt(const Eigen::Vector3d& p, double along,
                                         const Eigen::Vector3d& vehicle) const
 {
     const double own = (p - vehicle).head<2>().norm();
-    if (along > settings_.unseenLookahead)
+    if (along > settings_.unseenLookahead || (own <= robotRadius_ && !observations_.settings().vertical))
         return {};
     // Within the vehicle's own column a point straight above or below is at the apex of every scan's
     // wedge and never counts as seen from here. A climb or descent there needs the space ahead of the
     // sphere known from earlier scans (free voxels of the map, or a counted scan) beyond the height the
     // camera's wedge covers at a radius; closer than that the sample passes (a vertical descent would
     // otherwise brake at once and creep down).
-    if (own <= robotRadius_)
+    if (own <= robotRadius_ && observations_.settings().vertical)
     {
         const double dz = p.z() - vehicle.z();
         if (std::abs(dz) <= robotRadius_ * tanHalfVertical_ ||

@@ -24,7 +24,8 @@ struct ObservationSettings
     unsigned scans{18};
     /** Whether "seen" also requires the camera's vertical field of view. Off, a point above or below the
      *  camera's view counts as seen, and flights collide with the unseen parts of pillars above or below
-     *  where they were seen. */
+     *  where they were seen; the Replanner then also lets the vehicle climb and descend straight up or
+     *  down into unknown space (no columnKnown check). */
     bool vertical{true};
     /** gapObserved() applies to a point whose sphere comes within `gap` of the map: the points of the
      *  sphere towards the nearest mapped voxel (and 45 deg either side, horizontally) must each have been
