@@ -238,13 +238,12 @@ void Grid::markOccupancy(const GuidePath::Occupancy& occupancy, const Eigen::Vec
     std::fill(status_.begin(), status_.end(), 1);
     const octomap::OcTree& tree = *occupancy.tree;
     const double r = occupancy.radius, r2 = r * r;
-    // The box searched: the bounds grown by r, within the tree's own extent (OctoMap's keys overflow
-    // beyond it; huge bounds would not even fit a float).
-    double tx0, ty0, tz0, tx1, ty1, tz1;
-    tree.getMetricMin(tx0, ty0, tz0);
-    tree.getMetricMax(tx1, ty1, tz1);
-    const Eigen::Vector3d b0 = (lower.array() - r).max(Eigen::Array3d(tx0, ty0, tz0)).matrix();
-    const Eigen::Vector3d b1 = (upper.array() + r).min(Eigen::Array3d(tx1, ty1, tz1)).matrix();
+    // The box searched: the bounds grown by r, within what the tree's 16-bit keys address (OctoMap's keys
+    // overflow beyond it; huge bounds would not even fit a float). Not the tree's metric extent: a const
+    // tree whose size changed computes that by visiting every leaf, on each call.
+    const double reach = (32767.0 - 1.0) * tree.getResolution();
+    const Eigen::Vector3d b0 = (lower.array() - r).max(-reach).matrix();
+    const Eigen::Vector3d b1 = (upper.array() + r).min(reach).matrix();
     if (tree.size() == 0 || !(b0.array() <= b1.array()).all())
         return;
     const octomap::point3d lo(static_cast<float>(b0.x()), static_cast<float>(b0.y()),
