@@ -128,7 +128,8 @@ World prepare(Options& o)
 void writePicture(const Options& o, const World& world, const FlightResult& result)
 {
     SvgWriter svg(world);
-    svg.setTitle(world.name + " seed " + std::to_string(o.world.seed) +
+    // a loaded map has no seed: its file names it
+    svg.setTitle((o.world.map.empty() ? world.name + " seed " + std::to_string(o.world.seed) : o.world.map) +
                  (result.reached ? ": reached" : ": not reached"));
     // Indoor worlds and loaded maps: the top view shows the obstacles at the heights flown (0.3 m beyond
     // the flown path's lowest and highest points), so floors and ceilings do not hide the storey.
