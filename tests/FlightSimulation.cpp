@@ -161,6 +161,45 @@ TEST_F(FlightSimulationTest, WithExactOdometryTheMappedVoxelsAreTheTrueBoxes)
     EXPECT_LE(outside, voxels / 100) << "of " << voxels << " occupied voxels";
 }
 
+// Two storeys of a 10 x 6 m house, joined by a shaft at its east end (x in [7, 9.8]); the start on the
+// ground storey 5 m west of it, the goal straight above the start on the upper storey. The level camera
+// never sees the slab straight above the start: a flight whose route and plans climbed through that unseen
+// patch (as storeys seed 0 did) touched the ceiling; this one flies to the shaft, climbs where the camera
+// saw the space free and comes back, without collision.
+TEST_F(FlightSimulationTest, ChangesStoreyWhereTheCameraSawTheSpaceFree)
+{
+    World w;
+    w.name = "two-storey house";
+    w.lower = Eigen::Vector3d(0, 0, 0);
+    w.upper = Eigen::Vector3d(10, 6, 6);
+    w.start = Eigen::Vector3d(2, 3, 1.2);
+    w.goal = Eigen::Vector3d(2, 3, 4.2);
+    const auto box = [&w](double x0, double y0, double z0, double x1, double y1, double z1) {
+        w.boxes.push_back(Box{Eigen::Vector3d(x0, y0, z0), Eigen::Vector3d(x1, y1, z1)});
+    };
+    box(0, 0, 0, 10, 6, 0.2);  // ground floor
+    box(0, 0, 2.9, 7, 6, 3.2); // the slab between the storeys, open over x in [7, 9.8]
+    box(0, 0, 5.9, 10, 6, 6);  // roof
+    box(0, 0, 0, 0.2, 6, 6);   // exterior walls
+    box(9.8, 0, 0, 10, 6, 6);
+    box(0.2, 0, 0, 9.8, 0.2, 6);
+    box(0.2, 5.8, 0, 9.8, 6, 6);
+    w.tree = voxelise(w, 0.1);
+    FlightSettings s = settingsFor(w);
+    s.mapper.resolution = 0.1;
+    s.mapper.surfaceDepth = 0.001;
+    s.maxFlightTime = 90.0;
+    FlightSimulation sim(w, s);
+    const FlightResult r = sim.run();
+    EXPECT_EQ(r.collisions, 0u) << "closest at " << r.closest.position.transpose();
+    EXPECT_GT(r.minClearance, 0.0);
+    ASSERT_TRUE(r.reached) << r.failure;
+    // It changed storey in the shaft: every sample between the storeys' heights is over the opening.
+    for (const FlightSample& f : r.samples)
+        if (f.position.z() > 2.9 - 0.3 && f.position.z() < 3.2 + 0.3)
+            EXPECT_GT(f.position.x(), 7.0) << "at " << f.position.transpose();
+}
+
 TEST_F(FlightSimulationTest, SensorDropOutsStopTheVehicleAndTheFlightResumes)
 {
     const World w = smallForest();
