@@ -59,3 +59,25 @@ TEST(SvgWriter, TopBandLeavesFloorsAndCeilingsOutOfTheTopView)
     EXPECT_NO_THROW(banded.setTopBand(-INFINITY, INFINITY));
     EXPECT_EQ(count(banded.str(), "class=\"obs\""), 6u);
 }
+
+TEST(SvgWriter, ABandedPictureLeavesOutPlatesFacingAView)
+{
+    // Two storeys: floor, the slab between them and roof (0.2-0.3 m thick, 10 x 5 m), a partition along y
+    // (thin in x), a wall along x (thin in y) and a table. Banded over both storeys, the top view shows
+    // the partition, the wall and the table, not the three slabs; the side view all but the wall along x.
+    World w;
+    w.lower = Eigen::Vector3d(0, 0, 0);
+    w.upper = Eigen::Vector3d(10, 5, 6);
+    w.boxes.push_back({Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(10, 5, 0.2)});     // floor
+    w.boxes.push_back({Eigen::Vector3d(0, 0, 2.9), Eigen::Vector3d(10, 5, 3.2)});   // slab
+    w.boxes.push_back({Eigen::Vector3d(0, 0, 5.8), Eigen::Vector3d(10, 5, 6)});     // roof
+    w.boxes.push_back({Eigen::Vector3d(5, 0, 0.2), Eigen::Vector3d(5.2, 4, 2.9)});  // partition
+    w.boxes.push_back({Eigen::Vector3d(0, 4.8, 0), Eigen::Vector3d(10, 5, 6)});     // wall along x
+    w.boxes.push_back({Eigen::Vector3d(2, 1, 0.2), Eigen::Vector3d(3.5, 2, 0.95)}); // table
+    SvgWriter all(w, 800.0);
+    EXPECT_EQ(count(all.str(), "class=\"obs\""), 12u);
+    SvgWriter banded(w, 800.0);
+    banded.setTopBand(0.9, 4.5);
+    // top: partition, wall, table; side: floor, slab, roof, partition, table
+    EXPECT_EQ(count(banded.str(), "class=\"obs\""), 8u);
+}

@@ -65,17 +65,31 @@ void SvgWriter::setTopBand(double zMin, double zMax)
     bandHi_ = zMax;
 }
 
+namespace
+{
+// Whether the box is a plate facing the view along `axis`: at most 0.5 m thick along it and at least ten
+// times as wide along both others (a floor or ceiling slab seen from above, a wall seen from its side).
+bool facing(const Box& b, int axis)
+{
+    const Eigen::Vector3d e = b.max - b.min;
+    const double thick = e[axis];
+    return thick <= 0.5 && e[(axis + 1) % 3] >= 10.0 * thick && e[(axis + 2) % 3] >= 10.0 * thick;
+}
+} // namespace
+
 std::string SvgWriter::shapes() const
 {
     std::ostringstream o;
+    const bool banded = std::isfinite(bandLo_) || std::isfinite(bandHi_);
     for (const Box& b : boxes_)
     {
         const Eigen::Vector2d t0 = top(b.min), t1 = top(b.max), s0 = side(b.min), s1 = side(b.max);
-        if (inBand(b.min.z(), b.max.z()))
+        if (inBand(b.min.z(), b.max.z()) && !(banded && facing(b, 2)))
             o << "<rect x=\"" << f(t0.x()) << "\" y=\"" << f(t1.y()) << "\" width=\"" << f(t1.x() - t0.x())
               << "\" height=\"" << f(t0.y() - t1.y()) << "\" class=\"obs\"/>\n";
-        o << "<rect x=\"" << f(s0.x()) << "\" y=\"" << f(s1.y()) << "\" width=\"" << f(s1.x() - s0.x())
-          << "\" height=\"" << f(s0.y() - s1.y()) << "\" class=\"obs\"/>\n";
+        if (!(banded && facing(b, 1)))
+            o << "<rect x=\"" << f(s0.x()) << "\" y=\"" << f(s1.y()) << "\" width=\"" << f(s1.x() - s0.x())
+              << "\" height=\"" << f(s0.y() - s1.y()) << "\" class=\"obs\"/>\n";
     }
     for (const Cylinder& c : cylinders_)
     {

@@ -31,8 +31,12 @@ public:
     void setTitle(const std::string& title) { title_ = title; }
     /** Restricts the top view's obstacles to the height band [zMin, zMax] (m): a shape or voxel is drawn
      *  there only when it overlaps the band, so an indoor map's floors and ceilings do not hide the storey
-     *  a flight is on. The side view keeps every obstacle. Applies to the world's shapes and to voxels
-     *  added after the call. Throws std::invalid_argument unless zMin <= zMax (both may be infinite). */
+     *  a flight is on. A banded picture also leaves out the world's boxes that are plates facing a view
+     *  (at most 0.5 m thick towards it, at least ten times as wide across): slabs from the top view, so
+     *  that a flight from storey to storey shows the walls of the storeys it crossed, and walls along x
+     *  from the side view, which is then a section through the building. Applies to the world's shapes,
+     *  and the band also to voxels added after the call. Throws std::invalid_argument unless
+     *  zMin <= zMax (both may be infinite; both infinite is no band). */
     void setTopBand(double zMin, double zMax);
     /** Projects every occupied leaf of `tree` into both views (deduplicated per pixel cell). */
     void addVoxels(const octomap::OcTree& tree, const std::string& colour = "#9a9a9a");
