@@ -1,6 +1,7 @@
 #include <ompl_mav/environment/WorldGenerators.h>
 #include <ompl_mav/replanning/FlightSimulation.h>
 
+#include "support/DeadEnd.h"
 #include "support/SmallForest.h"
 
 #include <ompl/util/Console.h>
@@ -159,6 +160,32 @@ TEST_F(FlightSimulationTest, WithExactOdometryTheMappedVoxelsAreTheTrueBoxes)
     }
     EXPECT_GT(voxels, 1000u);
     EXPECT_LE(outside, voxels / 100) << "of " << voxels << " occupied voxels";
+}
+
+// The dead end: the corridor from the start is closed at its far end, 2 m before the goal; the
+// camera (4.5 m range) sees that only on the way. The route then turns back to the door in the corridor's
+// north wall and round through the hall: the flight reaches the goal without collision, on a path longer
+// than the way round alone (about 17 m): it first flew east until the camera saw the dead end (x >= 7.5)
+// and came back to the door, at least 8 m more.
+TEST_F(FlightSimulationTest, FlightGoesRoundADeadEnd)
+{
+    World w = test::deadEndShapes();
+    w.tree = voxelise(w, 0.1);
+    FlightSettings s = settingsFor(w);
+    s.mapper.resolution = 0.1;
+    s.mapper.surfaceDepth = 0.001;
+    s.maxFlightTime = 120.0;
+    FlightSimulation sim(w, s);
+    const FlightResult r = sim.run();
+    EXPECT_EQ(r.collisions, 0u) << "closest at " << r.closest.position.transpose();
+    ASSERT_TRUE(r.reached) << r.failure;
+    EXPECT_GT(r.pathLength, 20.0);
+    // It went through the door: some sample in the door's opening (x in [3, 4], y across the wall).
+    bool throughDoor = false;
+    for (const FlightSample& f : r.samples)
+        throughDoor = throughDoor || (f.position.x() > 3.0 && f.position.x() < 4.0 && f.position.y() > 5.9 &&
+                                      f.position.y() < 6.3);
+    EXPECT_TRUE(throughDoor);
 }
 
 // Two storeys of a 10 x 6 m house, joined by a shaft at its east end (x in [7, 9.8]); the start on the

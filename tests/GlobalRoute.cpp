@@ -5,6 +5,8 @@
 #include <ompl_mav/environment/WorldGenerators.h>
 #include <ompl_mav/replanning/GlobalRoute.h>
 
+#include "support/DeadEnd.h"
+
 #include <octomap/OcTree.h>
 
 #include <gtest/gtest.h>
@@ -30,23 +32,9 @@ Box box(double x0, double y0, double x1, double y1, double z1 = 3.0)
     return Box{Eigen::Vector3d(x0, y0, 0.0), Eigen::Vector3d(x1, y1, z1)};
 }
 
-// A 16 x 10 x 3 m floor: a corridor (y in [4, 6]) from the start at its west end, closed at its east end
-// (x = 12); the goal (14, 5) lies behind that wall. The way round: through a door (x in [3, 4]) in the
-// corridor's north wall into a hall (y > 6.2) that leads east past the wall's end.
 World deadEnd()
 {
-    World w;
-    w.name = "dead-end";
-    w.lower = Eigen::Vector3d(0, 0, 0);
-    w.upper = Eigen::Vector3d(16, 10, 3);
-    w.start = Eigen::Vector3d(1, 5, 1.2);
-    w.goal = Eigen::Vector3d(14, 5, 1.2);
-    w.boxes.push_back(box(0, 3.8, 12, 4));      // the corridor's south wall
-    w.boxes.push_back(box(0, 6, 3, 6.2));       // north wall, west of the door
-    w.boxes.push_back(box(4, 6, 12.2, 6.2));    // north wall, east of the door
-    w.boxes.push_back(box(12, 3.8, 12.2, 6.2)); // the dead end
-    w.boxes.push_back(box(12, 0, 12.2, 3.8));   // the south side is closed too
-    return w;
+    return ompl_mav::test::deadEndShapes();
 }
 
 double polylineLength(const std::vector<Eigen::Vector3d>& p)
