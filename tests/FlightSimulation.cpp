@@ -223,8 +223,12 @@ TEST_F(FlightSimulationTest, ChangesStoreyWhereTheCameraSawTheSpaceFree)
     ASSERT_TRUE(r.reached) << r.failure;
     // It changed storey in the shaft: every sample between the storeys' heights is over the opening.
     for (const FlightSample& f : r.samples)
+    {
         if (f.position.z() > 2.9 - 0.3 && f.position.z() < 3.2 + 0.3)
+        {
             EXPECT_GT(f.position.x(), 7.0) << "at " << f.position.transpose();
+        }
+    }
 }
 
 TEST_F(FlightSimulationTest, SensorDropOutsStopTheVehicleAndTheFlightResumes)

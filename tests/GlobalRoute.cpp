@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <vector>
 
@@ -313,4 +314,54 @@ TEST(GlobalRoute, ClimbsWhereTheMapHasSeenTheSpaceFree)
     EXPECT_GT(x, 0.2);
     EXPECT_LT(x, 2.2);
     EXPECT_LT(route.length(), 1.3 * (4.8 + 3.0 + 9.8));
+}
+
+// The room of NoStraightClimbIntoUnknownSpace, 12 m long, with two unseen patches in its ceiling: one
+// straight above the start (x = 3), one 5 m away (x in [7.4, 8.6]). Without a camera slope the route
+// climbs through the first; with the camera's (tan 29 deg) that patch lies in the blind cone above the
+// start, which the level camera cannot reveal, and the route takes the second, which the vehicle sees as
+// it goes. With the second patch seen closed too, the first is the only way and the route takes it.
+TEST(GlobalRoute, TheBlindConeAboveTheStartIsTakenOnlyWhenThereIsNoOtherWay)
+{
+    const auto room = [](bool secondOpen)
+    {
+        auto tree = std::make_unique<octomap::OcTree>(0.1);
+        for (double x = 0.05; x < 12.0; x += 0.1)
+            for (double y = 0.05; y < 6.0; y += 0.1)
+            {
+                for (double z = 0.25; z < 2.5; z += 0.1)
+                    tree->updateNode(octomap::point3d(x, y, z), false);
+                const bool patch = std::abs(y - 3.0) < 0.6 &&
+                                   (std::abs(x - 3.0) < 0.6 || (secondOpen && std::abs(x - 8.0) < 0.6));
+                if (!patch)
+                    for (double z = 2.95; z < 3.2; z += 0.1)
+                        tree->updateNode(octomap::point3d(x, y, z), true);
+            }
+        return tree;
+    };
+    const Eigen::Vector3d lower(0, 0, 0), upper(12, 6, 6), start(3, 3, 1.2), goal(3, 3, 4.2);
+    const auto crossing = [](const std::vector<Eigen::Vector3d>& r)
+    {
+        for (std::size_t i = 1; i < r.size(); ++i)
+            if ((r[i - 1].z() - 3.05) * (r[i].z() - 3.05) <= 0.0 && r[i].z() != r[i - 1].z())
+            {
+                const double t = (3.05 - r[i - 1].z()) / (r[i].z() - r[i - 1].z());
+                return r[i - 1].x() + t * (r[i].x() - r[i - 1].x());
+            }
+        return std::numeric_limits<double>::quiet_NaN();
+    };
+    const auto open = room(true);
+    GlobalRoute plain(GlobalRouteSettings{}, lower, upper, kRadius);
+    ASSERT_TRUE(plain.update(*open, start, goal));
+    EXPECT_LT(std::abs(crossing(plain.route()) - 3.0), 0.6) << "the premise: it climbs straight up";
+
+    GlobalRoute seeing(GlobalRouteSettings{}, lower, upper, kRadius);
+    seeing.setCameraSlope(std::tan(0.5 * 58.0 * M_PI / 180.0));
+    ASSERT_TRUE(seeing.update(*open, start, goal));
+    EXPECT_LT(std::abs(crossing(seeing.route()) - 8.0), 0.6);
+
+    const auto closed = room(false);
+    ASSERT_TRUE(seeing.update(*closed, start, goal));
+    EXPECT_LT(std::abs(crossing(seeing.route()) - 3.0), 0.6);
+    EXPECT_THROW(seeing.setCameraSlope(-1.0), std::invalid_argument);
 }

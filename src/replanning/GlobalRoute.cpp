@@ -32,6 +32,7 @@ GlobalRoute::GlobalRoute(const GlobalRouteSettings& settings, const Eigen::Vecto
         throw std::invalid_argument("GlobalRoute: unknownClimbWeight must be finite and >= 1, got " +
                                     std::to_string(settings.unknownClimbWeight));
     args::requireNonNegative("GlobalRoute", "robotRadius", robotRadius);
+    args::requireNonNegative("GlobalRoute", "blindRange", settings.blindRange);
     if (!lower.allFinite() || !upper.allFinite() || !((upper - lower).array() > 0.0).all() ||
         !(upper - lower).allFinite())
         throw std::invalid_argument("GlobalRoute: the bounds must be finite with lower < upper");
@@ -66,18 +67,31 @@ bool GlobalRoute::update(const octomap::OcTree& tree, const Eigen::Vector3d& fro
     length_ = std::numeric_limits<double>::infinity();
     const GuidePath::PointTest free = [](const Eigen::Vector3d&) { return true; };
     std::vector<Eigen::Vector3d> path;
-    // First for the radius less half a cell; then, before a route is declared missing, for half the radius
-    // less half a cell (a gap the map's voxels make narrower than it is, a vehicle flying close to a wall,
-    // with all the cells around it blocked at the full radius).
-    for (const double radius : {robotRadius_, 0.5 * robotRadius_})
+    // First for the radius less half a cell, the camera's blind cone at the start blocked; then without the
+    // cone (no other way: the patch above the vehicle is better than no route, which drops the goal);
+    // then, before a route is declared missing, for half the radius less half a cell (a gap the map's
+    // voxels make narrower than it is, a vehicle flying close to a wall, with all the cells around it
+    // blocked at the full radius).
+    const bool cone = cameraSlope_ > 0.0 && settings_.blindRange > 0.0;
+    const std::pair<double, bool> attempts[] = {
+        {robotRadius_, cone}, {robotRadius_, false}, {0.5 * robotRadius_, false}};
+    for (std::size_t k = cone ? 0 : 1; k < 3; ++k)
     {
-        const GuidePath::Occupancy occupancy{&tree,
-                                             std::max(0.0, radius - 0.5 * settings_.resolution),
-                                             avoid,
-                                             settings_.climbWeight,
-                                             settings_.unknownWeight,
-                                             settings_.unknownClimbWeight,
-                                             settings_.verticalIntoUnknown};
+        const auto& [radius, blind] = attempts[k];
+        GuidePath::Occupancy occupancy{&tree,
+                                       std::max(0.0, radius - 0.5 * settings_.resolution),
+                                       avoid,
+                                       settings_.climbWeight,
+                                       settings_.unknownWeight,
+                                       settings_.unknownClimbWeight,
+                                       settings_.verticalIntoUnknown};
+        if (blind)
+        {
+            occupancy.blindApex = from;
+            occupancy.blindSlope = cameraSlope_;
+            occupancy.blindRange = settings_.blindRange;
+            occupancy.blindExempt = goal;
+        }
         if (GuidePath::search(*si_, state_, from, goal, settings_.resolution, Eigen::Vector3d::Zero(),
                               std::numeric_limits<std::size_t>::max(), path, nullptr, {}, free, &occupancy))
             break;
@@ -87,6 +101,12 @@ bool GlobalRoute::update(const octomap::OcTree& tree, const Eigen::Vector3d& fro
     route_ = std::move(path);
     length_ = GuidePath::length(route_);
     return true;
+}
+
+void GlobalRoute::setCameraSlope(double slope)
+{
+    args::requireNonNegative("GlobalRoute::setCameraSlope", "slope", slope);
+    cameraSlope_ = slope;
 }
 
 void GlobalRoute::avoid(const Eigen::Vector3d& centre, double radius)

@@ -115,6 +115,8 @@ Replanner::Replanner(const ReplannerSettings& settings)
     // A planned climb or descent in the own column flies where the level camera never looks: only into
     // space the map knows (ObservationHistory::columnKnown). Read-only on the tree: safe from the planners'
     // threads, as the tree is not written during step().
+    if (settings_.observation.vertical)
+        route_.setCameraSlope(std::tan(0.5 * settings_.camera.verticalFov));
     if (maxSlopeOf(settings_) > 0.0 && settings_.observation.vertical)
         pipeline_.setColumnTest([this](const Eigen::Vector3d& a, const Eigen::Vector3d& b)
                                 { return observations_.columnKnown(a, b, settings_.robotRadius); });

@@ -120,6 +120,8 @@ public:
      *  centres lie within the radius of its box. */
     /** Blocks the cells of occupancy.avoid's spheres. */
     void markAvoided(const GuidePath::Occupancy& occupancy);
+    /** Blocks the unknown cells of occupancy's blind cone (after markOccupancy). */
+    void markBlind(const GuidePath::Occupancy& occupancy);
     /** Marks the cells whose centres lie in the box [bmin, bmax] (a leaf of the tree) known. */
     void markKnown(const Eigen::Vector3d& bmin, const Eigen::Vector3d& bmax);
     /** Vertical parts of moves cost `climb` times their length (into cells whose centre is unknown in the
@@ -250,7 +252,7 @@ void Grid::markOccupancy(const GuidePath::Occupancy& occupancy, const Eigen::Vec
                               static_cast<float>(b0.z()));
     const octomap::point3d hi(static_cast<float>(b1.x()), static_cast<float>(b1.y()),
                               static_cast<float>(b1.z()));
-    if (unknown_ > 1.0 || unknownClimb2_ > climb2_ || !verticalIntoUnknown_)
+    if (unknown_ > 1.0 || unknownClimb2_ > climb2_ || !verticalIntoUnknown_ || occupancy.blindRange > 0.0)
         known_.assign(cells_, 0);
     for (auto it = tree.begin_leafs_bbx(lo, hi), end = tree.end_leafs_bbx(); it != end; ++it)
     {
@@ -314,6 +316,34 @@ void Grid::markAvoided(const GuidePath::Occupancy& occupancy)
                         status_[i] = 2;
                 }
     }
+}
+
+void Grid::markBlind(const GuidePath::Occupancy& occupancy)
+{
+    const double range = occupancy.blindRange;
+    const Eigen::Vector3d& apex = occupancy.blindApex;
+    if (!(range > 0.0) || known_.empty() || !apex.allFinite() || !std::isfinite(range))
+        return;
+    Eigen::Vector3i k0, k1;
+    for (int a = 0; a < 3; ++a)
+    {
+        k0[a] = -clampedFloor(-((apex[a] - range - origin_[a]) / res_ - 0.5), -n_[a], 0);
+        k1[a] = clampedFloor((apex[a] + range - origin_[a]) / res_ - 0.5, -1, n_[a] - 1);
+    }
+    for (int z = k0.z(); z <= k1.z(); ++z)
+        for (int y = k0.y(); y <= k1.y(); ++y)
+            for (int x = k0.x(); x <= k1.x(); ++x)
+            {
+                const std::size_t i = index(x, y, z);
+                if (known_[i] || status_[i] == 2)
+                    continue;
+                // (the cells around the apex stay: the route's start attaches to one of them)
+                const Eigen::Vector3d d = centre(i) - apex;
+                if (d.squaredNorm() > 3.0 * res_ * res_ && d.squaredNorm() <= range * range &&
+                    std::abs(d.z()) > occupancy.blindSlope * d.head<2>().norm() &&
+                    !((centre(i) - occupancy.blindExempt).squaredNorm() <= 1.0))
+                    status_[i] = 2;
+            }
 }
 
 bool Grid::valid(std::size_t i)
@@ -531,6 +561,7 @@ bool GuidePath::search(const ob::SpaceInformation& si, const ob::State* template
                         std::max(1.0, occupancy->unknownClimbWeight), occupancy->verticalIntoUnknown);
         grid.markOccupancy(*occupancy, lower, upper);
         grid.markAvoided(*occupancy);
+        grid.markBlind(*occupancy);
     }
     const std::size_t s = grid.attach(start), g = grid.attach(goal);
     if (s >= grid.cells() || g >= grid.cells() || !grid.findChain(s, g, stop))

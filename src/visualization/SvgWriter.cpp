@@ -67,13 +67,13 @@ void SvgWriter::setTopBand(double zMin, double zMax)
 
 namespace
 {
-// Whether the box is a plate facing the view along `axis`: at most 0.5 m thick along it and at least ten
+// Whether the box is a plate facing the view along `axis`: at most 0.5 m thick along it and at least five
 // times as wide along both others (a floor or ceiling slab seen from above, a wall seen from its side).
 bool facing(const Box& b, int axis)
 {
     const Eigen::Vector3d e = b.max - b.min;
     const double thick = e[axis];
-    return thick <= 0.5 && e[(axis + 1) % 3] >= 10.0 * thick && e[(axis + 2) % 3] >= 10.0 * thick;
+    return thick <= 0.5 && e[(axis + 1) % 3] >= 5.0 * thick && e[(axis + 2) % 3] >= 5.0 * thick;
 }
 } // namespace
 

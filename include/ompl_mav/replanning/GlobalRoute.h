@@ -49,6 +49,12 @@ struct GlobalRouteSettings
      *  the vehicle goes; straight above or below the vehicle it never looks, and no plan flies there
      *  (ObservationHistory::columnKnown), so a route that did would be one the vehicle cannot follow. */
     bool verticalIntoUnknown{false};
+    /** With a camera slope set (setCameraSlope), the unknown cells within this distance (m) of the route's
+     *  start that lie above or below the camera's vertical field of view from there are blocked: the
+     *  unseen patch of ceiling straight above the vehicle, which its level camera cannot reveal, so that a
+     *  route climbs where the vehicle can see its way (GuidePath::Occupancy::blindRange). Where no route
+     *  avoids them, they are free again (the search is repeated without them). 0: off. */
+    double blindRange{4.0};
 };
 
 /**
@@ -73,15 +79,19 @@ public:
     GlobalRoute(const GlobalRoute&) = delete;
     GlobalRoute& operator=(const GlobalRoute&) = delete;
 
-    /** Searches a route from `from` to `goal` on `tree`, for robotRadius and, when there is none, for half
-     *  of it; false (and an empty route) when neither exists in the known map. `blocked`: spheres (centre,
-     *  radius; m) blocked in this search only, as avoid() blocks them in every later one. */
+    /** Searches a route from `from` to `goal` on `tree`, for robotRadius (first with the blind cone at
+     *  `from` blocked, see blindRange, then without) and, when there is none, for half of it; false (and
+     *  an empty route) when none exists in the known map. `blocked`: spheres (centre, radius; m) blocked in
+     *  this search only, as avoid() blocks them in every later one. */
     bool update(const octomap::OcTree& tree, const Eigen::Vector3d& from, const Eigen::Vector3d& goal,
                 const std::vector<std::pair<Eigen::Vector3d, double>>& blocked = {});
 
     /** Blocks the cells within `radius` (m) of `centre` in every later search: a place the vehicle found it
      *  cannot pass (a gap the route takes but no plan gets through). */
     void avoid(const Eigen::Vector3d& centre, double radius);
+    /** The slope (tan of the vertical half field of view) of the level camera at the route's start, for
+     *  blindRange (0, the default: no blind cone). Throws std::invalid_argument unless finite and >= 0. */
+    void setCameraSlope(double slope);
     /** Forgets the places avoid() blocked (a new goal). */
     void clearAvoided() { avoided_.clear(); }
     const std::vector<std::pair<Eigen::Vector3d, double>>& avoided() const { return avoided_; }
@@ -99,6 +109,7 @@ public:
 private:
     GlobalRouteSettings settings_;
     double robotRadius_;
+    double cameraSlope_{0.0};
     std::shared_ptr<ompl::base::SpaceInformation> si_;
     ompl::base::State* state_{nullptr};
     std::vector<Eigen::Vector3d> route_;

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -74,6 +75,16 @@ public:
          *  with a horizontal part climb or descend into unknown space, which a level camera sees ahead of
          *  the vehicle as it goes; straight above or below it, it never looks (GlobalRouteSettings). */
         bool verticalIntoUnknown{true};
+        /** With blindRange > 0: the unknown cells within blindRange (m) of blindApex whose elevation from it
+         *  exceeds the slope blindSlope (|dz| > blindSlope * |dxy|) are blocked. A level camera at the apex
+         *  never looks there, so a route through them (straight above the vehicle) is one no plan can fly
+         *  or reveal; elsewhere unknown space comes into view as the vehicle approaches it. */
+        Eigen::Vector3d blindApex{Eigen::Vector3d::Zero()};
+        double blindSlope{0.0};
+        double blindRange{0.0};
+        /** The cells within 1 m of this point stay out of the cone (the search's goal: a goal above the
+         *  vehicle is reached from its side). */
+        Eigen::Vector3d blindExempt{Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN())};
     };
     /** The Occupancy for relaxedSphereTest's checker and radius (tree nullptr when that test is empty, the
      *  checker counts unknown space as occupied, or it is a FastSphereValidityChecker, whose distance field

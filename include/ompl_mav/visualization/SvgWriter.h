@@ -32,7 +32,7 @@ public:
     /** Restricts the top view's obstacles to the height band [zMin, zMax] (m): a shape or voxel is drawn
      *  there only when it overlaps the band, so an indoor map's floors and ceilings do not hide the storey
      *  a flight is on. A banded picture also leaves out the world's boxes that are plates facing a view
-     *  (at most 0.5 m thick towards it, at least ten times as wide across): slabs from the top view, so
+     *  (at most 0.5 m thick towards it, at least five times as wide across): slabs from the top view, so
      *  that a flight from storey to storey shows the walls of the storeys it crossed, and walls along x
      *  from the side view, which is then a section through the building. Applies to the world's shapes,
      *  and the band also to voxels added after the call. Throws std::invalid_argument unless
