@@ -125,6 +125,12 @@ TEST(ObservationHistory, AColumnIsKnownWhereTheTreeHasFreeVoxelsOrAScanSawIt)
     ObservationHistory h(DepthCameraSettings{}, ObservationSettings{}, empty());
     const Eigen::Vector3d from(1.0, 0.0, 1.0);
     EXPECT_FALSE(h.columnKnown(from, {1.0, 0.0, 1.5}, 0.3)) << "no tree, no scan";
+    // Within the wedge the camera covers at the radius (0.3 tan(29 deg) = 0.166 m), known anyway: the
+    // 5 cm steps of a fitted curve settling at its goal.
+    EXPECT_TRUE(h.columnKnown(from, {1.0, 0.0, 1.16}, 0.3));
+    EXPECT_TRUE(h.columnKnown(from, {1.0, 0.0, 0.84}, 0.3));
+    EXPECT_FALSE(h.columnKnown(from, {1.0, 0.0, 1.17}, 0.3));
+    EXPECT_TRUE(h.columnKnown(from, from, 0.3));
     h.setTree(&tree);
     EXPECT_TRUE(h.knownFree({1.0, 0.0, 1.95}));
     EXPECT_FALSE(h.knownFree({1.0, 0.0, 2.05})) << "occupied";

@@ -111,8 +111,13 @@ bool ObservationHistory::columnKnown(const Eigen::Vector3d& from, const Eigen::V
                                      double radius) const
 {
     const double dz = to.z() - from.z();
-    if (!from.allFinite() || !to.allFinite() || dz == 0.0)
-        return from.allFinite() && to.allFinite();
+    if (!from.allFinite() || !to.allFinite())
+        return false;
+    // Within the wedge the camera covers at a radius: the sphere's top (bottom) moved no higher (lower)
+    // than what the scans see a radius ahead. A fitted curve settling at its end takes 5 cm steps that
+    // are mostly vertical: judged as climbs, every fit beside unknown space "collided" at its goal.
+    if (std::abs(dz) <= radius * tanHalfVertical_)
+        return true;
     const Eigen::Vector3d lead(0.0, 0.0, dz > 0.0 ? radius : -radius);
     const double step = 0.5 * (tree_ ? tree_->getResolution() : 0.1);
     // Bounded work: a column of more than 1e5 steps (5 km at 0.1 m) is not known.

@@ -18,7 +18,6 @@ TrajectoryMonitor::TrajectoryMonitor(const TrajectoryMonitorSettings& settings, 
     if (!map_)
         throw std::invalid_argument("TrajectoryMonitor: null map");
     args::requireNonNegative("Replanner", "setting monitor.unseenLookahead", settings.unseenLookahead);
-    tanHalfVertical_ = std::tan(0.5 * observations_.camera().verticalFov);
 }
 
 Obstruction TrajectoryMonitor::unseenAt(const Eigen::Vector3d& p, double along,
@@ -35,8 +34,7 @@ Obstruction TrajectoryMonitor::unseenAt(const Eigen::Vector3d& p, double along,
     if (own <= robotRadius_ && observations_.settings().vertical)
     {
         const double dz = p.z() - vehicle.z();
-        if (std::abs(dz) <= robotRadius_ * tanHalfVertical_ ||
-            observations_.columnKnown(vehicle, p, robotRadius_))
+        if (observations_.columnKnown(vehicle, p, robotRadius_))
             return {};
         return {Obstruction::Unseen, along,
                 p + Eigen::Vector3d(0.0, 0.0, dz > 0.0 ? robotRadius_ : -robotRadius_)};

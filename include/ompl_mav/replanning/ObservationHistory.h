@@ -71,7 +71,8 @@ public:
      *  space the sphere of `radius` (m) sweeps ahead of it from `from` to `to` (m) is known: the points
      *  `radius` beyond the centre in the vertical direction of travel, from `from`'s to `to`'s, every half
      *  voxel, each in a free voxel of the tree or observed by a counted scan. Without a tree, only the
-     *  scans count. */
+     *  scans count. A rise or fall of at most radius * tan(verticalFov / 2) (0.17 m for 0.3 m and 58 deg)
+     *  is known: the camera's wedge covers that much at a radius. */
     bool columnKnown(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double radius) const;
 
     const ObservationSettings& settings() const { return settings_; }

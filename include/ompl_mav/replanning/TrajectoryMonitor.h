@@ -74,7 +74,6 @@ private:
     double robotRadius_;
     double planningMargin_;
     double vMax_;
-    double tanHalfVertical_{0.0};
     std::shared_ptr<const ObstacleDistance> map_;
     const ObservationHistory& observations_;
 };
