@@ -60,6 +60,18 @@ double leastClearance(const World& w, const std::vector<Eigen::Vector3d>& route)
     return least;
 }
 
+/** x where the route first crosses the height of a slab's middle, 3.05 m (NaN if it does not). */
+double slabCrossingX(const std::vector<Eigen::Vector3d>& r)
+{
+    for (std::size_t i = 1; i < r.size(); ++i)
+        if ((r[i - 1].z() - 3.05) * (r[i].z() - 3.05) <= 0.0 && r[i].z() != r[i - 1].z())
+        {
+            const double t = (3.05 - r[i - 1].z()) / (r[i].z() - r[i - 1].z());
+            return r[i - 1].x() + t * (r[i].x() - r[i - 1].x());
+        }
+    return std::numeric_limits<double>::quiet_NaN();
+}
+
 /** Whether the route passes within `r` of p (horizontally). */
 bool passesNear(const std::vector<Eigen::Vector3d>& route, const Eigen::Vector2d& p, double r)
 {
@@ -291,26 +303,15 @@ TEST(GlobalRoute, ClimbsWhereTheMapHasSeenTheSpaceFree)
                     tree.updateNode(octomap::point3d(x, y, z), true);
         }
     const Eigen::Vector3d lower(0, 0, 0), upper(12, 4, 6), start(6, 2, 1.2), goal(11, 2, 4.2);
-    // Where the route crosses the slab's mid-height (x of the first crossing).
-    const auto crossing = [](const std::vector<Eigen::Vector3d>& r)
-    {
-        for (std::size_t i = 1; i < r.size(); ++i)
-            if ((r[i - 1].z() - 3.05) * (r[i].z() - 3.05) <= 0.0 && r[i].z() != r[i - 1].z())
-            {
-                const double t = (3.05 - r[i - 1].z()) / (r[i].z() - r[i - 1].z());
-                return r[i - 1].x() + t * (r[i].x() - r[i - 1].x());
-            }
-        return std::numeric_limits<double>::quiet_NaN();
-    };
     GlobalRouteSettings unseen;
     unseen.unknownClimbWeight = 1.0;
     GlobalRoute through(unseen, lower, upper, kRadius);
     ASSERT_TRUE(through.update(tree, start, goal));
-    ASSERT_GT(crossing(through.route()), 5.0) << "the premise: at weight 1 the route climbs where it is";
+    ASSERT_GT(slabCrossingX(through.route()), 5.0) << "the premise: at weight 1 the route climbs where it is";
 
     GlobalRoute route(GlobalRouteSettings{}, lower, upper, kRadius);
     ASSERT_TRUE(route.update(tree, start, goal));
-    const double x = crossing(route.route());
+    const double x = slabCrossingX(route.route());
     EXPECT_GT(x, 0.2);
     EXPECT_LT(x, 2.2);
     EXPECT_LT(route.length(), 1.3 * (4.8 + 3.0 + 9.8));
@@ -340,28 +341,18 @@ TEST(GlobalRoute, TheBlindConeAboveTheStartIsTakenOnlyWhenThereIsNoOtherWay)
         return tree;
     };
     const Eigen::Vector3d lower(0, 0, 0), upper(12, 6, 6), start(3, 3, 1.2), goal(3, 3, 4.2);
-    const auto crossing = [](const std::vector<Eigen::Vector3d>& r)
-    {
-        for (std::size_t i = 1; i < r.size(); ++i)
-            if ((r[i - 1].z() - 3.05) * (r[i].z() - 3.05) <= 0.0 && r[i].z() != r[i - 1].z())
-            {
-                const double t = (3.05 - r[i - 1].z()) / (r[i].z() - r[i - 1].z());
-                return r[i - 1].x() + t * (r[i].x() - r[i - 1].x());
-            }
-        return std::numeric_limits<double>::quiet_NaN();
-    };
     const auto open = room(true);
     GlobalRoute plain(GlobalRouteSettings{}, lower, upper, kRadius);
     ASSERT_TRUE(plain.update(*open, start, goal));
-    EXPECT_LT(std::abs(crossing(plain.route()) - 3.0), 0.6) << "the premise: it climbs straight up";
+    EXPECT_LT(std::abs(slabCrossingX(plain.route()) - 3.0), 0.6) << "the premise: it climbs straight up";
 
     GlobalRoute seeing(GlobalRouteSettings{}, lower, upper, kRadius);
     seeing.setCameraSlope(std::tan(0.5 * 58.0 * M_PI / 180.0));
     ASSERT_TRUE(seeing.update(*open, start, goal));
-    EXPECT_LT(std::abs(crossing(seeing.route()) - 8.0), 0.6);
+    EXPECT_LT(std::abs(slabCrossingX(seeing.route()) - 8.0), 0.6);
 
     const auto closed = room(false);
     ASSERT_TRUE(seeing.update(*closed, start, goal));
-    EXPECT_LT(std::abs(crossing(seeing.route()) - 3.0), 0.6);
+    EXPECT_LT(std::abs(slabCrossingX(seeing.route()) - 3.0), 0.6);
     EXPECT_THROW(seeing.setCameraSlope(-1.0), std::invalid_argument);
 }
