@@ -120,6 +120,8 @@ public:
      *  centres lie within the radius of its box. */
     /** Blocks the cells of occupancy.avoid's spheres. */
     void markAvoided(const GuidePath::Occupancy& occupancy);
+    /** The index box [k0, k1] of the cells whose centres lie within `radius` of c along each axis. */
+    void cellsAround(const Eigen::Vector3d& c, double radius, Eigen::Vector3i& k0, Eigen::Vector3i& k1) const;
     /** Blocks the unknown cells of occupancy's blind cone (after markOccupancy). */
     void markBlind(const GuidePath::Occupancy& occupancy);
     /** Marks the cells whose centres lie in the box [bmin, bmax] (a leaf of the tree) known. */
@@ -297,16 +299,22 @@ void Grid::markKnown(const Eigen::Vector3d& bmin, const Eigen::Vector3d& bmax)
                 known_[index(x, y, z)] = 1;
 }
 
+void Grid::cellsAround(const Eigen::Vector3d& c, double radius, Eigen::Vector3i& k0,
+                       Eigen::Vector3i& k1) const
+{
+    for (int a = 0; a < 3; ++a)
+    {
+        k0[a] = -clampedFloor(-((c[a] - radius - origin_[a]) / res_ - 0.5), -n_[a], 0); // ceil, >= 0
+        k1[a] = clampedFloor((c[a] + radius - origin_[a]) / res_ - 0.5, -1, n_[a] - 1);
+    }
+}
+
 void Grid::markAvoided(const GuidePath::Occupancy& occupancy)
 {
     for (const auto& [c, radius] : occupancy.avoid)
     {
         Eigen::Vector3i k0, k1;
-        for (int a = 0; a < 3; ++a)
-        {
-            k0[a] = -clampedFloor(-((c[a] - radius - origin_[a]) / res_ - 0.5), -n_[a], 0);
-            k1[a] = clampedFloor((c[a] + radius - origin_[a]) / res_ - 0.5, -1, n_[a] - 1);
-        }
+        cellsAround(c, radius, k0, k1);
         for (int z = k0.z(); z <= k1.z(); ++z)
             for (int y = k0.y(); y <= k1.y(); ++y)
                 for (int x = k0.x(); x <= k1.x(); ++x)
@@ -325,11 +333,7 @@ void Grid::markBlind(const GuidePath::Occupancy& occupancy)
     if (!(range > 0.0) || known_.empty() || !apex.allFinite() || !std::isfinite(range))
         return;
     Eigen::Vector3i k0, k1;
-    for (int a = 0; a < 3; ++a)
-    {
-        k0[a] = -clampedFloor(-((apex[a] - range - origin_[a]) / res_ - 0.5), -n_[a], 0);
-        k1[a] = clampedFloor((apex[a] + range - origin_[a]) / res_ - 0.5, -1, n_[a] - 1);
-    }
+    cellsAround(apex, range, k0, k1);
     for (int z = k0.z(); z <= k1.z(); ++z)
         for (int y = k0.y(); y <= k1.y(); ++y)
             for (int x = k0.x(); x <= k1.x(); ++x)
