@@ -674,8 +674,10 @@ TEST(LatencyClock, EveryThreadGetsItsOwnBudgetAndTheFirstWaitsForTheOthers)
 
 TEST(LatencyClock, TheWallCapEndsABudgetThatIsNotUsed)
 {
-    const auto ptc = latencyTerminationCondition(LatencyClock::ThreadCpu, 10.0, 0.05, 2);
+    // The stopwatch starts before the condition does, so the wall time it reads is never shorter
+    // than the condition's.
     const auto start = std::chrono::steady_clock::now();
+    const auto ptc = latencyTerminationCondition(LatencyClock::ThreadCpu, 10.0, 0.05, 2);
     EXPECT_FALSE(ptc());
     while (!ptc())
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
