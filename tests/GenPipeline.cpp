@@ -97,6 +97,39 @@ TEST_F(GenPipelineTest, AnUnreachableTargetGivesTheReasonAndTheRadiusIsPutBack)
     EXPECT_DOUBLE_EQ(gen.checker().radius(), gen.nominalRadius());
 }
 
+TEST_F(GenPipelineTest, ARetryGetsMoreBudgetOnlyAfterCyclesWhosePlannerFoundNothing)
+{
+    const GenPipelineSettings settings;
+    GenPipeline gen(settings, vehicle(), map);
+    GenRequest r;
+    r.start = r.planStart = Eigen::Vector3d(1.0, 0.0, 1.0);
+    r.radius = gen.nominalRadius();
+    r.newScan = true; // every retry a fresh problem
+    // The planner finds nothing (the target inside the box): the k-th retry gets k + 1 budgets.
+    r.target = r.goal = Eigen::Vector3d(5.0, 0.0, 1.5);
+    for (unsigned attempt = 0; attempt < 3; ++attempt)
+    {
+        r.attempt = attempt;
+        const GenResult out = gen.run(r);
+        ASSERT_FALSE(out.trajectory);
+        EXPECT_NE(out.why.find("MultiRRTstar"), std::string::npos) << out.why;
+        EXPECT_DOUBLE_EQ(out.budget, settings.planningTime * (attempt + 1)) << "attempt " << attempt;
+    }
+    // The planner finds the 15 cm path, but at 1 m/s the vehicle cannot stop on it: the fit fails, and
+    // the retries keep one budget.
+    r.target = r.goal = Eigen::Vector3d(1.15, 0.0, 1.0);
+    r.towardsGoal = true;
+    r.v0 = Eigen::Vector3d(1.0, 0.0, 0.0);
+    for (unsigned attempt = 0; attempt < 3; ++attempt)
+    {
+        r.attempt = attempt;
+        const GenResult out = gen.run(r);
+        ASSERT_FALSE(out.trajectory);
+        EXPECT_NE(out.why.find("trajectory"), std::string::npos) << out.why;
+        EXPECT_DOUBLE_EQ(out.budget, settings.planningTime) << "attempt " << attempt;
+    }
+}
+
 TEST_F(GenPipelineTest, PlanningBoundsAreTheMapsShrunkByTheRadius)
 {
     GenPipeline gen(GenPipelineSettings{}, vehicle(), map);

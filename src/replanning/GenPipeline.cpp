@@ -175,8 +175,12 @@ GenResult GenPipeline::run(const GenRequest& request)
 {
     GenResult out;
     const RadiusScope radius(*checker_, request.radius, nominalRadius());
+    if (request.attempt == 0)
+        plannerMisses_ = 0;
     if (solve(request, out))
         selectAndFit(request, out);
+    if (plannerFailed_)
+        ++plannerMisses_;
     if (!out.trajectory && out.why.empty())
         out.why = "no usable candidate path";
     if (out.trajectory)
@@ -188,9 +192,12 @@ bool GenPipeline::solve(const GenRequest& r, GenResult& out)
 {
     const LatencyStopwatch stage(vehicle_.clock);
     // A retry after the planner found nothing, from the same start to the same target on the same map and
-    // radius, continues the instances' trees (OMPL's repeated solve()) with one more budget; otherwise the
-    // k-th retry is a fresh problem with (k + 1) budgets (capping that at 2 budgets kept every cycle short
-    // but dropped forest flight success from ~97 % to 86 %: dense forests need the longer searches).
+    // radius, continues the instances' trees (OMPL's repeated solve()) with one more budget; otherwise a
+    // retry after k cycles in a row whose planner found nothing is a fresh problem with (k + 1) budgets
+    // (capping that at 2 budgets kept every cycle short but dropped forest flight success from ~97 % to
+    // 86 %: dense forests need the longer searches). A retry after a cycle whose path the trajectory fit
+    // refused keeps one budget: a longer search does not make the fit succeed (in the office, such chains of
+    // five growing budgets were most of the cycles over 100 ms).
     const bool resume = r.attempt > 0 && plannerFailed_ && !r.newScan && r.planStart == lastPlanStart_ &&
                         r.target == lastTarget_ && checker_->radius() == lastRadius_;
     if (!resume)
@@ -216,8 +223,9 @@ bool GenPipeline::solve(const GenRequest& r, GenResult& out)
         lastRadius_ = checker_->radius();
     }
     out.resumed = resume;
-    const double budget = settings_.planningTime * (resume ? 1.0 : 1.0 + r.attempt);
-    const ob::PlannerStatus status = planner_->solve(budgetCondition(budget, planner_->getInstanceCount()));
+    out.budget = settings_.planningTime * (resume ? 1.0 : 1.0 + plannerMisses_);
+    const ob::PlannerStatus status =
+        planner_->solve(budgetCondition(out.budget, planner_->getInstanceCount()));
     out.plan = stage.seconds();
     plannerFailed_ =
         !(status == ob::PlannerStatus::EXACT_SOLUTION || status == ob::PlannerStatus::APPROXIMATE_SOLUTION) ||

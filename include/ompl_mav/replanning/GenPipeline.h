@@ -38,7 +38,8 @@ struct GenPipelineSettings
      *  and 100-seed forest flights with it on reached the goal less often (see docs/flight.md). */
     bool shareCostBound{false};
     /** Budget (s, on the clock) of one solve. A retry continues the search (same start, target, radius
-     *  and map) with one more budget, or else the k-th retry starts afresh with (k + 1) budgets. */
+     *  and map) with one more budget, or else starts afresh with (k + 1) budgets after k cycles in a row
+     *  whose planner found nothing (one budget after a cycle whose trajectory fit failed). */
     double planningTime{0.03};
     /** Budget (s, on the clock) of the iLQR smoothing of one path; 0 turns smoothing off. */
     double smoothingTime{0.03};
@@ -89,6 +90,7 @@ struct GenResult
     std::shared_ptr<const BSplineTrajectory> trajectory; ///< null on failure
     bool endsAtGoal{false};
     std::string why;     ///< empty on success
+    double budget{0.0};  ///< s on the clock the planner was given
     double plan{0.0};    ///< s on the clock: MultiRRTstar solve + safe selection
     double smooth{0.0};  ///< s: ILQRSmoother
     double fit{0.0};     ///< s: BSplineTrajectory fit (and re-selection after a failed fit)
@@ -163,6 +165,7 @@ private:
     Eigen::Vector3d lastTarget_{Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN())};
     double lastRadius_{0.0};
     bool plannerFailed_{false};
+    unsigned plannerMisses_{0}; ///< cycles in a row (of one Gen attempt series) whose planner found nothing
 };
 
 } // namespace ompl_mav
