@@ -168,6 +168,36 @@ TEST(MapMotionValidator, StopsWithinTwoStepsOfAWallAndRejectsLeavingTheBounds)
     s.si->freeState(last);
 }
 
+TEST(MapMotionValidator, AMotionWithinItsStartsFreeBallIsValidHoweverCloseToTheSurface)
+{
+    // The vehicle at x = 3.69 has a clearance of 1 cm (below the 2 cm minStep) from the ball at x = 5: a
+    // fitted curve's last millimetre steps into such a target must be valid motions, as sphere tracing
+    // proves them free (the ball of 1 cm around the start is). Motions leaving that ball near the surface
+    // are still refused (false collisions within minStep of a surface), and a motion into the ball is.
+    const SphereWorld s = makeSphereWorld({{Eigen::Vector3d(5, 5, 5), 1.0}});
+    ob::State *a = s.si->allocState(), *b = s.si->allocState();
+    set(a, Eigen::Vector3d(3.69, 5, 5));
+    ASSERT_NEAR(s.checker->clearance(Eigen::Vector3d(3.69, 5, 5)), 0.01, 1e-9);
+    for (const Eigen::Vector3d& to :
+         {Eigen::Vector3d(3.685, 5, 5), Eigen::Vector3d(3.69, 5.006, 5.006), Eigen::Vector3d(3.69, 5, 5)})
+    {
+        set(b, to);
+        EXPECT_TRUE(s.si->checkMotion(a, b)) << to.transpose();
+        EXPECT_TRUE(s.si->checkMotion(b, a)) << to.transpose();
+    }
+    // 9 mm towards the surface is within a's free ball; back from there, 1 mm from the surface, is not
+    // within that point's own ball
+    set(b, Eigen::Vector3d(3.699, 5, 5));
+    EXPECT_TRUE(s.si->checkMotion(a, b));
+    EXPECT_FALSE(s.si->checkMotion(b, a));
+    set(b, Eigen::Vector3d(3.69, 5.03, 5)); // 3 cm along the surface: beyond the free ball
+    EXPECT_FALSE(s.si->checkMotion(a, b));
+    set(b, Eigen::Vector3d(3.71, 5, 5)); // into the ball
+    EXPECT_FALSE(s.si->checkMotion(a, b));
+    s.si->freeState(a);
+    s.si->freeState(b);
+}
+
 TEST(MapMotionValidator, TheSlopeLimitRejectsSteeperMotionsOutsideTheVerticalColumn)
 {
     // Free space; slope limit 0.5 m per m outside a 0.3 m column. Random motions against the analytic rule

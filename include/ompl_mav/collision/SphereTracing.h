@@ -21,7 +21,9 @@ namespace ompl_mav
  * asked only where the bound is below `minStep`. If the clearance at p is c > 0, no obstacle lies within c
  * of the vehicle there, so the vehicle moving up to c along the segment stays free: the walk jumps by c.
  * Any lower bound is sound; a tighter one only jumps farther. Where even the exact clearance is below
- * `minStep` (m), the walk stops: false collisions therefore lie within `minStep` of a surface.
+ * `minStep` (m), the walk stops unless that point's free ball reaches b: false collisions therefore lie
+ * within `minStep` of a surface, and a motion shorter than its start's clearance is free however close
+ * to the surface it starts (a fitted curve's last millimetre steps into a target near the margin).
  *
  * Returns the fraction of the segment known free: 1 when the whole segment is free; otherwise the point
  * `minStep` short of where the walk stopped (0 at the start), which lies inside the last jump's free ball
@@ -43,10 +45,10 @@ double sphereTraceFreeFraction(const Eigen::Vector3d& a, const Eigen::Vector3d& 
         double c = bound(p);
         if (!(c >= minStep))
             c = exact(p);
+        if (c > 0.0 && travelled + c >= length)
+            return 1.0;
         if (!(c >= minStep))
             return length > 0.0 ? std::max(0.0, travelled - minStep) / length : 0.0;
-        if (travelled + c >= length)
-            return 1.0;
         travelled += c;
     }
 }
