@@ -6,9 +6,10 @@
 //   bench_flight [--world forest|office|storeys] [--worlds N] [--first-seed K] [--budget SECONDS] [--csv
 //   FILE]
 //                [--clock thread_cpu|wall] [--conditions both|nominal|dropouts] [--json-dir DIR] [--json-all]
+//                [--vmax X] [--amax X] [--forest-density X]
 // Indoor worlds are mapped at 0.1 m (flightMapResolution) and flown for at most 180 s, forest for 120 s.
 // --json-dir: write mav_fly's JSON summary (transitions and their reasons) of every flight that failed or
-// collided to DIR/<nominal|dropouts>_seed<N>.json, to diagnose it without flying it again; --json-all
+// collided to DIR/<world>_<nominal|dropouts>_seed<N>.json, to diagnose it without flying it again; --json-all
 // writes every flight's.
 // --clock: the clock of the planning budgets and of the planning latency the simulation charges
 // (default thread_cpu, the CPU-time latency model; see LatencyClock.h).
@@ -31,6 +32,7 @@
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -57,12 +59,14 @@ struct Condition
     double minClearance{1e9};
     std::vector<double> cycles, cyclesWall, flightTimes, replans, wall;
     std::vector<double> pathRatios; ///< flown / shortest path length, reached indoor flights
+    std::vector<double> averageSpeeds, peakSpeeds, holdTimes; ///< m/s, m/s, s; of the flights that reached
 };
 
 struct Options
 {
     unsigned worlds = 100, first = 0;
     double budget = 1500.0;
+    double vMax = 1.5, aMax = 2.0, forestDensity = kForestDensity; ///< demoFlightSettings()' limits
     std::string world = "forest", csvFile, conditions = "both", jsonDir, clock = "thread_cpu", shard;
     bool jsonAll = false, merge = false, seedsGiven = false;
     std::vector<std::string> mergeFiles;
@@ -108,6 +112,9 @@ std::optional<int> parse(int argc, char** argv, Options& o)
         g, o.clock,
         "clock of the planning budgets and latency: thread_cpu (default, the CPU-time latency model) "
         "or wall");
+    g.number("vmax", o.vMax, cli::Range::positive(20.0), "trajectory speed limit (m/s, default 1.5)");
+    g.number("amax", o.aMax, cli::Range::positive(50.0), "trajectory acceleration limit (m/s^2, default 2)");
+    cli::addForestDensity(g, o.forestDensity);
     g.text("shard", o.shard, "fly only shard K of N of the seeds (same flights as the whole run)", "K/N");
     commandLine.group("Output")
         .text("csv", o.csvFile, "one row per flight")
@@ -156,7 +163,9 @@ bool openOutputs(const Options& o, std::ofstream& csv)
         }
         csv.precision(17); // the merge of shards' rows reproduces the table's figures exactly
         csv << "condition,seed,reached,collisions,min_clearance,flight_time,path_length,replans,gen_cycles,"
-               "cycle_p50_ms,cycle_p95_ms,wall_s,failure,clock,cycles_s,cycles_wall_s,shortest_path\n";
+               "cycle_p50_ms,cycle_p95_ms,wall_s,failure,clock,cycles_s,cycles_wall_s,shortest_path,average_"
+               "speed,"
+               "peak_speed,hold_time\n";
     }
     return true;
 }
@@ -194,6 +203,8 @@ void fly(const Options& o, const World& world, unsigned seed, double shortest, C
     settings.mapper.resolution = flightMapResolution(world);
     settings.maxFlightTime = o.world == "forest" ? settings.maxFlightTime : 180.0;
     settings.replanner.clock = latencyClockFromString(o.clock);
+    settings.replanner.trajectory.vMax = o.vMax;
+    settings.replanner.trajectory.aMax = o.aMax;
     settings.start = world.start;
     settings.goal = world.goal;
     settings.seed = seed;
@@ -218,6 +229,13 @@ void fly(const Options& o, const World& world, unsigned seed, double shortest, C
     c.wall.push_back(r.wallTime);
     if (r.reached && shortest > 0.0)
         c.pathRatios.push_back(r.pathLength / shortest);
+    const double averageSpeed = r.flightTime > 0.0 ? r.pathLength / r.flightTime : 0.0;
+    if (r.reached)
+    {
+        c.averageSpeeds.push_back(averageSpeed);
+        c.peakSpeeds.push_back(r.peakSpeed);
+        c.holdTimes.push_back(r.holdTime);
+    }
     const DurationStatistics st = DurationStatistics::of(mine);
     std::fprintf(stderr,
                  "%-22s seed %3u: %s, %u collisions, clearance %.2f m, %.1f s, %u replans, cycle p95 "
@@ -226,8 +244,9 @@ void fly(const Options& o, const World& world, unsigned seed, double shortest, C
                  r.replans, 1e3 * st.p95, r.wallTime, r.reached ? "" : ": ", r.failure.c_str());
     if (!o.jsonDir.empty() && (o.jsonAll || !r.reached || r.collisions > 0))
     {
-        const std::string file = o.jsonDir + "/" + (c.faults.dropoutLength > 0.0 ? "dropouts" : "nominal") +
-                                 "_seed" + std::to_string(seed) + ".json";
+        const std::string file = o.jsonDir + "/" + o.world + "_" +
+                                 (c.faults.dropoutLength > 0.0 ? "dropouts" : "nominal") + "_seed" +
+                                 std::to_string(seed) + ".json";
         std::ofstream j(file);
         if (!j)
             std::fprintf(stderr, "bench_flight: cannot write '%s'\n", file.c_str());
@@ -245,8 +264,14 @@ void fly(const Options& o, const World& world, unsigned seed, double shortest, C
         csv << ',';
         for (const auto& g : r.cycles)
             csv << g.wall << ' ';
-        csv << ',' << shortest << '\n' << std::flush;
+        csv << ',' << shortest << ',' << averageSpeed << ',' << r.peakSpeed << ',' << r.holdTime << '\n'
+            << std::flush;
     }
+}
+
+double minimum(const std::vector<double>& values)
+{
+    return values.empty() ? 0.0 : *std::min_element(values.begin(), values.end());
 }
 
 void printTable(const Options& o, const Condition (&conditions)[2], unsigned firstFlown, unsigned flown,
@@ -259,8 +284,9 @@ void printTable(const Options& o, const Condition (&conditions)[2], unsigned fir
     std::printf(
         "| condition | flights | success | collisions (flights) | min clearance (m) | median flight time (s) "
         "| median replans | planning cycle p50 (ms) | p95 (ms) | max (ms) | wall p95 (ms) | path / shortest "
-        "median, max |\n");
-    std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+        "median, max | average speed median, min (m/s) | peak speed max (m/s) | hold time median (s) |\n");
+    std::printf(
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
     for (const Condition& c : conditions)
     {
         if (c.flights == 0)
@@ -270,13 +296,18 @@ void printTable(const Options& o, const Condition (&conditions)[2], unsigned fir
         const DurationStatistics ft = DurationStatistics::of(c.flightTimes);
         const DurationStatistics rp = DurationStatistics::of(c.replans);
         const DurationStatistics ratio = DurationStatistics::of(c.pathRatios);
-        char ratios[64] = "-";
+        char ratios[64] = "-", speeds[96] = "- | - | -";
         if (ratio.count > 0)
             std::snprintf(ratios, sizeof ratios, "%.2f, %.2f", ratio.p50, ratio.max);
-        std::printf("| %s | %u | %.1f %% | %u (%u) | %.3f | %.1f | %.0f | %.1f | %.1f | %.1f | %.1f | %s |\n",
-                    c.name, c.flights, c.flights ? 100.0 * c.reached / c.flights : 0.0, c.collisions,
-                    c.collidingFlights, c.minClearance, ft.p50, rp.p50, 1e3 * cyc.p50, 1e3 * cyc.p95,
-                    1e3 * cyc.max, 1e3 * cycWall.p95, ratios);
+        if (!c.averageSpeeds.empty())
+            std::snprintf(speeds, sizeof speeds, "%.2f, %.2f | %.2f | %.1f",
+                          DurationStatistics::of(c.averageSpeeds).p50, minimum(c.averageSpeeds),
+                          DurationStatistics::of(c.peakSpeeds).max, DurationStatistics::of(c.holdTimes).p50);
+        std::printf(
+            "| %s | %u | %.1f %% | %u (%u) | %.3f | %.1f | %.0f | %.1f | %.1f | %.1f | %.1f | %s | %s |\n",
+            c.name, c.flights, c.flights ? 100.0 * c.reached / c.flights : 0.0, c.collisions,
+            c.collidingFlights, c.minClearance, ft.p50, rp.p50, 1e3 * cyc.p50, 1e3 * cyc.p95, 1e3 * cyc.max,
+            1e3 * cycWall.p95, ratios, speeds);
     }
 }
 /** The fields of a CSV row as bench_flight writes it (text fields in double quotes, no quotes inside). */
@@ -310,7 +341,7 @@ bool addRow(const std::vector<std::string>& f, Condition (&conditions)[2], std::
 {
     Condition* c = nullptr;
     for (Condition& candidate : conditions)
-        c = (f.size() == 16 || f.size() == 17) && f[0] == candidate.name ? &candidate : c;
+        c = (f.size() == 16 || f.size() == 17 || f.size() == 20) && f[0] == candidate.name ? &candidate : c;
     if (c == nullptr)
         return false;
     ++c->flights;
@@ -330,6 +361,12 @@ bool addRow(const std::vector<std::string>& f, Condition (&conditions)[2], std::
     const double shortest = f.size() == 17 ? std::stod(f[16]) : 0.0;
     if (f[2] == "1" && shortest > 0.0)
         c->pathRatios.push_back(std::stod(f[6]) / shortest);
+    if (f[2] == "1" && f.size() == 20)
+    {
+        c->averageSpeeds.push_back(std::stod(f[17]));
+        c->peakSpeeds.push_back(std::stod(f[18]));
+        c->holdTimes.push_back(std::stod(f[19]));
+    }
     return true;
 }
 
@@ -427,7 +464,7 @@ int main(int argc, char** argv)
             break;
         const World world = o.world == "office"    ? makeOffice(seed, 0.1, 0.3)
                             : o.world == "storeys" ? makeStoreys(seed, 0.1, 0.3)
-                                                   : makeForest(seed, 0.1, 0.3);
+                                                   : makeForest(seed, 0.1, 0.3, o.forestDensity);
         const double shortest = o.world == "forest" ? 0.0 : shortestPath(world, 0.3);
         for (Condition& c : conditions)
         {

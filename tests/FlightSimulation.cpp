@@ -110,6 +110,47 @@ TEST_F(FlightSimulationTest, ShortFlightReachesTheGoalWithoutCollision)
     EXPECT_NEAR(static_cast<double>(r.scans), 6.0 * r.flightTime, 2.0);
 }
 
+// Trajectories at 3 m/s: the regulator's speed bounds grow with the limits (vMax + timeConstant * aMax =
+// 3.6 m/s), so the vehicle flies the trajectory's speed; with the authors' 2 m/s bound it lags behind it.
+TEST_F(FlightSimulationTest, AtThreeMetresPerSecondTheVehicleFliesTheTrajectorysSpeed)
+{
+    World w;
+    w.name = "open field";
+    w.lower = Eigen::Vector3d(0, -4, 0);
+    w.upper = Eigen::Vector3d(30, 4, 3);
+    w.start = Eigen::Vector3d(1, 0, 1);
+    w.goal = Eigen::Vector3d(29, 0, 1);
+    w.tree = voxelise(w, 0.1);
+    FlightSettings s = settingsFor(w);
+    s.replanner.trajectory.vMax = 3.0;
+    s.replanner.trajectory.aMax = 3.0;
+    const FlightResult fast = FlightSimulation(w, s).run();
+    ASSERT_TRUE(fast.reached) << fast.failure;
+    EXPECT_GT(fast.peakSpeed, 2.7);
+    EXPECT_LT(fast.peakSpeed, 3.0 * 1.05);
+    // Brute force over the 20 Hz samples: the peak is at least theirs, and the average speed is the
+    // path over the time.
+    double sampledPeak = 0.0;
+    for (const FlightSample& f : fast.samples)
+        sampledPeak = std::max(sampledPeak, f.velocity.norm());
+    EXPECT_GE(fast.peakSpeed, sampledPeak - 1e-12);
+    EXPECT_LT(fast.peakSpeed, sampledPeak + 0.05);
+    const std::string json = flightSummaryJson(fast);
+    std::ostringstream average;
+    average << "\"average_speed\": " << fast.pathLength / fast.flightTime;
+    EXPECT_NE(json.find(average.str().substr(0, 22)), std::string::npos) << json;
+    EXPECT_NE(json.find("\"peak_speed\": "), std::string::npos);
+    EXPECT_NE(json.find("\"hold_time\": "), std::string::npos);
+    // Nothing to brake for in an open field: the desired state held position only before the first plan.
+    EXPECT_LT(fast.holdTime, 0.1);
+
+    s.scaleRegulatorLimits = false;
+    const FlightResult capped = FlightSimulation(w, s).run();
+    ASSERT_TRUE(capped.reached) << capped.failure;
+    EXPECT_LT(capped.peakSpeed, 2.05); // the horizontal bound, and a little vertical speed
+    EXPECT_GT(capped.flightTime, fast.flightTime + 1.0);
+}
+
 // With exact odometry the map is the truth seen. In the office, whose boxes lie on the 0.1 m voxel grid, an
 // occupied voxel of the map a flight built overlaps the interior of a true box (the mapper puts each hit
 // 1 mm behind the surface) or, for a hit within 1 mm of a box's edge pushed out through the next face,

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -80,6 +81,26 @@ TEST(WorldGenerators, ForestMatchesTheBenchmarkDefinition)
         EXPECT_GT(c.distance(w.start), 2.0);
         EXPECT_GT(c.distance(w.goal), 2.0);
     }
+}
+
+TEST(WorldGenerators, ADenserForestAddsPillarsToTheDefaultOnesOfItsSeed)
+{
+    const World base = makeForest(5, 0.2, 0.3);
+    const World dense = makeForest(5, 0.2, 0.3, 2.0 * kForestDensity);
+    ASSERT_EQ(dense.cylinders.size(), 300u);
+    for (std::size_t i = 0; i < base.cylinders.size(); ++i)
+    {
+        EXPECT_EQ(dense.cylinders[i].centre, base.cylinders[i].centre) << i;
+        EXPECT_EQ(dense.cylinders[i].radius, base.cylinders[i].radius) << i;
+    }
+    for (const Cylinder& c : dense.cylinders)
+    {
+        EXPECT_GT(c.distance(dense.start), 2.3);
+        EXPECT_GT(c.distance(dense.goal), 2.3);
+    }
+    EXPECT_EQ(makeForest(5, 0.2, 0.3, 0.5).cylinders.size(), 400u);
+    for (const double bad : {0.0, -0.1, 1.5, std::numeric_limits<double>::quiet_NaN()})
+        EXPECT_THROW(makeForest(5, 0.2, 0.3, bad), std::invalid_argument) << bad;
 }
 
 TEST(WorldGenerators, SameSeedGivesTheSameTreeNodeForNode)

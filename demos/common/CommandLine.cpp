@@ -372,6 +372,8 @@ void addWorldOptions(CommandLine& commandLine, WorldOptions& options, const std:
     g.point("goal", options.goal, Range::closed(-kMaxCoordinate, kMaxCoordinate),
             "goal x y z (m; default: the generated world's)");
     g.number("radius", options.radius, Range::positive(kMaxRadius), "vehicle radius (m, default 0.3)");
+    if (std::find(worlds.begin(), worlds.end(), "forest") != worlds.end())
+        addForestDensity(g, options.forestDensity);
     if (withChecker)
         addChecker(g, options.checker, "collision checking: fcl or distance-field (default distance-field)");
     commandLine.check(
@@ -385,6 +387,12 @@ void addWorldOptions(CommandLine& commandLine, WorldOptions& options, const std:
         });
 }
 
+OptionGroup& addForestDensity(OptionGroup& group, double& density)
+{
+    return group.number("forest-density", density, Range::positive(1.0),
+                        "forest pillars per m^2 (default 0.1875: 150 in 40 x 20 m)");
+}
+
 OptionGroup& addSeed(OptionGroup& group, std::uint64_t& seed, const char* help)
 {
     return group.integer("seed", seed, 0, std::numeric_limits<std::uint64_t>::max(), help);
@@ -394,7 +402,9 @@ World loadWorld(const WorldOptions& options, double resolution)
 {
     if (options.map.empty())
     {
-        World w = makeWorld(options.world, options.seed, resolution, options.radius);
+        World w = options.world == "forest"
+                      ? makeForest(options.seed, resolution, options.radius, options.forestDensity)
+                      : makeWorld(options.world, options.seed, resolution, options.radius);
         if (options.start)
             w.start = *options.start;
         if (options.goal)

@@ -12,6 +12,7 @@
 //   option and the value, "PROGRAM: MESSAGE (see --help)", and the exit status is kUsageError (2).
 
 #include <ompl_mav/environment/World.h>
+#include <ompl_mav/environment/WorldGenerators.h>
 
 #include <boost/program_options.hpp>
 
@@ -148,6 +149,7 @@ struct WorldOptions
     std::optional<Eigen::Vector3d> start, goal;
     double radius{0.3};                    ///< vehicle radius (m)
     std::string checker{"distance-field"}; ///< collision backend: "fcl" or "distance-field"
+    double forestDensity{kForestDensity};  ///< `forest` pillars per m^2 (makeForest)
 };
 
 /** Largest --radius (m): the generated worlds leave room for their obstacles only up to about this. */
@@ -155,10 +157,13 @@ constexpr double kMaxRadius = 2.0;
 /** Largest |coordinate| (m) of --start and --goal. */
 constexpr double kMaxCoordinate = 1e6;
 
-/** --world (one of `worlds`; the default is `options.world`), --seed, --map, --start, --goal, --radius and,
- *  with `withChecker`, --checker; and the check that --map comes with --start and --goal. */
+/** --world (one of `worlds`; the default is `options.world`), --seed, --map, --start, --goal, --radius,
+ *  --forest-density (when `worlds` has forest) and, with `withChecker`, --checker; and the check that --map
+ *  comes with --start and --goal. */
 void addWorldOptions(CommandLine& commandLine, WorldOptions& options, const std::vector<std::string>& worlds,
                      bool withChecker);
+/** --forest-density X: the `forest`'s pillars per m^2 (makeForest; default 0.1875, 150 pillars). */
+OptionGroup& addForestDensity(OptionGroup& group, double& density);
 /** --seed N alone (programs whose world kind is fixed). */
 OptionGroup& addSeed(OptionGroup& group, std::uint64_t& seed, const char* help);
 /** --checker fcl|distance-field: the collision backend (ompl_mav::parseCollisionBackend reads it). */

@@ -205,8 +205,11 @@ World makePaperBoxes(std::uint64_t seed, double resolution, double robotRadius)
     return w;
 }
 
-World makeForest(std::uint64_t seed, double resolution, double robotRadius)
+World makeForest(std::uint64_t seed, double resolution, double robotRadius, double density)
 {
+    if (!(density > 0.0 && density <= 1.0))
+        throw std::invalid_argument("makeForest: density must be in (0, 1] pillars per m^2, got " +
+                                    std::to_string(density));
     World w;
     w.name = "forest";
     w.lower = Eigen::Vector3d(-20.0, -10.0, 0.0);
@@ -216,7 +219,9 @@ World makeForest(std::uint64_t seed, double resolution, double robotRadius)
     checkArguments("makeForest", resolution, robotRadius);
     PortableUniform uniform(seed);
     const double clearance = 2.0 + robotRadius;
-    for (unsigned draws = 0; w.cylinders.size() < 150; ++draws)
+    const auto pillars = static_cast<std::size_t>(
+        std::lround(density * (w.upper.x() - w.lower.x()) * (w.upper.y() - w.lower.y())));
+    for (unsigned draws = 0; w.cylinders.size() < pillars; ++draws)
     {
         if (draws == kMaxDraws)
             tooManyDraws("makeForest", w.cylinders.size(), robotRadius);

@@ -181,6 +181,12 @@ PDRegulatorGains gainsOf(const FlightSettings& s)
     PDRegulatorGains gains = s.gains;
     if (s.compensateLag)
         gains.accelerationLead = s.timeConstant;
+    const double needed = s.replanner.trajectory.vMax + s.timeConstant * s.replanner.trajectory.aMax;
+    if (s.scaleRegulatorLimits && needed > gains.horizontalMaxSpeed)
+    {
+        gains.verticalMaxSpeed *= needed / gains.horizontalMaxSpeed;
+        gains.horizontalMaxSpeed = needed;
+    }
     return gains;
 }
 
@@ -360,6 +366,9 @@ private:
             result_.closest = sample(clearance);
             result_.closestInDropout = dropped;
         }
+        result_.peakSpeed = std::max(result_.peakSpeed, v_.norm());
+        if (replanner_.desired(t_).hold)
+            result_.holdTime += dt_;
         const bool colliding = clearance < 0.0 || outside;
         if (colliding && !inCollision_)
             ++result_.collisions;
@@ -432,6 +441,8 @@ std::string flightSummaryJson(const FlightResult& r, const std::string& extra)
       << "\"";
     o << ", \"collisions\": " << r.collisions << ", \"min_clearance\": " << num(r.minClearance);
     o << ", \"flight_time\": " << num(r.flightTime) << ", \"path_length\": " << num(r.pathLength);
+    o << ", \"average_speed\": " << num(r.flightTime > 0.0 ? r.pathLength / r.flightTime : 0.0)
+      << ", \"peak_speed\": " << num(r.peakSpeed) << ", \"hold_time\": " << num(r.holdTime);
     o << ", \"plans\": " << r.plans << ", \"replans\": " << r.replans << ", \"scans\": " << r.scans
       << ", \"dropouts\": " << r.dropouts << ", \"wall_time\": " << num(r.wallTime);
     const FlightSample& c = r.closest;

@@ -29,9 +29,16 @@ constexpr double kMaxResolution = 2.0;
  *  in [0.2, 2.0] m per axis, none within `robotRadius` (m) of start (1, 1, 1) or goal (19, 19, 19). */
 World makePaperBoxes(std::uint64_t seed, double resolution = 0.1, double robotRadius = 0.3);
 
-/** `forest` (Fast-Planner's random_forest): 40 x 20 x 5 m, 150 full-height pillars 0.5-0.7 m wide
- *  (diameter), none within 2 m (plus `robotRadius`) of start (-19, 0, 1) or goal (19, 0, 1). */
-World makeForest(std::uint64_t seed, double resolution = 0.1, double robotRadius = 0.3);
+/** The `forest`'s default pillar density (pillars per m^2 of ground): 150 in 40 x 20 m. */
+constexpr double kForestDensity = 150.0 / 800.0;
+
+/** `forest` (Fast-Planner's random_forest): 40 x 20 x 5 m, round(density * 800) full-height pillars
+ *  0.5-0.7 m wide (diameter; 150 at the default density), none within 2 m (plus `robotRadius`) of start
+ *  (-19, 0, 1) or goal (19, 0, 1). The first pillars of a denser forest are those of the default one with
+ *  the same seed. Throws std::invalid_argument unless 0 < density <= 1; a path from start to goal is not
+ *  guaranteed at any density (at the default, every seed the benchmarks fly has one). */
+World makeForest(std::uint64_t seed, double resolution = 0.1, double robotRadius = 0.3,
+                 double density = kForestDensity);
 
 /**
  * `office`: one storey of an office building, 40 x 20 x 3 m (the state-space bounds are the building's box;

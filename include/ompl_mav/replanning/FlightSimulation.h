@@ -65,6 +65,12 @@ struct FlightSettings
      *  regulator's acceleration lead and the replanner's stopTime are set to it, overriding
      *  gains.accelerationLead and replanner.stopTime; false flies the settings as given. */
     bool compensateLag{true};
+    /** The regulator's speed bounds admit what the trajectories ask for: where vMax + timeConstant * aMax
+     *  (the largest feed-forward command on a trajectory within replanner.trajectory's limits) exceeds
+     *  gains.horizontalMaxSpeed, the horizontal bound becomes that speed and the vertical bound grows by the
+     *  same factor. At the default limits (1.5 m/s, 2 m/s^2, 0.2 s: 1.9 m/s) the authors' bounds stand;
+     *  false keeps them at any limits (the vehicle then lags a faster trajectory). */
+    bool scaleRegulatorLimits{true};
     FlightFaults faults{};
 };
 
@@ -138,6 +144,11 @@ struct FlightResult
     bool closestInDropout{false};
     double flightTime{0.0}; ///< s of simulated time until the goal was reached (or the end)
     double pathLength{0.0}; ///< m flown
+    double peakSpeed{0.0};  ///< m/s, the largest speed of the vehicle (100 Hz integration steps)
+    /** s of the flight the desired state held position (braking to rest and hovering until a plan came:
+     *  after the trajectory ahead was found to pass unseen or occupied space, after a failed Gen cycle,
+     *  during a sensor stop); the average speed is pathLength / flightTime. */
+    double holdTime{0.0};
     unsigned plans{0};
     unsigned replans{0};
     unsigned scans{0};
