@@ -110,8 +110,8 @@ std::optional<int> parse(int argc, char** argv, Options& o)
              "which flights: both (default), nominal or dropouts (0.5 s every 5 s)");
     cli::addClock(
         g, o.clock,
-        "clock of the planning budgets and latency: thread_cpu (default, the CPU-time latency model) "
-        "or wall");
+        "clock of the planning budgets and latency: thread_cpu (default, the CPU-time latency model), "
+        "wall or deterministic (iteration budgets, modelled latency)");
     g.number("vmax", o.vMax, cli::Range::positive(20.0), "trajectory speed limit (m/s, default 1.5)");
     g.number("amax", o.aMax, cli::Range::positive(50.0), "trajectory acceleration limit (m/s^2, default 2)");
     cli::addForestDensity(g, o.forestDensity);

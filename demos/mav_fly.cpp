@@ -63,7 +63,8 @@ void addFlightOptions(cli::CommandLine& commandLine, Options& o)
     cli::addClock(
         g, o.clock,
         "clock of the planning budgets and latency: thread_cpu (default: each planning thread's CPU "
-        "time, independent of other load) or wall");
+        "time, independent of other load), wall, or deterministic (iteration budgets and a modelled "
+        "latency: the same flight on any machine)");
 }
 
 void addFaultAndOutputOptions(cli::CommandLine& commandLine, Options& o)

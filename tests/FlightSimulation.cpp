@@ -12,10 +12,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 using namespace ompl_mav;
 
@@ -149,6 +152,49 @@ TEST_F(FlightSimulationTest, AtThreeMetresPerSecondTheVehicleFliesTheTrajectorys
     ASSERT_TRUE(capped.reached) << capped.failure;
     EXPECT_LT(capped.peakSpeed, 2.05); // the horizontal bound, and a little vertical speed
     EXPECT_GT(capped.flightTime, fast.flightTime + 1.0);
+}
+
+// The Deterministic clock: iteration budgets and a modelled latency, so the same seed flies the same
+// flight bit for bit, here once on an idle machine and once beside two threads that spin.
+TEST_F(FlightSimulationTest, TheDeterministicClockFliesTheSameFlightBitForBitUnderLoad)
+{
+    const World w = smallForest();
+    FlightSettings s = settingsFor(w);
+    s.replanner.clock = LatencyClock::Deterministic;
+    auto fly = [&]
+    {
+        ompl::RNG::setSeed(11);
+        return FlightSimulation(w, s).run();
+    };
+    const FlightResult quiet = fly();
+    std::atomic<bool> stop{false};
+    std::vector<std::thread> load;
+    for (int k = 0; k < 2; ++k)
+        load.emplace_back(
+            [&stop]
+            {
+                volatile double x = 0.0;
+                while (!stop.load())
+                    x = x + 1.0;
+            });
+    const FlightResult busy = fly();
+    stop.store(true);
+    for (auto& t : load)
+        t.join();
+    ASSERT_TRUE(quiet.reached) << quiet.failure;
+    ASSERT_EQ(quiet.samples.size(), busy.samples.size());
+    for (std::size_t k = 0; k < quiet.samples.size(); ++k)
+    {
+        ASSERT_EQ(quiet.samples[k].position, busy.samples[k].position) << "sample " << k;
+        ASSERT_EQ(quiet.samples[k].velocity, busy.samples[k].velocity) << "sample " << k;
+    }
+    ASSERT_EQ(quiet.transitions.size(), busy.transitions.size());
+    for (std::size_t k = 0; k < quiet.transitions.size(); ++k)
+        EXPECT_EQ(quiet.transitions[k].reason, busy.transitions[k].reason) << "transition " << k;
+    // Every Gen cycle is charged the modelled latency.
+    ASSERT_FALSE(quiet.cycles.empty());
+    for (const GenCycleTiming& c : quiet.cycles)
+        EXPECT_EQ(c.total, s.replanner.modelledCycleTime);
 }
 
 // With exact odometry the map is the truth seen. In the office, whose boxes lie on the 0.1 m voxel grid, an

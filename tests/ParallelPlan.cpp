@@ -26,6 +26,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <set>
 #include <stdexcept>
 #include <thread>
@@ -769,6 +770,87 @@ TEST(MultiRRTstar, SharedCostBoundIsUsedByEveryInstance)
             }
         }
     }
+}
+
+// iteration_limit: each instance stops after its own count of iterations, so with a fixed seed and no
+// shared cost bound the candidates are the same however the machine interleaves the threads (the second
+// run beside two threads that spin).
+TEST(MultiRRTstar, AnIterationLimitGivesTheSameCandidatesUnderLoad)
+{
+    World w = makePaperBoxes(2, 0.2);
+    auto si = makeSpaceInformation(w, kRadius);
+    auto run = [&]
+    {
+        ompl::RNG::setSeed(99);
+        auto multi = std::make_shared<MultiRRTstar>(si, 2);
+        multi->setShareCostBound(false);
+        multi->setIterationLimit(1500);
+        multi->setProblemDefinition(makeProblem(si, w.start, w.goal));
+        multi->setup();
+        const auto status = multi->solve(ob::plannerNonTerminatingCondition());
+        EXPECT_EQ(ob::PlannerStatus::StatusType(status), ob::PlannerStatus::EXACT_SOLUTION);
+        std::vector<std::vector<Eigen::Vector3d>> paths(2);
+        for (const auto& c : multi->candidates())
+            paths[c.instance] = positions(*c.path);
+        return paths;
+    };
+    const auto quiet = run();
+    std::atomic<bool> stop{false};
+    std::vector<std::thread> load;
+    for (int k = 0; k < 2; ++k)
+        load.emplace_back(
+            [&stop]
+            {
+                volatile double x = 0.0;
+                while (!stop.load())
+                    x = x + 1.0;
+            });
+    const auto busy = run();
+    stop.store(true);
+    for (auto& t : load)
+        t.join();
+    for (int i = 0; i < 2; ++i)
+    {
+        ASSERT_FALSE(quiet[i].empty()) << "instance " << i;
+        EXPECT_EQ(quiet[i], busy[i]) << "instance " << i;
+    }
+    EXPECT_NE(quiet[0], quiet[1]);
+}
+
+// convergence_iterations: the solve ends once every instance has a path and the best cost has improved by
+// less than the tolerance over the last k iterations, long before a 60 s budget; the solve is exact and
+// ran at least k iterations after its first solutions.
+TEST(MultiRRTstar, ConvergenceEndsASolveLongBeforeItsBudget)
+{
+    World w = makePaperBoxes(4, 0.2);
+    auto si = makeSpaceInformation(w, kRadius);
+    ompl::RNG::setSeed(5);
+    auto multi = std::make_shared<MultiRRTstar>(si, 2);
+    multi->setConvergenceIterations(1000);
+    multi->setConvergenceTolerance(0.01);
+    auto pdef = makeProblem(si, w.start, w.goal);
+    std::vector<double> costs;
+    std::mutex mutex;
+    pdef->setIntermediateSolutionCallback(
+        [&](const ob::Planner*, const std::vector<const ob::State*>&, const ob::Cost c)
+        {
+            std::lock_guard<std::mutex> lock(mutex);
+            costs.push_back(c.value());
+        });
+    multi->setProblemDefinition(pdef);
+    multi->setup();
+    const auto start = std::chrono::steady_clock::now();
+    const auto status = multi->solve(ob::timedPlannerTerminationCondition(60.0));
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    EXPECT_EQ(ob::PlannerStatus::StatusType(status), ob::PlannerStatus::EXACT_SOLUTION);
+    ASSERT_EQ(multi->candidates().size(), 2u);
+    for (const auto& c : multi->candidates())
+        EXPECT_TRUE(c.exact);
+    EXPECT_LT(seconds, 30.0);
+    EXPECT_GE(std::stoull(multi->getPlannerProgressProperties().at("iterations INTEGER")()), 1000u);
+    ASSERT_FALSE(costs.empty());
+    EXPECT_THROW(multi->setConvergenceTolerance(0.0), std::invalid_argument);
+    EXPECT_THROW(multi->setConvergenceIterations(2000000), std::invalid_argument);
 }
 
 TEST(MultiRRTstarConcurrency, ManySolvesWithProgressSampledEveryMillisecond)

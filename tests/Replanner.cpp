@@ -672,6 +672,46 @@ TEST(LatencyClock, EveryThreadGetsItsOwnBudgetAndTheFirstWaitsForTheOthers)
     EXPECT_LT(doneA, 4.0);
 }
 
+TEST(LatencyClock, AThreadThatStopsEvaluatingDoesNotKeepTheOthersWaitingUntilTheWallCap)
+{
+    // b evaluates a few times and stops (its search ended otherwise, its budget unused): a, having used
+    // its own 20 ms, stops waiting soon after, not at the 30 s wall cap.
+    const auto ptc = latencyTerminationCondition(LatencyClock::ThreadCpu, 0.02, 30.0, 2);
+    const auto start = std::chrono::steady_clock::now();
+    double usedA = 0.0, doneA = 0.0;
+    std::thread b(
+        [&]
+        {
+            for (int k = 0; k < 5; ++k)
+                EXPECT_FALSE(ptc());
+        });
+    b.join();
+    std::thread a(
+        [&]
+        {
+            usedA = spinUntil(ptc);
+            doneA = wallSeconds(start);
+        });
+    a.join();
+    EXPECT_GE(usedA, 0.02);
+    EXPECT_LT(doneA, 10.0);
+}
+
+TEST(LatencyClock, TheDeterministicClockReadsNothingAndBudgetsOnlyItsWallCap)
+{
+    const LatencyStopwatch watch(LatencyClock::Deterministic);
+    const auto capped = latencyTerminationCondition(LatencyClock::Deterministic, 1e-6, 0.5);
+    const auto uncapped = latencyTerminationCondition(LatencyClock::Deterministic, 1e-6, 0.0);
+    spinUntil(latencyTerminationCondition(LatencyClock::ThreadCpu, 0.005, 5.0));
+    EXPECT_EQ(watch.seconds(), 0.0);
+    EXPECT_FALSE(capped()); // 5 ms of CPU, far beyond the budget: only the wall cap counts
+    std::this_thread::sleep_for(std::chrono::milliseconds(550));
+    EXPECT_TRUE(capped());
+    EXPECT_FALSE(uncapped());
+    EXPECT_EQ(latencyClockFromString("deterministic"), LatencyClock::Deterministic);
+    EXPECT_STREQ(toString(LatencyClock::Deterministic), "deterministic");
+}
+
 TEST(LatencyClock, TheWallCapEndsABudgetThatIsNotUsed)
 {
     // The stopwatch starts before the condition does, so the wall time it reads is never shorter

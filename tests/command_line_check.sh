@@ -62,7 +62,7 @@ expect 2 "option '--start' expects three numbers x y z, got '0 -2'" mav_fly --st
 expect 2 "option '--map' needs '--start X Y Z' and '--goal X Y Z'" mav_plan --map x.bt
 expect 2 "option '--kinds' takes names among paper-boxes, forest, office, storeys, got 'moon'" \
   bench_smoothing --kinds forest,moon
-expect 2 "option '--clock' must be one of thread_cpu, cpu, wall, got 'moon'" bench_flight --clock moon
+expect 2 "option '--clock' must be one of thread_cpu, cpu, wall, deterministic, got 'moon'" bench_flight --clock moon
 expect 2 "options '--dropout-length' and '--dropout-period' must be given together" mav_fly --dropout-length 1
 expect 2 "a problem file (PROBLEM.cfg) is needed" mav_benchmark
 expect 2 "unexpected argument 'b.cfg'" mav_benchmark a.cfg b.cfg

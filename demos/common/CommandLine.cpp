@@ -469,7 +469,7 @@ OptionGroup& addResolution(OptionGroup& group, double& resolution, const char* h
 
 OptionGroup& addClock(OptionGroup& group, std::string& clock, const char* help)
 {
-    return group.choice("clock", clock, {"thread_cpu", "cpu", "wall"}, help);
+    return group.choice("clock", clock, {"thread_cpu", "cpu", "wall", "deterministic"}, help);
 }
 
 OptionGroup& addOut(OptionGroup& group, std::string& file, const char* help, const char* valueName)

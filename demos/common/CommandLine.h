@@ -186,7 +186,7 @@ OptionGroup& addFirstSeed(OptionGroup& group, unsigned& seed, const char* help);
 OptionGroup& addKinds(OptionGroup& group, std::vector<std::string>& kinds, const char* help);
 /** --resolution M: OctoMap resolution of the generated worlds (m), in [0.02, 1]. */
 OptionGroup& addResolution(OptionGroup& group, double& resolution, const char* help);
-/** --clock thread_cpu|wall: the clock of the flight's planning budgets and latency. */
+/** --clock thread_cpu|wall|deterministic: the clock of the flight's planning budgets and latency. */
 OptionGroup& addClock(OptionGroup& group, std::string& clock, const char* help);
 /** --out FILE: the program's single output. */
 OptionGroup& addOut(OptionGroup& group, std::string& file, const char* help, const char* valueName = "FILE");

@@ -99,6 +99,12 @@ ParallelPlan::ParallelPlan(const ob::SpaceInformationPtr& si, ob::PlannerAllocat
                          &ParallelPlan::getClearanceStep, "0.005:0.005:0.05");
     declareParam<unsigned>("first", this, &ParallelPlan::setFirstSolutions, &ParallelPlan::getFirstSolutions,
                            "0:64");
+    declareParam<unsigned>("convergence_iterations", this, &ParallelPlan::setConvergenceIterations,
+                           &ParallelPlan::getConvergenceIterations, "0:100:1000000");
+    declareParam<double>("convergence_tolerance", this, &ParallelPlan::setConvergenceTolerance,
+                         &ParallelPlan::getConvergenceTolerance, "0.001:0.001:0.5");
+    declareParam<unsigned>("iteration_limit", this, &ParallelPlan::setIterationLimit,
+                           &ParallelPlan::getIterationLimit, "0:100:100000000");
     declareParam<bool>("centre_paths", this, &ParallelPlan::setCentrePaths, &ParallelPlan::getCentrePaths,
                        "0,1");
     declareParam<bool>("share_cost_bound", this, &ParallelPlan::setShareCostBound,
@@ -127,6 +133,24 @@ void ParallelPlan::setInstanceCount(unsigned n)
     instancePdefs_.clear();
     clonedFrom_ = nullptr;
     setup_ = false;
+}
+
+void ParallelPlan::setConvergenceIterations(unsigned k)
+{
+    requireDeclaredRange(*this, "convergence_iterations", k);
+    convergenceK_ = k;
+}
+
+void ParallelPlan::setConvergenceTolerance(double fraction)
+{
+    requireDeclaredRange(*this, "convergence_tolerance", fraction);
+    convergenceTolerance_ = fraction;
+}
+
+void ParallelPlan::setIterationLimit(unsigned iterations)
+{
+    requireDeclaredRange(*this, "iteration_limit", iterations);
+    iterationLimit_ = iterations;
 }
 
 void ParallelPlan::setFirstSolutions(unsigned k)
@@ -310,10 +334,33 @@ void ParallelPlan::noteCost(unsigned i, double cost, bool solved)
         // as a single planner stops when the objective is satisfied (a threshold of +inf: the first solution)
         if (objective_ != nullptr && objective_->isSatisfied(ob::Cost(cost)))
             stop_.store(true);
+        if (convergenceK_ > 0)
+        {
+            std::lock_guard<std::mutex> lock(improvementMutex_);
+            if (cost < improvedCost_ * (1.0 - convergenceTolerance_))
+            {
+                improvedCost_ = cost;
+                improvedAt_.store(totalIterations(), std::memory_order_relaxed);
+            }
+        }
     }
-    if (solved && firstK_ > 0 && !solved_[i].exchange(true))
-        if (solvedCount_.fetch_add(1) + 1 >= firstK_)
+    if (solved && !solved_[i].exchange(true))
+        if (solvedCount_.fetch_add(1) + 1 >= firstK_ && firstK_ > 0)
             stop_.store(true);
+}
+
+std::uint64_t ParallelPlan::totalIterations() const
+{
+    std::uint64_t total = 0;
+    for (unsigned i = 0; i < n_; ++i)
+        total += iterations_[i].value.load(std::memory_order_relaxed);
+    return total;
+}
+
+bool ParallelPlan::converged() const
+{
+    return solvedCount_.load(std::memory_order_relaxed) >= n_ &&
+           totalIterations() >= improvedAt_.load(std::memory_order_relaxed) + convergenceK_;
 }
 
 void ParallelPlan::onIntermediateSolution(unsigned i, const ob::Planner* planner,
@@ -347,6 +394,8 @@ void ParallelPlan::resetSolve(const ob::PlannerTerminationCondition& ptc)
     stop_.store(false);
     solvedCount_.store(0);
     bestCost_.store(std::numeric_limits<double>::infinity());
+    improvedCost_ = std::numeric_limits<double>::infinity();
+    improvedAt_.store(0);
     for (unsigned i = 0; i < n_; ++i)
     {
         solved_[i].store(false);
@@ -488,8 +537,15 @@ void ParallelPlan::runInstance(unsigned i)
         [this, i, &counter, &callerPtc, ownCost]
         {
             const std::uint64_t k = counter.value.fetch_add(1, std::memory_order_relaxed);
-            if (ownCost != nullptr && k % kCostPollPeriod == 0)
-                noteCost(i, parseCost((*ownCost)()));
+            if (iterationLimit_ > 0 && k >= iterationLimit_)
+                return true; // this instance's own limit; the others run on
+            if (k % kCostPollPeriod == 0)
+            {
+                if (ownCost != nullptr)
+                    noteCost(i, parseCost((*ownCost)()));
+                if (convergenceK_ > 0 && converged())
+                    stop_.store(true, std::memory_order_relaxed);
+            }
             if (stop_.load(std::memory_order_relaxed))
                 return true;
             if (!callerPtc())

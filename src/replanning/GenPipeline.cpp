@@ -69,6 +69,13 @@ void validate(const GenPipelineSettings& s, const GenVehicle& v)
     args::requirePositive(owner, "setting gen.planningTime", s.planningTime);
     args::requireNonNegative(owner, "setting gen.smoothingTime", s.smoothingTime);
     args::requirePositive(owner, "setting gen.budgetWallFactor", s.budgetWallFactor);
+    if (s.planningIterations < 1 || s.planningIterations > 10000000)
+        throw std::invalid_argument("Replanner: setting gen.planningIterations must be in [1, 10^7], got " +
+                                    std::to_string(s.planningIterations));
+    if (s.convergenceIterations > 1000000)
+        throw std::invalid_argument(
+            "Replanner: setting gen.convergenceIterations must be in [0, 10^6], got " +
+            std::to_string(s.convergenceIterations));
 }
 } // namespace
 
@@ -224,6 +231,11 @@ bool GenPipeline::solve(const GenRequest& r, GenResult& out)
     }
     out.resumed = resume;
     out.budget = settings_.planningTime * (resume ? 1.0 : 1.0 + plannerMisses_);
+    const bool counted = vehicle_.clock == LatencyClock::Deterministic;
+    planner_->setIterationLimit(
+        counted ? static_cast<unsigned>(settings_.planningIterations * (resume ? 1u : 1u + plannerMisses_))
+                : 0u);
+    planner_->setConvergenceIterations(counted ? 0u : settings_.convergenceIterations);
     const ob::PlannerStatus status =
         planner_->solve(budgetCondition(out.budget, planner_->getInstanceCount()));
     out.plan = stage.seconds();

@@ -85,6 +85,7 @@ ReplannerSettings Replanner::resolved(const ReplannerSettings& settings)
     args::requireNonNegative(owner, "setting waitRetryPeriod", s.waitRetryPeriod);
     args::requireNonNegative(owner, "setting brakeDistance", s.brakeDistance);
     args::requireNonNegative(owner, "setting climbFovFraction", s.climbFovFraction);
+    args::requireNonNegative(owner, "setting modelledCycleTime", s.modelledCycleTime);
     if (s.climbFovFraction * s.camera.verticalFov >= kPi)
         throw std::invalid_argument("Replanner: setting climbFovFraction times the vertical field of view "
                                     "must be below 180 deg, got " +
@@ -471,9 +472,11 @@ bool Replanner::generate(double time, std::string& why)
     const auto wallStart = std::chrono::steady_clock::now();
     GenCycleTiming timing;
     timing.time = time;
+    const bool modelled = s.clock == LatencyClock::Deterministic;
     auto finish = [&](bool ok)
     {
-        timing.total = cycleWatch.seconds();
+        timing.total = modelled ? s.modelledCycleTime : cycleWatch.seconds();
+        modelledSpent_ += modelled ? s.modelledCycleTime : 0.0;
         timing.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
         timing.success = ok;
         cycles_.push_back(timing);
@@ -524,7 +527,7 @@ bool Replanner::generate(double time, std::string& why)
         why = result.why;
         return finish(false);
     }
-    producePending(time, cycleWatch.seconds(), g, result);
+    producePending(time, modelled ? s.modelledCycleTime : cycleWatch.seconds(), g, result);
     why.clear();
     return finish(true);
 }
@@ -726,14 +729,15 @@ void Replanner::adoptPending(double time)
 double Replanner::step(double time)
 {
     const LatencyStopwatch stepWatch(settings_.clock);
+    modelledSpent_ = 0.0;
     adoptPending(time);
     if (state_ == ReplannerState::Wait && !stepWait(time))
-        return stepWatch.seconds();
+        return stepWatch.seconds() + modelledSpent_;
     if (state_ == ReplannerState::Gen)
         stepGen(time);
     else if (state_ == ReplannerState::Exec)
         stepExec(time);
-    return stepWatch.seconds();
+    return stepWatch.seconds() + modelledSpent_;
 }
 
 bool Replanner::stepWait(double time)

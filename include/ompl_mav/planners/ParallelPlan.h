@@ -112,6 +112,26 @@ public:
     void setFirstSolutions(unsigned k);
     unsigned getFirstSolutions() const { return firstK_; }
 
+    /** Stop all instances once the search has converged: every instance has an exact solution and the
+     *  best cost of all has fallen by less than convergence_tolerance (relative) over the last k iterations
+     *  of all instances together. Parameter `convergence_iterations`; 0 (default) = run to the caller's
+     *  termination condition. A receding-horizon planner uses it so that a cycle costs what its problem
+     *  needs rather than its whole budget (the budget stays the bound). Whether it triggers depends on the
+     *  threads' interleaving: with a fixed iteration_limit and no convergence a solve is reproducible. */
+    void setConvergenceIterations(unsigned k);
+    unsigned getConvergenceIterations() const { return convergenceK_; }
+    /** Relative cost improvement that counts as progress for convergence_iterations, in (0, 1), default
+     *  0.01. Parameter `convergence_tolerance`. */
+    void setConvergenceTolerance(double fraction);
+    double getConvergenceTolerance() const { return convergenceTolerance_; }
+    /** Each instance stops after this many iterations of its own (termination-condition evaluations, one
+     *  per iteration of OMPL's planners and of AdaptiveRRTstar), the others running on; 0 (default) = no
+     *  limit. The caller's condition still ends the solve earlier. With instances that do not share a cost
+     *  bound and one ompl::RNG::setSeed before setup(), a solve so limited gives the same candidates
+     *  whatever the machine and its load. Parameter `iteration_limit`. */
+    void setIterationLimit(unsigned iterations);
+    unsigned getIterationLimit() const { return iterationLimit_; }
+
     /** Cooperating instances (as in OMPL's CForest), parameter `share_cost_bound`, default true: every
      *  AdaptiveRRTstar instance reads the lowest cost any instance has reported in this solve (the
      *  `best cost` progress property's value, published through the intermediate-solution callback) and
@@ -186,6 +206,8 @@ private:
     void publishSelection();
     void destroyPool();
     void noteCost(unsigned i, double cost, bool solved = false);
+    std::uint64_t totalIterations() const;
+    bool converged() const;
     void onIntermediateSolution(unsigned i, const ompl::base::Planner* planner,
                                 const std::vector<const ompl::base::State*>& states, ompl::base::Cost cost);
     std::string bestCostProperty() const;
@@ -196,6 +218,9 @@ private:
     double safetyClearance_{0.0};
     double clearanceStep_{0.05};
     unsigned firstK_{0};
+    unsigned convergenceK_{0};
+    double convergenceTolerance_{0.01};
+    unsigned iterationLimit_{0};
     bool shareCostBound_{true};
     bool centrePaths_{true};
 
@@ -226,6 +251,9 @@ private:
     std::unique_ptr<Counter[]> iterations_;
     std::atomic<std::uint64_t> iterationBase_{0};
     std::atomic<double> bestCost_;
+    std::mutex improvementMutex_;
+    double improvedCost_{0.0};                 ///< best cost at the last improvement beyond the tolerance
+    std::atomic<std::uint64_t> improvedAt_{0}; ///< totalIterations() then
     std::mutex callbackMutex_;
     ompl::base::ReportIntermediateSolutionFn callerCallback_;
 

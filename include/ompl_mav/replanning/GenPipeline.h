@@ -41,7 +41,17 @@ struct GenPipelineSettings
      *  and map) with one more budget, or else starts afresh with (k + 1) budgets after k cycles in a row
      *  whose planner found nothing (one budget after a cycle whose trajectory fit failed). */
     double planningTime{0.03};
-    /** Budget (s, on the clock) of the iLQR smoothing of one path; 0 turns smoothing off. */
+    /** A solve on the ThreadCpu or Wall clock ends before its budget once the search has converged
+     *  (ParallelPlan::setConvergenceIterations: every instance has a path and the best cost fell by less
+     *  than 1 % over this many iterations of all instances), so that a cycle costs what its problem needs;
+     *  0 = always the whole budget. */
+    unsigned convergenceIterations{0};
+    /** With the Deterministic clock, the iterations of each instance per budget (ParallelPlan::
+     *  setIterationLimit), in place of planningTime; convergence is then not used. */
+    unsigned planningIterations{2000};
+    /** Budget (s, on the clock) of the iLQR smoothing of one path; 0 turns smoothing off. With the
+     *  Deterministic clock only its wall cap bounds it (the smoother's own convergence and attempts end it).
+     */
     double smoothingTime{0.03};
     /** An approximate path (not reaching the target) is used only if it ends this much closer to it. */
     double minProgress{0.5};

@@ -55,8 +55,12 @@ struct ReplannerSettings
     double safetyClearance{0.25};
     /** The clock of the planning budgets and of the planning latency step() returns (see LatencyClock):
      *  ThreadCpu (default) makes a budget so many CPU seconds of each planning thread and the latency the
-     *  CPU time of the calling thread, independent of other load on the machine; Wall uses wall time. */
+     *  CPU time of the calling thread, independent of other load on the machine; Wall uses wall time;
+     *  Deterministic bounds planning by iterations and charges every Gen cycle modelledCycleTime. */
     LatencyClock clock{LatencyClock::ThreadCpu};
+    /** The latency (s) of one Gen cycle with the Deterministic clock (what step() returns for it, and the
+     *  delay before its trajectory takes effect): about a cycle's CPU time on the 2-core test machine. */
+    double modelledCycleTime{0.02};
     /** Records kept of each kind (transitions, Gen cycle timings, Exec checks, planned trajectories) for a
      *  long-lived Replanner: at least the last historyLimit of each and at most twice as many (the oldest
      *  half is dropped when 2 x historyLimit is reached). 0 (default) keeps every record, as a flight's
@@ -361,6 +365,7 @@ private:
     Flown pending_;
     bool hasPending_{false};
     bool holding_{true};
+    double modelledSpent_{0.0}; ///< Deterministic clock: the modelled latency of this step's Gen cycles
     bool holdSet_{false};
     Eigen::Vector3d holdPosition_{Eigen::Vector3d::Zero()};
     double holdYaw_{0.0};
