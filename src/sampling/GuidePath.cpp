@@ -91,15 +91,35 @@ GuidePath::Occupancy GuidePath::relaxedOccupancy(const ob::SpaceInformation& si,
 namespace
 {
 
+/** The per-cell arrays of a Grid, kept per thread between searches: a grid over a storey or a forest has
+ *  ~10^5 cells, and allocating its megabytes afresh for each search (the Replanner runs one per Gen cycle)
+ *  cost more page faults and zeroing than the search itself. */
+struct GridStorage
+{
+    std::vector<std::uint8_t> status, known, closed;
+    std::vector<float> cost;
+    std::vector<std::int32_t> parent;
+};
+
+GridStorage& threadGridStorage()
+{
+    thread_local GridStorage storage;
+    return storage;
+}
+
 /** The search's grid over the bounds: cell status (judged lazily or up front), weighted A* with lazily
- *  checked edges, and the polyline of a found chain of cells. */
+ *  checked edges, and the polyline of a found chain of cells. One Grid at a time per thread (its arrays are
+ *  the thread's GridStorage). */
 class Grid
 {
 public:
     Grid(const ob::SpaceInformation& si, const ob::State* templateState, std::size_t maxChecks,
          GuidePath::Stats& stats, const GuidePath::PointTest& pointFree)
-        : si_(si), space_(si.getStateSpace().get()), maxChecks_(maxChecks), st_(stats), pointFree_(pointFree)
+        : si_(si), space_(si.getStateSpace().get()), maxChecks_(maxChecks), st_(stats), pointFree_(pointFree),
+          storage_(threadGridStorage()), known_(storage_.known), status_(storage_.status), cost_(storage_.cost),
+          parent_(storage_.parent), closed_(storage_.closed)
     {
+        known_.clear();
         probe_ = si.allocState();
         si.copyState(probe_, templateState);
         other_ = si.allocState();
@@ -199,18 +219,19 @@ private:
     double unknownClimb2_{1.0}; // ... into unknown cells
     double unknown_{1.0};
     bool verticalIntoUnknown_{true};
+    GridStorage& storage_;
     // per cell: its centre lies in a known leaf (only when unknown_ > 1 or !verticalIntoUnknown_)
-    std::vector<std::uint8_t> known_;
+    std::vector<std::uint8_t>& known_;
 
     double res_{0.0};
     Eigen::Vector3d origin_{Eigen::Vector3d::Zero()};
     Eigen::Vector3i n_{Eigen::Vector3i::Zero()};
     std::size_t cells_{0};
-    std::vector<std::uint8_t> status_; // 0 unknown, 1 free, 2 blocked
+    std::vector<std::uint8_t>& status_; // 0 unknown, 1 free, 2 blocked
 
-    std::vector<float> cost_;
-    std::vector<std::int32_t> parent_;
-    std::vector<std::uint8_t> closed_;
+    std::vector<float>& cost_;
+    std::vector<std::int32_t>& parent_;
+    std::vector<std::uint8_t>& closed_;
     // Edges of a found path that si->checkMotion rejected, as (cell * 27 + direction), both ways.
     std::unordered_set<std::uint64_t> blockedEdges_;
     std::vector<std::size_t> chain_;
