@@ -67,6 +67,7 @@ struct Options
     unsigned worlds = 100, first = 0;
     double budget = 1500.0;
     double vMax = 1.5, aMax = 2.0, forestDensity = kForestDensity; ///< demoFlightSettings()' limits
+    unsigned convergence = GenPipelineSettings{}.convergenceIterations; ///< --convergence
     std::string world = "forest", csvFile, conditions = "both", jsonDir, clock = "thread_cpu", shard;
     bool jsonAll = false, merge = false, seedsGiven = false;
     std::vector<std::string> mergeFiles;
@@ -115,6 +116,9 @@ std::optional<int> parse(int argc, char** argv, Options& o)
     g.number("vmax", o.vMax, cli::Range::positive(20.0), "trajectory speed limit (m/s, default 1.5)");
     g.number("amax", o.aMax, cli::Range::positive(50.0), "trajectory acceleration limit (m/s^2, default 2)");
     cli::addForestDensity(g, o.forestDensity);
+    g.integer("convergence", o.convergence, 0, 1000000,
+              "end a cycle's planning once the best cost fell by less than 1 % over N iterations (0: the "
+              "whole budget; default 300)");
     g.text("shard", o.shard, "fly only shard K of N of the seeds (same flights as the whole run)", "K/N");
     commandLine.group("Output")
         .text("csv", o.csvFile, "one row per flight")
@@ -205,6 +209,7 @@ void fly(const Options& o, const World& world, unsigned seed, double shortest, C
     settings.replanner.clock = latencyClockFromString(o.clock);
     settings.replanner.trajectory.vMax = o.vMax;
     settings.replanner.trajectory.aMax = o.aMax;
+    settings.replanner.gen.convergenceIterations = o.convergence;
     settings.start = world.start;
     settings.goal = world.goal;
     settings.seed = seed;

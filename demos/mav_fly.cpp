@@ -53,6 +53,9 @@ void addFlightOptions(cli::CommandLine& commandLine, Options& o)
     cli::addSmoothTime(g, s.replanner.gen.smoothingTime, 10.0,
                        "iLQR budget per Gen cycle (s, default 0.03; 0 = off)");
     cli::addInstances(g, s.replanner.gen.instances, "MultiRRTstar instances (default 2)");
+    g.integer("convergence", s.replanner.gen.convergenceIterations, 0, 1000000,
+              "end a cycle's planning once the best cost fell by less than 1 % over N iterations (0: the "
+              "whole budget; default 300)");
     g.number("time-constant", s.timeConstant, cli::Range::positive(10.0),
              "vehicle velocity lag (s, default 0.2)");
     g.number("max-time", s.maxFlightTime, cli::Range::positive(cli::kMaxBudget),

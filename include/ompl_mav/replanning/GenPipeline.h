@@ -44,8 +44,9 @@ struct GenPipelineSettings
     /** A solve on the ThreadCpu or Wall clock ends before its budget once the search has converged
      *  (ParallelPlan::setConvergenceIterations: every instance has a path and the best cost fell by less
      *  than 1 % over this many iterations of all instances), so that a cycle costs what its problem needs;
-     *  0 = always the whole budget. */
-    unsigned convergenceIterations{0};
+     *  0 = always the whole budget. With 300, forest cycles at 3 m/s cost 4-7 ms (median) instead of the
+     *  35 ms of the budget (docs/flight.md). */
+    unsigned convergenceIterations{300};
     /** With the Deterministic clock, the iterations of each instance per budget (ParallelPlan::
      *  setIterationLimit), in place of planningTime; convergence is then not used. */
     unsigned planningIterations{2000};
