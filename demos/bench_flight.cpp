@@ -66,7 +66,7 @@ struct Options
 {
     unsigned worlds = 100, first = 0;
     double budget = 1500.0;
-    double vMax = 1.5, aMax = 2.0, forestDensity = kForestDensity; ///< demoFlightSettings()' limits
+    double vMax = 1.5, aMax = 2.0, forestDensity = kForestDensity;      ///< demoFlightSettings()' limits
     unsigned convergence = GenPipelineSettings{}.convergenceIterations; ///< --convergence
     std::string world = "forest", csvFile, conditions = "both", jsonDir, clock = "thread_cpu", shard;
     bool jsonAll = false, merge = false, seedsGiven = false;

@@ -116,8 +116,8 @@ public:
     Grid(const ob::SpaceInformation& si, const ob::State* templateState, std::size_t maxChecks,
          GuidePath::Stats& stats, const GuidePath::PointTest& pointFree)
         : si_(si), space_(si.getStateSpace().get()), maxChecks_(maxChecks), st_(stats), pointFree_(pointFree),
-          storage_(threadGridStorage()), known_(storage_.known), status_(storage_.status), cost_(storage_.cost),
-          parent_(storage_.parent), closed_(storage_.closed)
+          storage_(threadGridStorage()), known_(storage_.known), status_(storage_.status),
+          cost_(storage_.cost), parent_(storage_.parent), closed_(storage_.closed)
     {
         known_.clear();
         probe_ = si.allocState();
