@@ -69,6 +69,13 @@ if(TARGET mav_benchmark AND NOT OMPL_MAV_SANITIZER_FLAGS)
     LABELS campaign TIMEOUT 300 SKIP_RETURN_CODE 77)
 endif()
 
+# The speed-over-time plot of a flight (scripts/plot_flight_speed.py) on a real mav_fly flight.
+if(TARGET mav_fly AND NOT OMPL_MAV_SANITIZER_FLAGS)
+  add_test(NAME Scripts.PlotFlightSpeed
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_flight_speed_check.sh $<TARGET_FILE_DIR:mav_fly>)
+  set_tests_properties(Scripts.PlotFlightSpeed PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+endif()
+
 # Hostile inputs: every option of every executable and every problem-file key with bad values
 # (tests/hostile_inputs.py, docs/reliability.md).
 if(TARGET mav_plan AND Python3_Interpreter_FOUND)

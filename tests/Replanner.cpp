@@ -2,6 +2,8 @@
 #include <ompl_mav/replanning/Replanner.h>
 #include <ompl_mav/util/Arguments.h>
 
+#include "support/Throws.h"
+
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
@@ -430,13 +432,13 @@ TEST(ReplannerSettings, BadSettingsAreRefusedByName)
     }
     s = smallWorld();
     s.upper.x() = s.lower.x();
-    EXPECT_THROW(Replanner{s}, std::invalid_argument);
+    EXPECT_THROW_MESSAGE(Replanner{s}, std::invalid_argument, "leaves no room to stop");
     s = smallWorld();
     s.gen.objective = "safest";
-    EXPECT_THROW(Replanner{s}, std::invalid_argument);
+    EXPECT_THROW_MESSAGE(Replanner{s}, std::invalid_argument, "leaves no room to stop");
     s.gen.objective = "clearance";
     s.safetyClearance = 0.0;
-    EXPECT_THROW(Replanner{s}, std::invalid_argument);
+    EXPECT_THROW_MESSAGE(Replanner{s}, std::invalid_argument, "leaves no room to stop");
     // the route's settings
     for (const auto& [what, set] :
          std::vector<std::pair<std::string, std::function<void(ReplannerSettings&)>>>{
@@ -619,6 +621,30 @@ double spinUntil(const ompl::base::PlannerTerminationCondition& ptc)
     return threadCpuSeconds() - c0;
 }
 } // namespace
+
+TEST_F(ReplannerTest, TheSpeedIsCappedWhereTheCameraLeavesNoRoomToStop)
+{
+    ReplannerSettings s = smallWorld();
+    s.trajectory.vMax = 10.0;
+    s.trajectory.aMax = 3.0;
+    const double v = sensingSpeedLimit(s);
+    // Analytic: reacting for tau and braking at aMax covers exactly the seen range less the clearance.
+    const double tau = s.stopTime + s.joinLatency;
+    const double d = s.camera.maxRange - s.robotRadius - s.planningMargin;
+    EXPECT_NEAR(v * tau + v * v / (2.0 * s.trajectory.aMax), d, 1e-9);
+    EXPECT_GT(v, 0.0);
+    EXPECT_LT(v, 10.0);
+    EXPECT_DOUBLE_EQ(Replanner(s).settings().trajectory.vMax, v);
+    s.limitSpeedToSensing = false;
+    EXPECT_DOUBLE_EQ(Replanner(s).settings().trajectory.vMax, 10.0);
+    // Below the cap the limit stands; a range that leaves no room is refused.
+    s.limitSpeedToSensing = true;
+    s.trajectory.vMax = 1.5;
+    EXPECT_DOUBLE_EQ(Replanner(s).settings().trajectory.vMax, 1.5);
+    s.camera.maxRange = 0.4;
+    EXPECT_EQ(sensingSpeedLimit(s), 0.0);
+    EXPECT_THROW_MESSAGE(Replanner{s}, std::invalid_argument, "leaves no room to stop");
+}
 
 TEST(LatencyClock, ThreadCpuStopwatchAndBudgetIgnoreTimeTheThreadDoesNotRun)
 {

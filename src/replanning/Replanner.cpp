@@ -98,7 +98,32 @@ ReplannerSettings Replanner::resolved(const ReplannerSettings& settings)
         throw std::invalid_argument("Replanner: setting mapRange must be finite");
     if (s.mapRange <= 0.0)
         s.mapRange = s.target.horizon + 2.0;
+    if (s.limitSpeedToSensing)
+    {
+        const double cap = sensingSpeedLimit(s);
+        if (!(cap > 0.0))
+            throw std::invalid_argument("Replanner: the camera's range (" +
+                                        std::to_string(s.camera.maxRange) +
+                                        " m) leaves no room to stop beyond robotRadius + planningMargin");
+        if (cap < s.trajectory.vMax)
+        {
+            OMPL_INFORM("Replanner: flying at %.2f m/s instead of %.2f: the fastest at which the camera's "
+                        "%.1f m range leaves room to stop (limitSpeedToSensing)",
+                        cap, s.trajectory.vMax, s.camera.maxRange);
+            s.trajectory.vMax = cap;
+        }
+    }
     return s;
+}
+
+double sensingSpeedLimit(const ReplannerSettings& s)
+{
+    const double d = s.camera.maxRange - (s.robotRadius + s.planningMargin);
+    const double tau = s.stopTime + s.joinLatency;
+    const double a = s.trajectory.aMax;
+    if (!(d > 0.0) || !(a > 0.0))
+        return 0.0;
+    return a * (std::sqrt(tau * tau + 2.0 * d / a) - tau);
 }
 
 Replanner::Replanner(const ReplannerSettings& settings)

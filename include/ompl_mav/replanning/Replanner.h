@@ -126,7 +126,19 @@ struct ReplannerSettings
     double alignTimeout{3.0};
     /** Dynamic limits of the trajectories flown. */
     BSplineTrajectoryOptions trajectory{};
+    /** No faster than the camera can see and stop: trajectory.vMax is lowered to sensingSpeedLimit() of
+     *  these settings where that is lower (Replanner::settings() reports the speed flown). */
+    bool limitSpeedToSensing{true};
 };
+
+/**
+ * The highest speed (m/s) at which a vehicle of these settings stops within what its camera has seen: it
+ * reacts after stopTime + joinLatency s (the velocity loop's lag and the join ahead of a replan) and then
+ * brakes at trajectory.aMax, within camera.maxRange less robotRadius + planningMargin:
+ * v * tau + v^2 / (2 aMax) = d, so v = aMax * (sqrt(tau^2 + 2 d / aMax) - tau). The default camera (4.5 m)
+ * gives 3.4 m/s at 2 m/s^2 and 4.0 m/s at 3 m/s^2; 0 when the range leaves no room.
+ */
+double sensingSpeedLimit(const ReplannerSettings& settings);
 
 /** One logged transition of the state machine (time in s of the caller's clock). */
 struct ReplannerTransition
