@@ -67,6 +67,9 @@ void applyParameter(ob::Planner& planner, const std::string& name, const std::st
 
 // Termination-condition evaluations between two reads of an instance's own best cost.
 constexpr std::uint64_t kCostPollPeriod = 16;
+// convergence_iterations: once one instance has a path, the others get this many times k iterations to
+// find theirs before the search may end without them.
+constexpr std::uint64_t kConvergenceWait = 4;
 
 double parseCost(const std::string& text)
 {
@@ -345,8 +348,13 @@ void ParallelPlan::noteCost(unsigned i, double cost, bool solved)
         }
     }
     if (solved && !solved_[i].exchange(true))
-        if (solvedCount_.fetch_add(1) + 1 >= firstK_ && firstK_ > 0)
+    {
+        const unsigned count = solvedCount_.fetch_add(1) + 1;
+        if (count == 1)
+            firstSolvedAt_.store(totalIterations(), std::memory_order_relaxed);
+        if (firstK_ > 0 && count >= firstK_)
             stop_.store(true);
+    }
 }
 
 std::uint64_t ParallelPlan::totalIterations() const
@@ -359,8 +367,15 @@ std::uint64_t ParallelPlan::totalIterations() const
 
 bool ParallelPlan::converged() const
 {
-    return solvedCount_.load(std::memory_order_relaxed) >= n_ &&
-           totalIterations() >= improvedAt_.load(std::memory_order_relaxed) + convergenceK_;
+    const unsigned solved = solvedCount_.load(std::memory_order_relaxed);
+    if (solved == 0)
+        return false;
+    const std::uint64_t total = totalIterations();
+    // every instance has a path, or one has had one for kConvergenceWait * k iterations (the others are
+    // not going to add a candidate soon)
+    const bool enough = solved >= n_ || total >= firstSolvedAt_.load(std::memory_order_relaxed) +
+                                                     kConvergenceWait * std::uint64_t{convergenceK_};
+    return enough && total >= improvedAt_.load(std::memory_order_relaxed) + convergenceK_;
 }
 
 void ParallelPlan::onIntermediateSolution(unsigned i, const ob::Planner* planner,
@@ -396,6 +411,7 @@ void ParallelPlan::resetSolve(const ob::PlannerTerminationCondition& ptc)
     bestCost_.store(std::numeric_limits<double>::infinity());
     improvedCost_ = std::numeric_limits<double>::infinity();
     improvedAt_.store(0);
+    firstSolvedAt_.store(0);
     for (unsigned i = 0; i < n_; ++i)
     {
         solved_[i].store(false);

@@ -112,12 +112,13 @@ public:
     void setFirstSolutions(unsigned k);
     unsigned getFirstSolutions() const { return firstK_; }
 
-    /** Stop all instances once the search has converged: every instance has an exact solution and the
-     *  best cost of all has fallen by less than convergence_tolerance (relative) over the last k iterations
-     *  of all instances together. Parameter `convergence_iterations`; 0 (default) = run to the caller's
-     *  termination condition. A receding-horizon planner uses it so that a cycle costs what its problem
-     *  needs rather than its whole budget (the budget stays the bound). Whether it triggers depends on the
-     *  threads' interleaving: with a fixed iteration_limit and no convergence a solve is reproducible. */
+    /** Stop all instances once the search has converged: every instance has an exact solution (or one
+     *  has had one for 4 k iterations of all instances) and the best cost of all has fallen by less than
+     *  convergence_tolerance (relative) over the last k iterations of all instances together. Parameter
+     * `convergence_iterations`; 0 (default) = run to the caller's termination condition. A receding-horizon
+     * planner uses it so that a cycle costs what its problem needs rather than its whole budget (the budget
+     * stays the bound). Whether it triggers depends on the threads' interleaving: with a fixed
+     * iteration_limit and no convergence a solve is reproducible. */
     void setConvergenceIterations(unsigned k);
     unsigned getConvergenceIterations() const { return convergenceK_; }
     /** Relative cost improvement that counts as progress for convergence_iterations, in (0, 1), default
@@ -252,8 +253,9 @@ private:
     std::atomic<std::uint64_t> iterationBase_{0};
     std::atomic<double> bestCost_;
     std::mutex improvementMutex_;
-    double improvedCost_{0.0};                 ///< best cost at the last improvement beyond the tolerance
-    std::atomic<std::uint64_t> improvedAt_{0}; ///< totalIterations() then
+    double improvedCost_{0.0};                    ///< best cost at the last improvement beyond the tolerance
+    std::atomic<std::uint64_t> improvedAt_{0};    ///< totalIterations() then
+    std::atomic<std::uint64_t> firstSolvedAt_{0}; ///< totalIterations() at the first instance's path
     std::mutex callbackMutex_;
     ompl::base::ReportIntermediateSolutionFn callerCallback_;
 
