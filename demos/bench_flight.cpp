@@ -59,7 +59,7 @@ struct Condition
     double minClearance{1e9};
     std::vector<double> cycles, cyclesWall, flightTimes, replans, wall;
     std::vector<double> pathRatios; ///< flown / shortest path length, reached indoor flights
-    std::vector<double> averageSpeeds, peakSpeeds, holdTimes; ///< m/s, m/s, s; of the flights that reached
+    std::vector<double> averageSpeeds, peakSpeeds, holdTimes, brakingTimes; ///< of the flights that reached
 };
 
 struct Options
@@ -169,7 +169,7 @@ bool openOutputs(const Options& o, std::ofstream& csv)
         csv << "condition,seed,reached,collisions,min_clearance,flight_time,path_length,replans,gen_cycles,"
                "cycle_p50_ms,cycle_p95_ms,wall_s,failure,clock,cycles_s,cycles_wall_s,shortest_path,average_"
                "speed,"
-               "peak_speed,hold_time\n";
+               "peak_speed,hold_time,braking_time\n";
     }
     return true;
 }
@@ -240,6 +240,7 @@ void fly(const Options& o, const World& world, unsigned seed, double shortest, C
         c.averageSpeeds.push_back(averageSpeed);
         c.peakSpeeds.push_back(r.peakSpeed);
         c.holdTimes.push_back(r.holdTime);
+        c.brakingTimes.push_back(r.brakingTime);
     }
     const DurationStatistics st = DurationStatistics::of(mine);
     std::fprintf(stderr,
@@ -269,7 +270,8 @@ void fly(const Options& o, const World& world, unsigned seed, double shortest, C
         csv << ',';
         for (const auto& g : r.cycles)
             csv << g.wall << ' ';
-        csv << ',' << shortest << ',' << averageSpeed << ',' << r.peakSpeed << ',' << r.holdTime << '\n'
+        csv << ',' << shortest << ',' << averageSpeed << ',' << r.peakSpeed << ',' << r.holdTime << ','
+            << r.brakingTime << '\n'
             << std::flush;
     }
 }
@@ -289,7 +291,8 @@ void printTable(const Options& o, const Condition (&conditions)[2], unsigned fir
     std::printf(
         "| condition | flights | success | collisions (flights) | min clearance (m) | median flight time (s) "
         "| median replans | planning cycle p50 (ms) | p95 (ms) | max (ms) | wall p95 (ms) | path / shortest "
-        "median, max | average speed median, min (m/s) | peak speed max (m/s) | hold time median (s) |\n");
+        "median, max | average speed median, min (m/s) | peak speed max (m/s) | hold / braking time median "
+        "(s) |\n");
     std::printf(
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
     for (const Condition& c : conditions)
@@ -301,13 +304,14 @@ void printTable(const Options& o, const Condition (&conditions)[2], unsigned fir
         const DurationStatistics ft = DurationStatistics::of(c.flightTimes);
         const DurationStatistics rp = DurationStatistics::of(c.replans);
         const DurationStatistics ratio = DurationStatistics::of(c.pathRatios);
-        char ratios[64] = "-", speeds[96] = "- | - | -";
+        char ratios[64] = "-", speeds[128] = "- | - | -";
         if (ratio.count > 0)
             std::snprintf(ratios, sizeof ratios, "%.2f, %.2f", ratio.p50, ratio.max);
         if (!c.averageSpeeds.empty())
-            std::snprintf(speeds, sizeof speeds, "%.2f, %.2f | %.2f | %.1f",
+            std::snprintf(speeds, sizeof speeds, "%.2f, %.2f | %.2f | %.1f / %.1f",
                           DurationStatistics::of(c.averageSpeeds).p50, minimum(c.averageSpeeds),
-                          DurationStatistics::of(c.peakSpeeds).max, DurationStatistics::of(c.holdTimes).p50);
+                          DurationStatistics::of(c.peakSpeeds).max, DurationStatistics::of(c.holdTimes).p50,
+                          DurationStatistics::of(c.brakingTimes).p50);
         std::printf(
             "| %s | %u | %.1f %% | %u (%u) | %.3f | %.1f | %.0f | %.1f | %.1f | %.1f | %.1f | %s | %s |\n",
             c.name, c.flights, c.flights ? 100.0 * c.reached / c.flights : 0.0, c.collisions,
@@ -346,7 +350,9 @@ bool addRow(const std::vector<std::string>& f, Condition (&conditions)[2], std::
 {
     Condition* c = nullptr;
     for (Condition& candidate : conditions)
-        c = (f.size() == 16 || f.size() == 17 || f.size() == 20) && f[0] == candidate.name ? &candidate : c;
+        c = (f.size() == 16 || f.size() == 17 || f.size() == 20 || f.size() == 21) && f[0] == candidate.name
+                ? &candidate
+                : c;
     if (c == nullptr)
         return false;
     ++c->flights;
@@ -366,12 +372,14 @@ bool addRow(const std::vector<std::string>& f, Condition (&conditions)[2], std::
     const double shortest = f.size() == 17 ? std::stod(f[16]) : 0.0;
     if (f[2] == "1" && shortest > 0.0)
         c->pathRatios.push_back(std::stod(f[6]) / shortest);
-    if (f[2] == "1" && f.size() == 20)
+    if (f[2] == "1" && f.size() >= 20)
     {
         c->averageSpeeds.push_back(std::stod(f[17]));
         c->peakSpeeds.push_back(std::stod(f[18]));
         c->holdTimes.push_back(std::stod(f[19]));
     }
+    if (f[2] == "1" && f.size() == 21)
+        c->brakingTimes.push_back(std::stod(f[20]));
     return true;
 }
 

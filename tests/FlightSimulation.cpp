@@ -109,6 +109,17 @@ TEST_F(FlightSimulationTest, ShortFlightReachesTheGoalWithoutCollision)
     EXPECT_EQ(r.transitions.front().from, ReplannerState::Wait);
     EXPECT_EQ(r.transitions.back().to, ReplannerState::Wait);
     EXPECT_NE(r.transitions.back().reason.find("goal reached"), std::string::npos);
+    // Braking for what the camera revealed, against the 20 Hz samples (speed falling faster than
+    // 0.5 m/s^2 farther from the goal than the stopping distance + 1 m), to within a few samples.
+    double braking = 0.0;
+    for (std::size_t k = 1; k < r.samples.size(); ++k)
+    {
+        const FlightSample &a = r.samples[k - 1], &b = r.samples[k];
+        const double v = b.velocity.norm(), dt = b.time - a.time;
+        if (dt > 0.0 && v - a.velocity.norm() < -0.5 * dt && (b.position - w.goal).norm() > v * v / 4.0 + 1.0)
+            braking += dt;
+    }
+    EXPECT_NEAR(r.brakingTime, braking, 0.3);
     // Sensors at their rates: depth 6 Hz over the flight.
     EXPECT_NEAR(static_cast<double>(r.scans), 6.0 * r.flightTime, 2.0);
 }
@@ -144,8 +155,11 @@ TEST_F(FlightSimulationTest, AtThreeMetresPerSecondTheVehicleFliesTheTrajectorys
     EXPECT_NE(json.find(average.str().substr(0, 22)), std::string::npos) << json;
     EXPECT_NE(json.find("\"peak_speed\": "), std::string::npos);
     EXPECT_NE(json.find("\"hold_time\": "), std::string::npos);
-    // Nothing to brake for in an open field: the desired state held position only before the first plan.
+    // Nothing to brake for in an open field: the desired state held position only before the first plan,
+    // and the vehicle slowed down only to stop at the goal.
     EXPECT_LT(fast.holdTime, 0.1);
+    EXPECT_LT(fast.brakingTime, 0.05);
+    EXPECT_NE(json.find("\"braking_time\": "), std::string::npos);
 
     s.scaleRegulatorLimits = false;
     const FlightResult capped = FlightSimulation(w, s).run();

@@ -366,7 +366,12 @@ private:
             result_.closest = sample(clearance);
             result_.closestInDropout = dropped;
         }
-        result_.peakSpeed = std::max(result_.peakSpeed, v_.norm());
+        const double speed = v_.norm();
+        result_.peakSpeed = std::max(result_.peakSpeed, speed);
+        const double stopping = speed * speed / (2.0 * s_.replanner.trajectory.aMax);
+        if (speed - lastSpeed_ < -0.5 * dt_ && (p_ - legGoal()).norm() > stopping + 1.0)
+            result_.brakingTime += dt_;
+        lastSpeed_ = speed;
         if (replanner_.desired(t_).hold)
             result_.holdTime += dt_;
         const bool colliding = clearance < 0.0 || outside;
@@ -411,6 +416,7 @@ private:
     Eigen::Vector3d p_;
     Eigen::Vector3d odomError_{Eigen::Vector3d::Zero()}; // the last odometry message's position error (m)
     Eigen::Vector3d v_{Eigen::Vector3d::Zero()};
+    double lastSpeed_{0.0}; ///< |v| at the last integration step (m/s)
     double yaw_;
     double yawRate_{0.0};
     VelocityCommand cmd_;
@@ -442,7 +448,8 @@ std::string flightSummaryJson(const FlightResult& r, const std::string& extra)
     o << ", \"collisions\": " << r.collisions << ", \"min_clearance\": " << num(r.minClearance);
     o << ", \"flight_time\": " << num(r.flightTime) << ", \"path_length\": " << num(r.pathLength);
     o << ", \"average_speed\": " << num(r.flightTime > 0.0 ? r.pathLength / r.flightTime : 0.0)
-      << ", \"peak_speed\": " << num(r.peakSpeed) << ", \"hold_time\": " << num(r.holdTime);
+      << ", \"peak_speed\": " << num(r.peakSpeed) << ", \"hold_time\": " << num(r.holdTime)
+      << ", \"braking_time\": " << num(r.brakingTime);
     o << ", \"plans\": " << r.plans << ", \"replans\": " << r.replans << ", \"scans\": " << r.scans
       << ", \"dropouts\": " << r.dropouts << ", \"wall_time\": " << num(r.wallTime);
     const FlightSample& c = r.closest;

@@ -149,6 +149,10 @@ struct FlightResult
      *  after the trajectory ahead was found to pass unseen or occupied space, after a failed Gen cycle,
      *  during a sensor stop); the average speed is pathLength / flightTime. */
     double holdTime{0.0};
+    /** s of the flight the vehicle was slowing down (speed falling faster than 0.5 m/s^2) farther from the
+     *  leg's goal than its stopping distance + 1 m: braking for what the camera revealed, not to stop at
+     *  the goal. */
+    double brakingTime{0.0};
     unsigned plans{0};
     unsigned replans{0};
     unsigned scans{0};
