@@ -318,9 +318,6 @@ std::shared_ptr<const BSplineTrajectory> GenPipeline::smoothAndFit(const og::Pat
     std::shared_ptr<BSplineTrajectory> trajectory;
     for (int variant = changed ? 0 : 2; variant < 4 && !trajectory; ++variant)
     {
-        // (a start speed that cannot be braked for a path's first turns at 0.95 vMax cannot at vMax
-        // either: the full-limit retry of that path is skipped; failed fits were most cycles over 15 ms at
-        // 3 m/s)
         BSplineTrajectoryOptions options = vehicle_.trajectory;
         if (variant % 2 == 0)
             options.vMax *= 0.95;
@@ -336,11 +333,6 @@ std::shared_ptr<const BSplineTrajectory> GenPipeline::smoothAndFit(const og::Pat
                 trajectory.reset();
                 variant = 1;
             }
-        }
-        catch (const TrajectoryStartInfeasible& e)
-        {
-            out.why = std::string("trajectory: ") + e.what();
-            variant += variant % 2 == 0 ? 1 : 0;
         }
         catch (const std::exception& e)
         {

@@ -6,7 +6,6 @@
 #include <Eigen/Core>
 
 #include <cstddef>
-#include <stdexcept>
 #include <vector>
 
 namespace ompl_mav
@@ -87,14 +86,6 @@ struct BSplineTrajectoryOptions
  * Queries take t in seconds from the start and clamp it to [0, duration()]. Immutable after
  * construction, so concurrent queries are safe.
  */
-/** Thrown by BSplineTrajectory when the path turns too sharply (or ends too soon) for the start speed
- *  to be braked within aMax, at every knot interval tried: a higher vMax does not help, another path from
- *  the same start state or a lower start speed may. */
-struct TrajectoryStartInfeasible : std::runtime_error
-{
-    using std::runtime_error::runtime_error;
-};
-
 class BSplineTrajectory
 {
 public:
@@ -124,9 +115,8 @@ public:
      * Fits the trajectory to `path` (RealVectorStateSpace(3), or SE3StateSpace whose positions are used),
      * checked against the path's SpaceInformation. startVelocity/startAcceleration (m/s, m/s^2) give the
      * state at t = 0; zero means a start at rest.
-     * Throws std::invalid_argument for bad input (naming it), TrajectoryStartInfeasible (a
-     * std::runtime_error) when the start speed cannot be braked for the path's first turns, and
-     * std::runtime_error when no other collision-free fit within the limits is found.
+     * Throws std::invalid_argument for bad input (naming it) and std::runtime_error when no collision-free
+     * fit within the limits is found.
      */
     explicit BSplineTrajectory(const ompl::geometric::PathGeometric& path, const Options& options = Options(),
                                const Eigen::Vector3d& startVelocity = Eigen::Vector3d::Zero(),
