@@ -820,10 +820,11 @@ TEST(MultiRRTstar, AnIterationLimitGivesTheSameCandidatesUnderLoad)
 // convergence_iterations: the solve ends once every instance has a path and the best cost has improved by
 // less than the tolerance over the last k iterations, long before a 60 s budget; the solve is exact and
 // ran at least k iterations after its first solutions.
-TEST(MultiRRTstar, ConvergenceEndsASolveLongBeforeItsBudget)
+// (a Concurrency test: ThreadSanitizer runs it, the instances writing the convergence state at once)
+TEST(MultiRRTstarConcurrency, ConvergenceEndsASolveLongBeforeItsBudget)
 {
     World w = makePaperBoxes(4, 0.2);
-    auto si = makeSpaceInformation(w, kRadius);
+    auto si = makeSpaceInformation(w, kRadius, 0.05, CollisionBackend::DistanceField);
     ompl::RNG::setSeed(5);
     auto multi = std::make_shared<MultiRRTstar>(si, 2);
     multi->setConvergenceIterations(1000);
