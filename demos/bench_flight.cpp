@@ -369,7 +369,7 @@ bool addRow(const std::vector<std::string>& f, Condition (&conditions)[2], std::
         c->cycles.push_back(x);
     for (double x : numbers(f[15]))
         c->cyclesWall.push_back(x);
-    const double shortest = f.size() == 17 ? std::stod(f[16]) : 0.0;
+    const double shortest = f.size() >= 17 ? std::stod(f[16]) : 0.0;
     if (f[2] == "1" && shortest > 0.0)
         c->pathRatios.push_back(std::stod(f[6]) / shortest);
     if (f[2] == "1" && f.size() >= 20)

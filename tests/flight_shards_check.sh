@@ -29,6 +29,17 @@ grep '^"nominal",2,' whole.csv >>b.csv
 "$bin/bench_flight" --merge a.csv b.csv >shards.txt || fail "--merge a.csv b.csv failed"
 diff <(table whole.txt) <(table shards.txt) || fail "the merged shards' table differs from the whole run's"
 
+# an indoor row: its shortest_path column gives the path over the shortest path in the merged table (a row
+# of the whole run with shortest_path set to 0.8 of its path length reads 1.25)
+python3 - whole.csv indoor.csv <<'PY' || fail "could not write the indoor rows"
+import csv, sys
+rows = list(csv.reader(open(sys.argv[1])))
+rows[1][16] = repr(float(rows[1][6]) * 0.8)
+csv.writer(open(sys.argv[2], "w"), quoting=csv.QUOTE_MINIMAL).writerows(rows[:2])
+PY
+"$bin/bench_flight" --merge indoor.csv >indoor.txt || fail "--merge indoor.csv failed"
+grep -q "| 1.25, 1.25 |" indoor.txt || fail "the merged indoor row's path over shortest is not 1.25: $(tail -1 indoor.txt)"
+
 $fly --shard 1/2 --csv s1.csv >/dev/null 2>&1 || fail "--shard 1/2 failed"
 [ "$(tail -n +2 s1.csv | cut -d, -f1,2 | tr '\n' ' ')" = '"nominal",2 ' ] ||
   fail "--shard 1/2 flew $(tail -n +2 s1.csv | cut -d, -f2 | tr '\n' ' '), not seed 2"
