@@ -1,6 +1,7 @@
 #include <ompl_mav/environment/WorldGenerators.h>
 #include <ompl_mav/replanning/FlightSimulation.h>
 
+#include "support/BusyThreads.h"
 #include "support/DeadEnd.h"
 #include "support/SmallForest.h"
 
@@ -17,7 +18,6 @@
 #include <cstdio>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 using namespace ompl_mav;
@@ -181,20 +181,11 @@ TEST_F(FlightSimulationTest, TheDeterministicClockFliesTheSameFlightBitForBitUnd
         return FlightSimulation(w, s).run();
     };
     const FlightResult quiet = fly();
-    std::atomic<bool> stop{false};
-    std::vector<std::thread> load;
-    for (int k = 0; k < 2; ++k)
-        load.emplace_back(
-            [&stop]
-            {
-                volatile double x = 0.0;
-                while (!stop.load())
-                    x = x + 1.0;
-            });
-    const FlightResult busy = fly();
-    stop.store(true);
-    for (auto& t : load)
-        t.join();
+    const FlightResult busy = [&]
+    {
+        const test::BusyThreads load(2);
+        return fly();
+    }();
     ASSERT_TRUE(quiet.reached) << quiet.failure;
     ASSERT_EQ(quiet.samples.size(), busy.samples.size());
     for (std::size_t k = 0; k < quiet.samples.size(); ++k)

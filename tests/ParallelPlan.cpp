@@ -1,4 +1,5 @@
 #include "support/BruteForce.h"
+#include "support/BusyThreads.h"
 #include "support/States.h"
 
 #include <ompl_mav/collision/OctoMapValidityChecker.h>
@@ -795,20 +796,11 @@ TEST(MultiRRTstar, AnIterationLimitGivesTheSameCandidatesUnderLoad)
         return paths;
     };
     const auto quiet = run();
-    std::atomic<bool> stop{false};
-    std::vector<std::thread> load;
-    for (int k = 0; k < 2; ++k)
-        load.emplace_back(
-            [&stop]
-            {
-                volatile double x = 0.0;
-                while (!stop.load())
-                    x = x + 1.0;
-            });
-    const auto busy = run();
-    stop.store(true);
-    for (auto& t : load)
-        t.join();
+    const auto busy = [&]
+    {
+        const test::BusyThreads load(2);
+        return run();
+    }();
     for (int i = 0; i < 2; ++i)
     {
         ASSERT_FALSE(quiet[i].empty()) << "instance " << i;
