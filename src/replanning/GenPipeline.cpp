@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <stdexcept>
 
@@ -232,9 +233,11 @@ bool GenPipeline::solve(const GenRequest& r, GenResult& out)
     out.resumed = resume;
     out.budget = settings_.planningTime * (resume ? 1.0 : 1.0 + plannerMisses_);
     const bool counted = vehicle_.clock == LatencyClock::Deterministic;
+    // (k + 1) budgets of iterations after k misses, within ParallelPlan's declared 10^8
+    const std::uint64_t iterations =
+        std::uint64_t{settings_.planningIterations} * (resume ? 1u : 1u + std::uint64_t{plannerMisses_});
     planner_->setIterationLimit(
-        counted ? static_cast<unsigned>(settings_.planningIterations * (resume ? 1u : 1u + plannerMisses_))
-                : 0u);
+        counted ? static_cast<unsigned>(std::min<std::uint64_t>(iterations, 100000000)) : 0u);
     planner_->setConvergenceIterations(counted ? 0u : settings_.convergenceIterations);
     const ob::PlannerStatus status =
         planner_->solve(budgetCondition(out.budget, planner_->getInstanceCount()));

@@ -42,8 +42,9 @@ struct GenPipelineSettings
      *  whose planner found nothing (one budget after a cycle whose trajectory fit failed). */
     double planningTime{0.03};
     /** A solve on the ThreadCpu or Wall clock ends before its budget once the search has converged
-     *  (ParallelPlan::setConvergenceIterations: every instance has a path and the best cost fell by less
-     *  than 1 % over this many iterations of all instances), so that a cycle costs what its problem needs;
+     *  (ParallelPlan::setConvergenceIterations: every instance has a path, or one has had one for 4 times
+     *  this many iterations, and the best cost fell by less than 1 % over this many iterations of all
+     *  instances), so that a cycle costs what its problem needs;
      *  0 = always the whole budget. With 300, forest cycles at 3 m/s cost 4-7 ms (median) instead of the
      *  35 ms of the budget (docs/flight.md). */
     unsigned convergenceIterations{300};
