@@ -4,7 +4,8 @@
     scripts/plot_flight_speed.py flight.csv [--json flight.json] [--vmax V] [--title TEXT] [--out FILE]
 
 The vehicle's speed |v| (m/s) at every recorded sample, the trajectory limit `--vmax` as a dashed line,
-the time the vehicle held position (state Wait, or braking after a failed Gen cycle) shaded, and, with
+the time the Replanner was in its Wait state (holding position, between a failed Gen series and its retry)
+shaded, and, with
 --json, a tick for each Gen cycle (its start time). The output is a PNG or an SVG by its extension
 (default: the CSV's name with .svg).
 """
