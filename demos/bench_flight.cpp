@@ -167,9 +167,8 @@ bool openOutputs(const Options& o, std::ofstream& csv)
         }
         csv.precision(17); // the merge of shards' rows reproduces the table's figures exactly
         csv << "condition,seed,reached,collisions,min_clearance,flight_time,path_length,replans,gen_cycles,"
-               "cycle_p50_ms,cycle_p95_ms,wall_s,failure,clock,cycles_s,cycles_wall_s,shortest_path,average_"
-               "speed,"
-               "peak_speed,hold_time,braking_time\n";
+               "cycle_p50_ms,cycle_p95_ms,wall_s,failure,clock,cycles_s,cycles_wall_s,shortest_path,"
+               "average_speed,peak_speed,hold_time,braking_time\n";
     }
     return true;
 }

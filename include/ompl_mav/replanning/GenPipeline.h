@@ -45,8 +45,7 @@ struct GenPipelineSettings
      *  (ParallelPlan::setConvergenceIterations: every instance has a path, or one has had one for 4 times
      *  this many iterations, and the best cost fell by less than 1 % over this many iterations of all
      *  instances), so that a cycle costs what its problem needs;
-     *  0 = always the whole budget. With 300, forest cycles at 3 m/s cost 4-7 ms (median) instead of the
-     *  35 ms of the budget (docs/flight.md). */
+     *  0 = always the whole budget (docs/flight.md, "Fast flights", measures both). */
     unsigned convergenceIterations{300};
     /** With the Deterministic clock, the iterations of each instance per budget (ParallelPlan::
      *  setIterationLimit), in place of planningTime; convergence is then not used. */
