@@ -6,7 +6,7 @@
 //   bench_flight [--world forest|office|storeys] [--worlds N] [--first-seed K] [--budget SECONDS] [--csv
 //   FILE]
 //                [--clock thread_cpu|wall] [--conditions both|nominal|dropouts] [--json-dir DIR] [--json-all]
-//                [--vmax X] [--amax X] [--forest-density X]
+//                [--vmax X] [--amax X] [--forest-density X] [--convergence N] [--hover-without-odometry]
 // Indoor worlds are mapped at 0.1 m (flightMapResolution) and flown for at most 180 s, forest for 120 s.
 // --json-dir: write mav_fly's JSON summary (transitions and their reasons) of every flight that failed or
 // collided to DIR/<world>_<nominal|dropouts>_seed<N>.json, to diagnose it without flying it again; --json-all
@@ -69,7 +69,7 @@ struct Options
     double vMax = 1.5, aMax = 2.0, forestDensity = kForestDensity;      ///< demoFlightSettings()' limits
     unsigned convergence = GenPipelineSettings{}.convergenceIterations; ///< --convergence
     std::string world = "forest", csvFile, conditions = "both", jsonDir, clock = "thread_cpu", shard;
-    bool jsonAll = false, merge = false, seedsGiven = false;
+    bool jsonAll = false, merge = false, seedsGiven = false, hoverBlind = false;
     std::vector<std::string> mergeFiles;
     unsigned shardIndex = 0, shardCount = 1;
 };
@@ -119,6 +119,8 @@ std::optional<int> parse(int argc, char** argv, Options& o)
     g.integer("convergence", o.convergence, 0, 1000000,
               "end a cycle's planning once the best cost fell by less than 1 % over N iterations (0: the "
               "whole budget; default 300)");
+    g.flag("hover-without-odometry", o.hoverBlind,
+           "in a drop-out, hover and hold straight ahead instead of flying and braking along the plan");
     g.text("shard", o.shard, "fly only shard K of N of the seeds (same flights as the whole run)", "K/N");
     commandLine.group("Output")
         .text("csv", o.csvFile, "one row per flight")
@@ -209,6 +211,8 @@ void fly(const Options& o, const World& world, unsigned seed, double shortest, C
     settings.replanner.trajectory.vMax = o.vMax;
     settings.replanner.trajectory.aMax = o.aMax;
     settings.replanner.gen.convergenceIterations = o.convergence;
+    settings.feedForwardWithoutOdometry = !o.hoverBlind;
+    settings.replanner.brakeAlongTrajectory = !o.hoverBlind;
     settings.start = world.start;
     settings.goal = world.goal;
     settings.seed = seed;

@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -53,6 +54,23 @@ std::size_t count(const std::string& text, const std::string& what)
     for (auto pos = text.find(what); pos != std::string::npos; pos = text.find(what, pos + 1))
         ++n;
     return n;
+}
+
+/** Brute force: the distance (m) from `p` to the nearest segment of any of the planned trajectories'
+ *  10 Hz polylines. */
+double offPlan(const std::vector<std::vector<Eigen::Vector3d>>& planned, const Eigen::Vector3d& p)
+{
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& curve : planned)
+        for (std::size_t i = 1; i < curve.size(); ++i)
+        {
+            const Eigen::Vector3d e = curve[i] - curve[i - 1];
+            const double t = e.squaredNorm() > 0.0
+                                 ? std::clamp((p - curve[i - 1]).dot(e) / e.squaredNorm(), 0.0, 1.0)
+                                 : 0.0;
+            best = std::min(best, (curve[i - 1] + t * e - p).norm());
+        }
+    return best;
 }
 
 class FlightSimulationTest : public ::testing::Test
@@ -307,6 +325,7 @@ TEST_F(FlightSimulationTest, ChangesStoreyWhereTheCameraSawTheSpaceFree)
     s.mapper.resolution = 0.1;
     s.mapper.surfaceDepth = 0.001;
     s.maxFlightTime = 90.0;
+    s.replanner.clock = LatencyClock::Deterministic;
     FlightSimulation sim(w, s);
     const FlightResult r = sim.run();
     EXPECT_EQ(r.collisions, 0u) << "closest at " << r.closest.position.transpose();
@@ -339,6 +358,65 @@ TEST_F(FlightSimulationTest, SensorDropOutsStopTheVehicleAndTheFlightResumes)
     EXPECT_TRUE(sawStop);
     EXPECT_TRUE(r.reached) << r.failure;
     EXPECT_EQ(r.collisions, 0u);
+}
+
+// Through a drop-out at 3 m/s the vehicle flies its plan open loop and brakes along it, so it stays on the
+// desired state (which moves on along the curve) instead of coasting straight on while the desired state
+// jumps to a stop ahead of the last odometry, 1.2 m behind the vehicle.
+TEST_F(FlightSimulationTest, InADropOutAtSpeedTheVehicleStaysOnItsPlan)
+{
+    // a slalom: pillars of 1 m radius on alternate sides of the straight line, 4 m apart
+    World w;
+    w.name = "slalom";
+    w.lower = Eigen::Vector3d(0, -5, 0);
+    w.upper = Eigen::Vector3d(30, 5, 3);
+    w.start = Eigen::Vector3d(1, 0, 1);
+    w.goal = Eigen::Vector3d(29, 0, 1);
+    for (int i = 0; i < 6; ++i)
+        w.cylinders.push_back({Eigen::Vector2d(5.0 + 4.0 * i, i % 2 ? -0.8 : 0.8), 1.0, 0.0, 3.0});
+    w.tree = voxelise(w, 0.1);
+    FlightSettings s = settingsFor(w);
+    s.replanner.trajectory.vMax = 3.0;
+    s.replanner.trajectory.aMax = 3.0;
+    s.faults.dropoutLength = 0.5;
+    s.faults.dropoutPeriod = 1.5;
+    s.replanner.clock = LatencyClock::Deterministic; // the same flights on any machine
+    double worst[2] = {0.0, 0.0}, fastest = 0.0;
+    for (const bool along : {true, false})
+    {
+        ompl::RNG::setSeed(3);
+        s.feedForwardWithoutOdometry = along;
+        s.replanner.brakeAlongTrajectory = along;
+        const FlightResult r = FlightSimulation(w, s).run();
+        EXPECT_TRUE(r.reached) << r.failure;
+        EXPECT_EQ(r.collisions, 0u);
+        ASSERT_GE(r.dropouts, 1u);
+        // the k-th successful cycle produced planned[k]
+        std::vector<double> producedAt;
+        for (const GenCycleTiming& c : r.cycles)
+            if (c.success)
+                producedAt.push_back(c.time);
+        ASSERT_EQ(producedAt.size(), r.planned.size());
+        for (const FlightSample& f : r.samples)
+        {
+            const double began = std::floor(f.time / s.faults.dropoutPeriod) * s.faults.dropoutPeriod;
+            if (began < s.faults.dropoutPeriod || f.time - began >= s.faults.dropoutLength)
+                continue;
+            // the curves planned before the drop-out began
+            const auto known =
+                std::lower_bound(producedAt.begin(), producedAt.end(), began) - producedAt.begin();
+            const std::vector<std::vector<Eigen::Vector3d>> before(r.planned.begin(),
+                                                                   r.planned.begin() + known);
+            worst[along ? 0 : 1] = std::max(worst[along ? 0 : 1], offPlan(before, f.position));
+            fastest = std::max(fastest, f.velocity.norm());
+        }
+    }
+    std::printf(
+        "farthest off the curves planned before a drop-out, in it: %.3f m flying the plan, %.3f m hovering\n",
+        worst[0], worst[1]);
+    EXPECT_GT(fastest, 2.5) << "drop-outs at speed";
+    EXPECT_LT(worst[0], 0.07) << "flying the plan";
+    EXPECT_GT(worst[1], 1.6 * worst[0]) << "hovering coasts straight on, across the inside of the curve";
 }
 
 TEST_F(FlightSimulationTest, BadInputIsRefusedSayingWhat)

@@ -210,7 +210,7 @@ TEST_F(ReplannerTest, SensorDropOutGoesExecWaitAndResumesThroughGen)
         has(r.transitions().back(), ReplannerState::Exec, ReplannerState::Wait, "sensor stream interrupted"))
         << r.transitions().back().reason;
     EXPECT_NE(r.transitions().back().reason.find("depth"), std::string::npos);
-    EXPECT_TRUE(r.desired(t).hold);
+    EXPECT_TRUE(r.desired(t + 10.0).hold) << "brakes along the trajectory, then holds";
     // Sensors back: Wait -> Gen at once (well before waitRetryPeriod), then Exec again.
     const double resumed = t + 0.5;
     for (; t < resumed && r.state() != ReplannerState::Exec; t += 0.05)
@@ -225,6 +225,79 @@ TEST_F(ReplannerTest, SensorDropOutGoesExecWaitAndResumesThroughGen)
     EXPECT_TRUE(has(tr[tr.size() - 2], ReplannerState::Wait, ReplannerState::Gen, "sensors live again"))
         << tr[tr.size() - 2].reason;
     EXPECT_TRUE(has(tr.back(), ReplannerState::Gen, ReplannerState::Exec, "success"));
+}
+
+// When the sensors stop at speed, the desired state brakes along the curve being flown (known free when
+// it was planned) at aMax and holds where it comes to rest, without a jump; the straight stop ahead of the
+// last odometry (brakeAlongTrajectory = false) jumps off the curve.
+TEST_F(ReplannerTest, WhenTheSensorsStopTheDesiredStateBrakesAlongTheCurveBeingFlown)
+{
+    addBox(tree, {4.5, -0.8, 0.0}, {5.5, 0.4, 3.0}); // the way from (1, 0) to (9, 0) curves round it
+    for (const bool along : {true, false})
+    {
+        ompl::RNG::setSeed(7);
+        ReplannerSettings s = smallWorld();
+        s.trajectory.vMax = 2.0;
+        s.brakeAlongTrajectory = along;
+        Replanner r(s);
+        r.onOdometry(0.0, at({1.0, 0.0, 1.0}));
+        r.onMap(0.0, tree);
+        ASSERT_TRUE(r.setGoal(0.0, {9.0, 0.0, 1.0}));
+        r.step(0.0);
+        ASSERT_EQ(r.state(), ReplannerState::Exec);
+        double t = fly(r, tree, 0.0, 2.0);
+        ASSERT_EQ(r.state(), ReplannerState::Exec) << r.transitions().back().reason;
+        const std::shared_ptr<const BSplineTrajectory> traj = r.trajectory();
+        ASSERT_TRUE(traj);
+        // Odometry and depth stop: the last message at t, the stop once sensorTimeout passed.
+        double stop = t;
+        while (r.state() == ReplannerState::Exec && stop < t + 1.0)
+        {
+            stop += 0.01;
+            const DesiredState before = r.desired(stop);
+            r.step(stop);
+            if (r.state() == ReplannerState::Exec)
+                continue;
+            const DesiredState after = r.desired(stop);
+            ASSERT_GT(before.odometry.velocity.norm(), 0.5) << "braking from speed";
+            const double jump = (after.odometry.position - before.odometry.position).norm();
+            if (!along)
+            {
+                EXPECT_GT(jump, 0.2) << "the straight stop ahead of the last odometry";
+                break;
+            }
+            EXPECT_LT(jump, 1e-9);
+            EXPECT_LT((after.odometry.velocity - before.odometry.velocity).norm(), 1e-9);
+            // Brute force: every desired point lies on the curve (1 ms steps of it), the velocity is the
+            // positions' central difference, and the speed falls to rest within v0 / aMax.
+            const double v0 = before.odometry.velocity.norm();
+            const double h = 1e-3;
+            for (double u = 0.0; u <= v0 / s.trajectory.aMax + 0.5; u += 0.05)
+            {
+                const DesiredState d = r.desired(stop + u);
+                double off = 1e9;
+                for (double tau = 0.0; tau <= traj->duration(); tau += 1e-3)
+                    off = std::min(off, (traj->position(tau) - d.odometry.position).norm());
+                EXPECT_LT(off, 2.5e-3) << "at " << u << " s into the brake";
+                if (u > h && u + h < v0 / s.trajectory.aMax)
+                {
+                    const Eigen::Vector3d diff = (r.desired(stop + u + h).odometry.position -
+                                                  r.desired(stop + u - h).odometry.position) /
+                                                 (2.0 * h);
+                    EXPECT_LT((diff - d.odometry.velocity).norm(), 1e-3) << "at " << u << " s";
+                }
+            }
+            const DesiredState rest = r.desired(stop + v0 / s.trajectory.aMax + 1e-6);
+            EXPECT_TRUE(rest.hold);
+            EXPECT_LT(rest.odometry.velocity.norm(), 1e-12);
+            EXPECT_LT(
+                (rest.odometry.position - r.desired(stop + v0 / s.trajectory.aMax - 1e-6).odometry.position)
+                    .norm(),
+                1e-4);
+            break;
+        }
+        EXPECT_EQ(r.state(), ReplannerState::Wait);
+    }
 }
 
 TEST_F(ReplannerTest, BlockedPathAppearingAheadGoesExecGenAndTheNewTrajectoryAvoidsIt)

@@ -248,8 +248,8 @@ private:
         return f;
     }
 
-    /** At the odometry rate: the (noisy) odometry to the Replanner and the regulator's command; a hover
-     *  once odometry is hoverTimeout late. */
+    /** At the odometry rate: the (noisy) odometry to the Replanner and the regulator's command; once
+     *  odometry is hoverTimeout late, the plan's feed-forward or a hover (feedForwardWithoutOdometry). */
     void odometry(bool dropped)
     {
         if (t_ + 1e-9 >= nextOdometry_)
@@ -275,7 +275,15 @@ private:
             }
         }
         if (t_ - lastOdometry_ > s_.hoverTimeout)
-            cmd_ = VelocityCommand{};
+        {
+            if (s_.feedForwardWithoutOdometry)
+            {
+                const RegulatorOdometry d = replanner_.desired(t_).odometry;
+                cmd_ = regulator_.compute(d, d); // no error to close: the feed-forward alone
+            }
+            else
+                cmd_ = VelocityCommand{};
+        }
     }
 
     /** At the depth rate: a scan, registered with the odometry's position, into the map. */

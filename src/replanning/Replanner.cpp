@@ -285,6 +285,7 @@ const Replanner::Flown* Replanner::flownAt(double time) const
 
 void Replanner::holdAt(const Eigen::Vector3d& position)
 {
+    braking_ = false;
     holding_ = true;
     hasPending_ = false;
     holdSet_ = true;
@@ -344,9 +345,56 @@ bool Replanner::escapePoint(const Eigen::Vector3d& from, Eigen::Vector3d& escape
     return moved;
 }
 
+bool Replanner::brakeAlong(double time)
+{
+    const Flown* f = flownAt(time);
+    if (!f || !f->aligned)
+        return false;
+    const BSplineTrajectory& traj = *f->trajectory;
+    const double tau = std::clamp(time - f->start, 0.0, traj.duration());
+    const double speed = traj.velocity(tau).norm();
+    const double aMax = settings_.trajectory.aMax;
+    if (!(speed > 1e-3) || !(aMax > 0.0) || !std::isfinite(speed / aMax))
+        return false;
+    Brake b{f->trajectory, time, tau, speed / aMax};
+    holdAt(traj.position(std::min(traj.duration(), tau + 0.5 * b.duration)));
+    holdYaw_ = traj.yaw(std::min(traj.duration(), tau + 0.5 * b.duration));
+    brake_ = std::move(b);
+    braking_ = true;
+    return true;
+}
+
+DesiredState Replanner::braking(double time) const
+{
+    const BSplineTrajectory& traj = *brake_.trajectory;
+    const double T = brake_.duration;
+    const auto phase = [&](double u)
+    {
+        u = std::clamp(u, 0.0, T);
+        return std::min(traj.duration(), brake_.tau + u - 0.5 * u * u / T);
+    };
+    const double u = std::clamp(time - brake_.start, 0.0, T);
+    const double phi = phase(u);
+    const double rate = phi < traj.duration() ? 1.0 - u / T : 0.0; // d phi / d time
+    DesiredState d;
+    d.odometry.position = traj.position(phi);
+    d.odometry.velocity = rate * traj.velocity(phi);
+    d.odometry.acceleration =
+        rate > 0.0 ? Eigen::Vector3d(rate * rate * traj.acceleration(phi) - traj.velocity(phi) / T)
+                   : Eigen::Vector3d::Zero();
+    d.odometry.yaw = traj.yaw(phi);
+    constexpr double h = 0.05;
+    d.odometry.yawRate =
+        u < T ? PDRegulator::angleDifference(traj.yaw(phase(u + h)), d.odometry.yaw) / h : 0.0;
+    d.hold = false;
+    return d;
+}
+
 DesiredState Replanner::desired(double time) const
 {
     DesiredState d;
+    if (braking_ && time < brake_.start + brake_.duration)
+        return braking(time);
     const Flown* f = flownAt(time);
     if (!f)
     {
@@ -738,6 +786,7 @@ void Replanner::adoptPending(double time)
         active_ = pending_;
         hasPending_ = false;
         holding_ = false;
+        braking_ = false;
     }
     // A trajectory from rest is held at its t = 0 while the vehicle turns to face its way out.
     if (!holding_ && active_.trajectory && !active_.aligned)
@@ -789,7 +838,8 @@ bool Replanner::stepWait(double time)
 
 void Replanner::stopForSensors(double time, const std::string& reason)
 {
-    hold(time);
+    if (!settings_.brakeAlongTrajectory || !brakeAlong(time))
+        hold(time);
     retryAfterWait_ = true;
     sensorStop_ = true;
     waitSince_ = time;

@@ -51,10 +51,16 @@ struct FlightSettings
     double depthRate{6.0};         ///< Hz
     double maxFlightTime{120.0};   ///< s of simulated time before the flight counts as failed
     double recordRate{20.0};       ///< Hz of the recorded samples
-    /** When odometry is this late (s) the regulator commands a hover (zero velocity and yaw rate) instead
-     *  of keeping its last command: 1.5 periods of the 20 Hz odometry, i.e. braking at once when the
-     *  sensors stop (keeping the last command 0.2 s flew ~0.3 m blind at 1.5 m/s). */
+    /** When odometry is this late (s) the regulator stops closing the loop on it: 1.5 periods of the 20 Hz
+     *  odometry (keeping the last command 0.2 s flew ~0.3 m blind at 1.5 m/s). It then commands the
+     *  desired state's feed-forward (see feedForwardWithoutOdometry) or a hover. */
     double hoverTimeout{0.075};
+    /** Without odometry (hoverTimeout late), the command is the desired state's feed-forward (velocity +
+     *  lead * acceleration, and its yaw rate), open loop: the autopilot's velocity loop flies on along the
+     *  plan, which brakes along its trajectory once the Replanner sees the sensors stopped
+     *  (ReplannerSettings::brakeAlongTrajectory). false: a hover (zero velocity and yaw rate), which
+     *  coasts straight on along the velocity, off a curving trajectory (0.8 m at 3 m/s). */
+    bool feedForwardWithoutOdometry{true};
     std::uint32_t seed{0}; ///< camera and odometry noise
     DepthCameraSettings camera{};
     OctoMapMapperSettings mapper{};
@@ -186,7 +192,8 @@ struct FlightResult
  * ThreadCpu clock (the CPU-time latency model) the latency is the planning thread's CPU time and the
  * budgets are CPU time, so a flight does not depend on other load on the machine; with the Wall clock
  * the figures are those of this machine, load included. Sensor drop-outs stop depth and
- * odometry; once odometry is hoverTimeout late the regulator commands a hover (zero velocity).
+ * odometry; once odometry is hoverTimeout late the regulator flies the plan open loop
+ * (feedForwardWithoutOdometry) or commands a hover.
  */
 class FlightSimulation
 {

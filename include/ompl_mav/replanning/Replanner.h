@@ -117,6 +117,11 @@ struct ReplannerSettings
      *  stopping distance of a velocity loop with that first-order lag, or as far towards it as the map
      *  leaves radius + planningMargin. Holding the current position instead overshoots and flies back. */
     double stopTime{0.2};
+    /** When the sensors stop while a trajectory is flown, the desired state brakes along that trajectory's
+     *  curve at trajectory.aMax (the curve was free in the map it was planned in) and holds where it comes
+     *  to rest. false: it holds at the straight stop ahead of the last odometry (see stopTime), which at
+     *  speed leaves the curve: about 0.8 m at 3 m/s on a vehicle that flew on for hoverTimeout. */
+    bool brakeAlongTrajectory{true};
     /** A trajectory that starts from rest waits, the vehicle turning on the spot, until the yaw is within
      *  alignTolerance (rad) of the heading the trajectory leaves along (its yaw after alignLookAhead s), so
      *  that the depth camera sees where the vehicle goes before it goes there (unknown space counts as
@@ -296,6 +301,11 @@ private:
     bool checkAhead(double time);
     /** Braking: holds where the vehicle comes to rest (see stopTime). */
     void hold(double time);
+    /** Braking along the trajectory flown at `time` (brakeAlongTrajectory); false when there is none to
+     *  brake along (at rest, or waiting at its start). */
+    bool brakeAlong(double time);
+    /** The desired state `time` s into brake_. */
+    DesiredState braking(double time) const;
     /** Holds at `position` (a point the vehicle moves to before it plans). */
     void holdAt(const Eigen::Vector3d& position);
 
@@ -381,6 +391,17 @@ private:
     bool holdSet_{false};
     Eigen::Vector3d holdPosition_{Eigen::Vector3d::Zero()};
     double holdYaw_{0.0};
+    /** A brake along a trajectory (brakeAlongTrajectory): from caller's time `start`, the trajectory's
+     *  time runs as tau + u - u^2 / (2 duration), u the time since, so that its speed falls linearly to 0. */
+    struct Brake
+    {
+        std::shared_ptr<const BSplineTrajectory> trajectory;
+        double start{0.0};
+        double tau{0.0};
+        double duration{0.0};
+    };
+    Brake brake_;
+    bool braking_{false};
 };
 
 } // namespace ompl_mav
