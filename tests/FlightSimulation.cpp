@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <numeric>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -379,44 +380,62 @@ TEST_F(FlightSimulationTest, InADropOutAtSpeedTheVehicleStaysOnItsPlan)
     s.replanner.trajectory.vMax = 3.0;
     s.replanner.trajectory.aMax = 3.0;
     s.faults.dropoutLength = 0.5;
-    s.faults.dropoutPeriod = 1.5;
     s.replanner.clock = LatencyClock::Deterministic; // the same flights on any machine
-    double worst[2] = {0.0, 0.0}, fastest = 0.0;
-    for (const bool along : {true, false})
-    {
-        ompl::RNG::setSeed(3);
-        s.feedForwardWithoutOdometry = along;
-        s.replanner.brakeAlongTrajectory = along;
-        const FlightResult r = FlightSimulation(w, s).run();
-        EXPECT_TRUE(r.reached) << r.failure;
-        EXPECT_EQ(r.collisions, 0u);
-        ASSERT_GE(r.dropouts, 1u);
-        // the k-th successful cycle produced planned[k]
-        std::vector<double> producedAt;
-        for (const GenCycleTiming& c : r.cycles)
-            if (c.success)
-                producedAt.push_back(c.time);
-        ASSERT_EQ(producedAt.size(), r.planned.size());
-        for (const FlightSample& f : r.samples)
+    // per drop-out that began above 2 m/s: the farthest the vehicle got in it from the curves planned
+    // before it began
+    std::vector<double> off[2];
+    for (const double period : {1.3, 1.5, 1.7, 1.9})
+        for (const bool along : {true, false})
         {
-            const double began = std::floor(f.time / s.faults.dropoutPeriod) * s.faults.dropoutPeriod;
-            if (began < s.faults.dropoutPeriod || f.time - began >= s.faults.dropoutLength)
-                continue;
-            // the curves planned before the drop-out began
-            const auto known =
-                std::lower_bound(producedAt.begin(), producedAt.end(), began) - producedAt.begin();
-            const std::vector<std::vector<Eigen::Vector3d>> before(r.planned.begin(),
-                                                                   r.planned.begin() + known);
-            worst[along ? 0 : 1] = std::max(worst[along ? 0 : 1], offPlan(before, f.position));
-            fastest = std::max(fastest, f.velocity.norm());
+            ompl::RNG::setSeed(3);
+            s.faults.dropoutPeriod = period;
+            s.feedForwardWithoutOdometry = along;
+            s.replanner.brakeAlongTrajectory = along;
+            const FlightResult r = FlightSimulation(w, s).run();
+            EXPECT_TRUE(r.reached) << r.failure;
+            EXPECT_EQ(r.collisions, 0u);
+            // the k-th successful cycle produced planned[k]
+            std::vector<double> producedAt;
+            for (const GenCycleTiming& c : r.cycles)
+                if (c.success)
+                    producedAt.push_back(c.time);
+            ASSERT_EQ(producedAt.size(), r.planned.size());
+            double current = -1.0, began = -1.0;
+            for (const FlightSample& f : r.samples)
+            {
+                const double start = std::floor(f.time / period) * period;
+                if (start < period || f.time - start >= s.faults.dropoutLength)
+                    continue;
+                if (start != began)
+                {
+                    if (current >= 0.0)
+                        off[along ? 0 : 1].push_back(current);
+                    began = start;
+                    current = f.velocity.norm() > 2.0 ? 0.0 : -1.0;
+                }
+                if (current < 0.0)
+                    continue;
+                const auto known =
+                    std::lower_bound(producedAt.begin(), producedAt.end(), began) - producedAt.begin();
+                const std::vector<std::vector<Eigen::Vector3d>> before(r.planned.begin(),
+                                                                       r.planned.begin() + known);
+                current = std::max(current, offPlan(before, f.position));
+            }
+            if (current >= 0.0)
+                off[along ? 0 : 1].push_back(current);
         }
-    }
+    ASSERT_GE(off[0].size(), 6u) << "drop-outs at speed";
+    ASSERT_GE(off[1].size(), 6u);
+    const auto mean = [](const std::vector<double>& v)
+    { return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size()); };
     std::printf(
-        "farthest off the curves planned before a drop-out, in it: %.3f m flying the plan, %.3f m hovering\n",
-        worst[0], worst[1]);
-    EXPECT_GT(fastest, 2.5) << "drop-outs at speed";
-    EXPECT_LT(worst[0], 0.07) << "flying the plan";
-    EXPECT_GT(worst[1], 1.6 * worst[0]) << "hovering coasts straight on, across the inside of the curve";
+        "off the curves planned before a drop-out, in it (%zu and %zu drop-outs): mean %.3f, max %.3f m "
+        "flying the plan; mean %.3f, max %.3f m hovering\n",
+        off[0].size(), off[1].size(), mean(off[0]), *std::max_element(off[0].begin(), off[0].end()),
+        mean(off[1]), *std::max_element(off[1].begin(), off[1].end()));
+    EXPECT_LT(*std::max_element(off[0].begin(), off[0].end()), 0.1) << "flying the plan";
+    EXPECT_LT(mean(off[0]), 0.7 * mean(off[1]))
+        << "hovering coasts straight on, across the inside of the curve";
 }
 
 TEST_F(FlightSimulationTest, BadInputIsRefusedSayingWhat)

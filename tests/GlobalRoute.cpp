@@ -6,6 +6,7 @@
 #include <ompl_mav/replanning/GlobalRoute.h>
 
 #include "support/DeadEnd.h"
+#include "support/Throws.h"
 
 #include <octomap/OcTree.h>
 
@@ -16,6 +17,7 @@
 #include <limits>
 #include <memory>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 using ompl_mav::Box;
@@ -180,6 +182,17 @@ TEST(GlobalRoute, BadSettingsAreRefusedNamingThem)
                          std::invalid_argument)
                 << weight;
         }
+    for (const auto& [field, value] : {std::pair{&GlobalRouteSettings::hysteresis, -0.1},
+                                       std::pair{&GlobalRouteSettings::hysteresis, double(INFINITY)},
+                                       std::pair{&GlobalRouteSettings::keepWidth, 0.0},
+                                       std::pair{&GlobalRouteSettings::keepWidth, double(NAN)}})
+    {
+        s = GlobalRouteSettings{};
+        s.*field = value;
+        EXPECT_THROW_MESSAGE(GlobalRoute(s, Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(), kRadius),
+                             std::invalid_argument,
+                             field == &GlobalRouteSettings::hysteresis ? "hysteresis" : "keepWidth");
+    }
 }
 
 // A partition 2.2 m high under a ceiling the camera has not seen (unknown, so free): over its top is the
@@ -355,4 +368,65 @@ TEST(GlobalRoute, TheBlindConeAboveTheStartIsTakenOnlyWhenThereIsNoOtherWay)
     ASSERT_TRUE(seeing.update(*closed, start, goal));
     EXPECT_LT(std::abs(slabCrossingX(seeing.route()) - 3.0), 0.6);
     EXPECT_THROW(seeing.setCameraSlope(-1.0), std::invalid_argument);
+}
+
+// Hysteresis: a search prefers the last route to the same goal (its moves within keepWidth cost 1 / 1.15
+// as much), so the route does not flip to the other way round a pillar when a box makes its own way a
+// little longer than that one; a way far longer, or none, is given up. Checked against the same searches
+// without hysteresis, which flip.
+TEST(GlobalRoute, KeepsItsWayRoundAPillarUnlessTheOtherIsMuchShorter)
+{
+    World w;
+    w.lower = Eigen::Vector3d(0, -6, 0);
+    w.upper = Eigen::Vector3d(20, 10, 3);
+    w.start = Eigen::Vector3d(1, 5, 1);
+    w.goal = Eigen::Vector3d(19, 5, 1);
+    w.boxes.push_back(box(9, 3.9, 11, 6.3)); // the south way round is a little shorter
+    // the y where the route crosses x = 10
+    const auto yAtPillar = [](const GlobalRoute& r)
+    {
+        const std::vector<Eigen::Vector3d>& p = r.route();
+        for (std::size_t i = 1; i < p.size(); ++i)
+            if ((p[i - 1].x() - 10.0) * (p[i].x() - 10.0) <= 0.0 && p[i].x() != p[i - 1].x())
+                return p[i - 1].y() +
+                       (10.0 - p[i - 1].x()) / (p[i].x() - p[i - 1].x()) * (p[i].y() - p[i - 1].y());
+        return std::numeric_limits<double>::quiet_NaN();
+    };
+    struct Flown
+    {
+        double before, after, length;
+    };
+    // the route from the start; then, the vehicle 2 m along it, from there on a map with `more`
+    const auto fly = [&](double hysteresis, const std::vector<Box>& more)
+    {
+        GlobalRouteSettings s;
+        s.hysteresis = hysteresis;
+        GlobalRoute route(s, w.lower, w.upper, kRadius);
+        World now = w;
+        now.tree = ompl_mav::voxelise(now, 0.1);
+        EXPECT_TRUE(route.update(*now.tree, w.start, w.goal));
+        const double before = yAtPillar(route);
+        const Eigen::Vector3d from = route.pointAlong(2.0);
+        now.boxes.insert(now.boxes.end(), more.begin(), more.end());
+        now.tree = ompl_mav::voxelise(now, 0.1);
+        EXPECT_TRUE(route.update(*now.tree, from, w.goal));
+        EXPECT_GT(leastClearance(now, route.route()), kRadius - 0.5 * kResolution - 0.09);
+        return Flown{before, yAtPillar(route), route.length()};
+    };
+    // A box across the south way, just past the pillar: round it, that way is a little longer.
+    const std::vector<Box> detour = {box(12.5, 2.2, 13.0, 5.0)};
+    const Flown plain = fly(0.0, detour);
+    ASSERT_LT(plain.before, 5.0);
+    EXPECT_GT(plain.after, 5.0) << "without hysteresis the new search takes the north way";
+    const Flown kept = fly(GlobalRouteSettings{}.hysteresis, detour);
+    EXPECT_LT(kept.before, 5.0);
+    EXPECT_LT(kept.after, 5.0) << "with it the route keeps the south way, round the box";
+    EXPECT_GT(kept.length, plain.length);
+    EXPECT_LT(kept.length, 1.15 * plain.length);
+    // The pillar grown south to y = -2: the south way is over 15 % longer, the north way is taken.
+    const Flown longer = fly(GlobalRouteSettings{}.hysteresis, {box(9, -2, 11, 3.9)});
+    EXPECT_GT(longer.after, 5.0);
+    // The south way closed: the north way.
+    const Flown closed = fly(GlobalRouteSettings{}.hysteresis, {box(9, -6, 11, 3.9)});
+    EXPECT_GT(closed.after, 5.0);
 }

@@ -33,6 +33,8 @@ GlobalRoute::GlobalRoute(const GlobalRouteSettings& settings, const Eigen::Vecto
                                     std::to_string(settings.unknownClimbWeight));
     args::requireNonNegative("GlobalRoute", "robotRadius", robotRadius);
     args::requireNonNegative("GlobalRoute", "blindRange", settings.blindRange);
+    args::requireNonNegative("GlobalRoute", "hysteresis", settings.hysteresis);
+    args::requirePositive("GlobalRoute", "keepWidth", settings.keepWidth);
     if (!lower.allFinite() || !upper.allFinite() || !((upper - lower).array() > 0.0).all() ||
         !(upper - lower).allFinite())
         throw std::invalid_argument("GlobalRoute: the bounds must be finite with lower < upper");
@@ -63,6 +65,10 @@ bool GlobalRoute::update(const octomap::OcTree& tree, const Eigen::Vector3d& fro
 {
     std::vector<std::pair<Eigen::Vector3d, double>> avoid = avoided_;
     avoid.insert(avoid.end(), blocked.begin(), blocked.end());
+    std::vector<Eigen::Vector3d> last;
+    if (goal.isApprox(goal_, 1e-9) && settings_.hysteresis > 0.0)
+        last = std::move(route_);
+    goal_ = goal;
     route_.clear();
     length_ = std::numeric_limits<double>::infinity();
     const GuidePath::PointTest free = [](const Eigen::Vector3d&) { return true; };
@@ -85,6 +91,12 @@ bool GlobalRoute::update(const octomap::OcTree& tree, const Eigen::Vector3d& fro
                                        settings_.unknownWeight,
                                        settings_.unknownClimbWeight,
                                        settings_.verticalIntoUnknown};
+        if (!last.empty())
+        {
+            occupancy.preferred = &last;
+            occupancy.preferredWidth = settings_.keepWidth;
+            occupancy.preferredWeight = 1.0 / (1.0 + settings_.hysteresis);
+        }
         if (blind)
         {
             occupancy.blindApex = from;

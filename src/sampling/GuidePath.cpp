@@ -96,7 +96,7 @@ namespace
  *  cost more page faults and zeroing than the search itself. */
 struct GridStorage
 {
-    std::vector<std::uint8_t> status, known, closed;
+    std::vector<std::uint8_t> status, known, closed, preferred;
     std::vector<float> cost;
     std::vector<std::int32_t> parent;
 };
@@ -117,9 +117,11 @@ public:
          GuidePath::Stats& stats, const GuidePath::PointTest& pointFree)
         : si_(si), space_(si.getStateSpace().get()), maxChecks_(maxChecks), st_(stats), pointFree_(pointFree),
           storage_(threadGridStorage()), known_(storage_.known), status_(storage_.status),
-          cost_(storage_.cost), parent_(storage_.parent), closed_(storage_.closed)
+          cost_(storage_.cost), parent_(storage_.parent), closed_(storage_.closed),
+          preferred_(storage_.preferred)
     {
         known_.clear();
+        preferred_.clear();
         probe_ = si.allocState();
         si.copyState(probe_, templateState);
         other_ = si.allocState();
@@ -142,6 +144,9 @@ public:
     void markAvoided(const GuidePath::Occupancy& occupancy);
     /** The index box [k0, k1] of the cells whose centres lie within `radius` of c along each axis. */
     void cellsAround(const Eigen::Vector3d& c, double radius, Eigen::Vector3i& k0, Eigen::Vector3i& k1) const;
+    /** Marks the cells within occupancy.preferredWidth of occupancy.preferred, whose moves then cost
+     *  occupancy.preferredWeight times as much (nothing without a polyline or with a weight of 1). */
+    void markPreferred(const GuidePath::Occupancy& occupancy);
     /** Blocks the unknown cells of occupancy's blind cone (after markOccupancy). */
     void markBlind(const GuidePath::Occupancy& occupancy);
     /** Marks the cells whose centres lie in the box [bmin, bmax] (a leaf of the tree) known. */
@@ -232,6 +237,9 @@ private:
     std::vector<float>& cost_;
     std::vector<std::int32_t>& parent_;
     std::vector<std::uint8_t>& closed_;
+    // per cell: near the preferred polyline (empty: none)
+    std::vector<std::uint8_t>& preferred_;
+    double preferredWeight_{1.0};
     // Edges of a found path that si->checkMotion rejected, as (cell * 27 + direction), both ways.
     std::unordered_set<std::uint64_t> blockedEdges_;
     std::vector<std::size_t> chain_;
@@ -347,6 +355,39 @@ void Grid::markAvoided(const GuidePath::Occupancy& occupancy)
     }
 }
 
+void Grid::markPreferred(const GuidePath::Occupancy& occupancy)
+{
+    const std::vector<Eigen::Vector3d>* line = occupancy.preferred;
+    const double width = occupancy.preferredWidth;
+    if (!line || line->size() < 2 || !(occupancy.preferredWeight > 0.0 && occupancy.preferredWeight < 1.0) ||
+        !(width > 0.0) || !std::isfinite(width))
+        return;
+    preferredWeight_ = occupancy.preferredWeight;
+    preferred_.assign(cells_, 0);
+    for (std::size_t s = 1; s < line->size(); ++s)
+    {
+        const Eigen::Vector3d a = (*line)[s - 1], e = (*line)[s] - a;
+        if (!a.allFinite() || !e.allFinite())
+            continue;
+        Eigen::Vector3i k0, k1, m0, m1;
+        cellsAround(a, width, k0, k1);
+        cellsAround((*line)[s], width, m0, m1);
+        k0 = k0.cwiseMin(m0);
+        k1 = k1.cwiseMax(m1);
+        const double e2 = e.squaredNorm();
+        for (int z = k0.z(); z <= k1.z(); ++z)
+            for (int y = k0.y(); y <= k1.y(); ++y)
+                for (int x = k0.x(); x <= k1.x(); ++x)
+                {
+                    const std::size_t i = index(x, y, z);
+                    const Eigen::Vector3d p = centre(i);
+                    const double t = e2 > 0.0 ? std::clamp((p - a).dot(e) / e2, 0.0, 1.0) : 0.0;
+                    if ((a + t * e - p).squaredNorm() <= width * width)
+                        preferred_[i] = 1;
+                }
+    }
+}
+
 void Grid::markBlind(const GuidePath::Occupancy& occupancy)
 {
     const double range = occupancy.blindRange;
@@ -433,7 +474,9 @@ void Grid::expand(std::size_t i, const Eigen::Vector3d& gc, Open& open)
                     continue;
                 const double step = res_ * std::sqrt(static_cast<double>(dx * dx + dy * dy) +
                                                      (known ? climb2_ : unknownClimb2_) * dz * dz);
-                const double c = cost_[i] + (known ? step : unknown_ * step);
+                const double weight = (known ? 1.0 : unknown_) *
+                                      (!preferred_.empty() && preferred_[j] ? preferredWeight_ : 1.0);
+                const double c = cost_[i] + weight * step;
                 if (c >= cost_[j] || !valid(j))
                     continue;
                 // No corner cutting: a diagonal move needs the cells it passes beside free too (those
@@ -587,6 +630,7 @@ bool GuidePath::search(const ob::SpaceInformation& si, const ob::State* template
         grid.markOccupancy(*occupancy, lower, upper);
         grid.markAvoided(*occupancy);
         grid.markBlind(*occupancy);
+        grid.markPreferred(*occupancy);
     }
     const std::size_t s = grid.attach(start), g = grid.attach(goal);
     if (s >= grid.cells() || g >= grid.cells() || !grid.findChain(s, g, stop))

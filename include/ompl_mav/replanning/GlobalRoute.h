@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 
+#include <limits>
 #include <memory>
 #include <string>
 #include <utility>
@@ -55,6 +56,13 @@ struct GlobalRouteSettings
      *  route climbs where the vehicle can see its way (GuidePath::Occupancy::blindRange). Where no route
      *  avoids them, they are free again (the search is repeated without them). 0: off. */
     double blindRange{4.0};
+    /** For the same goal, a search prefers the last route: moves within keepWidth (m) of it cost
+     *  1 / (1 + hysteresis) times as much, so that a way elsewhere is taken only where it is shorter by more
+     *  than that fraction, or where the last one is blocked (then the nearest way round the block). The
+     *  route does not flip between two ways round an obstacle of nearly the same length as the camera
+     *  reveals them, which had the vehicle fly back and forth between them. 0: no preference. */
+    double hysteresis{0.15};
+    double keepWidth{1.0};
 };
 
 /**
@@ -80,8 +88,9 @@ public:
     GlobalRoute& operator=(const GlobalRoute&) = delete;
 
     /** Searches a route from `from` to `goal` on `tree`, for robotRadius (first with the blind cone at
-     *  `from` blocked, see blindRange, then without) and, when there is none, for half of it; false (and
-     *  an empty route) when none exists in the known map. `blocked`: spheres (centre, radius; m) blocked in
+     *  `from` blocked, see blindRange, then without) and, when there is none, for half of it, preferring
+     *  the last route to the same goal (hysteresis); false (and an empty route) when none exists in the
+     *  known map. `blocked`: spheres (centre, radius; m) blocked in
      *  this search only, as avoid() blocks them in every later one. */
     bool update(const octomap::OcTree& tree, const Eigen::Vector3d& from, const Eigen::Vector3d& goal,
                 const std::vector<std::pair<Eigen::Vector3d, double>>& blocked = {});
@@ -115,6 +124,7 @@ private:
     std::vector<Eigen::Vector3d> route_;
     double length_;
     std::vector<std::pair<Eigen::Vector3d, double>> avoided_;
+    Eigen::Vector3d goal_{Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN())};
 };
 
 } // namespace ompl_mav

@@ -85,6 +85,12 @@ public:
         /** The cells within 1 m of this point stay out of the cone (the search's goal: a goal above the
          *  vehicle is reached from its side). */
         Eigen::Vector3d blindExempt{Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN())};
+        /** A polyline (m) the search prefers (may be nullptr): moves into the cells whose centres lie within
+         *  preferredWidth (m) of it cost preferredWeight (in (0, 1]) times as much, so that a way away from
+         *  it wins only where it is shorter by that factor (GlobalRoute's hysteresis). */
+        const std::vector<Eigen::Vector3d>* preferred{nullptr};
+        double preferredWidth{1.0};
+        double preferredWeight{1.0};
     };
     /** The Occupancy for relaxedSphereTest's checker and radius (tree nullptr when that test is empty, the
      *  checker counts unknown space as occupied, or it is a FastSphereValidityChecker, whose distance field
