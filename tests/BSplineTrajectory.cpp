@@ -327,6 +327,51 @@ TEST(BSplineTrajectory, JoinNearTheSpeedLimitShrinksTheKnotInterval)
     }
 }
 
+// A join whose start speed cannot be braked for the path's first turn throws TrajectoryStartInfeasible,
+// and a higher vMax does not rescue it (the premise of the Replanner's skipped full-vMax retry): random
+// sharp turns 0.3-2.5 m after a start at 2-2.9 m/s, fitted at 0.95 vMax and then at vMax.
+TEST(BSplineTrajectory, AStartSpeedTooHighForTheFirstTurnFailsAtAnyVMax)
+{
+    std::mt19937 gen(11);
+    std::uniform_real_distribution<double> speed(2.0, 2.9), lead(0.3, 2.5), turn(1.0, 2.9), leg(0.5, 4.0);
+    BSplineTrajectory::Options opt;
+    opt.vMax = 3.0;
+    opt.aMax = 3.0;
+    BSplineTrajectory::Options slower = opt;
+    slower.vMax = 0.95 * opt.vMax;
+    int infeasible = 0, fitted = 0;
+    for (int k = 0; k < 300; ++k)
+    {
+        const Vec3 v0(speed(gen), 0.0, 0.0);
+        const double l = lead(gen), angle = turn(gen), l2 = leg(gen);
+        const Vec3 corner(l, 0.0, 0.0);
+        const std::vector<Vec3> path{
+            Vec3::Zero(), corner, corner + l2 * Vec3(std::cos(angle), std::sin(angle), 0.0),
+            corner + l2 * Vec3(std::cos(angle), std::sin(angle), 0.0) + Vec3(0, 2, 0)};
+        try
+        {
+            const BSplineTrajectory t(path, nullptr, slower, v0, Vec3::Zero());
+            ++fitted;
+            continue;
+        }
+        catch (const ompl_mav::TrajectoryStartInfeasible& e)
+        {
+            ++infeasible;
+            EXPECT_NE(std::string(e.what()).find("cannot follow the path from start speed"),
+                      std::string::npos);
+        }
+        catch (const std::exception&)
+        {
+            continue; // (another refusal: the retry at vMax stays for it)
+        }
+        EXPECT_THROW(BSplineTrajectory(path, nullptr, opt, v0, Vec3::Zero()),
+                     ompl_mav::TrajectoryStartInfeasible)
+            << "start speed " << v0.x() << ", turn " << angle << " rad " << l << " m ahead";
+    }
+    EXPECT_GE(infeasible, 30);
+    EXPECT_GE(fitted, 30);
+}
+
 TEST(BSplineTrajectory, StopsAMillimetreApartTakeFiniteTime)
 {
     // Two reversals 8 mm apart: the speed profile stops at both. With one grid interval between two stops

@@ -317,7 +317,9 @@ std::shared_ptr<const BSplineTrajectory> GenPipeline::smoothAndFit(const og::Pat
     out.smooth += stage.seconds();
     stage.restart();
     // Cruise a little below vMax so that later joins (whose first knot interval is fixed by the start
-    // state) stay within the limits; then retry at the full limit.
+    // state) stay within the limits; then retry at the full limit, unless the start speed could not be
+    // braked for the path's first turns, which a higher limit does not change (no such retry succeeded in
+    // 122 fits: docs/flight.md).
     std::shared_ptr<BSplineTrajectory> trajectory;
     for (int variant = changed ? 0 : 2; variant < 4 && !trajectory; ++variant)
     {
@@ -336,6 +338,11 @@ std::shared_ptr<const BSplineTrajectory> GenPipeline::smoothAndFit(const og::Pat
                 trajectory.reset();
                 variant = 1;
             }
+        }
+        catch (const TrajectoryStartInfeasible& e)
+        {
+            out.why = std::string("trajectory: ") + e.what();
+            variant += variant % 2 == 0 ? 1 : 0;
         }
         catch (const std::exception& e)
         {

@@ -418,9 +418,9 @@ void BSplineTrajectory::buildJoining(const std::vector<Eigen::Vector3d>& w,
             catch (const StartInfeasible& e)
             {
                 if (halvings >= 4)
-                    throw std::runtime_error(std::string(e.what()) + " (tried knot intervals " +
-                                             std::to_string(nominal) + " s down to " +
-                                             std::to_string(o.knotInterval) + " s)");
+                    throw TrajectoryStartInfeasible(std::string(e.what()) + " (tried knot intervals " +
+                                                    std::to_string(nominal) + " s down to " +
+                                                    std::to_string(o.knotInterval) + " s)");
                 o.knotInterval *= 0.5;
             }
         }

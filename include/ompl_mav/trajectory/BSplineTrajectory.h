@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 
 #include <cstddef>
+#include <stdexcept>
 #include <vector>
 
 namespace ompl_mav
@@ -36,6 +37,14 @@ struct BSplineTrajectoryOptions
      *  collision for the refinement, and the waypoint reduction keeps only chords that clear that bound.
      *  0 (or another checker): collisions only. */
     double safetyClearance{0.0};
+};
+
+/** Thrown by BSplineTrajectory when the path turns too sharply (or ends too soon) for the start speed to
+ *  be braked within aMax, at every knot interval tried: a higher vMax does not help (the Replanner's fits
+ *  skip that retry), another path from the same start state or a lower start speed may. */
+struct TrajectoryStartInfeasible : std::runtime_error
+{
+    using std::runtime_error::runtime_error;
 };
 
 /**
@@ -78,9 +87,9 @@ struct BSplineTrajectoryOptions
  * where the plain start fails, the start segment keeps turning and brakes (a jerk, still exact at t = 0).
  * When the start's control points would leave the limits, or the profile cannot take over from the
  * start's motion, the knot interval is halved (up to 4 times), so knotInterval() may then be smaller than
- * the option's; a join can still be refused (std::runtime_error "cannot follow the path from start speed"
- * or "no fit within the limits"), mostly by the jerk-limited quintic, whose start flies 0.8 s before the
- * profile takes over (docs/trajectory.md). With `limitJerk` the profile's acceleration is lowered only
+ * the option's; a join can still be refused (TrajectoryStartInfeasible "cannot follow the path from start
+ * speed" or "no fit within the limits"), mostly by the jerk-limited quintic, whose start flies 0.8 s before
+ * the profile takes over (docs/trajectory.md). With `limitJerk` the profile's acceleration is lowered only
  * where the proved jerk exceeds jMax (0.5 m bins of arc length), else along the whole path.
  *
  * Queries take t in seconds from the start and clamp it to [0, duration()]. Immutable after
@@ -115,8 +124,9 @@ public:
      * Fits the trajectory to `path` (RealVectorStateSpace(3), or SE3StateSpace whose positions are used),
      * checked against the path's SpaceInformation. startVelocity/startAcceleration (m/s, m/s^2) give the
      * state at t = 0; zero means a start at rest.
-     * Throws std::invalid_argument for bad input (naming it) and std::runtime_error when no collision-free
-     * fit within the limits is found.
+     * Throws std::invalid_argument for bad input (naming it), TrajectoryStartInfeasible (a
+     * std::runtime_error) when the start speed cannot be braked for the path's first turns, and
+     * std::runtime_error when no other collision-free fit within the limits is found.
      */
     explicit BSplineTrajectory(const ompl::geometric::PathGeometric& path, const Options& options = Options(),
                                const Eigen::Vector3d& startVelocity = Eigen::Vector3d::Zero(),
