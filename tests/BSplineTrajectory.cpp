@@ -328,8 +328,9 @@ TEST(BSplineTrajectory, JoinNearTheSpeedLimitShrinksTheKnotInterval)
 }
 
 // A join whose start speed cannot be braked for the path's first turn throws TrajectoryStartInfeasible,
-// and a higher vMax does not rescue it (the premise of the Replanner's skipped full-vMax retry): random
-// sharp turns 0.3-2.5 m after a start at 2-2.9 m/s, fitted at 0.95 vMax and then at vMax.
+// after knot intervals down to a 0.025 s handover, and a higher vMax does not rescue it (the premise of the
+// Replanner's skipped full-vMax retry): random sharp turns 0.3-2.5 m after a start at 2-2.9 m/s, fitted
+// at 0.95 vMax and then at vMax.
 TEST(BSplineTrajectory, AStartSpeedTooHighForTheFirstTurnFailsAtAnyVMax)
 {
     std::mt19937 gen(11);
@@ -359,6 +360,8 @@ TEST(BSplineTrajectory, AStartSpeedTooHighForTheFirstTurnFailsAtAnyVMax)
             ++infeasible;
             EXPECT_NE(std::string(e.what()).find("cannot follow the path from start speed"),
                       std::string::npos);
+            // the cubic's handover, one knot interval, halved down to 0.025 s only
+            EXPECT_NE(std::string(e.what()).find("down to 0.025000 s"), std::string::npos) << e.what();
         }
         catch (const std::exception&)
         {

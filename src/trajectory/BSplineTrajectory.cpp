@@ -380,6 +380,13 @@ struct StartInfeasible : std::runtime_error
 
 } // namespace
 
+namespace
+{
+/** The shortest handover (s) from the start's quadratic to the profile that the knot halvings try after
+ *  the profile could not take over. */
+constexpr double kShortestHandover = 0.025;
+} // namespace
+
 void BSplineTrajectory::buildJoining(const std::vector<Eigen::Vector3d>& w,
                                      const ompl::base::SpaceInformationPtr& si, const Options& opt,
                                      const Eigen::Vector3d& v0, const Eigen::Vector3d& a0)
@@ -389,7 +396,9 @@ void BSplineTrajectory::buildJoining(const std::vector<Eigen::Vector3d>& w,
     // further for the quintic): near vMax, or while braking, some leave the limits. They tend to v0 and a0
     // as the knot interval shrinks, so it is halved (up to 4 times) until the start fits. The same when the
     // profile cannot take over where the start's quadratic ends, (p - 1) / 2 knot intervals after t = 0
-    // (0.8 s for the jerk-limited quintic): a shorter interval hands over sooner, before the path turns.
+    // (0.8 s for the jerk-limited quintic): a shorter interval hands over sooner, before the path turns,
+    // down to a handover of kShortestHandover (the cubic's 0.025 s, 7 cm at 2.8 m/s: of 281 such ladders
+    // at 3 m/s in the forest the halvings rescued 5, one of them below it).
     if (!std::isfinite(opt.knotInterval) || opt.knotInterval < 0.0)
     {
         build(w, si, opt, v0, a0, false, false); // throws, naming the knot interval
@@ -417,7 +426,10 @@ void BSplineTrajectory::buildJoining(const std::vector<Eigen::Vector3d>& w,
             }
             catch (const StartInfeasible& e)
             {
-                if (halvings >= 4)
+                // (halving helps only while the handover, (p - 1) / 2 intervals, is long enough for the
+                // path to turn in it)
+                if (halvings >= 4 ||
+                    0.5 * (static_cast<double>(opt.degree) - 1.0) * o.knotInterval <= kShortestHandover)
                     throw TrajectoryStartInfeasible(std::string(e.what()) + " (tried knot intervals " +
                                                     std::to_string(nominal) + " s down to " +
                                                     std::to_string(o.knotInterval) + " s)");

@@ -86,10 +86,11 @@ struct TrajectoryStartInfeasible : std::runtime_error
  * option. The profile merges onto the path at the first waypoint it can follow from the start speed;
  * where the plain start fails, the start segment keeps turning and brakes (a jerk, still exact at t = 0).
  * When the start's control points would leave the limits, or the profile cannot take over from the
- * start's motion, the knot interval is halved (up to 4 times), so knotInterval() may then be smaller than
- * the option's; a join can still be refused (TrajectoryStartInfeasible "cannot follow the path from start
- * speed" or "no fit within the limits"), mostly by the jerk-limited quintic, whose start flies 0.8 s before
- * the profile takes over (docs/trajectory.md). With `limitJerk` the profile's acceleration is lowered only
+ * start's motion, the knot interval is halved (up to 4 times; for the profile, while the handover is
+ * longer than 0.025 s), so knotInterval() may then be smaller than the option's; a join can still be
+ * refused (TrajectoryStartInfeasible "cannot follow the path from start speed", or std::runtime_error "no
+ * fit within the limits"), mostly by the jerk-limited quintic, whose start flies 0.8 s before the profile
+ * takes over (docs/trajectory.md). With `limitJerk` the profile's acceleration is lowered only
  * where the proved jerk exceeds jMax (0.5 m bins of arc length), else along the whole path.
  *
  * Queries take t in seconds from the start and clamp it to [0, duration()]. Immutable after
