@@ -285,6 +285,7 @@ TEST_F(FlightSimulationTest, FlightGoesRoundADeadEnd)
     s.mapper.resolution = 0.1;
     s.mapper.surfaceDepth = 0.001;
     s.maxFlightTime = 120.0;
+    s.replanner.clock = LatencyClock::Deterministic; // the same flight under any load
     FlightSimulation sim(w, s);
     const FlightResult r = sim.run();
     EXPECT_EQ(r.collisions, 0u) << "closest at " << r.closest.position.transpose();
