@@ -66,7 +66,7 @@ bool GlobalRoute::update(const octomap::OcTree& tree, const Eigen::Vector3d& fro
     std::vector<std::pair<Eigen::Vector3d, double>> avoid = avoided_;
     avoid.insert(avoid.end(), blocked.begin(), blocked.end());
     std::vector<Eigen::Vector3d> last;
-    if (goal.isApprox(goal_, 1e-9) && settings_.hysteresis > 0.0)
+    if ((goal - goal_).norm() < 1e-9 && settings_.hysteresis > 0.0) // (false while goal_ is NaN)
         last = std::move(route_);
     goal_ = goal;
     route_.clear();

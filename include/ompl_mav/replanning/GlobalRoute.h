@@ -62,7 +62,7 @@ struct GlobalRouteSettings
      *  route does not flip between two ways round an obstacle of nearly the same length as the camera
      *  reveals them, which had the vehicle fly back and forth between them. 0: no preference. */
     double hysteresis{0.15};
-    double keepWidth{1.0};
+    double keepWidth{1.0}; ///< m, > 0: how near the last route a move counts as keeping to it
 };
 
 /**
@@ -90,8 +90,8 @@ public:
     /** Searches a route from `from` to `goal` on `tree`, for robotRadius (first with the blind cone at
      *  `from` blocked, see blindRange, then without) and, when there is none, for half of it, preferring
      *  the last route to the same goal (hysteresis); false (and an empty route) when none exists in the
-     *  known map. `blocked`: spheres (centre, radius; m) blocked in
-     *  this search only, as avoid() blocks them in every later one. */
+     *  known map. `blocked`: spheres (centre, radius; m) blocked in this search only, as avoid() blocks
+     *  them in every later one. */
     bool update(const octomap::OcTree& tree, const Eigen::Vector3d& from, const Eigen::Vector3d& goal,
                 const std::vector<std::pair<Eigen::Vector3d, double>>& blocked = {});
 

@@ -35,7 +35,8 @@ namespace ompl_mav
  * none is valid the search fails. The search stops, failing, after `maxChecks` validity checks or when
  * `stop` (may be empty) returns true; it is meant to take milliseconds (docs/adaptive-rrtstar.md).
  *
- * Allocates its grid (a few bytes per cell) on every call; call it once per problem, not per iteration.
+ * Its grid (a few bytes per cell) is laid out afresh on every call, in arrays each thread keeps between
+ * calls; call it once per problem, not per iteration.
  */
 class GuidePath
 {
