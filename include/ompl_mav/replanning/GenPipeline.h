@@ -44,8 +44,8 @@ struct GenPipelineSettings
     /** A solve on the ThreadCpu or Wall clock ends before its budget once the search has converged
      *  (ParallelPlan::setConvergenceIterations: every instance has a path, or one has had one for 4 times
      *  this many iterations, and the best cost fell by less than 1 % over this many iterations of all
-     *  instances), so that a cycle costs what its problem needs;
-     *  0 = always the whole budget (docs/flight.md, "Fast flights", measures both). */
+     *  instances), so that a cycle costs what its problem needs; 0 = always the whole budget
+     *  (docs/flight.md, "Fast flights", measures both). */
     unsigned convergenceIterations{300};
     /** With the Deterministic clock, the iterations of each instance per budget (ParallelPlan::
      *  setIterationLimit), in place of planningTime; convergence is then not used. */
